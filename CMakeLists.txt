@@ -1,0 +1,69 @@
+cmake_minimum_required(VERSION 3.22)
+# C is enabled because PCL's CMake config pulls VTK, whose targets name MPI::MPI_C (design §10).
+project(vhgrasp VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Visuo-haptic grasping of unknown objects (GPIS + 3D CNN)")
+
+option(VHGRASP_BUILD_TESTS "Build the GoogleTest suite and register it with CTest" ON)
+option(VHGRASP_BUILD_TOOLS "Build the vhgrasp-* command-line tools" ON)
+option(VHGRASP_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" OFF)
+option(VHGRASP_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+if(VHGRASP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+# --- dependencies (tools/install_deps.sh installs them all) ---
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(MPI COMPONENTS C)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io search kdtree filters sample_consensus segmentation
+             features surface)
+find_package(assimp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(src)
+if(VHGRASP_BUILD_TOOLS)
+  find_package(CLI11 REQUIRED)
+  add_subdirectory(tools)
+endif()
+if(VHGRASP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+# --- install and package export: find_package(vhgrasp CONFIG REQUIRED) ---
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/vhgrasp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS vhgrasp EXPORT vhgraspTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT vhgraspTargets NAMESPACE vhgrasp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vhgrasp)
+configure_package_config_file(cmake/vhgraspConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/vhgraspConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vhgrasp)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/vhgraspConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/vhgraspConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/vhgraspConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vhgrasp)
+install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vhgrasp)

@@ -1,0 +1,16 @@
+#pragma once
+/// \file
+/// Writing files so that a failed write never leaves a half-written file at the target path.
+
+#include <filesystem>
+#include <functional>
+
+namespace vhgrasp::io {
+
+/// Calls write(temporary) with a fresh temporary path in the target's folder, then renames the temporary onto
+/// target. If write throws, or leaves no file, the temporary is removed and the target is untouched.
+/// Throws IoError (naming target) when the folder does not exist or the rename fails.
+void WriteFileAtomically(const std::filesystem::path& target,
+                         const std::function<void(const std::filesystem::path& temporary)>& write);
+
+}  // namespace vhgrasp::io

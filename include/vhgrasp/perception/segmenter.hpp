@@ -1,0 +1,137 @@
+#pragma once
+/// \file
+/// S1 visual perception: table plane, scene frame W and the object's points with outward normals.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "vhgrasp/core/point_cloud.hpp"
+#include "vhgrasp/core/timer.hpp"
+
+namespace vhgrasp::perception {
+
+/// How the object is chosen among the clusters found above the table.
+enum class ClusterChoice { kLargest, kNearest };
+std::string_view ToString(ClusterChoice choice);
+/// Parses "largest" or "nearest"; throws InvalidArgument otherwise.
+ClusterChoice ParseClusterChoice(std::string_view text);
+
+/// A plane RANSAC found, whether or not it was chosen as the table.
+struct PlaneCandidate {
+  Eigen::Vector4d coefficients;  ///< (n, d) in C, n·p + d = 0, unit n pointing to the sensor's side
+  std::size_t inliers = 0;       ///< inliers among the downsampled points
+  double tilt_deg = 0.0;         ///< angle between n and the up direction
+  double sensor_height_m = 0.0;  ///< signed distance of the sensor origin from the plane
+  std::size_t points_above = 0;  ///< downsampled points above the plane, over its footprint
+};
+
+/// One cluster of points above the table, in W.
+struct ClusterInfo {
+  std::size_t points = 0;  ///< downsampled points in the cluster
+  Eigen::Vector3d centroid_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d extent_W = Eigen::Vector3d::Zero();  ///< bounding-box side lengths along W's axes [m]
+};
+
+/// The result of S1.
+struct SegmentedScene {
+  Eigen::Vector4d plane_C = Eigen::Vector4d::Zero();  ///< table plane (n, d) in C, n up (toward the sensor)
+  Eigen::Isometry3d T_CW = Eigen::Isometry3d::Identity();  ///< scene frame W in C (design §2)
+  PointCloud object_W;   ///< every object point kept, with outward normals, in W; sensor pose in W
+  PointCloud reduced_W;  ///< about Options::reduced_points of them, spread evenly, with normals, in W
+  Eigen::Vector3d bbox_min_W = Eigen::Vector3d::Zero();  ///< object bounding box in W [m]
+  Eigen::Vector3d bbox_max_W = Eigen::Vector3d::Zero();
+  std::vector<PlaneCandidate> planes;  ///< every plane found, in RANSAC order
+  int chosen_plane = -1;               ///< index into planes
+  std::vector<ClusterInfo> clusters;   ///< every cluster above the table, largest first
+  int chosen_cluster = -1;             ///< index into clusters
+  std::vector<std::pair<std::string, std::size_t>> counts;  ///< point counts after every step, in order
+  Timings timings;                                           ///< per step [ms]
+  std::vector<std::string> notes;                            ///< choices made and warnings
+
+  Eigen::Vector3d extent_W() const { return bbox_max_W - bbox_min_W; }
+  /// The object points in the cloud frame C (what vhgrasp-segment --out writes), sensor pose in C.
+  PointCloud ObjectInCloudFrame() const;
+  /// One paragraph: plane, object size, counts, timings, notes.
+  std::string Report() const;
+};
+
+/// Segments the object on a table from a scene cloud (design §1 S1; the paper's RANSAC plane + clustering).
+/// Steps: drop non-finite points; optional crop box and range limit; voxel downsampling; RANSAC planes (up to
+/// max_planes, largest first); the table is the plane most nearly perpendicular to "up" that has points above it
+/// (among near-parallel planes, the one closest to the sensor, so a table wins over the floor); the points above
+/// it, over its convex footprint; Euclidean clustering; the chosen cluster gathered again at full resolution;
+/// statistical outlier removal; moving-least-squares smoothing with normals oriented toward the sensor origin; the scene frame W; farthest-point
+/// reduction. Thread-safe: Run is const and keeps no state.
+class Segmenter {
+ public:
+  struct Options {
+    /// Optional crop box in C [m]; points outside are dropped first. Empty: no crop.
+    std::optional<Eigen::AlignedBox3d> crop_box_C;
+    /// Points farther than this from the sensor origin are dropped [m]; PrimeSense-class sensors reach ~3 m.
+    double max_range_m = 3.5;
+    /// Voxel size of the downsampled copy used for planes and clustering [m]. 5 mm keeps a 640×480 frame fast.
+    double voxel_leaf_m = 0.005;
+    /// RANSAC inlier distance of the table plane [m]; also the height below which points belong to the table.
+    double plane_distance_m = 0.01;
+    /// RANSAC iterations per plane.
+    int plane_max_iterations = 200;
+    /// Largest planes extracted before choosing the table (a wall or the floor can be larger).
+    int max_planes = 3;
+    /// A plane needs at least this fraction of the downsampled points to count, in (0, 1].
+    double min_plane_fraction = 0.05;
+    /// "Up" in C (need not be unit). Empty: −y of C, which is up for a cloud in a head camera's optical frame
+    /// (x right, y down, z forward) looking down at a table. (VIEWPOINT orientations are not used: PCL's OpenNI
+    /// grabber writes a 180° turn about x for clouds that are in the optical frame.)
+    std::optional<Eigen::Vector3d> up_C;
+    /// Planes tilted more than this from up are not tables [deg].
+    double max_tilt_deg = 60.0;
+    /// Planes within this angle of the least tilted one count as parallel; the one nearest the sensor wins [deg].
+    double parallel_tolerance_deg = 10.0;
+    /// Points higher than this above the table are not on it [m].
+    double max_height_m = 0.5;
+    /// Euclidean clustering distance [m].
+    double cluster_tolerance_m = 0.02;
+    /// Smallest cluster, in downsampled points (50 × 5 mm voxels ≈ 12 cm² of visible surface).
+    int min_cluster_points = 50;
+    /// How to choose the object among the clusters.
+    ClusterChoice cluster_choice = ClusterChoice::kLargest;
+    /// For ClusterChoice::kNearest: the point in C [m].
+    Eigen::Vector3d nearest_to_C = Eigen::Vector3d::Zero();
+    /// If >= 0, take this cluster (0-based, largest first) whatever cluster_choice says.
+    int cluster_index = -1;
+    /// Statistical outlier removal: neighbours and standard-deviation multiplier.
+    int outlier_neighbors = 20;
+    double outlier_stddev = 2.0;
+    /// Radius of the moving-least-squares fit that smooths the object's points [m]; 0: no smoothing.
+    double smoothing_radius_m = 0.006;
+    /// Neighbours for normal estimation (PCA of the k nearest smoothed points).
+    int normal_neighbors = 30;
+    /// Points in the reduced set for the GPIS (the paper's ~100).
+    int reduced_points = 100;
+
+    /// Throws InvalidArgument naming the field, its value and the rule.
+    void Validate() const;
+  };
+
+  Segmenter();
+  explicit Segmenter(Options options);
+  const Options& options() const { return options_; }
+
+  /// Segments scene_C. Throws InvalidArgument for an empty cloud and NotFoundError (stage "S1") when no plane,
+  /// nothing above it or no cluster large enough is found, saying which step found what.
+  SegmentedScene Run(const PointCloud& scene_C) const;
+
+ private:
+  Options options_;
+};
+
+/// Farthest-point sampling: up to count indices of cloud, each the point farthest from those already chosen,
+/// starting with the point farthest from the centroid. Deterministic; spreads evenly over the cloud.
+std::vector<int> FarthestPointSample(const Eigen::Matrix3Xf& points, int count);
+
+}  // namespace vhgrasp::perception

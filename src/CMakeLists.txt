@@ -1,0 +1,29 @@
+add_library(vhgrasp SHARED
+  core/error.cpp
+  core/point_cloud.cpp
+  core/random.cpp
+  core/timer.cpp
+  core/triangle_mesh.cpp
+  core/voxel_grid.cpp
+  io/atomic_write.cpp
+  io/cloud_io.cpp
+  io/contacts_io.cpp
+  io/mesh_io.cpp
+  perception/segmenter.cpp
+  sim/primitive_scene.cpp
+)
+add_library(vhgrasp::vhgrasp ALIAS vhgrasp)
+set_target_properties(vhgrasp PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+                                         EXPORT_NAME vhgrasp)
+target_compile_features(vhgrasp PUBLIC cxx_std_20)
+# GCC 12's -Wrestrict misfires inside libstdc++'s std::string concatenation (GCC bug 105329).
+target_compile_options(vhgrasp PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+target_include_directories(vhgrasp
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# Public headers use only Eigen; everything else is an implementation detail.
+target_link_libraries(vhgrasp
+  PUBLIC Eigen3::Eigen
+  PRIVATE ${PCL_LIBRARIES} assimp::assimp nlohmann_json::nlohmann_json Threads::Threads)
+target_include_directories(vhgrasp SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(vhgrasp PRIVATE ${PCL_DEFINITIONS})

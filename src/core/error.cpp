@@ -1,0 +1,21 @@
+#include "vhgrasp/core/error.hpp"
+
+#include <utility>
+
+namespace vhgrasp {
+
+IoError::IoError(std::filesystem::path path, const std::string& message)
+    : Error(path.string() + ": " + message), path_(std::move(path)) {}
+
+FormatError::FormatError(std::filesystem::path path, std::string where, const std::string& message)
+    : Error(path.string() + (where.empty() ? "" : ": " + where) + ": " + message),
+      path_(std::move(path)),
+      where_(std::move(where)) {}
+
+ModelError::ModelError(std::string layer, const std::string& expected, const std::string& found)
+    : Error("layer '" + layer + "': expected " + expected + ", found " + found), layer_(std::move(layer)) {}
+
+NotFoundError::NotFoundError(std::string stage, const std::string& message)
+    : Error(stage + ": " + message), stage_(std::move(stage)) {}
+
+}  // namespace vhgrasp

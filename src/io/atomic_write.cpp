@@ -1,0 +1,37 @@
+#include "vhgrasp/io/atomic_write.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <string>
+#include <system_error>
+
+#include "vhgrasp/core/error.hpp"
+
+namespace vhgrasp::io {
+
+void WriteFileAtomically(const std::filesystem::path& target,
+                         const std::function<void(const std::filesystem::path& temporary)>& write) {
+  namespace fs = std::filesystem;
+  if (target.filename().empty()) throw IoError(target, "not a file name");
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) throw IoError(target, "cannot write: folder '" + folder.string() + "' does not exist");
+
+  // Same folder as the target, so the final rename stays on one file system and is atomic.
+  static std::atomic<unsigned> counter{0};
+  const fs::path temporary =
+      folder / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
+                std::to_string(counter.fetch_add(1)));
+  try {
+    write(temporary);
+    if (!fs::is_regular_file(temporary, ec)) throw IoError(target, "writing produced no file");
+    fs::rename(temporary, target, ec);
+    if (ec) throw IoError(target, "cannot rename the written file into place: " + ec.message());
+  } catch (...) {
+    fs::remove(temporary, ec);
+    throw;
+  }
+}
+
+}  // namespace vhgrasp::io

@@ -1,0 +1,617 @@
+#include "vhgrasp/perception/segmenter.hpp"
+
+#include <pcl/ModelCoefficients.h>
+#include <pcl/common/common.h>
+#include <pcl/PointIndices.h>
+#include <pcl/features/normal_3d.h>
+#include <pcl/filters/extract_indices.h>
+#include <pcl/filters/statistical_outlier_removal.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/extract_polygonal_prism_data.h>
+#include <pcl/segmentation/sac_segmentation.h>
+#include <pcl/surface/convex_hull.h>
+#include <pcl/surface/mls.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+#include "vhgrasp/core/error.hpp"
+
+namespace vhgrasp::perception {
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+/// Points RANSAC scores its hypotheses on (see the planes step).
+constexpr std::size_t kPlaneSamplePoints = 20000;
+
+Cloud::Ptr ToPcl(const Eigen::Matrix3Xf& points, const std::vector<int>& indices) {
+  auto cloud = std::make_shared<Cloud>();
+  cloud->resize(indices.size());
+  for (std::size_t i = 0; i < indices.size(); ++i) (*cloud)[i].getVector3fMap() = points.col(indices[i]);
+  return cloud;
+}
+
+double SignedDistance(const Eigen::Vector4d& plane, const Eigen::Vector3f& p) {
+  return plane.head<3>().dot(p.cast<double>()) + plane[3];
+}
+
+/// Voxel-grid downsampling; PCL refuses leaves so small that voxel indices overflow 32 bits, so the leaf is
+/// enlarged until they fit and the caller is told.
+Cloud::Ptr Downsample(const Cloud::Ptr& cloud, double leaf, double& used_leaf) {
+  Eigen::Vector4f lo;
+  Eigen::Vector4f hi;
+  pcl::getMinMax3D(*cloud, lo, hi);
+  used_leaf = leaf;
+  const auto cells = [&](double l) {
+    const Eigen::Array3d n = ((hi - lo).head<3>().cast<double>().array() / l).floor() + 1.0;
+    return n.prod();
+  };
+  while (cells(used_leaf) > static_cast<double>(std::numeric_limits<std::int32_t>::max())) used_leaf *= 1.5;
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  grid.setInputCloud(cloud);
+  const auto l = static_cast<float>(used_leaf);
+  grid.setLeafSize(l, l, l);
+  auto out = std::make_shared<Cloud>();
+  grid.filter(*out);
+  return out;
+}
+
+/// The largest connected patch of a plane's inliers: RANSAC's inliers include every surface that crosses the
+/// plane (the foot of a wall, a shelf at table height), which would stretch the table's footprint. Inliers are
+/// binned into square cells of side cell_m in the plane and 8-connected cells flood-filled.
+pcl::Indices LargestPatch(const Cloud& cloud, const pcl::Indices& inliers, const Eigen::Vector4d& plane, double cell_m) {
+  const Eigen::Vector3d n = plane.head<3>();
+  const Eigen::Vector3d u = n.unitOrthogonal();
+  const Eigen::Vector3d v = n.cross(u);
+  std::vector<std::pair<std::int64_t, std::int64_t>> cell_of(inliers.size());
+  std::map<std::pair<std::int64_t, std::int64_t>, int> label;  // ordered: deterministic traversal
+  for (std::size_t i = 0; i < inliers.size(); ++i) {
+    const Eigen::Vector3d p = cloud[inliers[i]].getVector3fMap().cast<double>();
+    cell_of[i] = {static_cast<std::int64_t>(std::floor(p.dot(u) / cell_m)),
+                  static_cast<std::int64_t>(std::floor(p.dot(v) / cell_m))};
+    label.emplace(cell_of[i], -1);
+  }
+  std::vector<std::size_t> component_points;
+  int components = 0;
+  std::vector<std::pair<std::int64_t, std::int64_t>> stack;
+  for (auto& [cell, id] : label) {
+    if (id >= 0) continue;
+    id = components++;
+    stack.push_back(cell);
+    while (!stack.empty()) {
+      const auto c = stack.back();
+      stack.pop_back();
+      for (std::int64_t di = -1; di <= 1; ++di) {
+        for (std::int64_t dj = -1; dj <= 1; ++dj) {
+          auto it = label.find({c.first + di, c.second + dj});
+          if (it != label.end() && it->second < 0) {
+            it->second = id;
+            stack.push_back(it->first);
+          }
+        }
+      }
+    }
+  }
+  component_points.assign(static_cast<std::size_t>(components), 0);
+  for (const auto& c : cell_of) ++component_points[static_cast<std::size_t>(label[c])];
+  const auto largest = static_cast<int>(std::max_element(component_points.begin(), component_points.end()) -
+                                        component_points.begin());
+  pcl::Indices patch;
+  for (std::size_t i = 0; i < inliers.size(); ++i) {
+    if (label[cell_of[i]] == largest) patch.push_back(inliers[i]);
+  }
+  return patch;
+}
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+}  // namespace
+
+std::string_view ToString(ClusterChoice choice) {
+  switch (choice) {
+    case ClusterChoice::kLargest:
+      return "largest";
+    case ClusterChoice::kNearest:
+      return "nearest";
+  }
+  return "unknown";
+}
+
+ClusterChoice ParseClusterChoice(std::string_view text) {
+  if (text == "largest") return ClusterChoice::kLargest;
+  if (text == "nearest") return ClusterChoice::kNearest;
+  throw InvalidArgument("cluster choice '" + std::string(text) + "': expected 'largest' or 'nearest'");
+}
+
+void Segmenter::Options::Validate() const {
+  const auto positive = [](const char* name, double v) {
+    if (!(v > 0.0) || !std::isfinite(v)) {
+      throw InvalidArgument(std::string("Segmenter::Options::") + name + " = " + std::to_string(v) +
+                            "; must be > 0");
+    }
+  };
+  positive("max_range_m", max_range_m);
+  positive("voxel_leaf_m", voxel_leaf_m);
+  positive("plane_distance_m", plane_distance_m);
+  positive("plane_max_iterations", plane_max_iterations);
+  positive("max_planes", max_planes);
+  positive("max_tilt_deg", max_tilt_deg);
+  positive("max_height_m", max_height_m);
+  positive("cluster_tolerance_m", cluster_tolerance_m);
+  positive("min_cluster_points", min_cluster_points);
+  positive("outlier_neighbors", outlier_neighbors);
+  positive("outlier_stddev", outlier_stddev);
+  positive("reduced_points", reduced_points);
+  if (!(min_plane_fraction > 0.0 && min_plane_fraction <= 1.0)) {
+    throw InvalidArgument("Segmenter::Options::min_plane_fraction = " + std::to_string(min_plane_fraction) +
+                          "; must be in (0, 1]");
+  }
+  if (!(parallel_tolerance_deg >= 0.0)) {
+    throw InvalidArgument("Segmenter::Options::parallel_tolerance_deg = " + std::to_string(parallel_tolerance_deg) +
+                          "; must be >= 0");
+  }
+  if (!(smoothing_radius_m >= 0.0)) {
+    throw InvalidArgument("Segmenter::Options::smoothing_radius_m = " + std::to_string(smoothing_radius_m) +
+                          "; must be >= 0 (0 disables smoothing)");
+  }
+  if (normal_neighbors < 3) {
+    throw InvalidArgument("Segmenter::Options::normal_neighbors = " + std::to_string(normal_neighbors) +
+                          "; must be >= 3");
+  }
+  if (max_height_m <= plane_distance_m) {
+    throw InvalidArgument("Segmenter::Options::max_height_m = " + std::to_string(max_height_m) +
+                          "; must be > plane_distance_m (" + std::to_string(plane_distance_m) + ")");
+  }
+  if (up_C && !(up_C->norm() > 1e-9)) throw InvalidArgument("Segmenter::Options::up_C is zero; must be a direction");
+  if (crop_box_C && crop_box_C->isEmpty()) throw InvalidArgument("Segmenter::Options::crop_box_C is empty");
+}
+
+Segmenter::Segmenter() : Segmenter(Options{}) {}
+
+Segmenter::Segmenter(Options options) : options_(std::move(options)) { options_.Validate(); }
+
+std::vector<int> FarthestPointSample(const Eigen::Matrix3Xf& points, int count) {
+  const auto n = points.cols();
+  std::vector<int> chosen;
+  if (n == 0 || count <= 0) return chosen;
+  const Eigen::Vector3f centroid = points.rowwise().mean();
+  Eigen::Index first = 0;
+  (points.colwise() - centroid).colwise().squaredNorm().maxCoeff(&first);
+  Eigen::VectorXf nearest = Eigen::VectorXf::Constant(n, std::numeric_limits<float>::infinity());
+  Eigen::Index next = first;
+  const auto wanted = std::min<Eigen::Index>(count, n);
+  while (static_cast<Eigen::Index>(chosen.size()) < wanted) {
+    chosen.push_back(static_cast<int>(next));
+    nearest = nearest.cwiseMin((points.colwise() - points.col(next)).colwise().squaredNorm().transpose());
+    nearest.maxCoeff(&next);
+  }
+  return chosen;
+}
+
+SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
+  const Options& o = options_;
+  scene_C.Validate();
+  if (scene_C.empty()) throw InvalidArgument("Segmenter::Run: the scene cloud is empty");
+  SegmentedScene out;
+  const Eigen::Vector3f sensor = scene_C.sensor_origin;
+  const Eigen::Vector3d up =
+      (o.up_C ? *o.up_C : Eigen::Vector3d(0, -1, 0)).normalized();
+
+  // 1. Finite points, crop box, range.
+  std::vector<int> kept;
+  {
+    ScopedTimer timer(out.timings, "filter");
+    kept.reserve(static_cast<std::size_t>(scene_C.size()));
+    const float max_range2 = static_cast<float>(o.max_range_m * o.max_range_m);
+    std::size_t finite = 0;
+    for (Eigen::Index i = 0; i < scene_C.size(); ++i) {
+      const Eigen::Vector3f p = scene_C.points.col(i);
+      if (!p.allFinite()) continue;
+      ++finite;
+      if (o.crop_box_C && !o.crop_box_C->contains(p.cast<double>())) continue;
+      if ((p - sensor).squaredNorm() > max_range2) continue;
+      kept.push_back(static_cast<int>(i));
+    }
+    out.counts.emplace_back("input", static_cast<std::size_t>(scene_C.size()));
+    out.counts.emplace_back("finite", finite);
+    out.counts.emplace_back("cropped", kept.size());
+  }
+  if (kept.empty()) {
+    throw NotFoundError("S1", "no point left after dropping non-finite points and cropping (" +
+                                  std::to_string(scene_C.size()) + " points in, range limit " +
+                                  Fixed(o.max_range_m, 2) + " m" + (o.crop_box_C ? ", crop box set" : "") + ")");
+  }
+
+  // 2. Downsampled copy for planes and clusters.
+  Cloud::Ptr ds;
+  {
+    ScopedTimer timer(out.timings, "downsample");
+    double leaf = 0.0;
+    ds = Downsample(ToPcl(scene_C.points, kept), o.voxel_leaf_m, leaf);
+    if (leaf != o.voxel_leaf_m) {
+      out.notes.push_back("voxel leaf enlarged to " + Fixed(leaf * 1000, 1) + " mm: the cloud spans too much space");
+    }
+    out.counts.emplace_back("downsampled", ds->size());
+  }
+
+  // 3. Planes, largest first.
+  std::vector<pcl::PointIndices> plane_inliers;
+  {
+    ScopedTimer timer(out.timings, "planes");
+    pcl::SACSegmentation<pcl::PointXYZ> sac;
+    sac.setOptimizeCoefficients(true);
+    sac.setModelType(pcl::SACMODEL_PLANE);
+    sac.setMethodType(pcl::SAC_RANSAC);
+    sac.setDistanceThreshold(o.plane_distance_m);
+    sac.setMaxIterations(o.plane_max_iterations);
+    const auto min_inliers = static_cast<std::size_t>(
+        std::max(3.0, std::ceil(o.min_plane_fraction * static_cast<double>(ds->size()))));
+    // Indices of ds not yet assigned to a plane.
+    auto remaining = std::make_shared<pcl::Indices>(ds->size());
+    for (std::size_t i = 0; i < ds->size(); ++i) (*remaining)[i] = static_cast<pcl::index_t>(i);
+    for (int k = 0; k < o.max_planes && remaining->size() >= min_inliers; ++k) {
+      // RANSAC hypotheses are scored on an evenly strided subset (cost ∝ points × iterations); the inliers are
+      // then taken from every remaining point.
+      const std::size_t stride = (remaining->size() + kPlaneSamplePoints - 1) / kPlaneSamplePoints;
+      auto subset = std::make_shared<pcl::Indices>();
+      for (std::size_t i = 0; i < remaining->size(); i += stride) subset->push_back((*remaining)[i]);
+      sac.setInputCloud(ds);
+      sac.setIndices(subset);
+      pcl::PointIndices sampled_inliers;
+      pcl::ModelCoefficients coefficients;
+      sac.segment(sampled_inliers, coefficients);
+      if (coefficients.values.size() != 4) break;
+      PlaneCandidate plane;
+      plane.coefficients << coefficients.values[0], coefficients.values[1], coefficients.values[2],
+          coefficients.values[3];
+      plane.coefficients /= plane.coefficients.head<3>().norm();
+      pcl::PointIndices inliers;
+      for (auto i : *remaining) {
+        if (std::abs(SignedDistance(plane.coefficients, (*ds)[i].getVector3fMap())) <= o.plane_distance_m) {
+          inliers.indices.push_back(i);
+        }
+      }
+      if (inliers.indices.size() < min_inliers) break;
+      if (SignedDistance(plane.coefficients, sensor) < 0.0) plane.coefficients = -plane.coefficients;
+      plane.inliers = inliers.indices.size();
+      plane.tilt_deg = std::acos(std::clamp(plane.coefficients.head<3>().dot(up), -1.0, 1.0)) * kRadToDeg;
+      plane.sensor_height_m = SignedDistance(plane.coefficients, sensor);
+      out.planes.push_back(plane);
+      std::vector<char> is_inlier(ds->size(), 0);
+      for (auto i : inliers.indices) is_inlier[static_cast<std::size_t>(i)] = 1;
+      auto rest = std::make_shared<pcl::Indices>();
+      for (auto i : *remaining) {
+        if (!is_inlier[static_cast<std::size_t>(i)]) rest->push_back(i);
+      }
+      remaining = rest;
+      plane_inliers.push_back(std::move(inliers));
+    }
+  }
+  if (out.planes.empty()) {
+    throw NotFoundError("S1", "RANSAC found no plane with at least " + Fixed(o.min_plane_fraction * 100, 1) +
+                                  " % of the " + std::to_string(ds->size()) + " downsampled points (inlier distance " +
+                                  Fixed(o.plane_distance_m * 1000, 1) + " mm)");
+  }
+
+  // 4. For every plane tilted little enough: the points above it, over its convex footprint.
+  std::vector<pcl::PointIndices> above(out.planes.size());
+  {
+    ScopedTimer timer(out.timings, "above_plane");
+    for (std::size_t k = 0; k < out.planes.size(); ++k) {
+      PlaneCandidate& plane = out.planes[k];
+      if (plane.tilt_deg > o.max_tilt_deg) continue;
+      auto inliers = std::make_shared<Cloud>();
+      pcl::copyPointCloud(*ds, LargestPatch(*ds, plane_inliers[k].indices, plane.coefficients,
+                                            o.cluster_tolerance_m),
+                          *inliers);
+      // Project the inliers onto the plane before taking their 2-D hull.
+      for (auto& p : *inliers) {
+        const Eigen::Vector3d q = p.getVector3fMap().cast<double>();
+        p.getVector3fMap() = (q - SignedDistance(plane.coefficients, p.getVector3fMap()) * plane.coefficients.head<3>())
+                                 .cast<float>();
+      }
+      pcl::ConvexHull<pcl::PointXYZ> hull;
+      hull.setDimension(2);
+      hull.setInputCloud(inliers);
+      auto hull_points = std::make_shared<Cloud>();
+      hull.reconstruct(*hull_points);
+      if (hull_points->size() < 3) continue;
+      pcl::ExtractPolygonalPrismData<pcl::PointXYZ> prism;
+      prism.setInputCloud(ds);
+      prism.setInputPlanarHull(hull_points);
+      prism.setViewPoint(sensor.x(), sensor.y(), sensor.z());
+      prism.setHeightLimits(o.plane_distance_m, o.max_height_m);
+      prism.segment(above[k]);
+      // The prism refits the plane from the hull; keep only points above *our* plane by our sign.
+      auto& idx = above[k].indices;
+      idx.erase(std::remove_if(idx.begin(), idx.end(),
+                               [&](pcl::index_t i) {
+                                 const double h = SignedDistance(plane.coefficients, (*ds)[i].getVector3fMap());
+                                 return !(h > o.plane_distance_m && h <= o.max_height_m);
+                               }),
+                idx.end());
+      plane.points_above = idx.size();
+    }
+  }
+
+  // 5. Choose the table: least tilt among planes with enough points above; among near-parallel ones, nearest.
+  {
+    double best_tilt = std::numeric_limits<double>::infinity();
+    for (const auto& p : out.planes) {
+      if (p.tilt_deg <= o.max_tilt_deg && p.points_above >= static_cast<std::size_t>(o.min_cluster_points)) {
+        best_tilt = std::min(best_tilt, p.tilt_deg);
+      }
+    }
+    for (std::size_t k = 0; k < out.planes.size(); ++k) {
+      const auto& p = out.planes[k];
+      if (p.tilt_deg > o.max_tilt_deg || p.points_above < static_cast<std::size_t>(o.min_cluster_points)) continue;
+      if (p.tilt_deg > best_tilt + o.parallel_tolerance_deg) continue;
+      if (out.chosen_plane < 0 || p.sensor_height_m < out.planes[out.chosen_plane].sensor_height_m) {
+        out.chosen_plane = static_cast<int>(k);
+      }
+    }
+    if (out.chosen_plane < 0) {
+      const auto level = std::min_element(out.planes.begin(), out.planes.end(), [](const auto& a, const auto& b) {
+        return a.tilt_deg < b.tilt_deg;
+      });
+      if (level->tilt_deg <= o.max_tilt_deg) {
+        throw NotFoundError("S1", "nothing on the table: the plane most nearly level (" +
+                                      std::to_string(level->inliers) + " inliers, tilt " + Fixed(level->tilt_deg, 1) +
+                                      "° from up) has " + std::to_string(level->points_above) +
+                                      " points above it, fewer than min_cluster_points = " +
+                                      std::to_string(o.min_cluster_points));
+      }
+      std::string found;
+      for (const auto& p : out.planes) {
+        found += (found.empty() ? "" : "; ") + std::to_string(p.inliers) + " inliers, tilt " + Fixed(p.tilt_deg, 1) +
+                 "°, " + std::to_string(p.points_above) + " points above";
+      }
+      throw NotFoundError("S1", "no table: none of the " + std::to_string(out.planes.size()) +
+                                    " planes is within max_tilt_deg = " + Fixed(o.max_tilt_deg, 0) +
+                                    "° of up (" + found + "); is --up_C right?");
+    }
+    const auto& table = out.planes[out.chosen_plane];
+    out.plane_C = table.coefficients;
+    out.notes.push_back("table: plane " + std::to_string(out.chosen_plane + 1) + " of " +
+                        std::to_string(out.planes.size()) + " (" + std::to_string(table.inliers) + " inliers, tilt " +
+                        Fixed(table.tilt_deg, 1) + "° from up, sensor " + Fixed(table.sensor_height_m, 3) +
+                        " m above it)");
+    out.counts.emplace_back("table_inliers", table.inliers);
+    out.counts.emplace_back("above_table", table.points_above);
+  }
+
+  // 6. Clusters above the table.
+  std::vector<pcl::PointIndices> clusters;
+  {
+    ScopedTimer timer(out.timings, "clusters");
+    auto indices = std::make_shared<pcl::Indices>(above[out.chosen_plane].indices);
+    auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
+    tree->setInputCloud(ds, indices);
+    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ece;
+    ece.setClusterTolerance(o.cluster_tolerance_m);
+    ece.setMinClusterSize(o.min_cluster_points);
+    ece.setMaxClusterSize(std::numeric_limits<int>::max());
+    ece.setSearchMethod(tree);
+    ece.setInputCloud(ds);
+    ece.setIndices(indices);
+    ece.extract(clusters);
+    for (auto& c : clusters) std::sort(c.indices.begin(), c.indices.end());
+    // Largest first; ties by first index, so the order never depends on the sort's stability.
+    std::sort(clusters.begin(), clusters.end(), [](const pcl::PointIndices& a, const pcl::PointIndices& b) {
+      if (a.indices.size() != b.indices.size()) return a.indices.size() > b.indices.size();
+      return a.indices.front() < b.indices.front();
+    });
+    out.counts.emplace_back("clusters", clusters.size());
+  }
+  if (clusters.empty()) {
+    throw NotFoundError("S1", "no object: the " + std::to_string(above[out.chosen_plane].indices.size()) +
+                                  " points above the table form no cluster of at least " +
+                                  std::to_string(o.min_cluster_points) + " points (tolerance " +
+                                  Fixed(o.cluster_tolerance_m * 1000, 0) + " mm)");
+  }
+
+  // 7. Choose the object's cluster.
+  int chosen = 0;
+  if (o.cluster_index >= 0) {
+    if (o.cluster_index >= static_cast<int>(clusters.size())) {
+      throw InvalidArgument("Segmenter::Options::cluster_index = " + std::to_string(o.cluster_index) + "; only " +
+                            std::to_string(clusters.size()) + " clusters were found (0-based, largest first)");
+    }
+    chosen = o.cluster_index;
+  } else if (o.cluster_choice == ClusterChoice::kNearest) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t c = 0; c < clusters.size(); ++c) {
+      for (auto i : clusters[c].indices) {
+        const double d = ((*ds)[i].getVector3fMap().cast<double>() - o.nearest_to_C).squaredNorm();
+        if (d < best) {
+          best = d;
+          chosen = static_cast<int>(c);
+        }
+      }
+    }
+  }
+  out.chosen_cluster = chosen;
+
+  // 8. The chosen cluster at full resolution: original points near its downsampled points, above the table.
+  PointCloud object_C;
+  {
+    ScopedTimer timer(out.timings, "gather");
+    auto cluster_cloud = std::make_shared<Cloud>();
+    pcl::copyPointCloud(*ds, clusters[chosen], *cluster_cloud);
+    Eigen::Vector4f lo;
+    Eigen::Vector4f hi;
+    pcl::getMinMax3D(*cluster_cloud, lo, hi);
+    const double leaf = o.voxel_leaf_m;
+    const Eigen::Array3f margin = Eigen::Array3f::Constant(static_cast<float>(leaf));
+    const Eigen::Array3f box_lo = lo.head<3>().array() - margin;
+    const Eigen::Array3f box_hi = hi.head<3>().array() + margin;
+    pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+    tree.setInputCloud(cluster_cloud);
+    // A point lies within a voxel diagonal of its voxel's centroid.
+    const float radius2 = static_cast<float>(3.0 * leaf * leaf);
+    std::vector<int> dense;
+    pcl::Indices nn(1);
+    std::vector<float> nn_d2(1);
+    for (int i : kept) {
+      const Eigen::Vector3f p = scene_C.points.col(i);
+      if ((p.array() < box_lo).any() || (p.array() > box_hi).any()) continue;
+      const double h = SignedDistance(out.plane_C, p);
+      if (!(h > o.plane_distance_m && h <= o.max_height_m)) continue;
+      pcl::PointXYZ q(p.x(), p.y(), p.z());
+      if (tree.nearestKSearch(q, 1, nn, nn_d2) == 1 && nn_d2[0] <= radius2) dense.push_back(i);
+    }
+    object_C = scene_C.Select(dense);
+    out.counts.emplace_back("object_downsampled", clusters[chosen].indices.size());
+    out.counts.emplace_back("object_dense", dense.size());
+  }
+
+  // 9. Statistical outlier removal, then normals toward the sensor.
+  {
+    ScopedTimer timer(out.timings, "outliers");
+    auto cloud = ToPcl(object_C.points, [&] {
+      std::vector<int> all(static_cast<std::size_t>(object_C.size()));
+      for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+      return all;
+    }());
+    pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
+    sor.setInputCloud(cloud);
+    sor.setMeanK(o.outlier_neighbors);
+    sor.setStddevMulThresh(o.outlier_stddev);
+    pcl::Indices inliers;
+    sor.filter(inliers);
+    object_C = object_C.Select(std::vector<int>(inliers.begin(), inliers.end()));
+    out.counts.emplace_back("after_outlier_removal", object_C.size());
+  }
+  {
+    ScopedTimer timer(out.timings, "normals");
+    std::vector<int> all(static_cast<std::size_t>(object_C.size()));
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+    auto cloud = ToPcl(object_C.points, all);
+    std::vector<int> valid;
+    Eigen::Matrix3Xf points(3, object_C.size());
+    Eigen::Matrix3Xf normals(3, object_C.size());
+    const auto keep = [&](std::size_t i, const Eigen::Vector3f& p, Eigen::Vector3f n) {
+      if (!p.allFinite() || !n.allFinite() || n.norm() < 0.5F) return;
+      n.normalize();
+      if (n.dot(sensor - p) < 0.0F) n = -n;  // toward the sensor: visible surfaces face it
+      points.col(static_cast<Eigen::Index>(valid.size())) = p;
+      normals.col(static_cast<Eigen::Index>(valid.size())) = n;
+      valid.push_back(static_cast<int>(i));
+    };
+    // Moving least squares (PCL) projects each point onto a quadric fitted to its neighbours, which removes most
+    // depth noise (the paper's "denoising"). Normals are then the PCA normals of the smoothed points: the quadric's
+    // own normal blends the faces over the whole radius at every edge.
+    std::vector<int> source = all;
+    if (o.smoothing_radius_m > 0.0) {
+      pcl::MovingLeastSquares<pcl::PointXYZ, pcl::PointXYZ> mls;
+      mls.setInputCloud(cloud);
+      mls.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+      mls.setSearchRadius(o.smoothing_radius_m);
+      mls.setPolynomialOrder(2);
+      mls.setComputeNormals(false);
+      auto smoothed = std::make_shared<Cloud>();
+      mls.process(*smoothed);
+      const auto& corresponding = mls.getCorrespondingIndices()->indices;
+      source.assign(corresponding.begin(), corresponding.end());
+      cloud = smoothed;
+    }
+    pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+    ne.setInputCloud(cloud);
+    ne.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+    ne.setKSearch(std::min<int>(o.normal_neighbors, static_cast<int>(cloud->size())));
+    pcl::PointCloud<pcl::Normal> nrm;
+    ne.compute(nrm);
+    for (std::size_t k = 0; k < nrm.size(); ++k) {
+      keep(static_cast<std::size_t>(source[k]), (*cloud)[k].getVector3fMap(), nrm[k].getNormalVector3fMap());
+    }
+    object_C = object_C.Select(valid);
+    object_C.points = points.leftCols(static_cast<Eigen::Index>(valid.size()));
+    object_C.normals = normals.leftCols(static_cast<Eigen::Index>(valid.size()));
+    out.counts.emplace_back("with_normals", object_C.size());
+  }
+  if (object_C.size() < 3) {
+    throw NotFoundError("S1", "the chosen cluster kept only " + std::to_string(object_C.size()) +
+                                  " points after outlier removal and normal estimation");
+  }
+
+  // 10. Scene frame W (design §2).
+  {
+    const Eigen::Vector3d n = out.plane_C.head<3>();
+    const Eigen::Vector3d centroid = object_C.points.cast<double>().rowwise().mean();
+    const Eigen::Vector3d origin = centroid - SignedDistance(out.plane_C, centroid.cast<float>()) * n;
+    const auto project = [&](const Eigen::Vector3d& v) { return Eigen::Vector3d(v - v.dot(n) * n); };
+    Eigen::Vector3d x = project(centroid - sensor.cast<double>());
+    if (x.norm() < 0.01) {
+      x = project(Eigen::Vector3d::UnitX());
+      out.notes.push_back("sensor straight above the object: W's x is C's x projected onto the table");
+    }
+    if (x.norm() < 1e-6) x = project(Eigen::Vector3d::UnitY());  // C's x is the table normal itself
+    x.normalize();
+    out.T_CW.linear().col(0) = x;
+    out.T_CW.linear().col(1) = n.cross(x);
+    out.T_CW.linear().col(2) = n;
+    out.T_CW.translation() = origin;
+  }
+  out.object_W = Transformed(object_C, out.T_CW.inverse());
+
+  // 11. Bounding box in W. The lowest centimetre of a resting object lies within the table's inlier band, so when
+  // the object reaches down into it the box is extended to the table.
+  out.bbox_min_W = out.object_W.points.cast<double>().rowwise().minCoeff();
+  out.bbox_max_W = out.object_W.points.cast<double>().rowwise().maxCoeff();
+  if (out.bbox_min_W.z() <= 2.0 * o.plane_distance_m) out.bbox_min_W.z() = 0.0;
+
+  // 12. Reduced observations for the GPIS.
+  {
+    ScopedTimer timer(out.timings, "reduce");
+    out.reduced_W = out.object_W.Select(FarthestPointSample(out.object_W.points, o.reduced_points));
+    out.counts.emplace_back("reduced", out.reduced_W.size());
+  }
+
+  // Clusters in W, for the report.
+  const Eigen::Isometry3d T_WC = out.T_CW.inverse();
+  for (const auto& c : clusters) {
+    Eigen::Matrix3Xd pts(3, static_cast<Eigen::Index>(c.indices.size()));
+    for (std::size_t i = 0; i < c.indices.size(); ++i) {
+      pts.col(static_cast<Eigen::Index>(i)) = T_WC * (*ds)[c.indices[i]].getVector3fMap().cast<double>();
+    }
+    ClusterInfo info;
+    info.points = c.indices.size();
+    info.centroid_W = pts.rowwise().mean();
+    info.extent_W = pts.rowwise().maxCoeff() - pts.rowwise().minCoeff();
+    out.clusters.push_back(info);
+  }
+  return out;
+}
+
+PointCloud SegmentedScene::ObjectInCloudFrame() const { return Transformed(object_W, T_CW); }
+
+std::string SegmentedScene::Report() const {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(3);
+  const Eigen::Vector3d e = extent_W();
+  s << "S1: table plane n = (" << plane_C[0] << ", " << plane_C[1] << ", " << plane_C[2] << "), d = " << plane_C[3]
+    << " m; object " << object_W.size() << " points (cluster " << chosen_cluster << " of " << clusters.size()
+    << "), extent " << e.x() << " × " << e.y() << " × " << e.z() << " m in W, " << reduced_W.size()
+    << " reduced observations; " << std::setprecision(1) << timings.TotalMs() << " ms.";
+  for (const auto& n : notes) s << " " << n << ".";
+  return s.str();
+}
+
+}  // namespace vhgrasp::perception

@@ -1,0 +1,22 @@
+include(GoogleTest)
+# Fixtures in data/ and the optional real data beside the checkout are found through compile definitions.
+get_filename_component(VHGRASP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+add_executable(vhgrasp_tests
+  core/core_test.cpp
+  io/cloud_io_test.cpp
+  io/mesh_io_test.cpp
+  io/contacts_io_test.cpp
+  perception/segmenter_test.cpp
+  sim/primitive_scene_test.cpp
+)
+target_include_directories(vhgrasp_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(vhgrasp_tests PRIVATE vhgrasp::vhgrasp GTest::gtest GTest::gtest_main)
+target_compile_definitions(vhgrasp_tests PRIVATE
+  VHGRASP_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  VHGRASP_SHARED_DATA_DIR="${VHGRASP_SHARED_DATA}")
+gtest_discover_tests(vhgrasp_tests DISCOVERY_TIMEOUT 60)
+
+add_subdirectory(packaging)
+if(VHGRASP_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,198 @@
+#include "vhgrasp/io/cloud_io.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "test_util.hpp"
+#include "vhgrasp/core/error.hpp"
+#include "vhgrasp/io/atomic_write.hpp"
+
+namespace vhgrasp::io {
+namespace {
+using testing::ExpectThrowWith;
+using testing::ReadText;
+using testing::TempDir;
+using testing::WriteText;
+
+PointCloud SampleCloud(bool normals, bool colors) {
+  PointCloud c;
+  c.points = Eigen::Matrix3Xf::Random(3, 50);
+  if (normals) c.normals = Eigen::Matrix3Xf::Random(3, 50).colwise().normalized();
+  if (colors) c.colors = (Eigen::Matrix3Xf::Random(3, 50).array().abs() * 255).cast<std::uint8_t>().matrix();
+  c.sensor_origin = Eigen::Vector3f(0.1F, -0.2F, 0.3F);
+  c.sensor_orientation = Eigen::Quaternionf(Eigen::AngleAxisf(0.3F, Eigen::Vector3f::UnitY()));
+  return c;
+}
+
+void ExpectSameCloud(const PointCloud& a, const PointCloud& b, float tol) {
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_TRUE(a.points.isApprox(b.points, tol));
+  ASSERT_EQ(a.has_normals(), b.has_normals());
+  if (a.has_normals()) EXPECT_TRUE(a.normals.isApprox(b.normals, tol));
+  ASSERT_EQ(a.has_colors(), b.has_colors());
+  if (a.has_colors()) EXPECT_EQ(a.colors, b.colors);
+  EXPECT_TRUE(a.sensor_origin.isApprox(b.sensor_origin, 1e-5F));
+  EXPECT_TRUE(a.sensor_orientation.isApprox(b.sensor_orientation, 1e-5F));
+}
+
+class CloudRoundTrip : public ::testing::TestWithParam<PcdEncoding> {};
+
+TEST_P(CloudRoundTrip, PcdKeepsPointsNormalsColoursAndViewpoint) {
+  TempDir dir;
+  const PointCloud cloud = SampleCloud(true, true);
+  WriteCloud(dir / "c.pcd", cloud, GetParam());
+  const CloudReadResult r = ReadCloud(dir / "c.pcd");
+  EXPECT_EQ(r.points_in_file, 50u);
+  EXPECT_EQ(r.dropped_non_finite, 0u);
+  ExpectSameCloud(cloud, r.cloud, 1e-6F);
+  EXPECT_NE(ReadText(dir / "c.pcd").find("DATA " + std::string(ToString(GetParam()))), std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllEncodings, CloudRoundTrip,
+                         ::testing::Values(PcdEncoding::kAscii, PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed));
+
+TEST(CloudIo, PlyRoundTripKeepsPointsAndNormals) {
+  TempDir dir;
+  PointCloud cloud = SampleCloud(true, true);
+  // PLY has no VIEWPOINT: the sensor pose is not stored.
+  cloud.sensor_origin.setZero();
+  cloud.sensor_orientation.setIdentity();
+  WriteCloud(dir / "c.ply", cloud);
+  ExpectSameCloud(cloud, ReadCloud(dir / "c.ply").cloud, 1e-6F);
+}
+
+TEST(CloudIo, AsciiPcdWithNansDropsAndCountsThem) {
+  TempDir dir;
+  WriteText(dir / "n.pcd",
+            "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 2\n"
+            "VIEWPOINT 1 2 3 1 0 0 0\nPOINTS 4\nDATA ascii\n1 2 3\nnan nan nan\n4 5 6\n7 nan 9\n");
+  const CloudReadResult r = ReadCloud(dir / "n.pcd");
+  EXPECT_EQ(r.points_in_file, 4u);
+  EXPECT_EQ(r.dropped_non_finite, 2u);
+  EXPECT_EQ(r.height, 2);
+  ASSERT_EQ(r.cloud.size(), 2);
+  EXPECT_EQ(r.cloud.points.col(1), Eigen::Vector3f(4, 5, 6));
+  EXPECT_EQ(r.cloud.sensor_origin, Eigen::Vector3f(1, 2, 3));
+}
+
+const char* kHeader3 =
+    "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 3\n";
+
+TEST(CloudIo, MissingFileIsAnIoError) {
+  ExpectThrowWith<IoError>([] { ReadCloud("/nonexistent/scene.pcd"); }, {"/nonexistent/scene.pcd", "no such file"});
+}
+
+TEST(CloudIo, EmptyFileIsAFormatError) {
+  TempDir dir;
+  WriteText(dir / "e.pcd", "");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "e.pcd"); }, {"e.pcd", "file is empty"});
+}
+
+TEST(CloudIo, AsciiLineWithWrongFieldCountNamesTheLine) {
+  TempDir dir;
+  WriteText(dir / "w.pcd", std::string(kHeader3) + "DATA ascii\n1 2 3\n4 5\n7 8 9\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "w.pcd"); }, {"w.pcd", "line 11", "expected 3 values", "found 2"});
+}
+
+TEST(CloudIo, AsciiNonNumericValueNamesLineColumnAndField) {
+  TempDir dir;
+  WriteText(dir / "a.pcd", std::string(kHeader3) + "DATA ascii\n1 2 3\n4 abc 6\n7 8 9\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "a.pcd"); }, {"line 11, column 2 (y)", "'abc'"});
+}
+
+TEST(CloudIo, AsciiWithTooFewLinesIsTruncated) {
+  TempDir dir;
+  WriteText(dir / "t.pcd", std::string(kHeader3) + "DATA ascii\n1 2 3\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "t.pcd"); }, {"truncated", "expected 3 points, found 1"});
+}
+
+TEST(CloudIo, TruncatedBinaryDataNamesTheBytes) {
+  TempDir dir;
+  WriteCloud(dir / "b.pcd", SampleCloud(false, false), PcdEncoding::kBinary);
+  // PCL pads binary files to whole pages, so cut inside the point data itself.
+  const std::string full = ReadText(dir / "b.pcd");
+  const auto data = full.find("DATA binary\n") + std::string("DATA binary\n").size();
+  WriteText(dir / "b.pcd", full.substr(0, data + 500));
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "b.pcd"); },
+                               {"truncated binary data", "expected 600 bytes (50 points × 12)", "found 500"});
+}
+
+TEST(CloudIo, TruncatedCompressedDataIsAFormatError) {
+  TempDir dir;
+  WriteCloud(dir / "c.pcd", SampleCloud(true, false), PcdEncoding::kBinaryCompressed);
+  const std::string full = ReadText(dir / "c.pcd");
+  const auto data = full.find("DATA binary_compressed\n") + std::string("DATA binary_compressed\n").size();
+  WriteText(dir / "c.pcd", full.substr(0, data + 8 + 40));
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "c.pcd"); }, {"truncated binary_compressed data"});
+}
+
+TEST(CloudIo, HeaderDefectsNameTheLine) {
+  TempDir dir;
+  WriteText(dir / "s.pcd",
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "s.pcd"); }, {"line 3 (SIZE)", "expected 3 values", "found 2"});
+  WriteText(dir / "p.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nPOINTS 3\nDATA ascii\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "p.pcd"); }, {"line 7 (POINTS)", "expected WIDTH × HEIGHT = 2"});
+  WriteText(dir / "x.pcd", "VERSION 0.7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "x.pcd"); }, {"missing the field 'z'"});
+  WriteText(dir / "g.pcd", "hello world\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "g.pcd"); }, {"line 1", "expected a PCD header keyword"});
+}
+
+TEST(CloudIo, CloudOfOnlyNansIsAFormatError) {
+  TempDir dir;
+  WriteText(dir / "nan.pcd", std::string(kHeader3) + "DATA ascii\nnan nan nan\nnan 1 2\n1 inf 2\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "nan.pcd"); }, {"no finite point", "all 3 points"});
+}
+
+TEST(CloudIo, UnknownExtensionIsAFormatError) {
+  TempDir dir;
+  WriteText(dir / "c.xyz", "1 2 3\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "c.xyz"); }, {"'.xyz'", "expected .pcd or .ply"});
+}
+
+TEST(CloudIo, PlyDefectsAreFormatErrors) {
+  TempDir dir;
+  WriteCloud(dir / "t.ply", SampleCloud(false, false));
+  const std::string full = ReadText(dir / "t.ply");
+  WriteText(dir / "t.ply", full.substr(0, full.size() - 200));
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "t.ply"); }, {"truncated binary data"});
+  WriteText(dir / "a.ply",
+            "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+            "end_header\n1 2 3\n4 5\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "a.ply"); }, {"line 9", "expected 3 values"});
+  WriteText(dir / "m.ply", "plx\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "m.ply"); }, {"line 1", "expected the PLY magic"});
+}
+
+TEST(AtomicWrite, FailedWriteLeavesNeitherTargetNorTemporary) {
+  TempDir dir;
+  EXPECT_THROW(WriteFileAtomically(dir / "out.pcd",
+                                   [](const std::filesystem::path& tmp) {
+                                     WriteText(tmp, "half");
+                                     throw IoError(tmp, "disk full");
+                                   }),
+               IoError);
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+TEST(AtomicWrite, ReplacesAnExistingFileOnlyWhenDone) {
+  TempDir dir;
+  WriteText(dir / "out.txt", "old");
+  WriteFileAtomically(dir / "out.txt", [&](const std::filesystem::path& tmp) {
+    EXPECT_EQ(ReadText(dir / "out.txt"), "old");  // untouched while writing
+    WriteText(tmp, "new");
+  });
+  EXPECT_EQ(ReadText(dir / "out.txt"), "new");
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 1);
+}
+
+TEST(AtomicWrite, MissingFolderIsAnIoError) {
+  ExpectThrowWith<IoError>([] { WriteCloud("/nonexistent/dir/c.pcd", SampleCloud(false, false)); },
+                           {"/nonexistent/dir/c.pcd", "does not exist"});
+}
+
+}  // namespace
+}  // namespace vhgrasp::io

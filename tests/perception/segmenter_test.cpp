@@ -1,0 +1,239 @@
+#include "vhgrasp/perception/segmenter.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "test_util.hpp"
+#include "vhgrasp/core/error.hpp"
+#include "vhgrasp/core/random.hpp"
+#include "vhgrasp/io/cloud_io.hpp"
+#include "vhgrasp/sim/primitive_scene.hpp"
+
+namespace vhgrasp::perception {
+namespace {
+using sim::PrimitiveScene;
+using testing::ExpectThrowWith;
+
+Eigen::Isometry3d At(double x, double y, double z) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(x, y, z);
+  return T;
+}
+
+const Eigen::Vector3d kBoxSize(0.06, 0.08, 0.12);
+const Eigen::Vector3d kBoxCentre(0.0, 0.0, 0.06);
+
+/// A 6 × 8 × 12 cm box on a table seen from the front and above; the box's axes are those of W, since W's x is the
+/// horizontal direction from the camera to the object.
+sim::RenderedScene BoxScene(double noise_m, double outliers, bool wall = false) {
+  PrimitiveScene scene;
+  scene.AddRectangle(At(0.1, 0.0, 0.0), 1.2, 1.0);
+  scene.AddBox(At(kBoxCentre.x(), kBoxCentre.y(), kBoxCentre.z()), kBoxSize);
+  if (wall) {  // a wall just behind the table, larger in the image than the table
+    Eigen::Isometry3d w = At(0.7, 0.0, 0.5);
+    w.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    scene.AddRectangle(w, 3.0, 4.0);
+  }
+  PrimitiveScene::RenderOptions r;
+  r.camera_position_W = Eigen::Vector3d(-0.7, 0.0, 0.55);
+  r.look_at_W = Eigen::Vector3d(0.0, 0.0, wall ? 0.2 : 0.05);
+  r.depth_noise_m = noise_m;
+  r.outlier_fraction = outliers;
+  r.seed = 3;
+  return scene.Render(r);
+}
+
+class NoisyBox : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    rendered_ = new sim::RenderedScene(BoxScene(0.002, 0.05));
+    scene_ = new SegmentedScene(Segmenter().Run(rendered_->cloud_C));
+  }
+  static void TearDownTestSuite() {
+    delete scene_;
+    delete rendered_;
+  }
+  static sim::RenderedScene* rendered_;
+  static SegmentedScene* scene_;
+};
+sim::RenderedScene* NoisyBox::rendered_ = nullptr;
+SegmentedScene* NoisyBox::scene_ = nullptr;
+
+TEST_F(NoisyBox, TablePlaneIsRecoveredWithin1DegreeAnd2mm) {
+  const Eigen::Isometry3d T_C_world = rendered_->T_W_C.inverse();
+  const Eigen::Vector3d n_true = T_C_world.linear() * Eigen::Vector3d::UnitZ();
+  const double d_true = -n_true.dot(T_C_world.translation());
+  const Eigen::Vector3d n = scene_->plane_C.head<3>();
+  EXPECT_LT(std::acos(std::min(1.0, n.dot(n_true))) * 180 / std::numbers::pi, 1.0);
+  EXPECT_NEAR(scene_->plane_C[3], d_true, 0.002);
+  // W's z is the table normal and its origin lies on the table.
+  EXPECT_TRUE(scene_->T_CW.linear().col(2).isApprox(n, 1e-9));
+  EXPECT_NEAR(n.dot(scene_->T_CW.translation()) + scene_->plane_C[3], 0.0, 1e-6);
+}
+
+TEST_F(NoisyBox, BoxExtentIsWithin5mm) {
+  const Eigen::Vector3d e = scene_->extent_W();
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(e[a], kBoxSize[a], 0.005) << "axis " << a << ": " << e.transpose();
+  EXPECT_NEAR(scene_->bbox_min_W.z(), 0.0, 1e-12);
+}
+
+TEST_F(NoisyBox, NormalsPointOutward) {
+  const Eigen::Isometry3d T_world_W = rendered_->T_W_C * scene_->T_CW;
+  const PointCloud& obj = scene_->object_W;
+  ASSERT_GT(obj.size(), 500);
+  int good = 0;
+  for (Eigen::Index i = 0; i < obj.size(); ++i) {
+    const Eigen::Vector3d local = T_world_W * obj.points.col(i).cast<double>() - kBoxCentre;
+    Eigen::Index face = 0;
+    (local.array().abs() / (0.5 * kBoxSize.array())).maxCoeff(&face);
+    Eigen::Vector3d n_true = Eigen::Vector3d::Zero();
+    n_true[face] = local[face] > 0 ? 1.0 : -1.0;
+    good += (T_world_W.linear() * obj.normals.col(i).cast<double>()).dot(n_true) > 0.9;
+  }
+  EXPECT_GE(good, 0.95 * static_cast<double>(obj.size())) << good << " of " << obj.size();
+}
+
+TEST_F(NoisyBox, ReductionGivesAbout100PointsCoveringTheObject) {
+  const PointCloud& reduced = scene_->reduced_W;
+  EXPECT_NEAR(reduced.size(), 100, 10);
+  ASSERT_TRUE(reduced.has_normals());
+  // Every object point has a reduced point within 2 cm, so no part of the object is left out.
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < scene_->object_W.size(); ++i) {
+    const double d = (reduced.points.colwise() - scene_->object_W.points.col(i)).colwise().norm().minCoeff();
+    worst = std::max(worst, d);
+  }
+  EXPECT_LT(worst, 0.02);
+}
+
+TEST_F(NoisyBox, ObjectInCloudFrameIsTheObjectMovedByTCW) {
+  const PointCloud c = scene_->ObjectInCloudFrame();
+  ASSERT_EQ(c.size(), scene_->object_W.size());
+  const Eigen::Vector3f p = (scene_->T_CW * scene_->object_W.points.col(7).cast<double>()).cast<float>();
+  EXPECT_TRUE(c.points.col(7).isApprox(p, 1e-5F));
+  EXPECT_TRUE(c.sensor_origin.isZero(1e-5F));  // the camera sits at C's origin
+}
+
+TEST(Segmenter, ChoosesTheTableWhenAWallIsLarger) {
+  const auto rendered = BoxScene(0.0, 0.0, /*wall=*/true);
+  const SegmentedScene s = Segmenter().Run(rendered.cloud_C);
+  ASSERT_GE(s.planes.size(), 2u);
+  EXPECT_NE(s.chosen_plane, 0);  // the wall is the largest plane
+  EXPECT_GT(s.planes[0].inliers, s.planes[static_cast<std::size_t>(s.chosen_plane)].inliers);
+  const Eigen::Vector3d up_C = rendered.T_W_C.inverse().linear() * Eigen::Vector3d::UnitZ();
+  EXPECT_GT(s.plane_C.head<3>().dot(up_C), 0.999);
+  EXPECT_NEAR(s.extent_W().z(), kBoxSize.z(), 0.005);
+}
+
+TEST(Segmenter, ChoosesTheTableOverTheFloorAndFindsBothObjects) {
+  PrimitiveScene::RenderOptions r;
+  const auto rendered = PrimitiveScene::TableTop().Render(r);
+  const SegmentedScene s = Segmenter().Run(rendered.cloud_C);
+  const Eigen::Isometry3d T_C_world = rendered.T_W_C.inverse();
+  EXPECT_NEAR(s.plane_C[3], -(T_C_world.linear() * Eigen::Vector3d::UnitZ()).dot(T_C_world.translation()), 0.002);
+  EXPECT_EQ(s.clusters.size(), 2u);
+}
+
+TEST(Segmenter, NearestChoiceAndClusterIndexPickTheOtherObject) {
+  PrimitiveScene::RenderOptions r;
+  const auto rendered = PrimitiveScene::TableTop().Render(r);
+  Segmenter::Options o;
+  o.cluster_choice = ClusterChoice::kNearest;
+  // The cylinder stands at world (0.02, 0.12, 0.055).
+  o.nearest_to_C = rendered.T_W_C.inverse() * Eigen::Vector3d(0.02, 0.12, 0.11);
+  const SegmentedScene s = Segmenter(o).Run(rendered.cloud_C);
+  const Eigen::Vector3d centre_world =
+      rendered.T_W_C * s.T_CW * s.clusters[static_cast<std::size_t>(s.chosen_cluster)].centroid_W;
+  EXPECT_NEAR(centre_world.y(), 0.12, 0.03);
+  o.cluster_index = 5;
+  ExpectThrowWith<InvalidArgument>([&] { Segmenter(o).Run(rendered.cloud_C); },
+                                   {"cluster_index = 5", "only 2 clusters"});
+}
+
+TEST(Segmenter, IsDeterministic) {
+  const auto rendered = BoxScene(0.002, 0.05);
+  const SegmentedScene a = Segmenter().Run(rendered.cloud_C);
+  const SegmentedScene b = Segmenter().Run(rendered.cloud_C);
+  EXPECT_EQ(a.object_W.points, b.object_W.points);
+  EXPECT_EQ(a.reduced_W.normals, b.reduced_W.normals);
+}
+
+TEST(Segmenter, EmptyTableSaysNothingIsOnIt) {
+  PrimitiveScene scene;
+  scene.AddRectangle(At(0.1, 0.0, 0.0), 1.2, 1.0);
+  PrimitiveScene::RenderOptions r;
+  r.camera_position_W = Eigen::Vector3d(-0.7, 0.0, 0.55);
+  const auto rendered = scene.Render(r);
+  ExpectThrowWith<NotFoundError>([&] { Segmenter().Run(rendered.cloud_C); }, {"S1", "nothing on the table"});
+}
+
+TEST(Segmenter, SmallScatteredObjectsFormNoCluster) {
+  PrimitiveScene scene;
+  scene.AddRectangle(At(0.1, 0.0, 0.0), 1.2, 1.0);
+  for (int i = 0; i < 8; ++i) scene.AddBox(At(-0.2 + 0.06 * i, 0.1 * (i % 2), 0.01), Eigen::Vector3d(0.02, 0.02, 0.02));
+  PrimitiveScene::RenderOptions r;
+  r.camera_position_W = Eigen::Vector3d(-0.7, 0.0, 0.55);
+  const auto rendered = scene.Render(r);
+  Segmenter::Options o;
+  o.plane_distance_m = 0.005;
+  ExpectThrowWith<NotFoundError>([&] { Segmenter(o).Run(rendered.cloud_C); },
+                                 {"no object", "form no cluster of at least 50 points"});
+}
+
+TEST(Segmenter, CloudWithoutPlaneSaysRansacFoundNone) {
+  PointCloud cloud;
+  cloud.points = Eigen::Matrix3Xf::Random(3, 20000);  // uniform in a 2 m cube
+  cloud.points.row(2).array() += 2.0F;
+  ExpectThrowWith<NotFoundError>([&] { Segmenter().Run(cloud); }, {"S1", "RANSAC found no plane"});
+}
+
+TEST(Segmenter, TiltedCameraNeedsTheRightUp) {
+  const auto rendered = BoxScene(0.0, 0.0);
+  Segmenter::Options o;
+  o.up_C = Eigen::Vector3d(1, 0, 0);  // sideways: the table is 90° off
+  ExpectThrowWith<NotFoundError>([&] { Segmenter(o).Run(rendered.cloud_C); }, {"no table", "max_tilt_deg = 60"});
+}
+
+TEST(Segmenter, OptionsAreValidatedWithFieldValueAndRule) {
+  Segmenter::Options o;
+  o.voxel_leaf_m = -0.1;
+  ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; }, {"Segmenter::Options::voxel_leaf_m = -0.1", "must be > 0"});
+  o = {};
+  o.min_plane_fraction = 2;
+  ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; }, {"min_plane_fraction", "(0, 1]"});
+  ExpectThrowWith<InvalidArgument>([] { Segmenter().Run(PointCloud{}); }, {"empty"});
+}
+
+TEST(FarthestPointSample, SpreadsOverALineEvenly) {
+  Eigen::Matrix3Xf line = Eigen::Matrix3Xf::Zero(3, 101);
+  for (int i = 0; i <= 100; ++i) line(0, i) = static_cast<float>(i);
+  const auto idx = FarthestPointSample(line, 3);
+  ASSERT_EQ(idx.size(), 3u);
+  std::vector<int> sorted = idx;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(sorted, (std::vector<int>{0, 50, 100}));
+  EXPECT_EQ(FarthestPointSample(line, 500).size(), 101u);
+}
+
+/// Real table-top captures beside the checkout: a plane and one object of plausible size.
+class RealScenes : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RealScenes, FindATableAndAnObjectOfPlausibleSize) {
+  const auto dir = testing::SharedData();
+  if (dir.empty()) GTEST_SKIP() << "../shared/data not present: real-scene test skipped";
+  const auto input = io::ReadCloud(dir / "scenes" / GetParam());
+  const SegmentedScene s = Segmenter().Run(input.cloud);
+  EXPECT_LT(s.planes[static_cast<std::size_t>(s.chosen_plane)].tilt_deg, 60.0);
+  EXPECT_GT(s.object_W.size(), 500);
+  EXPECT_EQ(s.reduced_W.size(), 100);
+  const Eigen::Vector3d e = s.extent_W();
+  EXPECT_TRUE((e.array() > 0.02).all() && (e.array() < 0.7).all()) << e.transpose();
+}
+
+INSTANTIATE_TEST_SUITE_P(SharedData, RealScenes,
+                         ::testing::Values("mosd_test45.pcd", "pcl_grabber_frame_20121214T142255.814212.pcd"));
+
+}  // namespace
+}  // namespace vhgrasp::perception
