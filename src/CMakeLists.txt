@@ -1,4 +1,5 @@
 add_library(vhgrasp SHARED
+  core/convex_hull_2d.cpp
   core/error.cpp
   core/point_cloud.cpp
   core/random.cpp

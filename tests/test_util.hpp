@@ -18,7 +18,8 @@ void ExpectThrowWith(Fn&& fn, std::initializer_list<std::string> fragments) {
     ADD_FAILURE() << "expected an exception, none was thrown";
   } catch (const E& e) {
     const std::string what = e.what();
-    for (const auto& f : fragments) EXPECT_NE(what.find(f), std::string::npos) << "'" << f << "' not in: " << what;
+    for (const auto& f : fragments)
+      EXPECT_NE(what.find(f), std::string::npos) << "'" << f << "' not in: " << what;
   } catch (const std::exception& e) {
     ADD_FAILURE() << "wrong exception type: " << e.what();
   }
@@ -29,8 +30,9 @@ class TempDir {
  public:
   TempDir() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = std::filesystem::temp_directory_path() /
-            ("vhgrasp_test_" + std::string(info ? info->name() : "x") + "_" + std::to_string(std::random_device{}()));
+    path_ =
+        std::filesystem::temp_directory_path() / ("vhgrasp_test_" + std::string(info ? info->name() : "x") +
+                                                  "_" + std::to_string(std::random_device{}()));
     std::filesystem::create_directories(path_);
   }
   ~TempDir() {

@@ -16,11 +16,11 @@ namespace vhgrasp::cli {
 /// Exit codes of every tool (design §7).
 enum ExitCode : int {
   kSuccess = 0,
-  kUsage = 1,         ///< bad command line or option value
-  kBadInput = 2,      ///< unreadable or invalid input file
-  kNoObject = 3,      ///< no object found
-  kNoGrasp = 4,       ///< no feasible grasp
-  kInternal = 70,     ///< a bug: please report it with the command line
+  kUsage = 1,      ///< bad command line or option value
+  kBadInput = 2,   ///< unreadable or invalid input file
+  kNoObject = 3,   ///< no object found
+  kNoGrasp = 4,    ///< no feasible grasp
+  kInternal = 70,  ///< a bug: please report it with the command line
 };
 
 /// Parses the command line; returns an exit code when the tool should stop (help printed or a usage error).
@@ -54,18 +54,18 @@ inline int Guard(const char* tool, int not_found_code, const std::function<int()
   }
 }
 
-inline nlohmann::json ToJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+inline nlohmann::ordered_json ToJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 /// A transform as a nested 4×4 array of rows (design §2).
-inline nlohmann::json ToJson(const Eigen::Isometry3d& T) {
-  nlohmann::json rows = nlohmann::json::array();
+inline nlohmann::ordered_json ToJson(const Eigen::Isometry3d& T) {
+  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
   const Eigen::Matrix4d m = T.matrix();
   for (int r = 0; r < 4; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
   return rows;
 }
 
-inline nlohmann::json ToJson(const Timings& timings) {
-  nlohmann::json out = nlohmann::json::object();
+inline nlohmann::ordered_json ToJson(const Timings& timings) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::object();
   for (const auto& [name, ms] : timings.entries()) out[name] = ms;
   return out;
 }

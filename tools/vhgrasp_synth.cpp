@@ -1,4 +1,5 @@
-// vhgrasp-synth: renders the analytic sample table-top scene (a box and a cylinder) with a pinhole depth camera.
+// vhgrasp-synth: renders the analytic sample table-top scene (a box and a cylinder) with a pinhole depth
+// camera.
 
 #include <iomanip>
 #include <iostream>
@@ -9,7 +10,8 @@
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "vhgrasp-synth: renders the sample scene (a 1.6 x 1.2 m table on a floor, a wall behind it, a 6 x 8 x 12 cm "
+      "vhgrasp-synth: renders the sample scene (a 1.6 x 1.2 m table on a floor, a wall behind it, a 6 x 8 x "
+      "12 cm "
       "box and a cylinder, r 3.5 cm, h 11 cm, on it) with a pinhole depth camera and writes the cloud in the "
       "camera's optical frame (VIEWPOINT at the origin).\nExit codes: 0 ok, 1 usage, 2 cannot write."};
   std::string out_path;
@@ -18,14 +20,16 @@ int main(int argc, char** argv) {
   std::optional<Eigen::Vector3d> position;
   std::optional<Eigen::Vector3d> look_at;
   app.add_option("--out", out_path, "output cloud (.pcd or .ply)")->required();
-  app.add_option("--encoding", encoding, "PCD encoding: ascii, binary, binary_compressed")->capture_default_str();
+  app.add_option("--encoding", encoding, "PCD encoding: ascii, binary, binary_compressed")
+      ->capture_default_str();
   app.add_option("--width", r.camera.width, "image width [px]")->capture_default_str();
   app.add_option("--height", r.camera.height, "image height [px]")->capture_default_str();
   app.add_option("--fx", r.camera.fx, "focal length x [px]")->capture_default_str();
   app.add_option("--fy", r.camera.fy, "focal length y [px]")->capture_default_str();
   app.add_option("--cx", r.camera.cx, "principal point x [px]")->capture_default_str();
   app.add_option("--cy", r.camera.cy, "principal point y [px]")->capture_default_str();
-  vhgrasp::cli::AddVector3(app, "--camera_position_W", position, "camera position in the world frame [m] (default -0.8 0 0.6)");
+  vhgrasp::cli::AddVector3(app, "--camera_position_W", position,
+                           "camera position in the world frame [m] (default -0.8 0 0.6)");
   vhgrasp::cli::AddVector3(app, "--look_at_W", look_at, "point the camera looks at [m] (default 0 0 0.05)");
   app.add_option("--depth_noise_m", r.depth_noise_m, "Gaussian depth noise, standard deviation [m]")
       ->capture_default_str();

@@ -3,6 +3,7 @@
 /// Umbrella header: every public vhgrasp header.
 
 #include "vhgrasp/core/contact.hpp"
+#include "vhgrasp/core/convex_hull_2d.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/grasp.hpp"
 #include "vhgrasp/core/point_cloud.hpp"

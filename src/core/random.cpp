@@ -20,7 +20,8 @@ std::uint64_t Rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); 
 }  // namespace
 
 Rng::Rng(std::uint64_t seed, std::uint64_t stream) {
-  // Mix the stream index through SplitMix64 first so that neighbouring (seed, stream) pairs give unrelated states.
+  // Mix the stream index through SplitMix64 first so that neighbouring (seed, stream) pairs give unrelated
+  // states.
   std::uint64_t mixer = stream;
   std::uint64_t state = seed ^ SplitMix64(mixer);
   for (auto& word : s_) word = SplitMix64(state);
@@ -84,7 +85,8 @@ Eigen::Quaterniond Rng::UniformRotation() {
   const double u3 = Uniform(0.0, 2.0 * std::numbers::pi);
   const double a = std::sqrt(1.0 - u1);
   const double b = std::sqrt(u1);
-  return Eigen::Quaterniond(a * std::sin(u2), a * std::cos(u2), b * std::sin(u3), b * std::cos(u3)).normalized();
+  return Eigen::Quaterniond(a * std::sin(u2), a * std::cos(u2), b * std::sin(u3), b * std::cos(u3))
+      .normalized();
 }
 
 }  // namespace vhgrasp

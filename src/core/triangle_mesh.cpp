@@ -11,8 +11,9 @@ void TriangleMesh::Validate() const {
     for (int k = 0; k < 3; ++k) {
       const int v = faces(k, f);
       if (v < 0 || v >= vertices.cols()) {
-        throw InvalidArgument("TriangleMesh: face " + std::to_string(f) + " names vertex " + std::to_string(v) +
-                              "; must be in [0, " + std::to_string(vertices.cols()) + ")");
+        throw InvalidArgument("TriangleMesh: face " + std::to_string(f) + " names vertex " +
+                              std::to_string(v) + "; must be in [0, " + std::to_string(vertices.cols()) +
+                              ")");
       }
     }
   }

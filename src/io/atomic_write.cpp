@@ -16,7 +16,8 @@ void WriteFileAtomically(const std::filesystem::path& target,
   if (target.filename().empty()) throw IoError(target, "not a file name");
   const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::error_code ec;
-  if (!fs::is_directory(folder, ec)) throw IoError(target, "cannot write: folder '" + folder.string() + "' does not exist");
+  if (!fs::is_directory(folder, ec))
+    throw IoError(target, "cannot write: folder '" + folder.string() + "' does not exist");
 
   // Same folder as the target, so the final rename stays on one file system and is atomic.
   static std::atomic<unsigned> counter{0};

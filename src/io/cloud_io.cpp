@@ -43,7 +43,8 @@ PcdEncoding ParsePcdEncoding(std::string_view text) {
   for (auto e : {PcdEncoding::kAscii, PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed}) {
     if (text == ToString(e)) return e;
   }
-  throw InvalidArgument("PCD encoding '" + std::string(text) + "': expected ascii, binary or binary_compressed");
+  throw InvalidArgument("PCD encoding '" + std::string(text) +
+                        "': expected ascii, binary or binary_compressed");
 }
 
 namespace {
@@ -83,19 +84,22 @@ void CheckAsciiRows(const fs::path& path, std::istream& in, std::size_t rows, st
     }
     for (std::size_t k = 0; k < tokens.size(); ++k) {
       if (!ParseDouble(tokens[k])) {
-        throw FormatError(path, LineWhere(line_number) + ", column " + std::to_string(k + 1) + " (" + names[k] + ")",
-                          "expected a number, found " + Quoted(tokens[k]));
+        throw FormatError(
+            path, LineWhere(line_number) + ", column " + std::to_string(k + 1) + " (" + names[k] + ")",
+            "expected a number, found " + Quoted(tokens[k]));
       }
     }
     ++row;
   }
   if (row < rows) {
-    throw FormatError(path, LineWhere(line_number + 1),
-                      "truncated data: expected " + std::to_string(rows) + " points, found " + std::to_string(row));
+    throw FormatError(
+        path, LineWhere(line_number + 1),
+        "truncated data: expected " + std::to_string(rows) + " points, found " + std::to_string(row));
   }
 }
 
-// --- PCD -------------------------------------------------------------------------------------------------------
+// --- PCD
+// -------------------------------------------------------------------------------------------------------
 
 /// Validates a PCD header and the size of its data, so that every defect gets a message naming the place
 /// before PCL (whose own diagnostics go to the console) reads the file.
@@ -104,7 +108,7 @@ void ValidatePcd(const fs::path& path) {
   const auto file_size = static_cast<std::uintmax_t>(fs::file_size(path));
   std::map<std::string, std::vector<std::string>> header;
   std::map<std::string, std::size_t> header_line;
-  static const std::vector<std::string> kKeys = {"VERSION", "FIELDS", "SIZE",   "TYPE", "COUNT",
+  static const std::vector<std::string> kKeys = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
                                                  "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
   std::string line;
   std::size_t line_number = 0;
@@ -116,7 +120,8 @@ void ValidatePcd(const fs::path& path) {
     if (std::find(kKeys.begin(), kKeys.end(), key) == kKeys.end()) {
       throw FormatError(path, LineWhere(line_number),
                         "expected a PCD header keyword (VERSION, FIELDS, SIZE, TYPE, COUNT, WIDTH, HEIGHT, "
-                        "VIEWPOINT, POINTS, DATA), found " + Quoted(tokens[0]));
+                        "VIEWPOINT, POINTS, DATA), found " +
+                            Quoted(tokens[0]));
     }
     header[key] = std::vector<std::string>(tokens.begin() + 1, tokens.end());
     header_line[key] = line_number;
@@ -145,27 +150,29 @@ void ValidatePcd(const fs::path& path) {
     const auto count = ParseCount(header["COUNT"][k]);
     const std::string& type = header["TYPE"][k];
     if (!size || (*size != 1 && *size != 2 && *size != 4 && *size != 8)) {
-      throw FormatError(path, where("SIZE"), "field " + fields[k] + ": expected 1, 2, 4 or 8, found " +
-                                                 Quoted(header["SIZE"][k]));
+      throw FormatError(path, where("SIZE"),
+                        "field " + fields[k] + ": expected 1, 2, 4 or 8, found " + Quoted(header["SIZE"][k]));
     }
     if (type != "F" && type != "I" && type != "U") {
-      throw FormatError(path, where("TYPE"), "field " + fields[k] + ": expected F, I or U, found " + Quoted(type));
+      throw FormatError(path, where("TYPE"),
+                        "field " + fields[k] + ": expected F, I or U, found " + Quoted(type));
     }
     if (!count || *count < 1) {
-      throw FormatError(path, where("COUNT"), "field " + fields[k] + ": expected a count >= 1, found " +
-                                                  Quoted(header["COUNT"][k]));
+      throw FormatError(
+          path, where("COUNT"),
+          "field " + fields[k] + ": expected a count >= 1, found " + Quoted(header["COUNT"][k]));
     }
     point_bytes += static_cast<std::size_t>(*size * *count);
     for (long long c = 0; c < *count; ++c) value_names.push_back(fields[k]);
   }
   for (const char* axis : {"x", "y", "z"}) {
     if (std::find(fields.begin(), fields.end(), axis) == fields.end()) {
-      throw FormatError(path, where("FIELDS"), std::string("missing the field '") + axis + "' (found fields: " +
-                                                   [&] {
-                                                     std::string s;
-                                                     for (const auto& f : fields) s += (s.empty() ? "" : " ") + f;
-                                                     return s;
-                                                   }() + ")");
+      throw FormatError(
+          path, where("FIELDS"), std::string("missing the field '") + axis + "' (found fields: " + [&] {
+            std::string s;
+            for (const auto& f : fields) s += (s.empty() ? "" : " ") + f;
+            return s;
+          }() + ")");
     }
   }
   const auto single = [&](const char* key) -> long long {
@@ -187,7 +194,8 @@ void ValidatePcd(const fs::path& path) {
   }
   if (header.count("VIEWPOINT")) {
     const auto& v = header["VIEWPOINT"];
-    if (v.size() != 7 || std::any_of(v.begin(), v.end(), [](const std::string& t) { return !ParseDouble(t); })) {
+    if (v.size() != 7 ||
+        std::any_of(v.begin(), v.end(), [](const std::string& t) { return !ParseDouble(t); })) {
       throw FormatError(path, where("VIEWPOINT"), "expected 7 numbers (tx ty tz qw qx qy qz)");
     }
   }
@@ -204,8 +212,8 @@ void ValidatePcd(const fs::path& path) {
     if (available < needed) {
       throw FormatError(path, "byte " + std::to_string(data_start),
                         "truncated binary data: expected " + std::to_string(needed) + " bytes (" +
-                            std::to_string(points) + " points × " + std::to_string(point_bytes) + "), found " +
-                            std::to_string(available));
+                            std::to_string(points) + " points × " + std::to_string(point_bytes) +
+                            "), found " + std::to_string(available));
     }
   } else if (encoding == "binary_compressed") {
     std::uint32_t sizes[2] = {0, 0};
@@ -230,13 +238,14 @@ void ValidatePcd(const fs::path& path) {
   }
 }
 
-// --- PLY -------------------------------------------------------------------------------------------------------
+// --- PLY
+// -------------------------------------------------------------------------------------------------------
 
 std::size_t PlyTypeSize(const std::string& type) {
   static const std::map<std::string, std::size_t> kSizes = {
-      {"char", 1},   {"uchar", 1},  {"int8", 1},  {"uint8", 1},   {"short", 2},   {"ushort", 2},
-      {"int16", 2},  {"uint16", 2}, {"int", 4},   {"uint", 4},    {"int32", 4},   {"uint32", 4},
-      {"float", 4},  {"float32", 4}, {"double", 8}, {"float64", 8}};
+      {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
+      {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
+      {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
   const auto it = kSizes.find(type);
   return it == kSizes.end() ? 0 : it->second;
 }
@@ -279,7 +288,9 @@ void ValidatePly(const fs::path& path) {
       in_vertex = tokens.size() == 3 && tokens[1] == "vertex";
       if (in_vertex) {
         const auto n = ParseCount(tokens[2]);
-        if (!n) throw FormatError(path, LineWhere(line_number), "expected a vertex count, found " + Quoted(tokens[2]));
+        if (!n)
+          throw FormatError(path, LineWhere(line_number),
+                            "expected a vertex count, found " + Quoted(tokens[2]));
         vertices = *n;
       } else if (vertices < 0) {
         vertex_first = false;
@@ -292,7 +303,8 @@ void ValidatePly(const fs::path& path) {
         vertex_bytes += PlyTypeSize(std::string(tokens[1]));
         names.emplace_back(tokens[2]);
       } else {
-        throw FormatError(path, LineWhere(line_number), "expected 'property TYPE NAME', found " + Quoted(line));
+        throw FormatError(path, LineWhere(line_number),
+                          "expected 'property TYPE NAME', found " + Quoted(line));
       }
     }
   }
@@ -345,7 +357,8 @@ CloudReadResult Convert(const fs::path& path, const pcl::PCLPointCloud2& blob, c
                         const Eigen::Quaternionf& orientation) {
   const auto floating = [&](const char* name) -> const pcl::PCLPointField* {
     const pcl::PCLPointField* f = FindField(blob, name);
-    if (f != nullptr && f->datatype != pcl::PCLPointField::FLOAT32 && f->datatype != pcl::PCLPointField::FLOAT64) {
+    if (f != nullptr && f->datatype != pcl::PCLPointField::FLOAT32 &&
+        f->datatype != pcl::PCLPointField::FLOAT64) {
       throw FormatError(path, std::string("field ") + name, "expected a float32 or float64 field");
     }
     return f;
@@ -381,15 +394,16 @@ CloudReadResult Convert(const fs::path& path, const pcl::PCLPointCloud2& blob, c
     if (rgb) {
       std::uint32_t packed = 0;
       std::memcpy(&packed, blob.data.data() + i * blob.point_step + rgb->offset, 4);
-      cloud.colors.col(kept) << static_cast<std::uint8_t>(packed >> 16), static_cast<std::uint8_t>(packed >> 8),
-          static_cast<std::uint8_t>(packed);
+      cloud.colors.col(kept) << static_cast<std::uint8_t>(packed >> 16),
+          static_cast<std::uint8_t>(packed >> 8), static_cast<std::uint8_t>(packed);
     }
     ++kept;
   }
   result.dropped_non_finite = count - static_cast<std::size_t>(kept);
   if (kept == 0) {
-    throw FormatError(path, "", "no finite point: all " + std::to_string(count) +
-                                    " points have a NaN or infinite coordinate" + (normals ? " or normal" : ""));
+    throw FormatError(path, "",
+                      "no finite point: all " + std::to_string(count) +
+                          " points have a NaN or infinite coordinate" + (normals ? " or normal" : ""));
   }
   cloud.points.conservativeResize(3, kept);
   if (normals) cloud.normals.conservativeResize(3, kept);
@@ -430,7 +444,8 @@ pcl::PCLPointCloud2 ToBlob(const PointCloud& cloud) {
     }
     if (cloud.has_colors()) {
       const std::uint32_t packed = (std::uint32_t{cloud.colors(0, i)} << 16) |
-                                   (std::uint32_t{cloud.colors(1, i)} << 8) | std::uint32_t{cloud.colors(2, i)};
+                                   (std::uint32_t{cloud.colors(1, i)} << 8) |
+                                   std::uint32_t{cloud.colors(2, i)};
       std::memcpy(&values[m++], &packed, 4);
     }
     std::memcpy(out, values, 4 * static_cast<std::size_t>(m));

@@ -28,7 +28,8 @@ std::vector<std::string_view> SplitCommas(std::string_view line) {
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = line.find(',', start);
-    cells.push_back(Trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
+    cells.push_back(
+        Trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
@@ -84,20 +85,22 @@ std::vector<Contact> ReadContacts(const fs::path& path) {
     if (columns == 6) {
       const Eigen::Vector3d n(values[3], values[4], values[5]);
       if (std::abs(n.norm() - 1.0) > 0.01) {
-        throw FormatError(path, LineWhere(line_number) + ", columns 4-6 (nx,ny,nz)",
-                          "expected a unit normal (length 1 ± 0.01), found length " + std::to_string(n.norm()));
+        throw FormatError(
+            path, LineWhere(line_number) + ", columns 4-6 (nx,ny,nz)",
+            "expected a unit normal (length 1 ± 0.01), found length " + std::to_string(n.norm()));
       }
       contact.normal = n.normalized();
     }
     contacts.push_back(std::move(contact));
   }
-  if (columns == 0) throw FormatError(path, "", "file is empty: expected the header 'x,y,z' or 'x,y,z,nx,ny,nz'");
+  if (columns == 0)
+    throw FormatError(path, "", "file is empty: expected the header 'x,y,z' or 'x,y,z,nx,ny,nz'");
   return contacts;
 }
 
 void WriteContacts(const fs::path& path, const std::vector<Contact>& contacts) {
-  const bool normals =
-      !contacts.empty() && std::all_of(contacts.begin(), contacts.end(), [](const Contact& c) { return c.normal; });
+  const bool normals = !contacts.empty() && std::all_of(contacts.begin(), contacts.end(),
+                                                        [](const Contact& c) { return c.normal; });
   WriteFileAtomically(path, [&](const fs::path& temporary) {
     std::ofstream out(temporary);
     if (!out) throw IoError(temporary, "cannot open for writing");

@@ -1,10 +1,10 @@
 #include "vhgrasp/io/mesh_io.hpp"
 
-#include <assimp/Exporter.hpp>
-#include <assimp/Importer.hpp>
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
 
 #include <algorithm>
 #include <array>
@@ -23,8 +23,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void AppendNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& parent, std::vector<Eigen::Vector3f>& vertices,
-                std::vector<Eigen::Vector3i>& faces) {
+void AppendNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& parent,
+                std::vector<Eigen::Vector3f>& vertices, std::vector<Eigen::Vector3i>& faces) {
   const aiMatrix4x4 transform = parent * node.mTransformation;
   for (unsigned m = 0; m < node.mNumMeshes; ++m) {
     const aiMesh& mesh = *scene.mMeshes[node.mMeshes[m]];
@@ -41,7 +41,8 @@ void AppendNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& par
                          base + static_cast<int>(face.mIndices[2]));
     }
   }
-  for (unsigned c = 0; c < node.mNumChildren; ++c) AppendNode(scene, *node.mChildren[c], transform, vertices, faces);
+  for (unsigned c = 0; c < node.mNumChildren; ++c)
+    AppendNode(scene, *node.mChildren[c], transform, vertices, faces);
 }
 
 /// Viridis colour map (matplotlib's, sampled at 9 points) at t in [0, 1].
@@ -83,12 +84,14 @@ TriangleMesh ReadMesh(const fs::path& path) {
   std::vector<Eigen::Vector3i> faces;
   AppendNode(*scene, *scene->mRootNode, aiMatrix4x4(), vertices, faces);
   if (faces.empty()) {
-    throw FormatError(path, "", "the mesh has no triangle faces (" + std::to_string(vertices.size()) + " vertices, " +
-                                    std::to_string(scene->mNumMeshes) + " meshes)");
+    throw FormatError(path, "",
+                      "the mesh has no triangle faces (" + std::to_string(vertices.size()) + " vertices, " +
+                          std::to_string(scene->mNumMeshes) + " meshes)");
   }
   TriangleMesh mesh;
   mesh.vertices.resize(3, static_cast<Eigen::Index>(vertices.size()));
-  for (std::size_t i = 0; i < vertices.size(); ++i) mesh.vertices.col(static_cast<Eigen::Index>(i)) = vertices[i];
+  for (std::size_t i = 0; i < vertices.size(); ++i)
+    mesh.vertices.col(static_cast<Eigen::Index>(i)) = vertices[i];
   mesh.faces.resize(3, static_cast<Eigen::Index>(faces.size()));
   for (std::size_t i = 0; i < faces.size(); ++i) mesh.faces.col(static_cast<Eigen::Index>(i)) = faces[i];
   for (Eigen::Index i = 0; i < mesh.vertices.cols(); ++i) {
@@ -150,7 +153,8 @@ void SceneExport::AddMeshColoredByScalar(const std::string& name, const Triangle
   Item item{name, mesh.vertices, mesh.faces, Eigen::Matrix4Xf(4, mesh.num_vertices())};
   const float lo = mesh.vertex_scalar.minCoeff();
   const float span = std::max(mesh.vertex_scalar.maxCoeff() - lo, 1e-12F);
-  for (Eigen::Index v = 0; v < mesh.num_vertices(); ++v) item.colors.col(v) = Viridis((mesh.vertex_scalar(v) - lo) / span);
+  for (Eigen::Index v = 0; v < mesh.num_vertices(); ++v)
+    item.colors.col(v) = Viridis((mesh.vertex_scalar(v) - lo) / span);
   items_.push_back(std::move(item));
 }
 
@@ -164,7 +168,8 @@ void SceneExport::AddPoints(const std::string& name, const PointCloud& cloud, co
 }
 
 void SceneExport::WriteGlb(const fs::path& path) const {
-  if (items_.empty()) throw InvalidArgument("SceneExport::WriteGlb: " + path.string() + ": nothing to export");
+  if (items_.empty())
+    throw InvalidArgument("SceneExport::WriteGlb: " + path.string() + ": nothing to export");
   // aiScene's destructor frees every array below.
   auto scene = std::make_unique<aiScene>();
   const auto n = static_cast<unsigned>(items_.size());
@@ -194,7 +199,8 @@ void SceneExport::WriteGlb(const fs::path& path) const {
     mesh->mColors[0] = new aiColor4D[nv];
     for (unsigned v = 0; v < nv; ++v) {
       mesh->mVertices[v] = aiVector3D(item.vertices(0, v), item.vertices(1, v), item.vertices(2, v));
-      mesh->mColors[0][v] = aiColor4D(item.colors(0, v), item.colors(1, v), item.colors(2, v), item.colors(3, v));
+      mesh->mColors[0][v] =
+          aiColor4D(item.colors(0, v), item.colors(1, v), item.colors(2, v), item.colors(3, v));
     }
     const bool points = item.faces.cols() == 0;
     const unsigned nf = points ? nv : static_cast<unsigned>(item.faces.cols());

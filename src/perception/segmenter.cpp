@@ -1,8 +1,8 @@
 #include "vhgrasp/perception/segmenter.hpp"
 
 #include <pcl/ModelCoefficients.h>
-#include <pcl/common/common.h>
 #include <pcl/PointIndices.h>
+#include <pcl/common/common.h>
 #include <pcl/features/normal_3d.h>
 #include <pcl/filters/extract_indices.h>
 #include <pcl/filters/statistical_outlier_removal.h>
@@ -13,9 +13,7 @@
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
-#include <pcl/segmentation/extract_polygonal_prism_data.h>
 #include <pcl/segmentation/sac_segmentation.h>
-#include <pcl/surface/convex_hull.h>
 #include <pcl/surface/mls.h>
 
 #include <algorithm>
@@ -26,6 +24,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "vhgrasp/core/convex_hull_2d.hpp"
 #include "vhgrasp/core/error.hpp"
 
 namespace vhgrasp::perception {
@@ -69,13 +68,13 @@ Cloud::Ptr Downsample(const Cloud::Ptr& cloud, double leaf, double& used_leaf) {
   return out;
 }
 
-/// The largest connected patch of a plane's inliers: RANSAC's inliers include every surface that crosses the
-/// plane (the foot of a wall, a shelf at table height), which would stretch the table's footprint. Inliers are
-/// binned into square cells of side cell_m in the plane and 8-connected cells flood-filled.
-pcl::Indices LargestPatch(const Cloud& cloud, const pcl::Indices& inliers, const Eigen::Vector4d& plane, double cell_m) {
-  const Eigen::Vector3d n = plane.head<3>();
-  const Eigen::Vector3d u = n.unitOrthogonal();
-  const Eigen::Vector3d v = n.cross(u);
+/// The footprint of the largest connected patch of a plane's inliers, in plane coordinates (p·u, p·v):
+/// RANSAC's inliers include every surface that crosses the plane (the foot of a wall, a shelf at table
+/// height), which would stretch the table's footprint. Inliers are binned into square cells of side cell_m in
+/// the plane and 8-connected cells flood-filled.
+std::vector<Eigen::Vector2d> LargestPatchHull(const Cloud& cloud, const pcl::Indices& inliers,
+                                              const Eigen::Vector3d& u, const Eigen::Vector3d& v,
+                                              double cell_m) {
   std::vector<std::pair<std::int64_t, std::int64_t>> cell_of(inliers.size());
   std::map<std::pair<std::int64_t, std::int64_t>, int> label;  // ordered: deterministic traversal
   for (std::size_t i = 0; i < inliers.size(); ++i) {
@@ -109,11 +108,19 @@ pcl::Indices LargestPatch(const Cloud& cloud, const pcl::Indices& inliers, const
   for (const auto& c : cell_of) ++component_points[static_cast<std::size_t>(label[c])];
   const auto largest = static_cast<int>(std::max_element(component_points.begin(), component_points.end()) -
                                         component_points.begin());
-  pcl::Indices patch;
-  for (std::size_t i = 0; i < inliers.size(); ++i) {
-    if (label[cell_of[i]] == largest) patch.push_back(inliers[i]);
+  // The footprint is the convex hull of the patch's cells (their corners), so the table hidden under and
+  // behind the objects counts as table.
+  std::vector<Eigen::Vector2d> corners;
+  for (const auto& [cell, id] : label) {
+    if (id != largest) continue;
+    for (int du = 0; du <= 1; ++du) {
+      for (int dv = 0; dv <= 1; ++dv) {
+        corners.emplace_back(static_cast<double>(cell.first + du) * cell_m,
+                             static_cast<double>(cell.second + dv) * cell_m);
+      }
+    }
   }
-  return patch;
+  return ConvexHull2D(std::move(corners));
 }
 
 std::string Fixed(double v, int digits) {
@@ -164,8 +171,8 @@ void Segmenter::Options::Validate() const {
                           "; must be in (0, 1]");
   }
   if (!(parallel_tolerance_deg >= 0.0)) {
-    throw InvalidArgument("Segmenter::Options::parallel_tolerance_deg = " + std::to_string(parallel_tolerance_deg) +
-                          "; must be >= 0");
+    throw InvalidArgument("Segmenter::Options::parallel_tolerance_deg = " +
+                          std::to_string(parallel_tolerance_deg) + "; must be >= 0");
   }
   if (!(smoothing_radius_m >= 0.0)) {
     throw InvalidArgument("Segmenter::Options::smoothing_radius_m = " + std::to_string(smoothing_radius_m) +
@@ -179,7 +186,8 @@ void Segmenter::Options::Validate() const {
     throw InvalidArgument("Segmenter::Options::max_height_m = " + std::to_string(max_height_m) +
                           "; must be > plane_distance_m (" + std::to_string(plane_distance_m) + ")");
   }
-  if (up_C && !(up_C->norm() > 1e-9)) throw InvalidArgument("Segmenter::Options::up_C is zero; must be a direction");
+  if (up_C && !(up_C->norm() > 1e-9))
+    throw InvalidArgument("Segmenter::Options::up_C is zero; must be a direction");
   if (crop_box_C && crop_box_C->isEmpty()) throw InvalidArgument("Segmenter::Options::crop_box_C is empty");
 }
 
@@ -211,8 +219,7 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
   if (scene_C.empty()) throw InvalidArgument("Segmenter::Run: the scene cloud is empty");
   SegmentedScene out;
   const Eigen::Vector3f sensor = scene_C.sensor_origin;
-  const Eigen::Vector3d up =
-      (o.up_C ? *o.up_C : Eigen::Vector3d(0, -1, 0)).normalized();
+  const Eigen::Vector3d up = (o.up_C ? *o.up_C : Eigen::Vector3d(0, -1, 0)).normalized();
 
   // 1. Finite points, crop box, range.
   std::vector<int> kept;
@@ -236,7 +243,8 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
   if (kept.empty()) {
     throw NotFoundError("S1", "no point left after dropping non-finite points and cropping (" +
                                   std::to_string(scene_C.size()) + " points in, range limit " +
-                                  Fixed(o.max_range_m, 2) + " m" + (o.crop_box_C ? ", crop box set" : "") + ")");
+                                  Fixed(o.max_range_m, 2) + " m" + (o.crop_box_C ? ", crop box set" : "") +
+                                  ")");
   }
 
   // 2. Downsampled copy for planes and clusters.
@@ -246,7 +254,8 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
     double leaf = 0.0;
     ds = Downsample(ToPcl(scene_C.points, kept), o.voxel_leaf_m, leaf);
     if (leaf != o.voxel_leaf_m) {
-      out.notes.push_back("voxel leaf enlarged to " + Fixed(leaf * 1000, 1) + " mm: the cloud spans too much space");
+      out.notes.push_back("voxel leaf enlarged to " + Fixed(leaf * 1000, 1) +
+                          " mm: the cloud spans too much space");
     }
     out.counts.emplace_back("downsampled", ds->size());
   }
@@ -267,8 +276,8 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
     auto remaining = std::make_shared<pcl::Indices>(ds->size());
     for (std::size_t i = 0; i < ds->size(); ++i) (*remaining)[i] = static_cast<pcl::index_t>(i);
     for (int k = 0; k < o.max_planes && remaining->size() >= min_inliers; ++k) {
-      // RANSAC hypotheses are scored on an evenly strided subset (cost ∝ points × iterations); the inliers are
-      // then taken from every remaining point.
+      // RANSAC hypotheses are scored on an evenly strided subset (cost ∝ points × iterations); the inliers
+      // are then taken from every remaining point.
       const std::size_t stride = (remaining->size() + kPlaneSamplePoints - 1) / kPlaneSamplePoints;
       auto subset = std::make_shared<pcl::Indices>();
       for (std::size_t i = 0; i < remaining->size(); i += stride) subset->push_back((*remaining)[i]);
@@ -306,7 +315,8 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
   }
   if (out.planes.empty()) {
     throw NotFoundError("S1", "RANSAC found no plane with at least " + Fixed(o.min_plane_fraction * 100, 1) +
-                                  " % of the " + std::to_string(ds->size()) + " downsampled points (inlier distance " +
+                                  " % of the " + std::to_string(ds->size()) +
+                                  " downsampled points (inlier distance " +
                                   Fixed(o.plane_distance_m * 1000, 1) + " mm)");
   }
 
@@ -317,36 +327,20 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
     for (std::size_t k = 0; k < out.planes.size(); ++k) {
       PlaneCandidate& plane = out.planes[k];
       if (plane.tilt_deg > o.max_tilt_deg) continue;
-      auto inliers = std::make_shared<Cloud>();
-      pcl::copyPointCloud(*ds, LargestPatch(*ds, plane_inliers[k].indices, plane.coefficients,
-                                            o.cluster_tolerance_m),
-                          *inliers);
-      // Project the inliers onto the plane before taking their 2-D hull.
-      for (auto& p : *inliers) {
-        const Eigen::Vector3d q = p.getVector3fMap().cast<double>();
-        p.getVector3fMap() = (q - SignedDistance(plane.coefficients, p.getVector3fMap()) * plane.coefficients.head<3>())
-                                 .cast<float>();
-      }
-      pcl::ConvexHull<pcl::PointXYZ> hull;
-      hull.setDimension(2);
-      hull.setInputCloud(inliers);
-      auto hull_points = std::make_shared<Cloud>();
-      hull.reconstruct(*hull_points);
-      if (hull_points->size() < 3) continue;
-      pcl::ExtractPolygonalPrismData<pcl::PointXYZ> prism;
-      prism.setInputCloud(ds);
-      prism.setInputPlanarHull(hull_points);
-      prism.setViewPoint(sensor.x(), sensor.y(), sensor.z());
-      prism.setHeightLimits(o.plane_distance_m, o.max_height_m);
-      prism.segment(above[k]);
-      // The prism refits the plane from the hull; keep only points above *our* plane by our sign.
+      const Eigen::Vector3d n = plane.coefficients.head<3>();
+      const Eigen::Vector3d u = n.unitOrthogonal();
+      const Eigen::Vector3d v = n.cross(u);
+      const auto footprint = LargestPatchHull(*ds, plane_inliers[k].indices, u, v, o.cluster_tolerance_m);
       auto& idx = above[k].indices;
-      idx.erase(std::remove_if(idx.begin(), idx.end(),
-                               [&](pcl::index_t i) {
-                                 const double h = SignedDistance(plane.coefficients, (*ds)[i].getVector3fMap());
-                                 return !(h > o.plane_distance_m && h <= o.max_height_m);
-                               }),
-                idx.end());
+      for (std::size_t i = 0; i < ds->size(); ++i) {
+        const Eigen::Vector3f p = (*ds)[i].getVector3fMap();
+        const double h = SignedDistance(plane.coefficients, p);
+        if (!(h > o.plane_distance_m && h <= o.max_height_m)) continue;
+        const Eigen::Vector3d q = p.cast<double>();
+        if (InsideConvexPolygon(footprint, Eigen::Vector2d(q.dot(u), q.dot(v)))) {
+          idx.push_back(static_cast<pcl::index_t>(i));
+        }
+      }
       plane.points_above = idx.size();
     }
   }
@@ -361,27 +355,29 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
     }
     for (std::size_t k = 0; k < out.planes.size(); ++k) {
       const auto& p = out.planes[k];
-      if (p.tilt_deg > o.max_tilt_deg || p.points_above < static_cast<std::size_t>(o.min_cluster_points)) continue;
+      if (p.tilt_deg > o.max_tilt_deg || p.points_above < static_cast<std::size_t>(o.min_cluster_points))
+        continue;
       if (p.tilt_deg > best_tilt + o.parallel_tolerance_deg) continue;
       if (out.chosen_plane < 0 || p.sensor_height_m < out.planes[out.chosen_plane].sensor_height_m) {
         out.chosen_plane = static_cast<int>(k);
       }
     }
     if (out.chosen_plane < 0) {
-      const auto level = std::min_element(out.planes.begin(), out.planes.end(), [](const auto& a, const auto& b) {
-        return a.tilt_deg < b.tilt_deg;
-      });
+      const auto level =
+          std::min_element(out.planes.begin(), out.planes.end(),
+                           [](const auto& a, const auto& b) { return a.tilt_deg < b.tilt_deg; });
       if (level->tilt_deg <= o.max_tilt_deg) {
-        throw NotFoundError("S1", "nothing on the table: the plane most nearly level (" +
-                                      std::to_string(level->inliers) + " inliers, tilt " + Fixed(level->tilt_deg, 1) +
-                                      "° from up) has " + std::to_string(level->points_above) +
-                                      " points above it, fewer than min_cluster_points = " +
-                                      std::to_string(o.min_cluster_points));
+        throw NotFoundError(
+            "S1",
+            "nothing on the table: the plane most nearly level (" + std::to_string(level->inliers) +
+                " inliers, tilt " + Fixed(level->tilt_deg, 1) + "° from up) has " +
+                std::to_string(level->points_above) +
+                " points above it, fewer than min_cluster_points = " + std::to_string(o.min_cluster_points));
       }
       std::string found;
       for (const auto& p : out.planes) {
-        found += (found.empty() ? "" : "; ") + std::to_string(p.inliers) + " inliers, tilt " + Fixed(p.tilt_deg, 1) +
-                 "°, " + std::to_string(p.points_above) + " points above";
+        found += (found.empty() ? "" : "; ") + std::to_string(p.inliers) + " inliers, tilt " +
+                 Fixed(p.tilt_deg, 1) + "°, " + std::to_string(p.points_above) + " points above";
       }
       throw NotFoundError("S1", "no table: none of the " + std::to_string(out.planes.size()) +
                                     " planes is within max_tilt_deg = " + Fixed(o.max_tilt_deg, 0) +
@@ -390,9 +386,9 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
     const auto& table = out.planes[out.chosen_plane];
     out.plane_C = table.coefficients;
     out.notes.push_back("table: plane " + std::to_string(out.chosen_plane + 1) + " of " +
-                        std::to_string(out.planes.size()) + " (" + std::to_string(table.inliers) + " inliers, tilt " +
-                        Fixed(table.tilt_deg, 1) + "° from up, sensor " + Fixed(table.sensor_height_m, 3) +
-                        " m above it)");
+                        std::to_string(out.planes.size()) + " (" + std::to_string(table.inliers) +
+                        " inliers, tilt " + Fixed(table.tilt_deg, 1) + "° from up, sensor " +
+                        Fixed(table.sensor_height_m, 3) + " m above it)");
     out.counts.emplace_back("table_inliers", table.inliers);
     out.counts.emplace_back("above_table", table.points_above);
   }
@@ -431,8 +427,9 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
   int chosen = 0;
   if (o.cluster_index >= 0) {
     if (o.cluster_index >= static_cast<int>(clusters.size())) {
-      throw InvalidArgument("Segmenter::Options::cluster_index = " + std::to_string(o.cluster_index) + "; only " +
-                            std::to_string(clusters.size()) + " clusters were found (0-based, largest first)");
+      throw InvalidArgument("Segmenter::Options::cluster_index = " + std::to_string(o.cluster_index) +
+                            "; only " + std::to_string(clusters.size()) +
+                            " clusters were found (0-based, largest first)");
     }
     chosen = o.cluster_index;
   } else if (o.cluster_choice == ClusterChoice::kNearest) {
@@ -515,9 +512,9 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
       normals.col(static_cast<Eigen::Index>(valid.size())) = n;
       valid.push_back(static_cast<int>(i));
     };
-    // Moving least squares (PCL) projects each point onto a quadric fitted to its neighbours, which removes most
-    // depth noise (the paper's "denoising"). Normals are then the PCA normals of the smoothed points: the quadric's
-    // own normal blends the faces over the whole radius at every edge.
+    // Moving least squares (PCL) projects each point onto a quadric fitted to its neighbours, which removes
+    // most depth noise (the paper's "denoising"). Normals are then the PCA normals of the smoothed points:
+    // the quadric's own normal blends the faces over the whole radius at every edge.
     std::vector<int> source = all;
     if (o.smoothing_radius_m > 0.0) {
       pcl::MovingLeastSquares<pcl::PointXYZ, pcl::PointXYZ> mls;
@@ -571,8 +568,8 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
   }
   out.object_W = Transformed(object_C, out.T_CW.inverse());
 
-  // 11. Bounding box in W. The lowest centimetre of a resting object lies within the table's inlier band, so when
-  // the object reaches down into it the box is extended to the table.
+  // 11. Bounding box in W. The lowest centimetre of a resting object lies within the table's inlier band, so
+  // when the object reaches down into it the box is extended to the table.
   out.bbox_min_W = out.object_W.points.cast<double>().rowwise().minCoeff();
   out.bbox_max_W = out.object_W.points.cast<double>().rowwise().maxCoeff();
   if (out.bbox_min_W.z() <= 2.0 * o.plane_distance_m) out.bbox_min_W.z() = 0.0;
@@ -606,10 +603,10 @@ std::string SegmentedScene::Report() const {
   std::ostringstream s;
   s << std::fixed << std::setprecision(3);
   const Eigen::Vector3d e = extent_W();
-  s << "S1: table plane n = (" << plane_C[0] << ", " << plane_C[1] << ", " << plane_C[2] << "), d = " << plane_C[3]
-    << " m; object " << object_W.size() << " points (cluster " << chosen_cluster << " of " << clusters.size()
-    << "), extent " << e.x() << " × " << e.y() << " × " << e.z() << " m in W, " << reduced_W.size()
-    << " reduced observations; " << std::setprecision(1) << timings.TotalMs() << " ms.";
+  s << "S1: table plane n = (" << plane_C[0] << ", " << plane_C[1] << ", " << plane_C[2]
+    << "), d = " << plane_C[3] << " m; object " << object_W.size() << " points (cluster " << chosen_cluster
+    << " of " << clusters.size() << "), extent " << e.x() << " × " << e.y() << " × " << e.z() << " m in W, "
+    << reduced_W.size() << " reduced observations; " << std::setprecision(1) << timings.TotalMs() << " ms.";
   for (const auto& n : notes) s << " " << n << ".";
   return s.str();
 }

@@ -13,7 +13,8 @@ namespace {
 
 constexpr double kNoHit = -1.0;
 
-/// Slab test against the box [-h, h]; returns the entry distance (or exit when starting inside), kNoHit if none.
+/// Slab test against the box [-h, h]; returns the entry distance (or exit when starting inside), kNoHit if
+/// none.
 double RayBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& h) {
   double t0 = -std::numeric_limits<double>::infinity();
   double t1 = std::numeric_limits<double>::infinity();
@@ -69,20 +70,21 @@ double RayRectangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double h
 
 void PinholeCamera::Validate() const {
   if (width <= 0 || height <= 0) {
-    throw InvalidArgument("PinholeCamera: width × height = " + std::to_string(width) + " × " + std::to_string(height) +
-                          "; both must be > 0");
+    throw InvalidArgument("PinholeCamera: width × height = " + std::to_string(width) + " × " +
+                          std::to_string(height) + "; both must be > 0");
   }
   if (!(fx > 0.0) || !(fy > 0.0)) throw InvalidArgument("PinholeCamera: fx and fy must be > 0");
   if (!(min_range_m >= 0.0) || !(max_range_m > min_range_m)) {
-    throw InvalidArgument("PinholeCamera: need 0 <= min_range_m < max_range_m; got " + std::to_string(min_range_m) +
-                          ", " + std::to_string(max_range_m));
+    throw InvalidArgument("PinholeCamera: need 0 <= min_range_m < max_range_m; got " +
+                          std::to_string(min_range_m) + ", " + std::to_string(max_range_m));
   }
 }
 
 void PrimitiveScene::RenderOptions::Validate() const {
   camera.Validate();
   if (!(depth_noise_m >= 0.0)) {
-    throw InvalidArgument("RenderOptions::depth_noise_m = " + std::to_string(depth_noise_m) + "; must be >= 0");
+    throw InvalidArgument("RenderOptions::depth_noise_m = " + std::to_string(depth_noise_m) +
+                          "; must be >= 0");
   }
   if (!(outlier_fraction >= 0.0 && outlier_fraction <= 1.0)) {
     throw InvalidArgument("RenderOptions::outlier_fraction = " + std::to_string(outlier_fraction) +
@@ -117,7 +119,8 @@ void PrimitiveScene::AddCylinder(const Eigen::Isometry3d& pose_W, double radius_
 }
 
 void PrimitiveScene::AddRectangle(const Eigen::Isometry3d& pose_W, double size_x_m, double size_y_m) {
-  if (!(size_x_m > 0.0) || !(size_y_m > 0.0)) throw InvalidArgument("PrimitiveScene::AddRectangle: sides must be > 0");
+  if (!(size_x_m > 0.0) || !(size_y_m > 0.0))
+    throw InvalidArgument("PrimitiveScene::AddRectangle: sides must be > 0");
   primitives_.push_back({Kind::kRectangle, pose_W, Eigen::Vector3d(size_x_m, size_y_m, 0.0)});
 }
 
@@ -170,7 +173,8 @@ RenderedScene PrimitiveScene::Render(const RenderOptions& options) const {
     }
   }
   out.cloud_C.points.resize(3, static_cast<Eigen::Index>(points.size()));
-  for (std::size_t i = 0; i < points.size(); ++i) out.cloud_C.points.col(static_cast<Eigen::Index>(i)) = points[i];
+  for (std::size_t i = 0; i < points.size(); ++i)
+    out.cloud_C.points.col(static_cast<Eigen::Index>(i)) = points[i];
   return out;
 }
 
@@ -182,7 +186,7 @@ PrimitiveScene PrimitiveScene::TableTop() {
     T.translation() = Eigen::Vector3d(x, y, z);
     return T;
   };
-  scene.AddRectangle(at(0.2, 0.0, 0.0), 1.6, 1.2);  // table top
+  scene.AddRectangle(at(0.2, 0.0, 0.0), 1.6, 1.2);    // table top
   scene.AddRectangle(at(0.5, 0.0, -0.75), 4.0, 4.0);  // floor
   Eigen::Isometry3d wall = at(1.4, 0.0, 0.5);
   wall.linear() = Eigen::AngleAxisd(EIGEN_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();

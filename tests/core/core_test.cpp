@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "test_util.hpp"
+#include "vhgrasp/core/convex_hull_2d.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/point_cloud.hpp"
 #include "vhgrasp/core/random.hpp"
@@ -196,6 +197,50 @@ TEST(Errors, MessagesNameTheFileThePlaceAndTheLayer) {
   const NotFoundError n("S1", "no plane");
   EXPECT_STREQ(n.what(), "S1: no plane");
   EXPECT_NE(dynamic_cast<const Error*>(&f), nullptr);
+}
+
+}  // namespace
+}  // namespace vhgrasp
+
+namespace vhgrasp {
+namespace {
+
+TEST(ConvexHull2D, SquareWithInteriorAndCollinearPointsGivesItsFourCornersCounterClockwise) {
+  std::vector<Eigen::Vector2d> pts = {{0, 0}, {2, 0}, {2, 2}, {0, 2}, {1, 1}, {1, 0}, {0.5, 1.5}, {2, 2}};
+  const auto hull = ConvexHull2D(pts);
+  ASSERT_EQ(hull.size(), 4u);
+  double area2 = 0.0;  // shoelace: positive for counter-clockwise
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const auto& a = hull[i];
+    const auto& b = hull[(i + 1) % hull.size()];
+    area2 += a.x() * b.y() - a.y() * b.x();
+  }
+  EXPECT_DOUBLE_EQ(area2 / 2, 4.0);
+  EXPECT_TRUE(InsideConvexPolygon(hull, {1, 1}));
+  EXPECT_TRUE(InsideConvexPolygon(hull, {2, 1}));  // on an edge
+  EXPECT_FALSE(InsideConvexPolygon(hull, {2.001, 1}));
+  EXPECT_FALSE(InsideConvexPolygon(hull, {-0.5, -0.5}));
+  EXPECT_EQ(ConvexHull2D({{0, 0}, {1, 1}, {2, 2}}).size(), 2u);  // collinear: its two ends
+}
+
+TEST(ConvexHull2D, InsideTestAgreesWithBruteForceOnRandomPolygons) {
+  Rng rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<Eigen::Vector2d> pts;
+    for (int i = 0; i < 30; ++i) pts.emplace_back(rng.Normal(), rng.Normal());
+    const auto hull = ConvexHull2D(pts);
+    for (const auto& p : pts) EXPECT_TRUE(InsideConvexPolygon(hull, p));  // every input point is inside
+    for (int q = 0; q < 200; ++q) {
+      const Eigen::Vector2d p(rng.Uniform(-3, 3), rng.Uniform(-3, 3));
+      bool inside = true;  // oracle: on the left of every edge
+      for (std::size_t i = 0; i < hull.size(); ++i) {
+        const auto& a = hull[i];
+        const auto& b = hull[(i + 1) % hull.size()];
+        inside = inside && (b - a).x() * (p - a).y() - (b - a).y() * (p - a).x() >= 0.0;
+      }
+      EXPECT_EQ(InsideConvexPolygon(hull, p), inside);
+    }
+  }
 }
 
 }  // namespace

@@ -51,7 +51,8 @@ TEST_P(CloudRoundTrip, PcdKeepsPointsNormalsColoursAndViewpoint) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllEncodings, CloudRoundTrip,
-                         ::testing::Values(PcdEncoding::kAscii, PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed));
+                         ::testing::Values(PcdEncoding::kAscii, PcdEncoding::kBinary,
+                                           PcdEncoding::kBinaryCompressed));
 
 TEST(CloudIo, PlyRoundTripKeepsPointsAndNormals) {
   TempDir dir;
@@ -81,7 +82,8 @@ const char* kHeader3 =
     "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 3\n";
 
 TEST(CloudIo, MissingFileIsAnIoError) {
-  ExpectThrowWith<IoError>([] { ReadCloud("/nonexistent/scene.pcd"); }, {"/nonexistent/scene.pcd", "no such file"});
+  ExpectThrowWith<IoError>([] { ReadCloud("/nonexistent/scene.pcd"); },
+                           {"/nonexistent/scene.pcd", "no such file"});
 }
 
 TEST(CloudIo, EmptyFileIsAFormatError) {
@@ -93,7 +95,8 @@ TEST(CloudIo, EmptyFileIsAFormatError) {
 TEST(CloudIo, AsciiLineWithWrongFieldCountNamesTheLine) {
   TempDir dir;
   WriteText(dir / "w.pcd", std::string(kHeader3) + "DATA ascii\n1 2 3\n4 5\n7 8 9\n");
-  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "w.pcd"); }, {"w.pcd", "line 11", "expected 3 values", "found 2"});
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "w.pcd"); },
+                               {"w.pcd", "line 11", "expected 3 values", "found 2"});
 }
 
 TEST(CloudIo, AsciiNonNumericValueNamesLineColumnAndField) {
@@ -105,7 +108,8 @@ TEST(CloudIo, AsciiNonNumericValueNamesLineColumnAndField) {
 TEST(CloudIo, AsciiWithTooFewLinesIsTruncated) {
   TempDir dir;
   WriteText(dir / "t.pcd", std::string(kHeader3) + "DATA ascii\n1 2 3\n");
-  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "t.pcd"); }, {"truncated", "expected 3 points, found 1"});
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "t.pcd"); },
+                               {"truncated", "expected 3 points, found 1"});
 }
 
 TEST(CloudIo, TruncatedBinaryDataNamesTheBytes) {
@@ -130,15 +134,21 @@ TEST(CloudIo, TruncatedCompressedDataIsAFormatError) {
 
 TEST(CloudIo, HeaderDefectsNameTheLine) {
   TempDir dir;
-  WriteText(dir / "s.pcd",
-            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
-  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "s.pcd"); }, {"line 3 (SIZE)", "expected 3 values", "found 2"});
-  WriteText(dir / "p.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nPOINTS 3\nDATA ascii\n");
-  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "p.pcd"); }, {"line 7 (POINTS)", "expected WIDTH × HEIGHT = 2"});
-  WriteText(dir / "x.pcd", "VERSION 0.7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2\n");
+  WriteText(
+      dir / "s.pcd",
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "s.pcd"); },
+                               {"line 3 (SIZE)", "expected 3 values", "found 2"});
+  WriteText(dir / "p.pcd",
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nPOINTS 3\nDATA ascii\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "p.pcd"); },
+                               {"line 7 (POINTS)", "expected WIDTH × HEIGHT = 2"});
+  WriteText(dir / "x.pcd",
+            "VERSION 0.7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2\n");
   ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "x.pcd"); }, {"missing the field 'z'"});
   WriteText(dir / "g.pcd", "hello world\n");
-  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "g.pcd"); }, {"line 1", "expected a PCD header keyword"});
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "g.pcd"); },
+                               {"line 1", "expected a PCD header keyword"});
 }
 
 TEST(CloudIo, CloudOfOnlyNansIsAFormatError) {

@@ -42,11 +42,13 @@ TEST(ContactsIo, RoundTripKeepsValues) {
 TEST(ContactsIo, BadInputNamesLineAndColumn) {
   TempDir dir;
   WriteText(dir / "h.csv", "a,b,c\n1,2,3\n");
-  ExpectThrowWith<FormatError>([&] { ReadContacts(dir / "h.csv"); }, {"h.csv", "line 1", "expected the header"});
+  ExpectThrowWith<FormatError>([&] { ReadContacts(dir / "h.csv"); },
+                               {"h.csv", "line 1", "expected the header"});
   WriteText(dir / "n.csv", "x,y,z\n1,2,3\n4,five,6\n");
   ExpectThrowWith<FormatError>([&] { ReadContacts(dir / "n.csv"); }, {"line 3, column 2 (y)", "'five'"});
   WriteText(dir / "c.csv", "x,y,z\n1,2\n");
-  ExpectThrowWith<FormatError>([&] { ReadContacts(dir / "c.csv"); }, {"line 2", "expected 3 cells", "found 2"});
+  ExpectThrowWith<FormatError>([&] { ReadContacts(dir / "c.csv"); },
+                               {"line 2", "expected 3 cells", "found 2"});
   WriteText(dir / "u.csv", "x,y,z,nx,ny,nz\n1,2,3,0,0,2\n");
   ExpectThrowWith<FormatError>([&] { ReadContacts(dir / "u.csv"); }, {"line 2", "unit normal", "length 2"});
   WriteText(dir / "i.csv", "x,y,z\n1,nan,3\n");

@@ -41,9 +41,10 @@ TEST(MeshIo, ObjQuadsAreTriangulatedAndSharedVerticesJoined) {
 
 TEST(MeshIo, AsciiStlIsRead) {
   TempDir dir;
-  WriteText(dir / "t.stl",
-            "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n"
-            "endsolid t\n");
+  WriteText(
+      dir / "t.stl",
+      "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n"
+      "endsolid t\n");
   const TriangleMesh m = ReadMesh(dir / "t.stl");
   EXPECT_EQ(m.num_faces(), 1);
   EXPECT_EQ(m.num_vertices(), 3);
@@ -89,7 +90,8 @@ TEST(MeshIo, WriteMeshChoosesTheFormatByExtension) {
   TempDir dir;
   WriteMesh(dir / "m.glb", Tetrahedron());
   EXPECT_EQ(ReadMesh(dir / "m.glb").num_faces(), 4);
-  ExpectThrowWith<InvalidArgument>([&] { WriteMesh(dir / "m.xyz", Tetrahedron()); }, {"expected a .ply or .glb"});
+  ExpectThrowWith<InvalidArgument>([&] { WriteMesh(dir / "m.xyz", Tetrahedron()); },
+                                   {"expected a .ply or .glb"});
 }
 
 TEST(MeshIo, BadFilesGiveErrorsNamingTheFile) {

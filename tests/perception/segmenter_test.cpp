@@ -25,8 +25,8 @@ Eigen::Isometry3d At(double x, double y, double z) {
 const Eigen::Vector3d kBoxSize(0.06, 0.08, 0.12);
 const Eigen::Vector3d kBoxCentre(0.0, 0.0, 0.06);
 
-/// A 6 × 8 × 12 cm box on a table seen from the front and above; the box's axes are those of W, since W's x is the
-/// horizontal direction from the camera to the object.
+/// A 6 × 8 × 12 cm box on a table seen from the front and above; the box's axes are those of W, since W's x
+/// is the horizontal direction from the camera to the object.
 sim::RenderedScene BoxScene(double noise_m, double outliers, bool wall = false) {
   PrimitiveScene scene;
   scene.AddRectangle(At(0.1, 0.0, 0.0), 1.2, 1.0);
@@ -132,7 +132,8 @@ TEST(Segmenter, ChoosesTheTableOverTheFloorAndFindsBothObjects) {
   const auto rendered = PrimitiveScene::TableTop().Render(r);
   const SegmentedScene s = Segmenter().Run(rendered.cloud_C);
   const Eigen::Isometry3d T_C_world = rendered.T_W_C.inverse();
-  EXPECT_NEAR(s.plane_C[3], -(T_C_world.linear() * Eigen::Vector3d::UnitZ()).dot(T_C_world.translation()), 0.002);
+  EXPECT_NEAR(s.plane_C[3], -(T_C_world.linear() * Eigen::Vector3d::UnitZ()).dot(T_C_world.translation()),
+              0.002);
   EXPECT_EQ(s.clusters.size(), 2u);
 }
 
@@ -172,7 +173,8 @@ TEST(Segmenter, EmptyTableSaysNothingIsOnIt) {
 TEST(Segmenter, SmallScatteredObjectsFormNoCluster) {
   PrimitiveScene scene;
   scene.AddRectangle(At(0.1, 0.0, 0.0), 1.2, 1.0);
-  for (int i = 0; i < 8; ++i) scene.AddBox(At(-0.2 + 0.06 * i, 0.1 * (i % 2), 0.01), Eigen::Vector3d(0.02, 0.02, 0.02));
+  for (int i = 0; i < 8; ++i)
+    scene.AddBox(At(-0.2 + 0.06 * i, 0.1 * (i % 2), 0.01), Eigen::Vector3d(0.02, 0.02, 0.02));
   PrimitiveScene::RenderOptions r;
   r.camera_position_W = Eigen::Vector3d(-0.7, 0.0, 0.55);
   const auto rendered = scene.Render(r);
@@ -193,13 +195,15 @@ TEST(Segmenter, TiltedCameraNeedsTheRightUp) {
   const auto rendered = BoxScene(0.0, 0.0);
   Segmenter::Options o;
   o.up_C = Eigen::Vector3d(1, 0, 0);  // sideways: the table is 90° off
-  ExpectThrowWith<NotFoundError>([&] { Segmenter(o).Run(rendered.cloud_C); }, {"no table", "max_tilt_deg = 60"});
+  ExpectThrowWith<NotFoundError>([&] { Segmenter(o).Run(rendered.cloud_C); },
+                                 {"no table", "max_tilt_deg = 60"});
 }
 
 TEST(Segmenter, OptionsAreValidatedWithFieldValueAndRule) {
   Segmenter::Options o;
   o.voxel_leaf_m = -0.1;
-  ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; }, {"Segmenter::Options::voxel_leaf_m = -0.1", "must be > 0"});
+  ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; },
+                                   {"Segmenter::Options::voxel_leaf_m = -0.1", "must be > 0"});
   o = {};
   o.min_plane_fraction = 2;
   ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; }, {"min_plane_fraction", "(0, 1]"});
@@ -233,7 +237,8 @@ TEST_P(RealScenes, FindATableAndAnObjectOfPlausibleSize) {
 }
 
 INSTANTIATE_TEST_SUITE_P(SharedData, RealScenes,
-                         ::testing::Values("mosd_test45.pcd", "pcl_grabber_frame_20121214T142255.814212.pcd"));
+                         ::testing::Values("mosd_test45.pcd",
+                                           "pcl_grabber_frame_20121214T142255.814212.pcd"));
 
 }  // namespace
 }  // namespace vhgrasp::perception

@@ -20,7 +20,7 @@ TEST(PrimitiveScene, RayHitsBoxCylinderAndRectangleAtAnalyticDistances) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.translation() = Eigen::Vector3d(0, 0, 1);
   cyl.AddCylinder(pose, 0.1, 0.4);
-  EXPECT_NEAR(cyl.Intersect(Eigen::Vector3d(-1, 0, 1), Eigen::Vector3d::UnitX()), 0.9, 1e-12);  // side
+  EXPECT_NEAR(cyl.Intersect(Eigen::Vector3d(-1, 0, 1), Eigen::Vector3d::UnitX()), 0.9, 1e-12);     // side
   EXPECT_NEAR(cyl.Intersect(Eigen::Vector3d(0.05, 0, 3), -Eigen::Vector3d::UnitZ()), 1.8, 1e-12);  // cap
   // A ray at y = 0.06 meets the side at x = -sqrt(0.1² - 0.06²) = -0.08.
   EXPECT_NEAR(cyl.Intersect(Eigen::Vector3d(-1, 0.06, 1), Eigen::Vector3d::UnitX()), 0.92, 1e-12);

@@ -11,16 +11,16 @@
 
 namespace vhgrasp {
 
-/// A grasp hypothesis. pose_W is the TCP frame G in the scene frame W: z = approach direction (out of the palm,
-/// toward the object), y = closing direction, x = y × z (design §2).
+/// A grasp hypothesis. pose_W is the TCP frame G in the scene frame W: z = approach direction (out of the
+/// palm, toward the object), y = closing direction, x = y × z (design §2).
 struct Grasp {
   Eigen::Isometry3d pose_W = Eigen::Isometry3d::Identity();
-  std::string hand;                       ///< hand name, as in its description file
-  std::map<std::string, double> joints;   ///< joint name → angle [rad] or position [m] after closing
-  std::string planner;                    ///< "surface", "skeleton", ...
-  double quality = 0.0;                   ///< the planner's wrench-space quality ε on the estimated mesh
-  double score = 0.0;                     ///< S6 score (P_G estimate in [0, 1], or the baseline's quality)
-  std::vector<Contact> contacts;          ///< contacts in W after closing
+  std::string hand;                      ///< hand name, as in its description file
+  std::map<std::string, double> joints;  ///< joint name → angle [rad] or position [m] after closing
+  std::string planner;                   ///< "surface", "skeleton", ...
+  double quality = 0.0;                  ///< the planner's wrench-space quality ε on the estimated mesh
+  double score = 0.0;                    ///< S6 score (P_G estimate in [0, 1], or the baseline's quality)
+  std::vector<Contact> contacts;         ///< contacts in W after closing
 
   /// The approach direction (z axis of the TCP frame) in W.
   Eigen::Vector3d approach_W() const { return pose_W.linear().col(2); }

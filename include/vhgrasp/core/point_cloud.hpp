@@ -20,10 +20,10 @@ PointSource ParsePointSource(std::string_view text);
 /// A set of 3-D points in one frame, in metres. Optional attributes are either empty or have one column
 /// (entry) per point. Normals are the object's outward unit surface normals (design §2).
 struct PointCloud {
-  Eigen::Matrix3Xf points;                                 ///< 3 × N positions [m]
-  Eigen::Matrix3Xf normals;                                ///< 3 × N outward unit normals, or empty
+  Eigen::Matrix3Xf points;                                ///< 3 × N positions [m]
+  Eigen::Matrix3Xf normals;                               ///< 3 × N outward unit normals, or empty
   Eigen::Matrix<std::uint8_t, 3, Eigen::Dynamic> colors;  ///< 3 × N RGB, or empty
-  std::vector<PointSource> sources;                        ///< N tags, or empty (all visual)
+  std::vector<PointSource> sources;                       ///< N tags, or empty (all visual)
   /// Sensor pose in the cloud's frame (the PCD VIEWPOINT): origin [m] and orientation.
   Eigen::Vector3f sensor_origin = Eigen::Vector3f::Zero();
   Eigen::Quaternionf sensor_orientation = Eigen::Quaternionf::Identity();

@@ -10,8 +10,9 @@ namespace vhgrasp {
 
 /// xoshiro256** (Blackman & Vigna 2018) seeded through SplitMix64, with its own uniform and normal
 /// transforms, so the same seed gives the same numbers everywhere (std::*_distribution does not).
-/// For parallel work give every work item its own stream: Rng(seed, item_index) is independent of which thread
-/// runs the item, which keeps results identical for any thread count. Not thread-safe: one Rng per thread.
+/// For parallel work give every work item its own stream: Rng(seed, item_index) is independent of which
+/// thread runs the item, which keeps results identical for any thread count. Not thread-safe: one Rng per
+/// thread.
 class Rng {
  public:
   explicit Rng(std::uint64_t seed, std::uint64_t stream = 0);

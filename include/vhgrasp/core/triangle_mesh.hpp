@@ -9,9 +9,9 @@ namespace vhgrasp {
 
 /// Indexed triangles, counter-clockwise seen from outside (outward normals by the right-hand rule), metres.
 struct TriangleMesh {
-  Eigen::Matrix3Xf vertices;        ///< 3 × V positions [m]
-  Eigen::Matrix3Xi faces;           ///< 3 × F vertex indices
-  Eigen::VectorXf vertex_scalar;    ///< V values (for example the GP variance), or empty
+  Eigen::Matrix3Xf vertices;             ///< 3 × V positions [m]
+  Eigen::Matrix3Xi faces;                ///< 3 × F vertex indices
+  Eigen::VectorXf vertex_scalar;         ///< V values (for example the GP variance), or empty
   std::string scalar_name = "variance";  ///< name of vertex_scalar in files (PLY property name)
 
   Eigen::Index num_vertices() const { return vertices.cols(); }

@@ -13,8 +13,8 @@ namespace vhgrasp {
 /// (w, h, d) has its centre at pose · ((w + ½)·s, (h + ½)·s, (d + ½)·s).
 struct VoxelGrid {
   int channels = 0;
-  std::array<int, 3> dims_dhw = {0, 0, 0};  ///< D, H, W
-  double voxel_size_m = 0.0;                 ///< s
+  std::array<int, 3> dims_dhw = {0, 0, 0};                 ///< D, H, W
+  double voxel_size_m = 0.0;                               ///< s
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< grid frame in its parent frame
   std::vector<float> data;
 

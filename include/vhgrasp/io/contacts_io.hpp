@@ -10,8 +10,8 @@
 namespace vhgrasp::io {
 
 /// Reads contacts. Empty lines and lines starting with '#' are skipped. Normals, when given, must be unit
-/// length within 1 % (they are renormalized). Throws IoError for a missing file and FormatError naming the line
-/// and column for a bad header, a wrong cell count, a non-numeric or non-finite cell, or a bad normal.
+/// length within 1 % (they are renormalized). Throws IoError for a missing file and FormatError naming the
+/// line and column for a bad header, a wrong cell count, a non-numeric or non-finite cell, or a bad normal.
 std::vector<Contact> ReadContacts(const std::filesystem::path& path);
 
 /// Writes contacts; with normals only when every contact has one. Atomic.

@@ -14,18 +14,20 @@ namespace vhgrasp::io {
 
 /// Reads a triangle mesh with assimp (OBJ, STL, PLY, DAE, glTF/GLB, ...). All meshes of the file are merged,
 /// with their node transforms applied; polygons are triangulated, identical vertices joined, points and lines
-/// dropped. Units are kept as stored. Throws IoError for a missing file, FormatError when assimp cannot parse it
-/// or it holds no triangle.
+/// dropped. Units are kept as stored. Throws IoError for a missing file, FormatError when assimp cannot parse
+/// it or it holds no triangle.
 TriangleMesh ReadMesh(const std::filesystem::path& path);
 
-/// Writes a binary little-endian PLY mesh; the per-vertex scalar, when present, becomes a float vertex property
-/// named mesh.scalar_name. Atomic.
+/// Writes a binary little-endian PLY mesh; the per-vertex scalar, when present, becomes a float vertex
+/// property named mesh.scalar_name. Atomic.
 void WriteMeshPly(const std::filesystem::path& path, const TriangleMesh& mesh);
 
-/// Writes a mesh by extension: .ply (WriteMeshPly) or .glb (one mesh, coloured by its scalar when it has one).
+/// Writes a mesh by extension: .ply (WriteMeshPly) or .glb (one mesh, coloured by its scalar when it has
+/// one).
 void WriteMesh(const std::filesystem::path& path, const TriangleMesh& mesh);
 
-/// A small scene of meshes and point sets for visual inspection, written as one binary glTF (.glb) with assimp.
+/// A small scene of meshes and point sets for visual inspection, written as one binary glTF (.glb) with
+/// assimp.
 class SceneExport {
  public:
   /// A mesh in one colour (RGBA in [0, 1]).

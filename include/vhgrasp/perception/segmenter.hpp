@@ -45,13 +45,13 @@ struct SegmentedScene {
   PointCloud reduced_W;  ///< about Options::reduced_points of them, spread evenly, with normals, in W
   Eigen::Vector3d bbox_min_W = Eigen::Vector3d::Zero();  ///< object bounding box in W [m]
   Eigen::Vector3d bbox_max_W = Eigen::Vector3d::Zero();
-  std::vector<PlaneCandidate> planes;  ///< every plane found, in RANSAC order
-  int chosen_plane = -1;               ///< index into planes
-  std::vector<ClusterInfo> clusters;   ///< every cluster above the table, largest first
-  int chosen_cluster = -1;             ///< index into clusters
+  std::vector<PlaneCandidate> planes;                       ///< every plane found, in RANSAC order
+  int chosen_plane = -1;                                    ///< index into planes
+  std::vector<ClusterInfo> clusters;                        ///< every cluster above the table, largest first
+  int chosen_cluster = -1;                                  ///< index into clusters
   std::vector<std::pair<std::string, std::size_t>> counts;  ///< point counts after every step, in order
-  Timings timings;                                           ///< per step [ms]
-  std::vector<std::string> notes;                            ///< choices made and warnings
+  Timings timings;                                          ///< per step [ms]
+  std::vector<std::string> notes;                           ///< choices made and warnings
 
   Eigen::Vector3d extent_W() const { return bbox_max_W - bbox_min_W; }
   /// The object points in the cloud frame C (what vhgrasp-segment --out writes), sensor pose in C.
@@ -62,11 +62,11 @@ struct SegmentedScene {
 
 /// Segments the object on a table from a scene cloud (design §1 S1; the paper's RANSAC plane + clustering).
 /// Steps: drop non-finite points; optional crop box and range limit; voxel downsampling; RANSAC planes (up to
-/// max_planes, largest first); the table is the plane most nearly perpendicular to "up" that has points above it
-/// (among near-parallel planes, the one closest to the sensor, so a table wins over the floor); the points above
-/// it, over its convex footprint; Euclidean clustering; the chosen cluster gathered again at full resolution;
-/// statistical outlier removal; moving-least-squares smoothing with normals oriented toward the sensor origin; the scene frame W; farthest-point
-/// reduction. Thread-safe: Run is const and keeps no state.
+/// max_planes, largest first); the table is the plane most nearly perpendicular to "up" that has points above
+/// it (among near-parallel planes, the one closest to the sensor, so a table wins over the floor); the points
+/// above it, over its convex footprint; Euclidean clustering; the chosen cluster gathered again at full
+/// resolution; statistical outlier removal; moving-least-squares smoothing with normals oriented toward the
+/// sensor origin; the scene frame W; farthest-point reduction. Thread-safe: Run is const and keeps no state.
 class Segmenter {
  public:
   struct Options {
@@ -74,7 +74,8 @@ class Segmenter {
     std::optional<Eigen::AlignedBox3d> crop_box_C;
     /// Points farther than this from the sensor origin are dropped [m]; PrimeSense-class sensors reach ~3 m.
     double max_range_m = 3.5;
-    /// Voxel size of the downsampled copy used for planes and clustering [m]. 5 mm keeps a 640×480 frame fast.
+    /// Voxel size of the downsampled copy used for planes and clustering [m]. 5 mm keeps a 640×480 frame
+    /// fast.
     double voxel_leaf_m = 0.005;
     /// RANSAC inlier distance of the table plane [m]; also the height below which points belong to the table.
     double plane_distance_m = 0.01;
@@ -85,12 +86,13 @@ class Segmenter {
     /// A plane needs at least this fraction of the downsampled points to count, in (0, 1].
     double min_plane_fraction = 0.05;
     /// "Up" in C (need not be unit). Empty: −y of C, which is up for a cloud in a head camera's optical frame
-    /// (x right, y down, z forward) looking down at a table. (VIEWPOINT orientations are not used: PCL's OpenNI
-    /// grabber writes a 180° turn about x for clouds that are in the optical frame.)
+    /// (x right, y down, z forward) looking down at a table. (VIEWPOINT orientations are not used: PCL's
+    /// OpenNI grabber writes a 180° turn about x for clouds that are in the optical frame.)
     std::optional<Eigen::Vector3d> up_C;
     /// Planes tilted more than this from up are not tables [deg].
     double max_tilt_deg = 60.0;
-    /// Planes within this angle of the least tilted one count as parallel; the one nearest the sensor wins [deg].
+    /// Planes within this angle of the least tilted one count as parallel; the one nearest the sensor wins
+    /// [deg].
     double parallel_tolerance_deg = 10.0;
     /// Points higher than this above the table are not on it [m].
     double max_height_m = 0.5;
@@ -122,8 +124,8 @@ class Segmenter {
   explicit Segmenter(Options options);
   const Options& options() const { return options_; }
 
-  /// Segments scene_C. Throws InvalidArgument for an empty cloud and NotFoundError (stage "S1") when no plane,
-  /// nothing above it or no cluster large enough is found, saying which step found what.
+  /// Segments scene_C. Throws InvalidArgument for an empty cloud and NotFoundError (stage "S1") when no
+  /// plane, nothing above it or no cluster large enough is found, saying which step found what.
   SegmentedScene Run(const PointCloud& scene_C) const;
 
  private:

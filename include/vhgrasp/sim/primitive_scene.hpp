@@ -39,7 +39,7 @@ class PrimitiveScene {
   struct RenderOptions {
     PinholeCamera camera;
     Eigen::Vector3d camera_position_W = Eigen::Vector3d(-0.8, 0.0, 0.6);  ///< [m]
-    Eigen::Vector3d look_at_W = Eigen::Vector3d(0.0, 0.0, 0.05);           ///< [m]
+    Eigen::Vector3d look_at_W = Eigen::Vector3d(0.0, 0.0, 0.05);          ///< [m]
     /// Standard deviation of Gaussian depth noise, constant over range [m] (0: none).
     double depth_noise_m = 0.0;
     /// Fraction of returns whose depth is replaced by a uniform value in [min_range_m, depth + 0.3 m].

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs the dependencies, builds and runs the whole test suite: the README's test command and CI's.
+#   tools/check.sh              formatting check, Release build in build/, all tests
+#   tools/check.sh --sanitize   AddressSanitizer + UndefinedBehaviorSanitizer build in build-asan/, all tests
+#                               except those labelled "slow" (none yet)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+jobs=${VHGRASP_JOBS:-$(nproc)}
+"$root/tools/install_deps.sh"
+
+if [[ "${1:-}" == "--sanitize" ]]; then
+  build=build-asan
+  cmake -S . -B "$build" -DVHGRASP_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVHGRASP_BUILD_BENCHMARKS=OFF >/dev/null
+  cmake --build "$build" -j "$jobs"
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1
+  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  (cd "$build" && ctest -j "$jobs" --output-on-failure --timeout 900 -LE slow)
+  exit 0
+fi
+
+echo "check: clang-format" >&2
+unformatted=$(git ls-files '*.cpp' '*.hpp' | xargs clang-format --dry-run 2>&1 | grep -c 'warning:' || true)
+if [[ "$unformatted" != 0 ]]; then
+  git ls-files '*.cpp' '*.hpp' | xargs clang-format --dry-run 2>&1 | grep 'warning:' | cut -d: -f1 | sort -u >&2
+  echo "check: $unformatted formatting differences; run: git ls-files '*.cpp' '*.hpp' | xargs clang-format -i" >&2
+  exit 1
+fi
+build=build
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DVHGRASP_BUILD_BENCHMARKS=ON >/dev/null
+cmake --build "$build" -j "$jobs"
+(cd "$build" && ctest -j "$jobs" --output-on-failure --timeout 600)
