@@ -24,6 +24,12 @@ if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
 endif()
 
 if(VHGRASP_SANITIZE)
+  # Under ASan, Eigen stops trusting glibc's 16-byte aligned malloc and switches to its own offset allocations,
+  # while the (uninstrumented) PCL libraries keep plain malloc: a cloud allocated on one side and freed on the
+  # other then trips ASan ("free on address which was not malloc()-ed"). glibc on 64-bit does align to 16 bytes,
+  # which is all Eigen needs without -mavx, so keep both sides on plain malloc (src/CMakeLists.txt exports the
+  # definition, so that programs built against a sanitized install get it too).
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()

@@ -28,3 +28,6 @@ target_link_libraries(vhgrasp
   PRIVATE ${PCL_LIBRARIES} assimp::assimp nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(vhgrasp SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(vhgrasp PRIVATE ${PCL_DEFINITIONS})
+if(VHGRASP_SANITIZE)
+  target_compile_definitions(vhgrasp PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1)  # see the top-level CMakeLists.txt
+endif()
