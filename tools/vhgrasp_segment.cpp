@@ -120,6 +120,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--min_cluster_points", o.min_cluster_points, "smallest cluster, in downsampled points")
       ->capture_default_str();
+  app.add_option("--object_leaf_m", o.object_leaf_m,
+                 "keep one object point per cube of this side before smoothing [m]; 0 keeps all")
+      ->capture_default_str();
   app.add_option("--outlier_neighbors", o.outlier_neighbors, "statistical outlier removal: neighbours")
       ->capture_default_str();
   app.add_option("--outlier_stddev", o.outlier_stddev, "statistical outlier removal: standard deviations")

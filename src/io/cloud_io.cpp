@@ -22,6 +22,7 @@
 namespace vhgrasp::io {
 namespace fs = std::filesystem;
 using detail::LineWhere;
+using detail::LowerExtension;
 using detail::ParseCount;
 using detail::ParseDouble;
 using detail::Quoted;
@@ -48,12 +49,6 @@ PcdEncoding ParsePcdEncoding(std::string_view text) {
 }
 
 namespace {
-
-std::string LowerExtension(const fs::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
 
 /// Opens path for reading or throws IoError; throws FormatError when the file is empty.
 std::ifstream OpenNonEmpty(const fs::path& path) {

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "text_parse.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/io/atomic_write.hpp"
 
@@ -126,8 +127,7 @@ void WriteMeshPly(const fs::path& path, const TriangleMesh& mesh) {
 }
 
 void WriteMesh(const fs::path& path, const TriangleMesh& mesh) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  const std::string ext = detail::LowerExtension(path);
   if (ext == ".ply") {
     WriteMeshPly(path, mesh);
   } else if (ext == ".glb") {

@@ -1,7 +1,10 @@
 #pragma once
 // Private helpers for the text readers in src/io.
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -49,5 +52,12 @@ inline std::string Quoted(std::string_view text, std::size_t max_length = 40) {
 }
 
 inline std::string LineWhere(std::size_t line) { return "line " + std::to_string(line); }
+
+/// The file's extension in lower case, with its dot (".pcd").
+inline std::string LowerExtension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
 
 }  // namespace vhgrasp::io::detail

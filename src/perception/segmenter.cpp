@@ -22,7 +22,9 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <numeric>
 #include <sstream>
+#include <unordered_set>
 
 #include "vhgrasp/core/convex_hull_2d.hpp"
 #include "vhgrasp/core/error.hpp"
@@ -34,7 +36,33 @@ using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 /// Points RANSAC scores its hypotheses on (see the planes step).
-constexpr std::size_t kPlaneSamplePoints = 20000;
+constexpr std::size_t kPlaneSamplePoints = 10000;
+
+/// 0, 1, ..., n − 1.
+std::vector<int> Iota(Eigen::Index n) {
+  std::vector<int> v(static_cast<std::size_t>(n));
+  std::iota(v.begin(), v.end(), 0);
+  return v;
+}
+
+/// The first of the given points in every cubic voxel of side leaf: thins a cloud to a bounded density while
+/// keeping real points (and their attributes), deterministically.
+std::vector<int> OnePerVoxel(const Eigen::Matrix3Xf& points, const std::vector<int>& indices, double leaf) {
+  struct KeyHash {
+    std::size_t operator()(const Eigen::Vector3i& k) const {
+      return (static_cast<std::size_t>(k.x()) * 73856093U) ^ (static_cast<std::size_t>(k.y()) * 19349663U) ^
+             (static_cast<std::size_t>(k.z()) * 83492791U);
+    }
+  };
+  std::unordered_set<Eigen::Vector3i, KeyHash> seen;
+  seen.reserve(indices.size());
+  std::vector<int> kept;
+  for (int i : indices) {
+    const Eigen::Vector3i key = (points.col(i).cast<double>() / leaf).array().floor().cast<int>();
+    if (seen.insert(key).second) kept.push_back(i);
+  }
+  return kept;
+}
 
 Cloud::Ptr ToPcl(const Eigen::Matrix3Xf& points, const std::vector<int>& indices) {
   auto cloud = std::make_shared<Cloud>();
@@ -166,6 +194,10 @@ void Segmenter::Options::Validate() const {
   positive("outlier_neighbors", outlier_neighbors);
   positive("outlier_stddev", outlier_stddev);
   positive("reduced_points", reduced_points);
+  if (!(object_leaf_m >= 0.0)) {
+    throw InvalidArgument("Segmenter::Options::object_leaf_m = " + std::to_string(object_leaf_m) +
+                          "; must be >= 0 (0 keeps every point)");
+  }
   if (!(min_plane_fraction > 0.0 && min_plane_fraction <= 1.0)) {
     throw InvalidArgument("Segmenter::Options::min_plane_fraction = " + std::to_string(min_plane_fraction) +
                           "; must be in (0, 1]");
@@ -474,19 +506,17 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
       pcl::PointXYZ q(p.x(), p.y(), p.z());
       if (tree.nearestKSearch(q, 1, nn, nn_d2) == 1 && nn_d2[0] <= radius2) dense.push_back(i);
     }
-    object_C = scene_C.Select(dense);
     out.counts.emplace_back("object_downsampled", clusters[chosen].indices.size());
+    out.counts.emplace_back("object_gathered", dense.size());
+    if (o.object_leaf_m > 0.0) dense = OnePerVoxel(scene_C.points, dense, o.object_leaf_m);
+    object_C = scene_C.Select(dense);
     out.counts.emplace_back("object_dense", dense.size());
   }
 
   // 9. Statistical outlier removal, then normals toward the sensor.
   {
     ScopedTimer timer(out.timings, "outliers");
-    auto cloud = ToPcl(object_C.points, [&] {
-      std::vector<int> all(static_cast<std::size_t>(object_C.size()));
-      for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-      return all;
-    }());
+    auto cloud = ToPcl(object_C.points, Iota(object_C.size()));
     pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
     sor.setInputCloud(cloud);
     sor.setMeanK(o.outlier_neighbors);
@@ -498,9 +528,8 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
   }
   {
     ScopedTimer timer(out.timings, "normals");
-    std::vector<int> all(static_cast<std::size_t>(object_C.size()));
-    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-    auto cloud = ToPcl(object_C.points, all);
+    std::vector<int> source = Iota(object_C.size());  // cloud point k came from object_C point source[k]
+    auto cloud = ToPcl(object_C.points, source);
     std::vector<int> valid;
     Eigen::Matrix3Xf points(3, object_C.size());
     Eigen::Matrix3Xf normals(3, object_C.size());
@@ -515,7 +544,6 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
     // Moving least squares (PCL) projects each point onto a quadric fitted to its neighbours, which removes
     // most depth noise (the paper's "denoising"). Normals are then the PCA normals of the smoothed points:
     // the quadric's own normal blends the faces over the whole radius at every edge.
-    std::vector<int> source = all;
     if (o.smoothing_radius_m > 0.0) {
       pcl::MovingLeastSquares<pcl::PointXYZ, pcl::PointXYZ> mls;
       mls.setInputCloud(cloud);

@@ -41,7 +41,7 @@ struct ClusterInfo {
 struct SegmentedScene {
   Eigen::Vector4d plane_C = Eigen::Vector4d::Zero();  ///< table plane (n, d) in C, n up (toward the sensor)
   Eigen::Isometry3d T_CW = Eigen::Isometry3d::Identity();  ///< scene frame W in C (design §2)
-  PointCloud object_W;   ///< every object point kept, with outward normals, in W; sensor pose in W
+  PointCloud object_W;   ///< the object's points (one per object_leaf_m cube), outward normals, in W
   PointCloud reduced_W;  ///< about Options::reduced_points of them, spread evenly, with normals, in W
   Eigen::Vector3d bbox_min_W = Eigen::Vector3d::Zero();  ///< object bounding box in W [m]
   Eigen::Vector3d bbox_max_W = Eigen::Vector3d::Zero();
@@ -106,6 +106,10 @@ class Segmenter {
     Eigen::Vector3d nearest_to_C = Eigen::Vector3d::Zero();
     /// If >= 0, take this cluster (0-based, largest first) whatever cluster_choice says.
     int cluster_index = -1;
+    /// The object's full-resolution points are thinned to one per cube of this side before outlier removal,
+    /// smoothing and normals [m]: a close object otherwise brings tens of thousands of points, 1–2 mm apart, that
+    /// add time and no information at the GPIS's and the 9.4 mm voxel view's scales. 0 keeps every point.
+    double object_leaf_m = 0.002;
     /// Statistical outlier removal: neighbours and standard-deviation multiplier.
     int outlier_neighbors = 20;
     double outlier_stddev = 2.0;
