@@ -20,3 +20,9 @@ add_subdirectory(packaging)
 if(VHGRASP_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+if(VHGRASP_BUILD_TOOLS)
+  add_test(NAME tools.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_test.sh ${PROJECT_BINARY_DIR}/bin
+                                  ${PROJECT_SOURCE_DIR}/data)
+  set_tests_properties(tools.cli PROPERTIES LABELS "tools" TIMEOUT 300)
+endif()

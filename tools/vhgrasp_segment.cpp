@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
   std::optional<Eigen::Vector3d> nearest;
   std::vector<double> crop;
   std::string choice = "largest";
-  app.add_option("SCENE", scene_path, "scene cloud (.pcd or .ply)")->required()->check(CLI::ExistingFile);
+  app.add_option("SCENE", scene_path, "scene cloud (.pcd or .ply)")->required();
   app.add_option("--out", out_path,
                  "write the object's points with outward normals, in C, to this .pcd or .ply");
   app.add_option("--encoding", encoding, "PCD encoding of --out: ascii, binary, binary_compressed")
@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   vhgrasp::cli::AddVector3(app, "--nearest_to_C", nearest, "point in C [m] for --cluster_choice nearest");
   vhgrasp::cli::AddVector3(app, "--up_C", o.up_C,
-                           "up direction in C (default: -y of the sensor's optical frame)");
+                           "up direction in C (default: 0 -1 0, up for a head camera's optical frame)");
   app.add_option("--crop_box_C", crop,
                  "crop box in C before anything else [m]: xmin ymin zmin xmax ymax zmax")
       ->expected(6);

@@ -1,5 +1,6 @@
 #include "vhgrasp/core/error.hpp"
 
+#include <charconv>
 #include <utility>
 
 namespace vhgrasp {
@@ -14,6 +15,12 @@ FormatError::FormatError(std::filesystem::path path, std::string where, const st
 
 ModelError::ModelError(std::string layer, const std::string& expected, const std::string& found)
     : Error("layer '" + layer + "': expected " + expected + ", found " + found), layer_(std::move(layer)) {}
+
+std::string FormatValue(double value) {
+  char buffer[32];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return ec == std::errc() ? std::string(buffer, end) : std::to_string(value);
+}
 
 NotFoundError::NotFoundError(std::string stage, const std::string& message)
     : Error(stage + ": " + message), stage_(std::move(stage)) {}

@@ -11,7 +11,7 @@ VoxelGrid VoxelGrid::Zeros(int channels, int d, int h, int w, double voxel_size_
   if (channels <= 0 || d <= 0 || h <= 0 || w <= 0 || !(voxel_size_m > 0.0)) {
     throw InvalidArgument("VoxelGrid::Zeros: channels, D, H, W and voxel_size_m must be > 0; got " +
                           std::to_string(channels) + ", " + std::to_string(d) + ", " + std::to_string(h) +
-                          ", " + std::to_string(w) + ", " + std::to_string(voxel_size_m));
+                          ", " + std::to_string(w) + ", " + FormatValue(voxel_size_m));
   }
   VoxelGrid grid;
   grid.channels = channels;

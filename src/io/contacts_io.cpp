@@ -85,9 +85,8 @@ std::vector<Contact> ReadContacts(const fs::path& path) {
     if (columns == 6) {
       const Eigen::Vector3d n(values[3], values[4], values[5]);
       if (std::abs(n.norm() - 1.0) > 0.01) {
-        throw FormatError(
-            path, LineWhere(line_number) + ", columns 4-6 (nx,ny,nz)",
-            "expected a unit normal (length 1 ± 0.01), found length " + std::to_string(n.norm()));
+        throw FormatError(path, LineWhere(line_number) + ", columns 4-6 (nx,ny,nz)",
+                          "expected a unit normal (length 1 ± 0.01), found length " + FormatValue(n.norm()));
       }
       contact.normal = n.normalized();
     }

@@ -178,7 +178,7 @@ ClusterChoice ParseClusterChoice(std::string_view text) {
 void Segmenter::Options::Validate() const {
   const auto positive = [](const char* name, double v) {
     if (!(v > 0.0) || !std::isfinite(v)) {
-      throw InvalidArgument(std::string("Segmenter::Options::") + name + " = " + std::to_string(v) +
+      throw InvalidArgument(std::string("Segmenter::Options::") + name + " = " + FormatValue(v) +
                             "; must be > 0");
     }
   };
@@ -195,19 +195,19 @@ void Segmenter::Options::Validate() const {
   positive("outlier_stddev", outlier_stddev);
   positive("reduced_points", reduced_points);
   if (!(object_leaf_m >= 0.0)) {
-    throw InvalidArgument("Segmenter::Options::object_leaf_m = " + std::to_string(object_leaf_m) +
+    throw InvalidArgument("Segmenter::Options::object_leaf_m = " + FormatValue(object_leaf_m) +
                           "; must be >= 0 (0 keeps every point)");
   }
   if (!(min_plane_fraction > 0.0 && min_plane_fraction <= 1.0)) {
-    throw InvalidArgument("Segmenter::Options::min_plane_fraction = " + std::to_string(min_plane_fraction) +
+    throw InvalidArgument("Segmenter::Options::min_plane_fraction = " + FormatValue(min_plane_fraction) +
                           "; must be in (0, 1]");
   }
   if (!(parallel_tolerance_deg >= 0.0)) {
     throw InvalidArgument("Segmenter::Options::parallel_tolerance_deg = " +
-                          std::to_string(parallel_tolerance_deg) + "; must be >= 0");
+                          FormatValue(parallel_tolerance_deg) + "; must be >= 0");
   }
   if (!(smoothing_radius_m >= 0.0)) {
-    throw InvalidArgument("Segmenter::Options::smoothing_radius_m = " + std::to_string(smoothing_radius_m) +
+    throw InvalidArgument("Segmenter::Options::smoothing_radius_m = " + FormatValue(smoothing_radius_m) +
                           "; must be >= 0 (0 disables smoothing)");
   }
   if (normal_neighbors < 3) {
@@ -215,8 +215,8 @@ void Segmenter::Options::Validate() const {
                           "; must be >= 3");
   }
   if (max_height_m <= plane_distance_m) {
-    throw InvalidArgument("Segmenter::Options::max_height_m = " + std::to_string(max_height_m) +
-                          "; must be > plane_distance_m (" + std::to_string(plane_distance_m) + ")");
+    throw InvalidArgument("Segmenter::Options::max_height_m = " + FormatValue(max_height_m) +
+                          "; must be > plane_distance_m (" + FormatValue(plane_distance_m) + ")");
   }
   if (up_C && !(up_C->norm() > 1e-9))
     throw InvalidArgument("Segmenter::Options::up_C is zero; must be a direction");
@@ -250,6 +250,8 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
   scene_C.Validate();
   if (scene_C.empty()) throw InvalidArgument("Segmenter::Run: the scene cloud is empty");
   SegmentedScene out;
+  out.sensor_origin_C = scene_C.sensor_origin;
+  out.sensor_orientation_C = scene_C.sensor_orientation;
   const Eigen::Vector3f sensor = scene_C.sensor_origin;
   const Eigen::Vector3d up = (o.up_C ? *o.up_C : Eigen::Vector3d(0, -1, 0)).normalized();
 
@@ -625,7 +627,12 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
   return out;
 }
 
-PointCloud SegmentedScene::ObjectInCloudFrame() const { return Transformed(object_W, T_CW); }
+PointCloud SegmentedScene::ObjectInCloudFrame() const {
+  PointCloud cloud = Transformed(object_W, T_CW);
+  cloud.sensor_origin = sensor_origin_C;  // exactly the input's, not twice round-tripped through W
+  cloud.sensor_orientation = sensor_orientation_C;
+  return cloud;
+}
 
 std::string SegmentedScene::Report() const {
   std::ostringstream s;

@@ -76,18 +76,17 @@ void PinholeCamera::Validate() const {
   if (!(fx > 0.0) || !(fy > 0.0)) throw InvalidArgument("PinholeCamera: fx and fy must be > 0");
   if (!(min_range_m >= 0.0) || !(max_range_m > min_range_m)) {
     throw InvalidArgument("PinholeCamera: need 0 <= min_range_m < max_range_m; got " +
-                          std::to_string(min_range_m) + ", " + std::to_string(max_range_m));
+                          FormatValue(min_range_m) + ", " + FormatValue(max_range_m));
   }
 }
 
 void PrimitiveScene::RenderOptions::Validate() const {
   camera.Validate();
   if (!(depth_noise_m >= 0.0)) {
-    throw InvalidArgument("RenderOptions::depth_noise_m = " + std::to_string(depth_noise_m) +
-                          "; must be >= 0");
+    throw InvalidArgument("RenderOptions::depth_noise_m = " + FormatValue(depth_noise_m) + "; must be >= 0");
   }
   if (!(outlier_fraction >= 0.0 && outlier_fraction <= 1.0)) {
-    throw InvalidArgument("RenderOptions::outlier_fraction = " + std::to_string(outlier_fraction) +
+    throw InvalidArgument("RenderOptions::outlier_fraction = " + FormatValue(outlier_fraction) +
                           "; must be in [0, 1]");
   }
 }

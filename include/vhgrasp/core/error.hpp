@@ -65,4 +65,8 @@ class NotFoundError : public Error {
   std::string stage_;
 };
 
+/// A number as a message shows it: the shortest text that reads back to the same double ("0.1", "-1",
+/// "1e-09").
+std::string FormatValue(double value);
+
 }  // namespace vhgrasp

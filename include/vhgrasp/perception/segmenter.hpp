@@ -40,7 +40,9 @@ struct ClusterInfo {
 /// The result of S1.
 struct SegmentedScene {
   Eigen::Vector4d plane_C = Eigen::Vector4d::Zero();  ///< table plane (n, d) in C, n up (toward the sensor)
-  Eigen::Isometry3d T_CW = Eigen::Isometry3d::Identity();  ///< scene frame W in C (design §2)
+  Eigen::Isometry3d T_CW = Eigen::Isometry3d::Identity();     ///< scene frame W in C (design §2)
+  Eigen::Vector3f sensor_origin_C = Eigen::Vector3f::Zero();  ///< the input cloud's sensor pose, in C
+  Eigen::Quaternionf sensor_orientation_C = Eigen::Quaternionf::Identity();
   PointCloud object_W;   ///< the object's points (one per object_leaf_m cube), outward normals, in W
   PointCloud reduced_W;  ///< about Options::reduced_points of them, spread evenly, with normals, in W
   Eigen::Vector3d bbox_min_W = Eigen::Vector3d::Zero();  ///< object bounding box in W [m]
@@ -107,8 +109,9 @@ class Segmenter {
     /// If >= 0, take this cluster (0-based, largest first) whatever cluster_choice says.
     int cluster_index = -1;
     /// The object's full-resolution points are thinned to one per cube of this side before outlier removal,
-    /// smoothing and normals [m]: a close object otherwise brings tens of thousands of points, 1–2 mm apart, that
-    /// add time and no information at the GPIS's and the 9.4 mm voxel view's scales. 0 keeps every point.
+    /// smoothing and normals [m]: a close object otherwise brings tens of thousands of points, 1–2 mm apart,
+    /// that add time and no information at the GPIS's and the 9.4 mm voxel view's scales. 0 keeps every
+    /// point.
     double object_leaf_m = 0.002;
     /// Statistical outlier removal: neighbours and standard-deviation multiplier.
     int outlier_neighbors = 20;
