@@ -50,6 +50,40 @@ TEST(MeshIo, AsciiStlIsRead) {
   EXPECT_EQ(m.num_vertices(), 3);
 }
 
+TEST(MeshIo, ColladaAndGltfTextAreRead) {
+  TempDir dir;
+  WriteText(dir / "t.dae", R"(<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit meter="1"/><up_axis>Z_UP</up_axis></asset>
+  <library_geometries><geometry id="g"><mesh>
+    <source id="p"><float_array id="pa" count="9">0 0 0 1 0 0 0 1 0</float_array>
+      <technique_common><accessor source="#pa" count="3" stride="3">
+        <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+      </accessor></technique_common></source>
+    <vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+    <triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>
+  </mesh></geometry></library_geometries>
+  <library_visual_scenes><visual_scene id="s"><node id="n"><instance_geometry url="#g"/></node></visual_scene>
+  </library_visual_scenes>
+  <scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>
+)");
+  const TriangleMesh dae = ReadMesh(dir / "t.dae");
+  EXPECT_EQ(dae.num_faces(), 1);
+  EXPECT_NEAR(dae.vertices.colwise().norm().maxCoeff(), 1.0F, 1e-6F);
+  // A glTF 2.0 text file with its buffer inline: one triangle, positions (0,0,0), (2,0,0), (0,2,0).
+  WriteText(dir / "t.gltf", R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+ "nodes": [{"mesh": 0}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+ "buffers": [{"byteLength": 36,
+   "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAAAAQAAAAAAAAAAAAAAAAAAAAEAAAAAA"}],
+ "bufferViews": [{"buffer": 0, "byteLength": 36}],
+ "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                "min": [0, 0, 0], "max": [2, 2, 0]}]})");
+  const TriangleMesh gltf = ReadMesh(dir / "t.gltf");
+  EXPECT_EQ(gltf.num_faces(), 1);
+  EXPECT_NEAR(gltf.vertices.colwise().norm().maxCoeff(), 2.0F, 1e-6F);
+}
+
 TEST(MeshIo, PlyWithScalarIsReadBackByAssimpAndStoresTheScalar) {
   TempDir dir;
   const TriangleMesh tet = Tetrahedron();

@@ -153,6 +153,28 @@ TEST(Segmenter, NearestChoiceAndClusterIndexPickTheOtherObject) {
                                    {"cluster_index = 5", "only 2 clusters"});
 }
 
+TEST(Segmenter, CropBoxKeepsOnlyWhatIsInside) {
+  PrimitiveScene::RenderOptions r;
+  const auto rendered = PrimitiveScene::TableTop().Render(r);
+  // Keep world y < 0.03 (the box's side of the table, not the cylinder's), expressed as a box in C.
+  const Eigen::Isometry3d T_C_world = rendered.T_W_C.inverse();
+  Eigen::AlignedBox3d crop_C;
+  for (double x : {-0.6, 1.0}) {
+    for (double y : {-0.6, 0.03}) {
+      for (double z : {-0.1, 0.5}) crop_C.extend(T_C_world * Eigen::Vector3d(x, y, z));
+    }
+  }
+  // The box in C is axis-aligned there, so it also takes some points beyond y = 0.03 in the world; the
+  // cylinder (y from 0.085 to 0.155) stays outside it only if the camera looks along world x, as it does
+  // here.
+  Segmenter::Options o;
+  o.crop_box_C = crop_C;
+  const SegmentedScene s = Segmenter(o).Run(rendered.cloud_C);
+  EXPECT_EQ(s.clusters.size(), 1u);
+  EXPECT_LT(s.counts[2].second, s.counts[1].second);  // "cropped" < "finite"
+  EXPECT_EQ(s.counts[2].first, "cropped");
+}
+
 TEST(Segmenter, IsDeterministic) {
   const auto rendered = BoxScene(0.002, 0.05);
   const SegmentedScene a = Segmenter().Run(rendered.cloud_C);
