@@ -10,6 +10,8 @@ add_library(vhgrasp SHARED
   io/cloud_io.cpp
   io/contacts_io.cpp
   io/mesh_io.cpp
+  gpis/gpis.cpp
+  gpis/kernel.cpp
   perception/segmenter.cpp
   sim/primitive_scene.cpp
 )

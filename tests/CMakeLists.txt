@@ -6,6 +6,7 @@ add_executable(vhgrasp_tests
   io/cloud_io_test.cpp
   io/mesh_io_test.cpp
   io/contacts_io_test.cpp
+  gpis/gpis_test.cpp
   perception/segmenter_test.cpp
   sim/primitive_scene_test.cpp
 )

@@ -11,6 +11,8 @@
 #include "vhgrasp/core/timer.hpp"
 #include "vhgrasp/core/triangle_mesh.hpp"
 #include "vhgrasp/core/voxel_grid.hpp"
+#include "vhgrasp/gpis/gpis.hpp"
+#include "vhgrasp/gpis/kernel.hpp"
 #include "vhgrasp/io/atomic_write.hpp"
 #include "vhgrasp/io/cloud_io.hpp"
 #include "vhgrasp/io/contacts_io.hpp"

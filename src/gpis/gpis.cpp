@@ -1,0 +1,417 @@
+#include "vhgrasp/gpis/gpis.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <numbers>
+#include <sstream>
+#include <thread>
+
+#include "vhgrasp/core/error.hpp"
+
+namespace vhgrasp::gpis {
+namespace {
+
+/// Points evaluated together in PredictBatch; fixed, so results never depend on how chunks meet threads.
+constexpr Eigen::Index kChunk = 64;
+
+struct Site {
+  Eigen::Vector3d p;
+  double value;
+  double value_noise;  // variance
+  bool has_gradient;
+  Eigen::Vector3d gradient;
+  double gradient_noise;  // variance per component
+  bool tactile;
+};
+
+/// n points spread evenly over the unit sphere (Fibonacci lattice).
+Eigen::Matrix3Xd FibonacciSphere(int n) {
+  Eigen::Matrix3Xd out(3, n);
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / n;
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    out.col(i) << r * std::cos(golden * i), r * std::sin(golden * i), z;
+  }
+  return out;
+}
+
+void Require(bool ok, const std::string& message) {
+  if (!ok) throw InvalidArgument("Gpis::Options::" + message);
+}
+
+}  // namespace
+
+std::string FitReport::Report() const {
+  std::ostringstream s;
+  s << "S3: GPIS (" << ToString(kernel) << ", " << (kernel == KernelType::kThinPlate ? "R" : "l") << " = "
+    << std::setprecision(3) << kernel_length_m << " m, s = " << gradient_slope << "/m) from " << visual_points
+    << " visual points (" << visual_normals << " normals), " << tactile_points << " touches ("
+    << tactile_normals << " normals), " << outside_points << " outside and " << inside_points
+    << " inside points; " << merged << " duplicates merged; " << rows << " rows; jitter " << jitter
+    << (used_ldlt ? ", LDLT" : "") << "; " << std::fixed << std::setprecision(1) << fit_ms << " ms.";
+  return s.str();
+}
+
+void Gpis::Options::Validate() const {
+  const auto finite_nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  Require(finite_nonneg(length_scale_m),
+          "length_scale_m = " + FormatValue(length_scale_m) + "; must be >= 0");
+  Require(std::isfinite(signal_variance) && signal_variance > 0.0,
+          "signal_variance = " + FormatValue(signal_variance) + "; must be > 0");
+  Require(finite_nonneg(thin_plate_radius_m),
+          "thin_plate_radius_m = " + FormatValue(thin_plate_radius_m) + "; must be >= 0 (0: automatic)");
+  Require(std::isfinite(served_margin_m) && served_margin_m > 0.0,
+          "served_margin_m = " + FormatValue(served_margin_m) + "; must be > 0");
+  Require(finite_nonneg(gradient_slope),
+          "gradient_slope = " + FormatValue(gradient_slope) + "; must be >= 0");
+  Require(finite_nonneg(visual_noise_m),
+          "visual_noise_m = " + FormatValue(visual_noise_m) + "; must be >= 0");
+  Require(finite_nonneg(visual_normal_noise_rad),
+          "visual_normal_noise_rad = " + FormatValue(visual_normal_noise_rad) + "; must be >= 0");
+  Require(finite_nonneg(tactile_noise_m),
+          "tactile_noise_m = " + FormatValue(tactile_noise_m) + "; must be >= 0");
+  Require(finite_nonneg(tactile_normal_noise_rad),
+          "tactile_normal_noise_rad = " + FormatValue(tactile_normal_noise_rad) + "; must be >= 0");
+  Require(finite_nonneg(outside_noise), "outside_noise = " + FormatValue(outside_noise) + "; must be >= 0");
+  Require(outside_points >= 0, "outside_points = " + std::to_string(outside_points) + "; must be >= 0");
+  Require(std::isfinite(outside_radius_factor) && outside_radius_factor > 1.0,
+          "outside_radius_factor = " + FormatValue(outside_radius_factor) + "; must be > 1");
+  Require(finite_nonneg(merge_distance_m),
+          "merge_distance_m = " + FormatValue(merge_distance_m) + "; must be >= 0");
+}
+
+Gpis::Gpis() : Gpis(Options{}) {}
+Gpis::Gpis(Options options) : options_(std::move(options)) { options_.Validate(); }
+
+Model Gpis::Fit(const PointCloud& visual, const std::vector<Contact>& contacts) const {
+  const auto start = std::chrono::steady_clock::now();
+  const Options& o = options_;
+  visual.Validate();
+
+  // Surface observations, duplicates merged (the first kept).
+  std::vector<Site> surface;
+  int merged = 0;
+  const double merge2 = o.merge_distance_m * o.merge_distance_m;
+  const auto add = [&](const Eigen::Vector3d& p, const std::optional<Eigen::Vector3d>& n, bool tactile,
+                       const std::string& what) {
+    if (!p.allFinite()) throw InvalidArgument("Gpis::Fit: " + what + " has a non-finite coordinate");
+    if (n && (!n->allFinite() || n->norm() < 0.5)) {
+      throw InvalidArgument("Gpis::Fit: " + what + " has a non-finite or zero normal");
+    }
+    for (const Site& s : surface) {
+      if ((s.p - p).squaredNorm() <= merge2) {
+        ++merged;
+        return;
+      }
+    }
+    surface.push_back({p, 0.0, 0.0, n.has_value(),
+                       n ? Eigen::Vector3d(n->normalized()) : Eigen::Vector3d::Zero(), 0.0, tactile});
+  };
+  for (Eigen::Index i = 0; i < visual.size(); ++i) {
+    std::optional<Eigen::Vector3d> n;
+    if (visual.has_normals()) n = visual.normals.col(i).cast<double>();
+    add(visual.points.col(i).cast<double>(), n, false, "visual point " + std::to_string(i));
+  }
+  for (std::size_t i = 0; i < contacts.size(); ++i) {
+    add(contacts[i].point, contacts[i].normal, true, "contact " + std::to_string(i));
+  }
+  if (surface.empty()) throw InvalidArgument("Gpis::Fit: no observation (empty cloud and no contacts)");
+
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const Site& s : surface) centre += s.p;
+  centre /= static_cast<double>(surface.size());
+  double mean_radius = 0.0;
+  double max_radius = 0.0;
+  for (const Site& s : surface) {
+    mean_radius += (s.p - centre).norm();
+    max_radius = std::max(max_radius, (s.p - centre).norm());
+  }
+  mean_radius /= static_cast<double>(surface.size());
+  if (max_radius < 1e-4) {
+    throw InvalidArgument("Gpis::Fit: all " +
+                          std::to_string(surface.size() + static_cast<std::size_t>(merged)) +
+                          " observations lie within 0.1 mm of one point; a surface needs spread-out points");
+  }
+
+  const double outside_radius = std::max(o.outside_radius_factor * max_radius, max_radius + 0.03);
+  const double slope = o.gradient_slope > 0.0 ? o.gradient_slope : 1.0 / (outside_radius - mean_radius);
+  const double served = max_radius + o.served_margin_m;
+  if (served < outside_radius) {
+    throw InvalidArgument("Gpis::Options::served_margin_m = " + FormatValue(o.served_margin_m) +
+                          " puts the served ball inside the outside points (radius " +
+                          FormatValue(outside_radius) + " m)");
+  }
+  const KernelType type = o.kernel;
+  double length = 0.0;
+  if (type == KernelType::kThinPlate) {
+    length = o.thin_plate_radius_m > 0.0 ? o.thin_plate_radius_m : 2.0 * served;
+    if (length < 2.0 * served) {
+      throw InvalidArgument("Gpis::Options::thin_plate_radius_m = " + FormatValue(length) +
+                            "; must be at least the served diameter " + FormatValue(2.0 * served) +
+                            " m (the kernel is no covariance beyond R)");
+    }
+  } else {
+    length = o.length_scale_m > 0.0 ? o.length_scale_m : std::max(0.005, 0.5 * mean_radius);
+  }
+
+  Model model(Kernel(type, length, o.signal_variance));
+  model.centre_ = centre;
+  model.radius_ = mean_radius;
+  model.slope_ = slope;
+  model.sphere_prior_ = o.prior_mean == PriorMean::kSphere ||
+                        (o.prior_mean == PriorMean::kAuto && type != KernelType::kThinPlate);
+
+  // Noise variances on each observation's own rows.
+  std::vector<Site> sites = surface;
+  FitReport& r = model.report_;
+  for (Site& s : sites) {
+    const double sigma = s.tactile ? o.tactile_noise_m : o.visual_noise_m;
+    const double sigma_n = s.tactile ? o.tactile_normal_noise_rad : o.visual_normal_noise_rad;
+    s.value_noise = (slope * sigma) * (slope * sigma);
+    s.gradient = -slope * s.gradient;  // ∇f = −s·n
+    s.gradient_noise = (slope * sigma_n) * (slope * sigma_n);
+    (s.tactile ? r.tactile_points : r.visual_points)++;
+    if (s.has_gradient) (s.tactile ? r.tactile_normals : r.visual_normals)++;
+  }
+  const Eigen::Matrix3Xd sphere = FibonacciSphere(o.outside_points);
+  for (int i = 0; i < o.outside_points; ++i) {
+    sites.push_back({centre + outside_radius * sphere.col(i), -1.0, o.outside_noise * o.outside_noise, false,
+                     Eigen::Vector3d::Zero(), 0.0, false});
+  }
+  if (o.inside_point) {
+    sites.push_back(
+        {centre, 1.0, o.outside_noise * o.outside_noise, false, Eigen::Vector3d::Zero(), 0.0, false});
+  }
+  r.outside_points = o.outside_points;
+  r.inside_points = o.inside_point ? 1 : 0;
+  r.merged = merged;
+
+  const auto nv = static_cast<Eigen::Index>(sites.size());
+  Eigen::Index ng = 0;
+  for (const Site& s : sites) ng += s.has_gradient;
+  model.value_sites_.resize(3, nv);
+  model.value_targets_.resize(nv);
+  model.value_noise_.resize(nv);
+  model.gradient_sites_.resize(3, ng);
+  model.gradient_targets_.resize(3, ng);
+  model.gradient_noise_.resize(ng);
+  Eigen::Index g = 0;
+  for (Eigen::Index i = 0; i < nv; ++i) {
+    const Site& s = sites[static_cast<std::size_t>(i)];
+    model.value_sites_.col(i) = s.p;
+    model.value_targets_(i) = s.value;
+    model.value_noise_(i) = s.value_noise;
+    if (s.has_gradient) {
+      model.gradient_sites_.col(g) = s.p;
+      model.gradient_targets_.col(g) = s.gradient;
+      model.gradient_noise_(g) = s.gradient_noise;
+      ++g;
+    }
+  }
+
+  // Residual of the observations around the prior mean.
+  const Eigen::Index n = nv + 3 * ng;
+  model.residual_.resize(n);
+  for (Eigen::Index i = 0; i < nv; ++i) {
+    model.residual_(i) = model.value_targets_(i) - model.PriorValue(model.value_sites_.col(i));
+  }
+  for (Eigen::Index j = 0; j < ng; ++j) {
+    model.residual_.segment<3>(nv + 3 * j) =
+        model.gradient_targets_.col(j) - model.PriorGradient(model.gradient_sites_.col(j));
+  }
+
+  // Factorize, with growing jitter when the matrix is numerically not positive definite.
+  Eigen::MatrixXd K = model.Covariance();
+  const double scale = K.diagonal().cwiseAbs().mean();
+  double jitter = 0.0;
+  auto llt = std::make_shared<Eigen::LLT<Eigen::MatrixXd>>();
+  for (int attempt = 0; attempt < 6; ++attempt) {
+    llt->compute(K);
+    if (llt->info() == Eigen::Success) break;
+    const double next = scale * std::pow(10.0, -12 + 2 * attempt);
+    K.diagonal().array() += next - jitter;
+    jitter = next;
+  }
+  r.jitter = jitter;
+  if (llt->info() == Eigen::Success) {
+    model.alpha_ = llt->solve(model.residual_);
+    model.llt_ = llt;
+  } else {
+    auto ldlt = std::make_shared<Eigen::LDLT<Eigen::MatrixXd>>(K);
+    if (ldlt->info() != Eigen::Success || !ldlt->isPositive()) {
+      throw Error("Gpis::Fit: the " + std::to_string(n) + " × " + std::to_string(n) +
+                  " covariance matrix is not positive definite even with jitter " + FormatValue(jitter) +
+                  " (" + std::to_string(nv) + " values, " + std::to_string(ng) +
+                  " gradients); raise the observation noise or merge_distance_m");
+    }
+    model.alpha_ = ldlt->solve(model.residual_);
+    model.ldlt_ = ldlt;
+    r.used_ldlt = true;
+  }
+  if (!model.alpha_.allFinite()) throw Error("Gpis::Fit: the solve produced non-finite weights");
+
+  r.rows = static_cast<int>(n);
+  r.kernel = type;
+  r.kernel_length_m = length;
+  r.signal_variance = type == KernelType::kThinPlate ? length * length * length : o.signal_variance;
+  r.gradient_slope = slope;
+  r.served_radius_m = served;
+  r.fit_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return model;
+}
+
+double Model::PriorValue(const Eigen::Vector3d& x) const {
+  if (!sphere_prior_) return 0.0;
+  return slope_ * (radius_ * radius_ - (x - centre_).squaredNorm()) / (2.0 * radius_);
+}
+
+Eigen::Vector3d Model::PriorGradient(const Eigen::Vector3d& x) const {
+  if (!sphere_prior_) return Eigen::Vector3d::Zero();
+  return -slope_ * (x - centre_) / radius_;
+}
+
+Eigen::MatrixXd Model::Covariance() const {
+  const Eigen::Index nv = value_sites_.cols();
+  const Eigen::Index ng = gradient_sites_.cols();
+  Eigen::MatrixXd K(nv + 3 * ng, nv + 3 * ng);
+  double k = 0.0;
+  double g1 = 0.0;
+  double g2 = 0.0;
+  for (Eigen::Index a = 0; a < nv; ++a) {
+    for (Eigen::Index b = 0; b <= a; ++b) {
+      kernel_.Radial((value_sites_.col(a) - value_sites_.col(b)).norm(), k, g1, g2);
+      K(a, b) = K(b, a) = k;
+    }
+    K(a, a) += value_noise_(a);
+    for (Eigen::Index j = 0; j < ng; ++j) {
+      // cov(f(a), ∂f(b)/∂b) = −g1 x with x = a − b.
+      const Eigen::Vector3d x = value_sites_.col(a) - gradient_sites_.col(j);
+      kernel_.Radial(x.norm(), k, g1, g2);
+      K.block<1, 3>(a, nv + 3 * j) = -g1 * x.transpose();
+      K.block<3, 1>(nv + 3 * j, a) = -g1 * x;
+    }
+  }
+  for (Eigen::Index i = 0; i < ng; ++i) {
+    for (Eigen::Index j = 0; j <= i; ++j) {
+      const Eigen::Vector3d x = gradient_sites_.col(i) - gradient_sites_.col(j);
+      kernel_.Radial(x.norm(), k, g1, g2);
+      const Eigen::Matrix3d block = -(g1 * Eigen::Matrix3d::Identity() + g2 * x * x.transpose());
+      K.block<3, 3>(nv + 3 * i, nv + 3 * j) = block;
+      K.block<3, 3>(nv + 3 * j, nv + 3 * i) = block.transpose();
+    }
+    K.block<3, 3>(nv + 3 * i, nv + 3 * i).diagonal().array() += gradient_noise_(i);
+  }
+  return K;
+}
+
+void Model::CrossCovariance(const Eigen::Vector3d& x,
+                            Eigen::Ref<Eigen::Matrix<double, 4, Eigen::Dynamic>> out) const {
+  const Eigen::Index nv = value_sites_.cols();
+  double k = 0.0;
+  double g1 = 0.0;
+  double g2 = 0.0;
+  for (Eigen::Index a = 0; a < nv; ++a) {
+    const Eigen::Vector3d d = x - value_sites_.col(a);
+    kernel_.Radial(d.norm(), k, g1, g2);
+    out(0, a) = k;                   // cov(f(x), f(a))
+    out.block<3, 1>(1, a) = g1 * d;  // cov(∇f(x), f(a))
+  }
+  for (Eigen::Index j = 0; j < gradient_sites_.cols(); ++j) {
+    const Eigen::Vector3d d = x - gradient_sites_.col(j);
+    kernel_.Radial(d.norm(), k, g1, g2);
+    out.block<1, 3>(0, nv + 3 * j) = -g1 * d.transpose();  // cov(f(x), ∇f(b))
+    out.block<3, 3>(1, nv + 3 * j) = -(g1 * Eigen::Matrix3d::Identity() + g2 * d * d.transpose());
+  }
+}
+
+Prediction Model::Predict(const Eigen::Vector3d& x) const {
+  Prediction p;
+  double k0 = 0.0;
+  double g1 = 0.0;
+  double g2 = 0.0;
+  kernel_.Radial(0.0, k0, g1, g2);
+  if ((x - centre_).norm() > served_radius_m()) {  // the far-field rule (design §5)
+    p.mean = -1.0;
+    p.variance = k0;
+    return p;
+  }
+  Eigen::Matrix<double, 4, Eigen::Dynamic> c(4, alpha_.size());
+  CrossCovariance(x, c);
+  p.mean = PriorValue(x) + c.row(0).dot(alpha_);
+  p.gradient = PriorGradient(x) + c.bottomRows<3>() * alpha_;
+  const Eigen::VectorXd kx = c.row(0).transpose();
+  const Eigen::VectorXd w = llt_ ? Eigen::VectorXd(llt_->solve(kx)) : Eigen::VectorXd(ldlt_->solve(kx));
+  p.variance = std::max(0.0, k0 - kx.dot(w));
+  return p;
+}
+
+double Model::Mean(const Eigen::Vector3d& x) const {
+  if ((x - centre_).norm() > served_radius_m()) return -1.0;
+  Eigen::Matrix<double, 4, Eigen::Dynamic> c(4, alpha_.size());
+  CrossCovariance(x, c);
+  return PriorValue(x) + c.row(0).dot(alpha_);
+}
+
+void Model::PredictBatch(const Eigen::Matrix3Xd& points, Eigen::VectorXd* mean, Eigen::Matrix3Xd* gradient,
+                         Eigen::VectorXd* variance, int threads) const {
+  const Eigen::Index m = points.cols();
+  const Eigen::Index n = alpha_.size();
+  if (mean) mean->resize(m);
+  if (gradient) gradient->resize(3, m);
+  if (variance) variance->resize(m);
+  double k0 = 0.0;
+  double g1 = 0.0;
+  double g2 = 0.0;
+  kernel_.Radial(0.0, k0, g1, g2);
+  const Eigen::Index chunks = (m + kChunk - 1) / kChunk;
+  const auto run_chunk = [&](Eigen::Index chunk, Eigen::MatrixXd& kstar, Eigen::MatrixXd& gstar) {
+    const Eigen::Index begin = chunk * kChunk;
+    const Eigen::Index count = std::min(kChunk, m - begin);
+    kstar.resize(n, count);  // columns: cov(f(x_i), observations)
+    gstar.resize(3 * count, n);
+    Eigen::Matrix<double, 4, Eigen::Dynamic> c(4, n);
+    for (Eigen::Index i = 0; i < count; ++i) {
+      CrossCovariance(points.col(begin + i), c);
+      kstar.col(i) = c.row(0).transpose();
+      gstar.middleRows<3>(3 * i) = c.bottomRows<3>();
+    }
+    const Eigen::VectorXd f = kstar.transpose() * alpha_;
+    const Eigen::VectorXd grad = gstar * alpha_;
+    Eigen::VectorXd var;
+    if (variance) {
+      if (llt_) {
+        const Eigen::MatrixXd v = llt_->matrixL().solve(kstar);
+        var = (k0 - v.colwise().squaredNorm().array()).max(0.0).matrix().transpose();
+      } else {
+        const Eigen::MatrixXd w = ldlt_->solve(kstar);
+        var = (k0 - (kstar.array() * w.array()).colwise().sum()).max(0.0).matrix().transpose();
+      }
+    }
+    for (Eigen::Index i = 0; i < count; ++i) {
+      const Eigen::Vector3d x = points.col(begin + i);
+      const bool far = (x - centre_).norm() > served_radius_m();
+      if (mean) (*mean)(begin + i) = far ? -1.0 : PriorValue(x) + f(i);
+      if (gradient) {
+        gradient->col(begin + i) =
+            far ? Eigen::Vector3d::Zero() : Eigen::Vector3d(PriorGradient(x) + grad.segment<3>(3 * i));
+      }
+      if (variance) (*variance)(begin + i) = far ? k0 : var(i);
+    }
+  };
+  int workers = threads > 0 ? threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  workers = static_cast<int>(std::min<Eigen::Index>(workers, std::max<Eigen::Index>(1, chunks)));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < workers; ++t) {
+    pool.emplace_back([&, t] {
+      Eigen::MatrixXd kstar;
+      Eigen::MatrixXd gstar;
+      for (Eigen::Index chunk = t; chunk < chunks; chunk += workers) run_chunk(chunk, kstar, gstar);
+    });
+  }
+  for (auto& th : pool) th.join();
+}
+
+}  // namespace vhgrasp::gpis
