@@ -12,6 +12,8 @@ add_library(vhgrasp SHARED
   io/mesh_io.cpp
   gpis/gpis.cpp
   gpis/kernel.cpp
+  meshing/marching_cubes.cpp
+  meshing/mesh_utils.cpp
   perception/segmenter.cpp
   sim/primitive_scene.cpp
 )

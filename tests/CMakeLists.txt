@@ -7,6 +7,7 @@ add_executable(vhgrasp_tests
   io/mesh_io_test.cpp
   io/contacts_io_test.cpp
   gpis/gpis_test.cpp
+  meshing/meshing_test.cpp
   perception/segmenter_test.cpp
   sim/primitive_scene_test.cpp
 )

@@ -17,5 +17,7 @@
 #include "vhgrasp/io/cloud_io.hpp"
 #include "vhgrasp/io/contacts_io.hpp"
 #include "vhgrasp/io/mesh_io.hpp"
+#include "vhgrasp/meshing/marching_cubes.hpp"
+#include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/perception/segmenter.hpp"
 #include "vhgrasp/sim/primitive_scene.hpp"
