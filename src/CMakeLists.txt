@@ -14,6 +14,7 @@ add_library(vhgrasp SHARED
   gpis/kernel.cpp
   meshing/marching_cubes.cpp
   meshing/mesh_utils.cpp
+  perception/normals.cpp
   perception/segmenter.cpp
   sim/primitive_scene.cpp
 )

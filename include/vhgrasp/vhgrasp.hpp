@@ -19,5 +19,6 @@
 #include "vhgrasp/io/mesh_io.hpp"
 #include "vhgrasp/meshing/marching_cubes.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"
+#include "vhgrasp/perception/normals.hpp"
 #include "vhgrasp/perception/segmenter.hpp"
 #include "vhgrasp/sim/primitive_scene.hpp"

@@ -122,7 +122,7 @@ void ValidatePcd(const fs::path& path) {
     header_line[key] = line_number;
     if (key == "DATA") break;
   }
-  for (const char* required : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "DATA"}) {
+  for (const char* required : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS", "DATA"}) {
     if (!header.count(required)) {
       throw FormatError(path, "header", std::string("missing the ") + required + " line (not a PCD file?)");
     }

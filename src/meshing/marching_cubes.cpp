@@ -363,6 +363,7 @@ MeshingResult MarchingCubes::Run(const gpis::Model& model) const {
     model.PredictBatch(result.mesh.vertices.cast<double>(), nullptr, nullptr, &variance, o.threads);
     result.mesh.vertex_scalar = variance.cast<float>();
     result.mesh.scalar_name = "variance";
+    timer.Stop();  // before result is returned, or the entry would miss it
     return result;
   }
 }

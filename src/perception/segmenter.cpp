@@ -3,7 +3,6 @@
 #include <pcl/ModelCoefficients.h>
 #include <pcl/PointIndices.h>
 #include <pcl/common/common.h>
-#include <pcl/features/normal_3d.h>
 #include <pcl/filters/extract_indices.h>
 #include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/filters/voxel_grid.h>
@@ -28,6 +27,7 @@
 
 #include "vhgrasp/core/convex_hull_2d.hpp"
 #include "vhgrasp/core/error.hpp"
+#include "vhgrasp/perception/normals.hpp"
 
 namespace vhgrasp::perception {
 namespace {
@@ -535,10 +535,8 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
     std::vector<int> valid;
     Eigen::Matrix3Xf points(3, object_C.size());
     Eigen::Matrix3Xf normals(3, object_C.size());
-    const auto keep = [&](std::size_t i, const Eigen::Vector3f& p, Eigen::Vector3f n) {
-      if (!p.allFinite() || !n.allFinite() || n.norm() < 0.5F) return;
-      n.normalize();
-      if (n.dot(sensor - p) < 0.0F) n = -n;  // toward the sensor: visible surfaces face it
+    const auto keep = [&](std::size_t i, const Eigen::Vector3f& p, const Eigen::Vector3f& n) {
+      if (!p.allFinite() || !n.allFinite()) return;  // EstimateNormals already faces the sensor
       points.col(static_cast<Eigen::Index>(valid.size())) = p;
       normals.col(static_cast<Eigen::Index>(valid.size())) = n;
       valid.push_back(static_cast<int>(i));
@@ -559,14 +557,13 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
       source.assign(corresponding.begin(), corresponding.end());
       cloud = smoothed;
     }
-    pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
-    ne.setInputCloud(cloud);
-    ne.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
-    ne.setKSearch(std::min<int>(o.normal_neighbors, static_cast<int>(cloud->size())));
-    pcl::PointCloud<pcl::Normal> nrm;
-    ne.compute(nrm);
-    for (std::size_t k = 0; k < nrm.size(); ++k) {
-      keep(static_cast<std::size_t>(source[k]), (*cloud)[k].getVector3fMap(), nrm[k].getNormalVector3fMap());
+    Eigen::Matrix3Xf smoothed(3, static_cast<Eigen::Index>(cloud->size()));
+    for (std::size_t k = 0; k < cloud->size(); ++k)
+      smoothed.col(static_cast<Eigen::Index>(k)) = (*cloud)[k].getVector3fMap();
+    const Eigen::Matrix3Xf nrm = EstimateNormals(smoothed, o.normal_neighbors, sensor);
+    for (std::size_t k = 0; k < cloud->size(); ++k) {
+      keep(static_cast<std::size_t>(source[k]), smoothed.col(static_cast<Eigen::Index>(k)),
+           nrm.col(static_cast<Eigen::Index>(k)));
     }
     object_C = object_C.Select(valid);
     object_C.points = points.leftCols(static_cast<Eigen::Index>(valid.size()));

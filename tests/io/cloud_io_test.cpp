@@ -144,8 +144,11 @@ TEST(CloudIo, HeaderDefectsNameTheLine) {
   ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "p.pcd"); },
                                {"line 7 (POINTS)", "expected WIDTH × HEIGHT = 2"});
   WriteText(dir / "x.pcd",
-            "VERSION 0.7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2\n");
+            "VERSION 0.7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2\n");
   ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "x.pcd"); }, {"missing the field 'z'"});
+  WriteText(dir / "np.pcd",
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "np.pcd"); }, {"missing the POINTS line"});
   WriteText(dir / "g.pcd", "hello world\n");
   ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "g.pcd"); },
                                {"line 1", "expected a PCD header keyword"});

@@ -44,9 +44,9 @@ grep -q "voxel_leaf_m = -1; must be > 0" "$tmp/err" || fail "option error messag
 expect_code 1 "$bin/vhgrasp-segment" "$scene" --cluster 9
 expect_code 2 "$bin/vhgrasp-segment" "$tmp/missing.pcd"
 grep -q "no such file" "$tmp/err" || fail "missing-file message"
-printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nDATA ascii\n1 2 3\n4 x 6\n' >"$tmp/bad.pcd"
+printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 x 6\n' >"$tmp/bad.pcd"
 expect_code 2 "$bin/vhgrasp-segment" "$tmp/bad.pcd"
-grep -q "line 9, column 2 (y)" "$tmp/err" || fail "bad-cell message: $(cat "$tmp/err")"
+grep -q "line 10, column 2 (y)" "$tmp/err" || fail "bad-cell message: $(cat "$tmp/err")"
 expect_code 2 "$bin/vhgrasp-segment" "$scene" --out "$tmp/no/such/dir/o.pcd"
 
 # An empty table: exit 3, saying what was found.
@@ -54,6 +54,50 @@ expect_code 0 "$bin/vhgrasp-synth" --out "$tmp/synth.pcd" --width 160 --height 1
   --cx 79.5 --cy 59.5
 expect_code 3 "$bin/vhgrasp-segment" "$tmp/synth.pcd" --crop_box_C -0.1 -0.1 0 0.1 0.1 0.5
 grep -q "S1:" "$tmp/err" || fail "no-object message"
+
+# vhgrasp-fuse on the segmented object, with a touch.
+printf 'x,y,z\n0.05,0.05,0.95\n' >"$tmp/touch.csv"
+expect_code 0 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --contacts "$tmp/touch.csv" --json --mesh "$tmp/mesh.ply" \
+  --resolution_m 0.006
+python3 - "$tmp/out" <<'PY' || fail "vhgrasp-fuse --json keys or values"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert list(j) == ["observations", "kernel", "hyperparameters", "timings_ms", "mesh"], list(j)
+assert j["observations"]["visual_points"] == 100 and j["observations"]["tactile_points"] == 1
+assert j["kernel"] == "thin_plate"
+m = j["mesh"]
+assert set(m) == {"vertices", "faces", "watertight", "components", "area_m2", "volume_m3"}
+assert m["watertight"] is True and m["components"] == 1 and m["volume_m3"] > 0
+PY
+head -c 300 "$tmp/mesh.ply" | grep -q "property float variance" || fail "mesh PLY lacks the variance"
+printf 'x,y,z\n0.05,oops,0.95\n' >"$tmp/bad.csv"
+expect_code 2 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --contacts "$tmp/bad.csv"
+grep -q "line 2, column 2 (y)" "$tmp/err" || fail "bad contacts message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --kernel rbf
+# All points identical: no surface, exit 2 naming the file.
+printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n0 0 1\n0 0 1\n0 0 1\n' >"$tmp/same.pcd"
+expect_code 2 "$bin/vhgrasp-fuse" "$tmp/same.pcd"
+grep -q "same.pcd: cannot fit a surface" "$tmp/err" || fail "identical-points message: $(cat "$tmp/err")"
+# A cloud without normals gets them estimated.
+python3 - "$tmp/plain.pcd" <<'PY'
+import math, random, sys
+random.seed(1)
+pts = []
+while len(pts) < 300:  # the half of a 4 cm sphere facing a sensor at x = -0.5 m
+    u = [random.gauss(0, 1) for _ in range(3)]
+    n = math.sqrt(sum(c * c for c in u))
+    u = [c / n for c in u]
+    if u[0] < 0:
+        pts.append([0.04 * c for c in u])
+with open(sys.argv[1], "w") as f:
+    f.write("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH %d\nHEIGHT 1\n" % len(pts))
+    f.write("VIEWPOINT -0.5 0 0 1 0 0 0\nPOINTS %d\nDATA ascii\n" % len(pts))
+    for p in pts:
+        f.write("%.6f %.6f %.6f\n" % tuple(p))
+PY
+expect_code 0 "$bin/vhgrasp-fuse" "$tmp/plain.pcd" --json
+python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j['observations']['normals_estimated'] and j['mesh']['watertight'] and j['mesh']['volume_m3'] > 0" "$tmp/out" \
+  || fail "fuse of a cloud without normals"
 
 if [[ $failures == 0 ]]; then echo "cli_test: all checks passed"; exit 0; fi
 echo "cli_test: $failures check(s) failed"
