@@ -30,7 +30,7 @@ target_include_directories(vhgrasp
 # Public headers use only Eigen; everything else is an implementation detail.
 target_link_libraries(vhgrasp
   PUBLIC Eigen3::Eigen
-  PRIVATE ${PCL_LIBRARIES} assimp::assimp nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE ${PCL_LIBRARIES} assimp::assimp NLopt::nlopt nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(vhgrasp SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(vhgrasp PRIVATE ${PCL_DEFINITIONS})
 if(VHGRASP_SANITIZE)

@@ -67,6 +67,9 @@ int main(int argc, char** argv) {
   app.add_option("--outside_radius_factor", g.outside_radius_factor, "their sphere, in object radii")
       ->capture_default_str();
   app.add_flag("--inside_point", g.inside_point, "add an inside point (+1) at the centroid");
+  app.add_flag(
+      "--fit_hyperparameters", g.fit_hyperparameters,
+      "maximize the log marginal likelihood over l, sigma^2 and a noise scale (thin plate: noise only)");
   app.add_option("--resolution_m", m.resolution_m, "marching-cubes grid spacing [m]")->capture_default_str();
   app.add_option("--margin_m", m.margin_m, "grid margin around the object [m]; 0: automatic")
       ->capture_default_str();
@@ -144,7 +147,9 @@ int main(int argc, char** argv) {
         << "kernel        " << vhgrasp::gpis::ToString(r.kernel) << ", "
         << (r.kernel == vhgrasp::gpis::KernelType::kThinPlate ? "R = " : "l = ") << r.kernel_length_m
         << " m, signal variance " << r.signal_variance << ", slope s = " << r.gradient_slope
-        << "/m, served radius " << r.served_radius_m << " m, jitter " << r.jitter << "\n"
+        << "/m, served radius " << r.served_radius_m << " m, noise scale " << r.noise_scale << ", log ML "
+        << r.log_marginal_likelihood << (g.fit_hyperparameters ? " (fitted)" : "") << ", jitter " << r.jitter
+        << "\n"
         << "mesh          " << mesh.num_vertices() << " vertices, " << mesh.num_faces() << " faces, "
         << meshed.components << " component(s), watertight " << (watertight ? "yes" : "no") << ", area "
         << area << " m^2, volume " << volume << " m^3\n"

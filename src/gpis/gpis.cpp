@@ -8,6 +8,10 @@
 #include <sstream>
 #include <thread>
 
+#include <nlopt.h>
+
+#include <optional>
+
 #include "vhgrasp/core/error.hpp"
 
 namespace vhgrasp::gpis {
@@ -86,6 +90,60 @@ void Gpis::Options::Validate() const {
 Gpis::Gpis() : Gpis(Options{}) {}
 Gpis::Gpis(Options options) : options_(std::move(options)) { options_.Validate(); }
 
+namespace {
+
+/// Maximizes the log marginal likelihood over log-parameters with NLopt's BOBYQA: derivative-free, bounded,
+/// and with two or three parameters it converges in a few dozen evaluations, each one O(n³) factorization —
+/// the same order as an analytic gradient, which would need K⁻¹ and a trace per parameter. Thin plate: only
+/// the noise scale (R is fixed by the served region, design §5); SE and Matérn: ℓ, σ² and the noise scale.
+template <typename Assemble>
+void FitHyperparameters(KernelType type, double object_radius, const Assemble& assemble, double& length,
+                        double& sigma2, double& noise_scale, int& evaluations) {
+  const bool thin_plate = type == KernelType::kThinPlate;
+  std::vector<double> x =
+      thin_plate ? std::vector<double>{0.0} : std::vector<double>{std::log(length), std::log(sigma2), 0.0};
+  std::vector<double> lo =
+      thin_plate ? std::vector<double>{std::log(0.1)}
+                 : std::vector<double>{std::log(0.1 * object_radius), std::log(1e-2), std::log(0.1)};
+  std::vector<double> hi =
+      thin_plate ? std::vector<double>{std::log(10.0)}
+                 : std::vector<double>{std::log(4.0 * object_radius), std::log(1e2), std::log(10.0)};
+  for (std::size_t k = 0; k < x.size(); ++k) x[k] = std::clamp(x[k], lo[k], hi[k]);
+  struct Context {
+    const Assemble* assemble;
+    bool thin_plate;
+    double length;
+    int evaluations = 0;
+  } context{&assemble, thin_plate, length};
+  const auto objective = [](unsigned n, const double* p, double* /*gradient*/, void* data) -> double {
+    auto* c = static_cast<Context*>(data);
+    ++c->evaluations;
+    const auto model = c->thin_plate ? (*c->assemble)(c->length, 1.0, std::exp(p[0]))
+                                     : (*c->assemble)(std::exp(p[0]), std::exp(p[1]), std::exp(p[n - 1]));
+    return model ? -model->report().log_marginal_likelihood : 1e300;
+  };
+  nlopt_opt opt = nlopt_create(NLOPT_LN_BOBYQA, static_cast<unsigned>(x.size()));
+  nlopt_set_lower_bounds(opt, lo.data());
+  nlopt_set_upper_bounds(opt, hi.data());
+  nlopt_set_min_objective(opt, objective, &context);
+  nlopt_set_xtol_abs1(opt, 1e-3);
+  nlopt_set_maxeval(opt, 200);
+  double value = 0.0;
+  const nlopt_result result = nlopt_optimize(opt, x.data(), &value);
+  nlopt_destroy(opt);
+  evaluations = context.evaluations;
+  if (result < 0) return;  // keep the defaults: the caller assembles them and reports failure if any
+  if (thin_plate) {
+    noise_scale = std::exp(x[0]);
+  } else {
+    length = std::exp(x[0]);
+    sigma2 = std::exp(x[1]);
+    noise_scale = std::exp(x[2]);
+  }
+}
+
+}  // namespace
+
 Model Gpis::Fit(const PointCloud& visual, const std::vector<Contact>& contacts) const {
   const auto start = std::chrono::steady_clock::now();
   const Options& o = options_;
@@ -157,24 +215,17 @@ Model Gpis::Fit(const PointCloud& visual, const std::vector<Contact>& contacts) 
     length = o.length_scale_m > 0.0 ? o.length_scale_m : std::max(0.005, 0.5 * mean_radius);
   }
 
-  Model model(Kernel(type, length, o.signal_variance));
-  model.centre_ = centre;
-  model.radius_ = mean_radius;
-  model.slope_ = slope;
-  model.sphere_prior_ = o.prior_mean == PriorMean::kSphere ||
-                        (o.prior_mean == PriorMean::kAuto && type != KernelType::kThinPlate);
-
   // Noise variances on each observation's own rows.
   std::vector<Site> sites = surface;
-  FitReport& r = model.report_;
+  FitReport counts;
   for (Site& s : sites) {
     const double sigma = s.tactile ? o.tactile_noise_m : o.visual_noise_m;
     const double sigma_n = s.tactile ? o.tactile_normal_noise_rad : o.visual_normal_noise_rad;
     s.value_noise = (slope * sigma) * (slope * sigma);
     s.gradient = -slope * s.gradient;  // ∇f = −s·n
     s.gradient_noise = (slope * sigma_n) * (slope * sigma_n);
-    (s.tactile ? r.tactile_points : r.visual_points)++;
-    if (s.has_gradient) (s.tactile ? r.tactile_normals : r.visual_normals)++;
+    (s.tactile ? counts.tactile_points : counts.visual_points)++;
+    if (s.has_gradient) (s.tactile ? counts.tactile_normals : counts.visual_normals)++;
   }
   const Eigen::Matrix3Xd sphere = FibonacciSphere(o.outside_points);
   for (int i = 0; i < o.outside_points; ++i) {
@@ -185,82 +236,114 @@ Model Gpis::Fit(const PointCloud& visual, const std::vector<Contact>& contacts) 
     sites.push_back(
         {centre, 1.0, o.outside_noise * o.outside_noise, false, Eigen::Vector3d::Zero(), 0.0, false});
   }
-  r.outside_points = o.outside_points;
-  r.inside_points = o.inside_point ? 1 : 0;
-  r.merged = merged;
+  counts.outside_points = o.outside_points;
+  counts.inside_points = o.inside_point ? 1 : 0;
+  counts.merged = merged;
+  const bool sphere_prior = o.prior_mean == PriorMean::kSphere ||
+                            (o.prior_mean == PriorMean::kAuto && type != KernelType::kThinPlate);
 
-  const auto nv = static_cast<Eigen::Index>(sites.size());
-  Eigen::Index ng = 0;
-  for (const Site& s : sites) ng += s.has_gradient;
-  model.value_sites_.resize(3, nv);
-  model.value_targets_.resize(nv);
-  model.value_noise_.resize(nv);
-  model.gradient_sites_.resize(3, ng);
-  model.gradient_targets_.resize(3, ng);
-  model.gradient_noise_.resize(ng);
-  Eigen::Index g = 0;
-  for (Eigen::Index i = 0; i < nv; ++i) {
-    const Site& s = sites[static_cast<std::size_t>(i)];
-    model.value_sites_.col(i) = s.p;
-    model.value_targets_(i) = s.value;
-    model.value_noise_(i) = s.value_noise;
-    if (s.has_gradient) {
-      model.gradient_sites_.col(g) = s.p;
-      model.gradient_targets_.col(g) = s.gradient;
-      model.gradient_noise_(g) = s.gradient_noise;
-      ++g;
+  // One model for given hyper-parameters; nullopt when its covariance cannot be factorized.
+  const auto assemble = [&](double kernel_length, double signal_variance,
+                            double noise_scale) -> std::optional<Model> {
+    Model model(Kernel(type, kernel_length, signal_variance));
+    model.centre_ = centre;
+    model.radius_ = mean_radius;
+    model.slope_ = slope;
+    model.sphere_prior_ = sphere_prior;
+    const auto nv = static_cast<Eigen::Index>(sites.size());
+    Eigen::Index ng = 0;
+    for (const Site& st : sites) ng += st.has_gradient;
+    model.value_sites_.resize(3, nv);
+    model.value_targets_.resize(nv);
+    model.value_noise_.resize(nv);
+    model.gradient_sites_.resize(3, ng);
+    model.gradient_targets_.resize(3, ng);
+    model.gradient_noise_.resize(ng);
+    const double noise2 = noise_scale * noise_scale;
+    Eigen::Index g = 0;
+    for (Eigen::Index i = 0; i < nv; ++i) {
+      const Site& st = sites[static_cast<std::size_t>(i)];
+      model.value_sites_.col(i) = st.p;
+      model.value_targets_(i) = st.value;
+      model.value_noise_(i) = noise2 * st.value_noise;
+      if (st.has_gradient) {
+        model.gradient_sites_.col(g) = st.p;
+        model.gradient_targets_.col(g) = st.gradient;
+        model.gradient_noise_(g) = noise2 * st.gradient_noise;
+        ++g;
+      }
     }
-  }
-
-  // Residual of the observations around the prior mean.
-  const Eigen::Index n = nv + 3 * ng;
-  model.residual_.resize(n);
-  for (Eigen::Index i = 0; i < nv; ++i) {
-    model.residual_(i) = model.value_targets_(i) - model.PriorValue(model.value_sites_.col(i));
-  }
-  for (Eigen::Index j = 0; j < ng; ++j) {
-    model.residual_.segment<3>(nv + 3 * j) =
-        model.gradient_targets_.col(j) - model.PriorGradient(model.gradient_sites_.col(j));
-  }
-
-  // Factorize, with growing jitter when the matrix is numerically not positive definite.
-  Eigen::MatrixXd K = model.Covariance();
-  const double scale = K.diagonal().cwiseAbs().mean();
-  double jitter = 0.0;
-  auto llt = std::make_shared<Eigen::LLT<Eigen::MatrixXd>>();
-  for (int attempt = 0; attempt < 6; ++attempt) {
-    llt->compute(K);
-    if (llt->info() == Eigen::Success) break;
-    const double next = scale * std::pow(10.0, -12 + 2 * attempt);
-    K.diagonal().array() += next - jitter;
-    jitter = next;
-  }
-  r.jitter = jitter;
-  if (llt->info() == Eigen::Success) {
-    model.alpha_ = llt->solve(model.residual_);
-    model.llt_ = llt;
-  } else {
-    auto ldlt = std::make_shared<Eigen::LDLT<Eigen::MatrixXd>>(K);
-    if (ldlt->info() != Eigen::Success || !ldlt->isPositive()) {
-      throw Error("Gpis::Fit: the " + std::to_string(n) + " × " + std::to_string(n) +
-                  " covariance matrix is not positive definite even with jitter " + FormatValue(jitter) +
-                  " (" + std::to_string(nv) + " values, " + std::to_string(ng) +
-                  " gradients); raise the observation noise or merge_distance_m");
+    // Residual of the observations around the prior mean.
+    const Eigen::Index n = nv + 3 * ng;
+    model.residual_.resize(n);
+    for (Eigen::Index i = 0; i < nv; ++i) {
+      model.residual_(i) = model.value_targets_(i) - model.PriorValue(model.value_sites_.col(i));
     }
-    model.alpha_ = ldlt->solve(model.residual_);
-    model.ldlt_ = ldlt;
-    r.used_ldlt = true;
-  }
-  if (!model.alpha_.allFinite()) throw Error("Gpis::Fit: the solve produced non-finite weights");
+    for (Eigen::Index k = 0; k < ng; ++k) {
+      model.residual_.segment<3>(nv + 3 * k) =
+          model.gradient_targets_.col(k) - model.PriorGradient(model.gradient_sites_.col(k));
+    }
+    // Factorize, with growing jitter when the matrix is numerically not positive definite.
+    Eigen::MatrixXd K = model.Covariance();
+    const double scale = K.diagonal().cwiseAbs().mean();
+    double jitter = 0.0;
+    auto llt = std::make_shared<Eigen::LLT<Eigen::MatrixXd>>();
+    for (int attempt = 0; attempt < 6; ++attempt) {
+      llt->compute(K);
+      if (llt->info() == Eigen::Success) break;
+      const double next = scale * std::pow(10.0, -12 + 2 * attempt);
+      K.diagonal().array() += next - jitter;
+      jitter = next;
+    }
+    FitReport& r = model.report_;
+    r = counts;
+    r.jitter = jitter;
+    double log_det = 0.0;
+    if (llt->info() == Eigen::Success) {
+      model.alpha_ = llt->solve(model.residual_);
+      model.llt_ = llt;
+      log_det = 2.0 * llt->matrixLLT().diagonal().array().log().sum();
+    } else {
+      auto ldlt = std::make_shared<Eigen::LDLT<Eigen::MatrixXd>>(K);
+      if (ldlt->info() != Eigen::Success || !ldlt->isPositive() || (ldlt->vectorD().array() <= 0.0).any()) {
+        return std::nullopt;
+      }
+      model.alpha_ = ldlt->solve(model.residual_);
+      model.ldlt_ = ldlt;
+      r.used_ldlt = true;
+      log_det = ldlt->vectorD().array().log().sum();
+    }
+    if (!model.alpha_.allFinite()) return std::nullopt;
+    r.rows = static_cast<int>(n);
+    r.kernel = type;
+    r.kernel_length_m = kernel_length;
+    r.signal_variance = type == KernelType::kThinPlate ? std::pow(kernel_length, 3) : signal_variance;
+    r.noise_scale = noise_scale;
+    r.gradient_slope = slope;
+    r.served_radius_m = served;
+    r.log_marginal_likelihood = -0.5 * model.residual_.dot(model.alpha_) - 0.5 * log_det -
+                                0.5 * static_cast<double>(n) * std::log(2.0 * std::numbers::pi);
+    return model;
+  };
 
-  r.rows = static_cast<int>(n);
-  r.kernel = type;
-  r.kernel_length_m = length;
-  r.signal_variance = type == KernelType::kThinPlate ? length * length * length : o.signal_variance;
-  r.gradient_slope = slope;
-  r.served_radius_m = served;
-  r.fit_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  return model;
+  double best_length = length;
+  double best_sigma2 = o.signal_variance;
+  double best_noise = 1.0;
+  int evaluations = 0;
+  if (o.fit_hyperparameters) {
+    FitHyperparameters(type, mean_radius, assemble, best_length, best_sigma2, best_noise, evaluations);
+  }
+  std::optional<Model> model = assemble(best_length, best_sigma2, best_noise);
+  if (!model) {
+    throw Error("Gpis::Fit: the " + std::to_string(sites.size()) +
+                "-site covariance matrix is not positive definite even with jitter (" +
+                std::to_string(counts.visual_points + counts.tactile_points) +
+                " surface observations); raise the observation noise or merge_distance_m");
+  }
+  model->report_.hyperparameter_evaluations = evaluations;
+  model->report_.fit_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return std::move(*model);
 }
 
 double Model::PriorValue(const Eigen::Vector3d& x) const {

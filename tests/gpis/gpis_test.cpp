@@ -289,3 +289,50 @@ TEST(Gpis, DuplicateObservationsAreMerged) {
 
 }  // namespace
 }  // namespace vhgrasp::gpis
+
+namespace vhgrasp::gpis {
+namespace {
+
+TEST(Gpis, LogMarginalLikelihoodMatchesTheDenseFormula) {
+  const PointCloud cloud = SpherePoints(30, 0.05, Eigen::Vector3d::Zero(), true);
+  for (KernelType type : kAllKernels) {
+    const Model model = Gpis(Gpis::Options{.kernel = type}).Fit(cloud);
+    const Eigen::MatrixXd K = model.Covariance();
+    const Eigen::VectorXd& y = model.residual();
+    // log det from an LU factorization (the determinant itself under- or overflows at this size).
+    const double log_det = K.partialPivLu().matrixLU().diagonal().array().abs().log().sum();
+    const double dense = -0.5 * y.dot(K.inverse() * y) - 0.5 * log_det -
+                         0.5 * static_cast<double>(y.size()) * std::log(2 * std::numbers::pi);
+    EXPECT_NEAR(model.report().log_marginal_likelihood, dense, 1e-6 * std::abs(dense)) << ToString(type);
+  }
+}
+
+TEST(Gpis, HyperparameterFitRaisesTheLikelihoodWithinBounds) {
+  const PointCloud cloud = SpherePoints(60, 0.05, Eigen::Vector3d::Zero(), true);
+  for (KernelType type : kAllKernels) {
+    Gpis::Options o;
+    o.kernel = type;
+    const Model fixed = Gpis(o).Fit(cloud);
+    o.fit_hyperparameters = true;
+    const Model fitted = Gpis(o).Fit(cloud);
+    const FitReport& r = fitted.report();
+    EXPECT_GT(r.hyperparameter_evaluations, 3) << ToString(type);
+    EXPECT_GE(r.log_marginal_likelihood, fixed.report().log_marginal_likelihood - 1e-9) << ToString(type);
+    EXPECT_GE(r.noise_scale, 0.1 - 1e-9);
+    EXPECT_LE(r.noise_scale, 10.0 + 1e-9);
+    if (type != KernelType::kThinPlate) {
+      EXPECT_GE(r.kernel_length_m, 0.1 * fitted.object_radius_m() - 1e-9);
+      EXPECT_LE(r.kernel_length_m, 4.0 * fitted.object_radius_m() + 1e-9);
+    } else {
+      EXPECT_EQ(r.kernel_length_m, fixed.report().kernel_length_m);  // R stays the served diameter
+    }
+    std::cout << "[ info ] " << ToString(type) << ": log ML " << fixed.report().log_marginal_likelihood
+              << " -> " << r.log_marginal_likelihood << " in " << r.hyperparameter_evaluations
+              << " evaluations\n";
+    // Deterministic.
+    EXPECT_EQ(Gpis(o).Fit(cloud).report().log_marginal_likelihood, r.log_marginal_likelihood);
+  }
+}
+
+}  // namespace
+}  // namespace vhgrasp::gpis

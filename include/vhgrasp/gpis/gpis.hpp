@@ -47,8 +47,11 @@ struct FitReport {
   double signal_variance = 0.0;
   double gradient_slope = 0.0;   ///< s [1/m]
   double served_radius_m = 0.0;  ///< queries beyond this distance from the centre get the far-field rule
-  double jitter = 0.0;           ///< added to the diagonal to make the factorization succeed (0: none needed)
-  bool used_ldlt = false;        ///< the LLT failed even with jitter and LDLT was used
+  double noise_scale = 1.0;      ///< every noise standard deviation multiplied by this (hyper-parameter fit)
+  double log_marginal_likelihood = 0.0;  ///< log p(observations | hyper-parameters)
+  int hyperparameter_evaluations = 0;  ///< likelihood evaluations of the hyper-parameter fit (0: not fitted)
+  double jitter = 0.0;     ///< added to the diagonal to make the factorization succeed (0: none needed)
+  bool used_ldlt = false;  ///< the LLT failed even with jitter and LDLT was used
   double fit_ms = 0.0;
   std::string Report() const;
 };
@@ -90,6 +93,10 @@ class Gpis {
     /// object the centroid can lie outside it).
     bool inside_point = false;
     PriorMean prior_mean = PriorMean::kAuto;
+    /// Fit the hyper-parameters by maximizing the log marginal likelihood (NLopt, BOBYQA, bounded): ℓ, σ² and
+    /// a common noise scale for SE and Matérn, the noise scale alone for the thin plate (its R is fixed by
+    /// the served region). The options' values are the starting point.
+    bool fit_hyperparameters = false;
     /// Surface observations closer than this to an earlier one are merged into it (the first is kept) [m].
     double merge_distance_m = 1e-4;
 
