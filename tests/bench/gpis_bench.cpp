@@ -70,7 +70,7 @@ void BM_GpisPredictMeanOnly(benchmark::State& state) {
   for (auto _ : state) model.PredictBatch(x, &mean, nullptr, nullptr, 1);
   state.SetItemsProcessed(state.iterations() * x.cols());
 }
-BENCHMARK(BM_GpisPredictMeanOnly)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GpisPredictMeanOnly)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_MeshGpis5mm(benchmark::State& state) {
   const auto model = vhgrasp::gpis::Gpis().Fit(FrontHalf(100), BackTouches(5));
