@@ -15,6 +15,8 @@ add_library(vhgrasp SHARED
   meshing/marching_cubes.cpp
   meshing/mesh_utils.cpp
   perception/normals.cpp
+  quality/force_closure.cpp
+  quality/wrench_space.cpp
   perception/segmenter.cpp
   sim/primitive_scene.cpp
 )
@@ -30,7 +32,7 @@ target_include_directories(vhgrasp
 # Public headers use only Eigen; everything else is an implementation detail.
 target_link_libraries(vhgrasp
   PUBLIC Eigen3::Eigen
-  PRIVATE ${PCL_LIBRARIES} assimp::assimp NLopt::nlopt nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE ${PCL_LIBRARIES} assimp::assimp NLopt::nlopt Qhull::qhull_r nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(vhgrasp SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(vhgrasp PRIVATE ${PCL_DEFINITIONS})
 if(VHGRASP_SANITIZE)

@@ -8,6 +8,7 @@ add_executable(vhgrasp_tests
   io/contacts_io_test.cpp
   gpis/gpis_test.cpp
   meshing/meshing_test.cpp
+  quality/force_closure_test.cpp
   perception/segmenter_test.cpp
   sim/primitive_scene_test.cpp
 )

@@ -21,4 +21,6 @@
 #include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/perception/normals.hpp"
 #include "vhgrasp/perception/segmenter.hpp"
+#include "vhgrasp/quality/force_closure.hpp"
+#include "vhgrasp/quality/wrench_space.hpp"
 #include "vhgrasp/sim/primitive_scene.hpp"
