@@ -1,11 +1,13 @@
 add_library(vhgrasp SHARED
   core/convex_hull_2d.cpp
   core/error.cpp
+  core/friction.cpp
   core/point_cloud.cpp
   core/random.cpp
   core/timer.cpp
   core/triangle_mesh.cpp
   core/voxel_grid.cpp
+  hand/hand_model.cpp
   io/atomic_write.cpp
   io/cloud_io.cpp
   io/contacts_io.cpp

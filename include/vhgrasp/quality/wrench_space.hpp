@@ -4,29 +4,13 @@
 /// quality"; Ferrari & Canny 1992).
 
 #include <Eigen/Core>
-#include <string_view>
 #include <vector>
 
 #include "vhgrasp/core/contact.hpp"
+#include "vhgrasp/core/friction.hpp"
 #include "vhgrasp/core/triangle_mesh.hpp"
 
 namespace vhgrasp::quality {
-
-/// How a finger touches: a point with Coulomb friction, or a soft finger that also resists torsion about the
-/// normal (rubber pads).
-enum class ContactModel { kPoint, kSoftFinger };
-std::string_view ToString(ContactModel model);
-/// Parses "point" or "soft_finger"; throws InvalidArgument otherwise.
-ContactModel ParseContactModel(std::string_view text);
-
-struct FrictionModel {
-  double mu = 0.35;    ///< Coulomb friction coefficient, > 0
-  int cone_edges = 8;  ///< edges m of the linearized cone, ≥ 3
-  ContactModel model = ContactModel::kPoint;
-  double torsion_m =
-      0.0;  ///< soft finger: torsional friction coefficient γ [m] (max torque = γ · normal force)
-  void Validate() const;
-};
 
 /// The m unit edges −n + μ(cos θ_k t₁ + sin θ_k t₂), θ_k = 2πk/m, normalized, of the friction cone at a
 /// contact with outward unit normal n (columns). The cone points into the object: a finger pushes along −n.

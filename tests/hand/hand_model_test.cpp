@@ -1,0 +1,123 @@
+#include "vhgrasp/hand/hand_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "test_util.hpp"
+#include "vhgrasp/core/error.hpp"
+
+namespace vhgrasp::hand {
+namespace {
+using testing::ExpectThrowWith;
+
+const std::filesystem::path kHands = std::filesystem::path(VHGRASP_DATA_DIR) / "hands";
+
+TEST(HandModel, ShippedHandsLoadAndDescribeThemselves) {
+  const HandModel armar = HandModel::Load(kHands / "armar6.json");
+  EXPECT_EQ(armar.name(), "armar6");
+  EXPECT_EQ(armar.links().size(), 11u);
+  EXPECT_EQ(armar.joints().size(), 10u);
+  ASSERT_EQ(armar.actuators().size(), 2u);
+  EXPECT_EQ(armar.actuators()[0].joints.size(), 8u);  // one motor, four two-joint fingers
+  EXPECT_EQ(armar.friction().model, ContactModel::kPoint);
+  EXPECT_DOUBLE_EQ(armar.friction().mu, 0.35);
+  EXPECT_TRUE(armar.preshapes().count("power"));
+  const HandModel jaw = HandModel::Load(kHands / "parallel_jaw.json");
+  EXPECT_EQ(jaw.friction().model, ContactModel::kSoftFinger);
+  EXPECT_TRUE(jaw.links()[1].is_pad);
+  EXPECT_EQ(jaw.joints()[0].type, Joint::Type::kPrismatic);
+}
+
+TEST(HandModel, ForwardKinematicsOfTheFingersMatchesTheGeometry) {
+  const HandModel h = HandModel::Load(kHands / "armar6.json");
+  const int distal = h.LinkIndex("index_distal");
+  ASSERT_GE(distal, 0);
+  // Open: the index finger (x = -3.38 cm) lies straight along +y from the palm edge (y = 5 cm): its distal
+  // joint at 9.5 cm.
+  auto poses = h.LinkPoses(h.JointValues(h.Preshape("open")));
+  EXPECT_TRUE(poses[static_cast<std::size_t>(distal)].translation().isApprox(
+      Eigen::Vector3d(-0.0338, 0.095, 0), 1e-12));
+  // Both finger joints at π/2 (within the 1.6 rad limit): the proximal phalanx points along +z
+  // and the distal one back along −y.
+  poses = h.LinkPoses(h.JointValues({std::numbers::pi / 2, 0.0}));
+  const Eigen::Isometry3d& d = poses[static_cast<std::size_t>(distal)];
+  EXPECT_TRUE(d.translation().isApprox(Eigen::Vector3d(-0.0338, 0.05, 0.045), 1e-12));
+  EXPECT_TRUE((d.linear() * Eigen::Vector3d::UnitY()).isApprox(-Eigen::Vector3d::UnitY(), 1e-12));
+  // The thumb, on its own actuator, did not move.
+  const int thumb = h.LinkIndex("thumb_distal");
+  EXPECT_TRUE(
+      poses[static_cast<std::size_t>(thumb)].translation().isApprox(Eigen::Vector3d(0, -0.085, 0), 1e-12));
+}
+
+TEST(HandModel, CouplingClampsEachJointToItsLimits) {
+  const HandModel jaw = HandModel::Load(kHands / "parallel_jaw.json");
+  const Eigen::VectorXd q = jaw.JointValues({0.1});  // beyond the 4 cm travel
+  EXPECT_DOUBLE_EQ(q(0), 0.04);
+  EXPECT_DOUBLE_EQ(q(1), 0.04);
+  const auto poses = jaw.LinkPoses(jaw.JointValues({0.01}));
+  // Each jaw moved 1 cm inward: the inner faces are 6 cm apart.
+  EXPECT_NEAR(poses[2].translation().y() - poses[1].translation().y(), 0.06, 1e-12);
+  EXPECT_EQ(jaw.JointChain(2), (std::vector<int>{1}));
+  const HandModel armar = HandModel::Load(kHands / "armar6.json");
+  const auto chain = armar.JointChain(armar.LinkIndex("ring_distal"));
+  ASSERT_EQ(chain.size(), 2u);
+  EXPECT_EQ(armar.joints()[static_cast<std::size_t>(chain[0])].name, "ring_mcp");
+  EXPECT_EQ(armar.joints()[static_cast<std::size_t>(chain[1])].name, "ring_pip");
+  ExpectThrowWith<InvalidArgument>([&] { armar.JointValues({0.0}); }, {"1 actuator values for 2 actuators"});
+  ExpectThrowWith<InvalidArgument>([&] { armar.Preshape("pinch"); }, {"no preshape 'pinch'", "open"});
+}
+
+std::string Minimal(const std::string& joints_override = "",
+                    const std::string& friction = R"({"mu": 0.35})") {
+  const std::string joints =
+      joints_override.empty()
+          ? R"([{"name": "j", "parent": "base", "child": "tip", "axis": [1, 0, 0], "limits": [0, 1]}])"
+          : joints_override;
+  return R"({"format": "vhgrasp.hand/1", "name": "t",
+    "links": [{"name": "base", "shapes": [{"type": "sphere", "radius_m": 0.01}]}, {"name": "tip"}],
+    "joints": )" +
+         joints + R"(,
+    "actuators": [{"name": "a", "joints": {"j": 1.0}, "closed": 1.0}],
+    "tcp": {"xyz": [0, 0, 0.01]}, "preshapes": {"open": {"a": 0}}, "friction": )" +
+         friction + "}";
+}
+
+TEST(HandModel, BadFilesNameTheFileAndTheField) {
+  EXPECT_NO_THROW(HandModel::Parse(Minimal(), "t.json"));
+  ExpectThrowWith<FormatError>([] { HandModel::Parse("{", "t.json"); }, {"t.json", "not valid JSON"});
+  ExpectThrowWith<FormatError>(
+      [] {
+        HandModel::Parse(
+            Minimal(
+                R"([{"name": "j", "parent": "plam", "child": "tip", "axis": [1, 0, 0], "limits": [0, 1]}])"),
+            "t.json");
+      },
+      {"t.json: joints[0].parent", "no link named 'plam'"});
+  ExpectThrowWith<FormatError>(
+      [] {
+        HandModel::Parse(
+            Minimal(
+                R"([{"name": "j", "parent": "base", "child": "tip", "axis": [0, 0, 0], "limits": [0, 1]}])"),
+            "t.json");
+      },
+      {"joints[0].axis", "non-zero"});
+  ExpectThrowWith<FormatError>(
+      [] {
+        HandModel::Parse(Minimal(R"([{"name": "j", "parent": "base", "child": "tip", "axis": [1, 0, 0]}])"),
+                         "t.json");
+      },
+      {"joints[0].limits", "missing"});
+  ExpectThrowWith<FormatError>([] { HandModel::Parse(Minimal("", R"({"mu": -1})"), "t.json"); },
+                               {"friction.mu", "> 0"});
+  ExpectThrowWith<FormatError>(
+      [] { HandModel::Parse(Minimal("", R"({"mu": 0.3, "contact_model": "hard"})"), "t.json"); },
+      {"friction.contact_model", "'hard'"});
+  ExpectThrowWith<FormatError>([] { HandModel::Parse(Minimal("[]"), "t.json"); },
+                               {"links[1]", "attached by no joint"});
+  ExpectThrowWith<IoError>([] { HandModel::Load("/nonexistent/hand.json"); }, {"no such file"});
+}
+
+}  // namespace
+}  // namespace vhgrasp::hand
