@@ -45,6 +45,7 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common io search kdtree filters sample
 find_package(assimp REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(Qhull REQUIRED)
+find_package(fcl 0.7 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 

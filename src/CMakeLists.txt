@@ -7,6 +7,7 @@ add_library(vhgrasp SHARED
   core/timer.cpp
   core/triangle_mesh.cpp
   core/voxel_grid.cpp
+  hand/collision.cpp
   hand/hand_model.cpp
   io/atomic_write.cpp
   io/cloud_io.cpp
@@ -34,7 +35,7 @@ target_include_directories(vhgrasp
 # Public headers use only Eigen; everything else is an implementation detail.
 target_link_libraries(vhgrasp
   PUBLIC Eigen3::Eigen
-  PRIVATE ${PCL_LIBRARIES} assimp::assimp NLopt::nlopt Qhull::qhull_r nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE ${PCL_LIBRARIES} assimp::assimp NLopt::nlopt Qhull::qhull_r fcl nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(vhgrasp SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(vhgrasp PRIVATE ${PCL_DEFINITIONS})
 if(VHGRASP_SANITIZE)

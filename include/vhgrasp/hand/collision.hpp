@@ -1,0 +1,69 @@
+#pragma once
+/// \file
+/// Collision and distance queries between a hand's geometry and an object mesh (FCL), for closing and
+/// filtering.
+
+#include <Eigen/Geometry>
+#include <memory>
+
+#include "vhgrasp/core/triangle_mesh.hpp"
+#include "vhgrasp/hand/hand_model.hpp"
+
+namespace vhgrasp::hand {
+
+/// An object mesh prepared once for queries (an FCL OBBRSS bounding-volume hierarchy) with its face normals.
+/// Immutable; queries from several threads are safe.
+class CollisionMesh {
+ public:
+  /// Throws InvalidArgument for a mesh without faces or with bad indices.
+  explicit CollisionMesh(const TriangleMesh& mesh);
+  ~CollisionMesh();
+  CollisionMesh(const CollisionMesh&);
+  CollisionMesh& operator=(const CollisionMesh&);
+
+  const TriangleMesh& mesh() const;
+  /// Unit normal of face f by the right-hand rule (outward for an outward-facing mesh).
+  Eigen::Vector3d FaceNormal(int face) const;
+
+  struct Impl;
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  std::shared_ptr<const Impl> impl_;
+};
+
+/// The distance between one link's geometry and the object.
+struct LinkDistance {
+  double distance_m = 0.0;  ///< ≥ 0 when apart; 0 (or below) when touching or intersecting
+  bool colliding = false;
+  Eigen::Vector3d point_on_link =
+      Eigen::Vector3d::Zero();  ///< nearest points, object frame (valid when apart)
+  Eigen::Vector3d point_on_object = Eigen::Vector3d::Zero();
+  int face = -1;  ///< object face nearest to the link
+};
+
+/// Queries for one hand against one object. Poses are the hand base link's frame in the object's frame.
+/// Const and thread-safe.
+class HandCollision {
+ public:
+  HandCollision(const HandModel& hand, const CollisionMesh& object);
+
+  /// Whether any link intersects the object.
+  bool InCollision(const Eigen::Isometry3d& T_object_base, const Eigen::VectorXd& joint_values) const;
+  /// Whether one link intersects the object.
+  bool LinkInCollision(int link, const Eigen::Isometry3d& T_object_base,
+                       const Eigen::VectorXd& joint_values) const;
+  /// Distance and nearest points of one link (minimum over its shapes). A link without shapes is infinitely
+  /// far.
+  LinkDistance Distance(int link, const Eigen::Isometry3d& T_object_base,
+                        const Eigen::VectorXd& joint_values) const;
+  /// Whether any link reaches below the plane n·p + d ≤ 0 (n unit, in the object frame), e.g. the table.
+  bool BelowPlane(const Eigen::Vector4d& plane, const Eigen::Isometry3d& T_object_base,
+                  const Eigen::VectorXd& joint_values) const;
+
+ private:
+  const HandModel& hand_;
+  const CollisionMesh& object_;
+};
+
+}  // namespace vhgrasp::hand

@@ -1,0 +1,153 @@
+#include "vhgrasp/hand/collision.hpp"
+
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/halfspace.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/math/bv/OBBRSS.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "vhgrasp/core/error.hpp"
+
+namespace vhgrasp::hand {
+
+struct CollisionMesh::Impl {
+  TriangleMesh mesh;
+  Eigen::Matrix3Xd normals;
+  std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> bvh;
+};
+
+CollisionMesh::CollisionMesh(const TriangleMesh& mesh) {
+  mesh.Validate();
+  if (mesh.num_faces() == 0) throw InvalidArgument("CollisionMesh: the mesh has no faces");
+  auto impl = std::make_shared<Impl>();
+  impl->mesh = mesh;
+  std::vector<fcl::Vector3d> vertices(static_cast<std::size_t>(mesh.num_vertices()));
+  for (Eigen::Index v = 0; v < mesh.num_vertices(); ++v)
+    vertices[static_cast<std::size_t>(v)] = mesh.vertices.col(v).cast<double>();
+  std::vector<fcl::Triangle> triangles(static_cast<std::size_t>(mesh.num_faces()));
+  impl->normals.resize(3, mesh.num_faces());
+  for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+    const auto a = static_cast<std::size_t>(mesh.faces(0, f));
+    const auto b = static_cast<std::size_t>(mesh.faces(1, f));
+    const auto c = static_cast<std::size_t>(mesh.faces(2, f));
+    triangles[static_cast<std::size_t>(f)] = fcl::Triangle(a, b, c);
+    const Eigen::Vector3d n = (vertices[b] - vertices[a]).cross(vertices[c] - vertices[a]);
+    impl->normals.col(f) = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::Zero();
+  }
+  impl->bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  impl->bvh->beginModel(static_cast<int>(triangles.size()), static_cast<int>(vertices.size()));
+  impl->bvh->addSubModel(vertices, triangles);
+  impl->bvh->endModel();
+  impl_ = impl;
+}
+
+CollisionMesh::~CollisionMesh() = default;
+CollisionMesh::CollisionMesh(const CollisionMesh&) = default;
+CollisionMesh& CollisionMesh::operator=(const CollisionMesh&) = default;
+const TriangleMesh& CollisionMesh::mesh() const { return impl_->mesh; }
+Eigen::Vector3d CollisionMesh::FaceNormal(int face) const { return impl_->normals.col(face); }
+
+namespace {
+
+std::shared_ptr<fcl::CollisionGeometryd> MakeGeometry(const Shape& s) {
+  switch (s.type) {
+    case Shape::Type::kBox:
+      return std::make_shared<fcl::Boxd>(s.size.x(), s.size.y(), s.size.z());
+    case Shape::Type::kSphere:
+      return std::make_shared<fcl::Sphered>(s.radius_m);
+    case Shape::Type::kCapsule:
+      return std::make_shared<fcl::Capsuled>(s.radius_m, s.length_m);
+    case Shape::Type::kCylinder:
+      return std::make_shared<fcl::Cylinderd>(s.radius_m, s.length_m);
+  }
+  return nullptr;
+}
+
+/// The link's shapes as FCL objects placed in the object frame.
+std::vector<fcl::CollisionObjectd> LinkObjects(const HandModel& hand, int link,
+                                               const Eigen::Isometry3d& T_object_base,
+                                               const Eigen::VectorXd& q) {
+  const auto poses = hand.LinkPoses(q);
+  std::vector<fcl::CollisionObjectd> objects;
+  for (const Shape& s : hand.links()[static_cast<std::size_t>(link)].shapes) {
+    const Eigen::Isometry3d T = T_object_base * poses[static_cast<std::size_t>(link)] * s.pose;
+    objects.emplace_back(MakeGeometry(s), fcl::Transform3d(T.matrix()));
+  }
+  return objects;
+}
+
+}  // namespace
+
+HandCollision::HandCollision(const HandModel& hand, const CollisionMesh& object)
+    : hand_(hand), object_(object) {}
+
+bool HandCollision::LinkInCollision(int link, const Eigen::Isometry3d& T_object_base,
+                                    const Eigen::VectorXd& joint_values) const {
+  const fcl::CollisionObjectd target(object_.impl().bvh, fcl::Transform3d::Identity());
+  for (const auto& o : LinkObjects(hand_, link, T_object_base, joint_values)) {
+    fcl::CollisionRequestd request;
+    fcl::CollisionResultd result;
+    if (fcl::collide(&o, &target, request, result) > 0) return true;
+  }
+  return false;
+}
+
+bool HandCollision::InCollision(const Eigen::Isometry3d& T_object_base,
+                                const Eigen::VectorXd& joint_values) const {
+  for (std::size_t l = 0; l < hand_.links().size(); ++l) {
+    if (LinkInCollision(static_cast<int>(l), T_object_base, joint_values)) return true;
+  }
+  return false;
+}
+
+LinkDistance HandCollision::Distance(int link, const Eigen::Isometry3d& T_object_base,
+                                     const Eigen::VectorXd& joint_values) const {
+  LinkDistance best;
+  best.distance_m = std::numeric_limits<double>::infinity();
+  const fcl::CollisionObjectd target(object_.impl().bvh, fcl::Transform3d::Identity());
+  for (const auto& o : LinkObjects(hand_, link, T_object_base, joint_values)) {
+    fcl::CollisionRequestd creq;
+    fcl::CollisionResultd cres;
+    if (fcl::collide(&o, &target, creq, cres) > 0) {
+      best.distance_m = 0.0;
+      best.colliding = true;
+      continue;
+    }
+    // The mesh goes first: FCL then reports its triangle in b1 and its nearest point first.
+    fcl::DistanceRequestd request(true);
+    fcl::DistanceResultd result;
+    fcl::distance(&target, &o, request, result);
+    if (!best.colliding && result.min_distance < best.distance_m) {
+      best.distance_m = std::max(0.0, result.min_distance);
+      best.point_on_object = result.nearest_points[0];
+      best.point_on_link = result.nearest_points[1];
+      best.face = result.b1;
+    }
+  }
+  return best;
+}
+
+bool HandCollision::BelowPlane(const Eigen::Vector4d& plane, const Eigen::Isometry3d& T_object_base,
+                               const Eigen::VectorXd& joint_values) const {
+  // FCL's halfspace n·p ≤ d is the solid below the plane n·p + plane[3] = 0.
+  const fcl::CollisionObjectd below(std::make_shared<fcl::Halfspaced>(plane.head<3>(), -plane[3]),
+                                    fcl::Transform3d::Identity());
+  for (std::size_t l = 0; l < hand_.links().size(); ++l) {
+    for (const auto& o : LinkObjects(hand_, static_cast<int>(l), T_object_base, joint_values)) {
+      fcl::CollisionRequestd request;
+      fcl::CollisionResultd result;
+      if (fcl::collide(&o, &below, request, result) > 0) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace vhgrasp::hand
