@@ -7,6 +7,7 @@ add_library(vhgrasp SHARED
   core/timer.cpp
   core/triangle_mesh.cpp
   core/voxel_grid.cpp
+  hand/closer.cpp
   hand/collision.cpp
   hand/hand_model.cpp
   io/atomic_write.cpp

@@ -3,6 +3,7 @@ include(GoogleTest)
 get_filename_component(VHGRASP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
 add_executable(vhgrasp_tests
   core/core_test.cpp
+  hand/closer_test.cpp
   hand/collision_test.cpp
   hand/hand_model_test.cpp
   io/cloud_io_test.cpp

@@ -14,6 +14,7 @@
 #include "vhgrasp/core/voxel_grid.hpp"
 #include "vhgrasp/gpis/gpis.hpp"
 #include "vhgrasp/gpis/kernel.hpp"
+#include "vhgrasp/hand/closer.hpp"
 #include "vhgrasp/hand/collision.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
 #include "vhgrasp/io/atomic_write.hpp"

@@ -135,6 +135,25 @@ LinkDistance HandCollision::Distance(int link, const Eigen::Isometry3d& T_object
   return best;
 }
 
+LinkDistance HandCollision::PointDistance(const Eigen::Vector3d& point) const {
+  // A sphere of 10 µm stands in for the point (FCL has no point shape); its radius is added back.
+  constexpr double kRadius = 1e-5;
+  const fcl::CollisionObjectd target(object_.impl().bvh, fcl::Transform3d::Identity());
+  fcl::Transform3d T = fcl::Transform3d::Identity();
+  T.translation() = point;
+  const fcl::CollisionObjectd probe(std::make_shared<fcl::Sphered>(kRadius), T);
+  fcl::DistanceRequestd request(true);
+  fcl::DistanceResultd result;
+  fcl::distance(&target, &probe, request, result);
+  LinkDistance d;
+  d.distance_m = std::max(0.0, result.min_distance + kRadius);
+  d.colliding = result.min_distance <= 0.0;
+  d.point_on_object = result.nearest_points[0];
+  d.point_on_link = point;
+  d.face = result.b1;
+  return d;
+}
+
 bool HandCollision::BelowPlane(const Eigen::Vector4d& plane, const Eigen::Isometry3d& T_object_base,
                                const Eigen::VectorXd& joint_values) const {
   // FCL's halfspace n·p ≤ d is the solid below the plane n·p + plane[3] = 0.

@@ -57,6 +57,8 @@ class HandCollision {
   /// far.
   LinkDistance Distance(int link, const Eigen::Isometry3d& T_object_base,
                         const Eigen::VectorXd& joint_values) const;
+  /// Distance from a point (object frame) to the object, with the nearest object point and face.
+  LinkDistance PointDistance(const Eigen::Vector3d& point) const;
   /// Whether any link reaches below the plane n·p + d ≤ 0 (n unit, in the object frame), e.g. the table.
   bool BelowPlane(const Eigen::Vector4d& plane, const Eigen::Isometry3d& T_object_base,
                   const Eigen::VectorXd& joint_values) const;

@@ -1,0 +1,57 @@
+#pragma once
+/// \file
+/// Closing a hand on an object until contact, with adaptive underactuation (design §5 "Hand and closing").
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vhgrasp/core/contact.hpp"
+#include "vhgrasp/hand/collision.hpp"
+#include "vhgrasp/hand/hand_model.hpp"
+
+namespace vhgrasp::hand {
+
+struct ClosingResult {
+  bool starts_in_collision =
+      false;  ///< the open hand already intersects the object or the obstacle: not closed
+  std::vector<double> actuator_values;  ///< at the end
+  Eigen::VectorXd joint_values;
+  std::vector<Contact> contacts;  ///< on the object, object frame, outward normals from the mesh, link names
+  int distance_queries = 0;
+};
+
+/// Closes every actuator from the preshape toward `closed`. Each joint follows its actuator until a link it
+/// carries touches the object: a link that touches stops the joints up to it (in its actuator), while joints
+/// distal to it keep closing; an actuator ends when all its joints are blocked or at their limits
+/// (Simox-style adaptive closing). Motion is by conservative advancement: each step is the link's distance to
+/// the object over a bound on its points' speed, capped at max_step_rad, so no contact is stepped over and
+/// the contact angle is found to within the contact distance. Contacts: the nearest object point of every
+/// link within contact_distance_m; for pads, points sampled over the pad's face and kept where they lie
+/// within that distance, reduced to the corners of their overlap. Const and thread-safe.
+class Closer {
+ public:
+  struct Options {
+    double max_step_rad = 0.02;         ///< largest actuator step [rad or m]
+    double contact_distance_m = 0.001;  ///< a link this close to the object touches it
+    int pad_samples = 5;                ///< samples per side of a pad's face
+    std::string preshape = "open";
+    void Validate() const;
+  };
+
+  Closer(const HandModel& hand, Options options);
+  explicit Closer(const HandModel& hand);
+
+  /// T_object_tcp: the TCP frame in the object's frame. obstacle_plane: (n, d) in the object frame, the hand
+  /// must stay above n·p + d = 0 (a table); only checked for the starting pose.
+  ClosingResult Close(const CollisionMesh& object, const Eigen::Isometry3d& T_object_tcp,
+                      const std::optional<Eigen::Vector4d>& obstacle_plane = std::nullopt) const;
+
+ private:
+  const HandModel& hand_;
+  Options options_;
+  std::vector<double> joint_reach_m_;  ///< per joint: bound on the distance of carried geometry from its axis
+};
+
+}  // namespace vhgrasp::hand

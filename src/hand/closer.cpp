@@ -1,0 +1,216 @@
+#include "vhgrasp/hand/closer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "vhgrasp/core/convex_hull_2d.hpp"
+#include "vhgrasp/core/error.hpp"
+
+namespace vhgrasp::hand {
+namespace {
+
+double ShapeRadius(const Shape& s) {
+  switch (s.type) {
+    case Shape::Type::kBox:
+      return 0.5 * s.size.norm();
+    case Shape::Type::kSphere:
+      return s.radius_m;
+    case Shape::Type::kCapsule:
+      return s.radius_m + 0.5 * s.length_m;
+    case Shape::Type::kCylinder:
+      return std::hypot(s.radius_m, 0.5 * s.length_m);
+  }
+  return 0.0;
+}
+
+double LinkRadius(const Link& link) {
+  double r = 0.0;
+  for (const Shape& s : link.shapes) r = std::max(r, s.pose.translation().norm() + ShapeRadius(s));
+  return r;
+}
+
+}  // namespace
+
+void Closer::Options::Validate() const {
+  if (!(max_step_rad > 0.0 && max_step_rad <= 0.02)) {
+    throw InvalidArgument("Closer::Options::max_step_rad = " + FormatValue(max_step_rad) +
+                          "; must be in (0, 0.02]");
+  }
+  if (!(contact_distance_m > 0.0)) {
+    throw InvalidArgument("Closer::Options::contact_distance_m = " + FormatValue(contact_distance_m) +
+                          "; must be > 0");
+  }
+  if (pad_samples < 2) {
+    throw InvalidArgument("Closer::Options::pad_samples = " + std::to_string(pad_samples) + "; must be >= 2");
+  }
+}
+
+Closer::Closer(const HandModel& hand) : Closer(hand, Options{}) {}
+
+Closer::Closer(const HandModel& hand, Options options) : hand_(hand), options_(std::move(options)) {
+  options_.Validate();
+  hand_.Preshape(options_.preshape);  // throws for an unknown preshape
+  // Reach of joint j: for every link it carries, the joint offsets from j's frame down to that link
+  // (prismatic travel included) plus the link's bounding radius: no carried point is farther from j's axis,
+  // in any pose.
+  joint_reach_m_.assign(hand_.joints().size(), 0.0);
+  for (std::size_t l = 0; l < hand_.links().size(); ++l) {
+    const std::vector<int> chain = hand_.JointChain(static_cast<int>(l));
+    for (std::size_t k = 0; k < chain.size(); ++k) {
+      double reach = LinkRadius(hand_.links()[l]);
+      for (std::size_t m = k + 1; m < chain.size(); ++m) {
+        const Joint& j = hand_.joints()[static_cast<std::size_t>(chain[m])];
+        reach += j.origin.translation().norm() +
+                 (j.type == Joint::Type::kPrismatic ? std::max(std::abs(j.lower), std::abs(j.upper)) : 0.0);
+      }
+      auto& r = joint_reach_m_[static_cast<std::size_t>(chain[k])];
+      r = std::max(r, reach);
+    }
+  }
+}
+
+ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d& T_object_tcp,
+                            const std::optional<Eigen::Vector4d>& obstacle_plane) const {
+  const Options& o = options_;
+  const HandCollision collision(hand_, object);
+  const Eigen::Isometry3d T_object_base = T_object_tcp * hand_.tcp().inverse();
+  ClosingResult result;
+  result.actuator_values = hand_.Preshape(o.preshape);
+  Eigen::VectorXd q = hand_.JointValues(result.actuator_values);
+  if (collision.InCollision(T_object_base, q) ||
+      (obstacle_plane && collision.BelowPlane(*obstacle_plane, T_object_base, q))) {
+    result.starts_in_collision = true;
+    result.joint_values = q;
+    return result;
+  }
+  const auto& links = hand_.links();
+  const auto& joints = hand_.joints();
+  std::vector<std::vector<int>> chains(links.size());
+  for (std::size_t l = 0; l < links.size(); ++l) chains[l] = hand_.JointChain(static_cast<int>(l));
+
+  for (std::size_t a = 0; a < hand_.actuators().size(); ++a) {
+    const Actuator& actuator = hand_.actuators()[a];
+    std::vector<char> frozen(joints.size(), 0);
+    std::vector<double> ratio(joints.size(), 0.0);
+    double max_ratio = 0.0;
+    for (const auto& [j, r] : actuator.joints) {
+      ratio[static_cast<std::size_t>(j)] = r;
+      max_ratio = std::max(max_ratio, std::abs(r));
+    }
+    if (max_ratio == 0.0) continue;
+    double& v = result.actuator_values[a];
+    const auto moving = [&](std::size_t j) {
+      if (ratio[j] == 0.0 || frozen[j]) return false;
+      const Joint& joint = joints[j];
+      const double next = ratio[j] > 0 ? joint.upper : joint.lower;  // the limit it moves toward
+      return std::abs(q(static_cast<Eigen::Index>(j)) - next) > 1e-12;
+    };
+    for (int iteration = 0; iteration < 10000 && v < actuator.closed; ++iteration) {
+      // Links carried by a moving joint of this actuator, with their speed bound per unit of actuator value.
+      double nearest = std::numeric_limits<double>::infinity();
+      double speed = 0.0;
+      bool touched = false;
+      for (std::size_t l = 0; l < links.size(); ++l) {
+        if (links[l].shapes.empty()) continue;
+        double link_speed = 0.0;
+        for (int j : chains[l]) {
+          const auto ju = static_cast<std::size_t>(j);
+          if (!moving(ju)) continue;
+          link_speed +=
+              std::abs(ratio[ju]) * (joints[ju].type == Joint::Type::kRevolute ? joint_reach_m_[ju] : 1.0);
+        }
+        if (link_speed == 0.0) continue;
+        const LinkDistance d = collision.Distance(static_cast<int>(l), T_object_base, q);
+        ++result.distance_queries;
+        if (d.distance_m <= o.contact_distance_m) {
+          // This link touches: it stops the joints up to it; joints distal to it keep closing.
+          for (int j : chains[l]) frozen[static_cast<std::size_t>(j)] = 1;
+          touched = true;
+          continue;
+        }
+        nearest = std::min(nearest, d.distance_m);
+        speed = std::max(speed, link_speed);
+      }
+      if (touched) continue;
+      if (speed == 0.0) break;  // every joint blocked or at its limit
+      // Conservative advancement, stopping just inside the contact distance.
+      const double step = std::min(
+          {(nearest - 0.5 * o.contact_distance_m) / speed, o.max_step_rad / max_ratio, actuator.closed - v});
+      v += std::max(step, 1e-7);
+      for (const auto& [j, r] : actuator.joints) {
+        const auto ju = static_cast<std::size_t>(j);
+        if (frozen[ju]) continue;
+        q(j) = std::clamp(r * v, joints[ju].lower, joints[ju].upper);
+      }
+    }
+  }
+  result.joint_values = q;
+
+  // Contacts of every link within the contact distance.
+  const auto poses = hand_.LinkPoses(q);
+  for (std::size_t l = 0; l < links.size(); ++l) {
+    if (links[l].shapes.empty()) continue;
+    const LinkDistance d = collision.Distance(static_cast<int>(l), T_object_base, q);
+    ++result.distance_queries;
+    if (d.distance_m > o.contact_distance_m || d.face < 0) continue;
+    if (!links[l].is_pad || links[l].shapes.front().type != Shape::Type::kBox) {
+      result.contacts.push_back({d.point_on_object, object.FaceNormal(d.face), links[l].name});
+      continue;
+    }
+    // A pad: sample each face of its box and keep, on the face with the most, the samples that lie on the
+    // overlap: as close to the object as the pad itself (within the contact distance) and on an object face
+    // opposing it.
+    const Shape& box = links[l].shapes.front();
+    const Eigen::Isometry3d T = T_object_base * poses[l] * box.pose;
+    std::vector<Eigen::Vector2d> uv;
+    std::vector<Contact> samples;
+    const int n = o.pad_samples;
+    for (int axis = 0; axis < 3; ++axis) {
+      for (double sign : {1.0, -1.0}) {
+        const Eigen::Vector3d pad_normal = T.linear().col(axis) * sign;  // this face's outward normal
+        const int u_axis = (axis + 1) % 3;
+        const int v_axis = (axis + 2) % 3;
+        std::vector<Eigen::Vector2d> face_uv;
+        std::vector<Contact> face_samples;
+        for (int i = 0; i < n; ++i) {
+          for (int k = 0; k < n; ++k) {
+            Eigen::Vector3d local = Eigen::Vector3d::Zero();
+            local(axis) = sign * 0.5 * box.size(axis);
+            local(u_axis) = (static_cast<double>(i) / (n - 1) - 0.5) * box.size(u_axis);
+            local(v_axis) = (static_cast<double>(k) / (n - 1) - 0.5) * box.size(v_axis);
+            const LinkDistance s = collision.PointDistance(T * local);
+            ++result.distance_queries;
+            if (s.distance_m <= d.distance_m + o.contact_distance_m && s.face >= 0 &&
+                object.FaceNormal(s.face).dot(pad_normal) < -0.8) {
+              face_samples.push_back({s.point_on_object, object.FaceNormal(s.face), links[l].name});
+              face_uv.emplace_back(local(u_axis), local(v_axis));
+            }
+          }
+        }
+        if (face_samples.size() > samples.size()) {
+          samples = std::move(face_samples);
+          uv = std::move(face_uv);
+        }
+      }
+    }
+    if (samples.size() < 3) {
+      result.contacts.push_back({d.point_on_object, object.FaceNormal(d.face), links[l].name});
+      continue;
+    }
+    // The corners of the overlap: the samples on the convex hull of their face coordinates.
+    const auto hull = ConvexHull2D(uv);
+    for (const auto& corner : hull) {
+      for (std::size_t i = 0; i < uv.size(); ++i) {
+        if (uv[i] == corner) {
+          result.contacts.push_back(samples[i]);
+          break;
+        }
+      }
+    }
+  }
+  return result;
+}
+
+}  // namespace vhgrasp::hand
