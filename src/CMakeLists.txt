@@ -20,6 +20,7 @@ add_library(vhgrasp SHARED
   meshing/mesh_utils.cpp
   perception/normals.cpp
   quality/force_closure.cpp
+  quality/grasp_quality.cpp
   quality/wrench_space.cpp
   perception/segmenter.cpp
   sim/primitive_scene.cpp

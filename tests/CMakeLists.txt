@@ -12,6 +12,7 @@ add_executable(vhgrasp_tests
   gpis/gpis_test.cpp
   meshing/meshing_test.cpp
   quality/force_closure_test.cpp
+  quality/grasp_quality_test.cpp
   perception/segmenter_test.cpp
   sim/primitive_scene_test.cpp
 )

@@ -26,5 +26,6 @@
 #include "vhgrasp/perception/normals.hpp"
 #include "vhgrasp/perception/segmenter.hpp"
 #include "vhgrasp/quality/force_closure.hpp"
+#include "vhgrasp/quality/grasp_quality.hpp"
 #include "vhgrasp/quality/wrench_space.hpp"
 #include "vhgrasp/sim/primitive_scene.hpp"
