@@ -107,42 +107,67 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
       const double next = ratio[j] > 0 ? joint.upper : joint.lower;  // the limit it moves toward
       return std::abs(q(static_cast<Eigen::Index>(j)) - next) > 1e-12;
     };
+    // Lower bounds on each link's distance to the object: a fresh query, or the last one minus how far the
+    // link can have moved since. Only the link that limits the next step is queried, so far-away links cost
+    // nothing.
+    std::vector<double> bound(links.size(), -1.0);  // < 0: unknown
+    std::vector<char> fresh(links.size(), 0);
+    std::vector<double> speed(links.size(), 0.0);
     for (int iteration = 0; iteration < 10000 && v < actuator.closed; ++iteration) {
-      // Links carried by a moving joint of this actuator, with their speed bound per unit of actuator value.
-      double nearest = std::numeric_limits<double>::infinity();
-      double speed = 0.0;
-      bool touched = false;
+      // Speed bound of every link per unit of actuator value, from the joints of this actuator still moving.
+      bool any = false;
       for (std::size_t l = 0; l < links.size(); ++l) {
+        speed[l] = 0.0;
         if (links[l].shapes.empty()) continue;
-        double link_speed = 0.0;
         for (int j : chains[l]) {
           const auto ju = static_cast<std::size_t>(j);
           if (!moving(ju)) continue;
-          link_speed +=
+          speed[l] +=
               std::abs(ratio[ju]) * (joints[ju].type == Joint::Type::kRevolute ? joint_reach_m_[ju] : 1.0);
         }
-        if (link_speed == 0.0) continue;
-        const LinkDistance d = collision.Distance(static_cast<int>(l), T_object_base, q);
+        any = any || speed[l] > 0.0;
+      }
+      if (!any) break;  // every joint blocked or at its limit
+      bool touched = false;
+      std::size_t limiting = 0;
+      for (;;) {
+        // The moving link allowing the smallest step (unknown bounds first).
+        double smallest = std::numeric_limits<double>::infinity();
+        for (std::size_t l = 0; l < links.size(); ++l) {
+          if (speed[l] == 0.0) continue;
+          const double allowed = bound[l] < 0.0 ? -1.0 : (bound[l] - 0.5 * o.contact_distance_m) / speed[l];
+          if (allowed < smallest) {
+            smallest = allowed;
+            limiting = l;
+          }
+        }
+        if (fresh[limiting]) break;
+        const LinkDistance d = collision.Distance(static_cast<int>(limiting), T_object_base, q);
         ++result.distance_queries;
+        bound[limiting] = d.distance_m;
+        fresh[limiting] = 1;
         if (d.distance_m <= o.contact_distance_m) {
           // This link touches: it stops the joints up to it; joints distal to it keep closing.
-          for (int j : chains[l]) frozen[static_cast<std::size_t>(j)] = 1;
+          for (int j : chains[limiting]) frozen[static_cast<std::size_t>(j)] = 1;
           touched = true;
-          continue;
+          break;
         }
-        nearest = std::min(nearest, d.distance_m);
-        speed = std::max(speed, link_speed);
       }
       if (touched) continue;
-      if (speed == 0.0) break;  // every joint blocked or at its limit
       // Conservative advancement, stopping just inside the contact distance.
-      const double step = std::min(
-          {(nearest - 0.5 * o.contact_distance_m) / speed, o.max_step_rad / max_ratio, actuator.closed - v});
-      v += std::max(step, 1e-7);
+      const double step = std::min({(bound[limiting] - 0.5 * o.contact_distance_m) / speed[limiting],
+                                    o.max_step_rad / max_ratio, actuator.closed - v});
+      const double dv = std::max(step, 1e-7);
+      v += dv;
       for (const auto& [j, r] : actuator.joints) {
         const auto ju = static_cast<std::size_t>(j);
         if (frozen[ju]) continue;
         q(j) = std::clamp(r * v, joints[ju].lower, joints[ju].upper);
+      }
+      for (std::size_t l = 0; l < links.size(); ++l) {
+        if (speed[l] == 0.0) continue;
+        bound[l] = bound[l] < 0.0 ? -1.0 : std::max(0.0, bound[l] - speed[l] * dv);
+        fresh[l] = 0;
       }
     }
   }

@@ -7,6 +7,7 @@
 
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/random.hpp"
+#include "vhgrasp/hand/collision.hpp"
 
 namespace vhgrasp::quality {
 namespace {
@@ -69,6 +70,8 @@ GraspQuality GraspEvaluator::Evaluate(const Eigen::Isometry3d& T_object_tcp,
     bool failed = false;
   };
   std::vector<Outcome> outcomes(static_cast<std::size_t>(o.perturbations));
+  const hand::HandCollision collision(hand_, object_);
+  const Eigen::VectorXd open = hand_.JointValues(hand_.Preshape(o.closer.preshape));
   const auto run = [&](int i) {
     Rng rng(o.seed, static_cast<std::uint64_t>(i));  // per-sample stream: independent of the thread count
     Eigen::Vector3d dp;
@@ -83,30 +86,28 @@ GraspQuality GraspEvaluator::Evaluate(const Eigen::Isometry3d& T_object_tcp,
     hand::ClosingResult closing = closer_.Close(object_, pose, obstacle_plane);
     // An execution approaches along the approach direction: back off until the open hand is free, in steps,
     // then bisect the last step so the hand ends where it first touches (within a quarter millimetre), as an
-    // approach that stops at the first contact force would.
-    const auto backed = [&](double back) {
-      Eigen::Isometry3d retreated = pose;
-      retreated.translation() -= back * pose.linear().col(2);
-      return closer_.Close(object_, retreated, obstacle_plane);
-    };
+    // approach that stops at the first contact force would. Only the open hand is tested while backing off.
     if (closing.starts_in_collision) {
       out.retreated = true;
+      const auto backed = [&](double back) {
+        Eigen::Isometry3d retreated = pose;
+        retreated.translation() -= back * pose.linear().col(2);
+        return retreated;
+      };
+      const auto blocked = [&](double back) {
+        const Eigen::Isometry3d base = backed(back) * hand_.tcp().inverse();
+        return collision.InCollision(base, open) ||
+               (obstacle_plane && collision.BelowPlane(*obstacle_plane, base, open));
+      };
       double inside = 0.0;
       for (double back = o.retreat_step_m; back <= o.max_retreat_m + 1e-12; back += o.retreat_step_m) {
-        hand::ClosingResult trial = backed(back);
-        if (!trial.starts_in_collision) {
+        if (!blocked(back)) {
           double free = back;
           while (free - inside > 2.5e-4) {
             const double mid = 0.5 * (inside + free);
-            hand::ClosingResult half = backed(mid);
-            if (half.starts_in_collision) {
-              inside = mid;
-            } else {
-              free = mid;
-              trial = std::move(half);
-            }
+            (blocked(mid) ? inside : free) = mid;
           }
-          closing = std::move(trial);
+          closing = closer_.Close(object_, backed(free), obstacle_plane);
           break;
         }
         inside = back;
