@@ -6,6 +6,7 @@
 #include <numbers>
 #include <set>
 
+#include "test_meshes.hpp"
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"
@@ -16,61 +17,21 @@ namespace {
 
 const std::filesystem::path kHands = std::filesystem::path(VHGRASP_DATA_DIR) / "hands";
 
-TriangleMesh Box(const Eigen::Vector3d& size, const Eigen::Vector3d& c) {
-  TriangleMesh m;
-  m.vertices.resize(3, 8);
-  for (int k = 0; k < 8; ++k) {
-    m.vertices.col(k) =
-        (c + (Eigen::Vector3d((k & 1), (k >> 1) & 1, (k >> 2) & 1) - Eigen::Vector3d::Constant(0.5))
-                 .cwiseProduct(size))
-            .cast<float>();
-  }
-  m.faces.resize(3, 12);
-  m.faces << 0, 0, 4, 4, 0, 0, 2, 2, 0, 0, 1, 1,  //
-      2, 3, 5, 7, 1, 5, 7, 6, 4, 6, 3, 7,         //
-      3, 1, 7, 6, 5, 4, 3, 7, 6, 2, 7, 5;
-  return m;
-}
-
-/// A closed cylinder along x, radius r, length len, centred at c, with n segments.
-TriangleMesh CylinderX(double r, double len, const Eigen::Vector3d& c, int n = 64) {
-  TriangleMesh m;
-  m.vertices.resize(3, 2 * n + 2);
-  for (int i = 0; i < n; ++i) {
-    const double a = 2 * std::numbers::pi * i / n;
-    for (int e = 0; e < 2; ++e) {
-      m.vertices.col(2 * i + e) =
-          (c + Eigen::Vector3d((e ? 0.5 : -0.5) * len, r * std::cos(a), r * std::sin(a))).cast<float>();
-    }
-  }
-  m.vertices.col(2 * n) = (c - Eigen::Vector3d(0.5 * len, 0, 0)).cast<float>();
-  m.vertices.col(2 * n + 1) = (c + Eigen::Vector3d(0.5 * len, 0, 0)).cast<float>();
-  std::vector<Eigen::Vector3i> faces;
-  for (int i = 0; i < n; ++i) {
-    const int a0 = 2 * i, a1 = 2 * i + 1, b0 = 2 * ((i + 1) % n), b1 = 2 * ((i + 1) % n) + 1;
-    faces.emplace_back(a0, b0, b1);  // side, outward
-    faces.emplace_back(a0, b1, a1);
-    faces.emplace_back(2 * n, b0, a0);      // cap at −x
-    faces.emplace_back(2 * n + 1, a1, b1);  // cap at +x
-  }
-  m.faces.resize(3, static_cast<Eigen::Index>(faces.size()));
-  for (std::size_t f = 0; f < faces.size(); ++f) m.faces.col(static_cast<Eigen::Index>(f)) = faces[f];
-  return m;
-}
-
 double Lambda(const TriangleMesh& m, const Eigen::Vector3d& o) { return quality::TorqueScale(m, o); }
 
 TEST(Closer, TestMeshesAreClosedAndOutward) {
-  const TriangleMesh cyl = CylinderX(0.03, 0.2, Eigen::Vector3d::Zero());
+  const TriangleMesh cyl = testing::CylinderMeshX(0.03, 0.2, Eigen::Vector3d::Zero());
   EXPECT_TRUE(meshing::IsWatertight(cyl));
   EXPECT_GT(meshing::SignedVolume(cyl), 0.0);
-  EXPECT_GT(meshing::SignedVolume(Box(Eigen::Vector3d::Constant(0.05), Eigen::Vector3d::Zero())), 0.0);
+  EXPECT_GT(meshing::SignedVolume(testing::BoxMesh(Eigen::Vector3d::Constant(0.05), Eigen::Vector3d::Zero())),
+            0.0);
 }
 
 TEST(Closer, ParallelJawAcrossACubeTouchesBothFacesOverTheirOverlapAndIsInForceClosure) {
   const HandModel jaw = HandModel::Load(kHands / "parallel_jaw.json");
   // A 5 cm cube whose centre is at the TCP (2 cm above the base), pads closing along y.
-  const TriangleMesh cube = Box(Eigen::Vector3d::Constant(0.05), Eigen::Vector3d(0, 0, 0.025 + 0.001));
+  const TriangleMesh cube =
+      testing::BoxMesh(Eigen::Vector3d::Constant(0.05), Eigen::Vector3d(0, 0, 0.025 + 0.001));
   const CollisionMesh object(cube);
   Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
   tcp.translation() = Eigen::Vector3d(0, 0, 0.02);
@@ -101,7 +62,7 @@ TEST(Closer, FiveFingerHandAroundACylinderFromTheSideTouchesWithThreeFingersAndC
   const HandModel hand = HandModel::Load(kHands / "armar6.json");
   // A 6 cm cylinder along the palm's x axis, resting against the palm (0.5 mm off, within the contact
   // distance): a power grasp, in which the palm pushes back against the fingers.
-  const TriangleMesh cylinder = CylinderX(0.03, 0.2, Eigen::Vector3d(0, 0, 0.0305));
+  const TriangleMesh cylinder = testing::CylinderMeshX(0.03, 0.2, Eigen::Vector3d(0, 0, 0.0305));
   const CollisionMesh object(cylinder);
   const ClosingResult r = Closer(hand).Close(object, Eigen::Isometry3d::Identity());
   ASSERT_FALSE(r.starts_in_collision);
@@ -129,7 +90,7 @@ TEST(Closer, FiveFingerHandAroundACylinderFromTheSideTouchesWithThreeFingersAndC
 
 TEST(Closer, FreeAirClosesFullyWithoutContactsAndAPoseInsideStartsInCollision) {
   const HandModel hand = HandModel::Load(kHands / "armar6.json");
-  const TriangleMesh cylinder = CylinderX(0.03, 0.2, Eigen::Vector3d(0, 0, 0.035));
+  const TriangleMesh cylinder = testing::CylinderMeshX(0.03, 0.2, Eigen::Vector3d(0, 0, 0.035));
   const CollisionMesh object(cylinder);
   Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
   far.translation() = Eigen::Vector3d(0, 0, -1.0);

@@ -2,32 +2,18 @@
 
 #include <gtest/gtest.h>
 
+#include "test_meshes.hpp"
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
 
 namespace vhgrasp::hand {
 namespace {
 
-/// An axis-aligned cube of side s centred at c, outward faces.
-TriangleMesh Cube(double s, const Eigen::Vector3d& c = Eigen::Vector3d::Zero()) {
-  TriangleMesh m;
-  m.vertices.resize(3, 8);
-  for (int k = 0; k < 8; ++k) {
-    m.vertices.col(k) =
-        (c + s * (Eigen::Vector3d((k & 1), (k >> 1) & 1, (k >> 2) & 1) - Eigen::Vector3d::Constant(0.5)))
-            .cast<float>();
-  }
-  m.faces.resize(3, 12);
-  m.faces << 0, 0, 4, 4, 0, 0, 2, 2, 0, 0, 1, 1,  //
-      2, 3, 5, 7, 1, 5, 7, 6, 4, 6, 3, 7,         //
-      3, 1, 7, 6, 5, 4, 3, 7, 6, 2, 7, 5;
-  return m;
-}
-
 TEST(HandCollision, ParallelJawAroundACubeHasAnalyticDistancesAndNormals) {
   const HandModel jaw =
       HandModel::Load(std::filesystem::path(VHGRASP_DATA_DIR) / "hands" / "parallel_jaw.json");
-  const CollisionMesh cube(Cube(0.05, Eigen::Vector3d(0, 0, 0.03)));  // just above the gripper's base
+  const CollisionMesh cube(testing::BoxMesh(Eigen::Vector3d::Constant(0.05),
+                                            Eigen::Vector3d(0, 0, 0.03)));  // just above the gripper's base
   const HandCollision collision(jaw, cube);
   // The open gripper straddles a 5 cm cube between its pads: the pads' inner faces are 4 cm from the centre,
   // the cube's faces 2.5 cm: 1.5 cm apart.

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "test_meshes.hpp"
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/random.hpp"
@@ -14,20 +15,8 @@ namespace vhgrasp::meshing {
 namespace {
 using testing::ExpectThrowWith;
 
-TriangleMesh UnitCube() {
-  TriangleMesh m;
-  m.vertices.resize(3, 8);
-  for (int c = 0; c < 8; ++c) m.vertices.col(c) << (c & 1), (c >> 1) & 1, (c >> 2) & 1;
-  // Counter-clockwise seen from outside (corner c = x + 2y + 4z), two triangles per side.
-  m.faces.resize(3, 12);
-  m.faces << 0, 0, 4, 4, 0, 0, 2, 2, 0, 0, 1, 1,  //
-      2, 3, 5, 7, 1, 5, 7, 6, 4, 6, 3, 7,         //
-      3, 1, 7, 6, 5, 4, 3, 7, 6, 2, 7, 5;
-  return m;
-}
-
 TEST(MeshUtils, UnitCubeIsClosedWithAreaSixAndVolumeOne) {
-  const TriangleMesh cube = UnitCube();
+  const TriangleMesh cube = testing::BoxMesh(Eigen::Vector3d::Ones(), Eigen::Vector3d::Constant(0.5));
   EXPECT_TRUE(IsWatertight(cube));
   EXPECT_EQ(EulerCharacteristic(cube), 2);
   EXPECT_NEAR(Area(cube), 6.0, 1e-12);
@@ -37,22 +26,22 @@ TEST(MeshUtils, UnitCubeIsClosedWithAreaSixAndVolumeOne) {
 }
 
 TEST(MeshUtils, FlippedOpenAndDoubledMeshesAreDetected) {
-  TriangleMesh flipped = UnitCube();
+  TriangleMesh flipped = testing::BoxMesh(Eigen::Vector3d::Ones(), Eigen::Vector3d::Constant(0.5));
   flipped.faces.row(1).swap(flipped.faces.row(2));
   EXPECT_NEAR(SignedVolume(flipped), -1.0, 1e-12);
   EXPECT_TRUE(IsWatertight(flipped));  // consistently flipped is still closed and consistent
-  TriangleMesh one_flipped = UnitCube();
+  TriangleMesh one_flipped = testing::BoxMesh(Eigen::Vector3d::Ones(), Eigen::Vector3d::Constant(0.5));
   std::swap(one_flipped.faces(1, 0), one_flipped.faces(2, 0));
   EXPECT_FALSE(IsWatertight(one_flipped));
   EXPECT_EQ(AnalyzeEdges(one_flipped).misoriented_edges, 3);
-  TriangleMesh open = UnitCube();
+  TriangleMesh open = testing::BoxMesh(Eigen::Vector3d::Ones(), Eigen::Vector3d::Constant(0.5));
   open.faces.conservativeResize(3, 11);
   EXPECT_FALSE(IsWatertight(open));
   EXPECT_EQ(AnalyzeEdges(open).boundary_edges, 3);
   EXPECT_EQ(EulerCharacteristic(open), 1);
   // Two cubes: two components; the largest is kept with its vertices renumbered.
-  TriangleMesh two = UnitCube();
-  const TriangleMesh b = UnitCube();
+  TriangleMesh two = testing::BoxMesh(Eigen::Vector3d::Ones(), Eigen::Vector3d::Constant(0.5));
+  const TriangleMesh b = testing::BoxMesh(Eigen::Vector3d::Ones(), Eigen::Vector3d::Constant(0.5));
   two.vertices.conservativeResize(3, 16);
   two.vertices.rightCols(8) = b.vertices.array() + 5.0F;
   two.faces.conservativeResize(3, 23);
