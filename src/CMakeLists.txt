@@ -13,6 +13,7 @@ add_library(vhgrasp SHARED
   io/atomic_write.cpp
   io/cloud_io.cpp
   io/contacts_io.cpp
+  io/grasps_io.cpp
   io/mesh_io.cpp
   gpis/gpis.cpp
   gpis/kernel.cpp

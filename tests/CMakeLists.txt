@@ -9,6 +9,7 @@ add_executable(vhgrasp_tests
   io/cloud_io_test.cpp
   io/mesh_io_test.cpp
   io/contacts_io_test.cpp
+  io/grasps_io_test.cpp
   gpis/gpis_test.cpp
   meshing/meshing_test.cpp
   quality/force_closure_test.cpp

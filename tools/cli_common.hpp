@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <Eigen/Geometry>
 #include <exception>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -52,6 +53,23 @@ inline int Guard(const char* tool, int not_found_code, const std::function<int()
     std::cerr << tool << ": internal error: " << e.what() << "\n";
     return kInternal;
   }
+}
+
+/// A file shipped in data/ (hands, scenes): next to an installed tool (PREFIX/share/vhgrasp/...), else in the
+/// source tree the tool was built from. Returns the path, or throws IoError listing where it looked.
+inline std::filesystem::path FindDataFile(const std::filesystem::path& relative) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  std::vector<fs::path> candidates;
+  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "share" / "vhgrasp" / relative);
+  candidates.push_back(fs::path(VHGRASP_SOURCE_DATA_DIR) / relative);
+  std::string tried;
+  for (const auto& c : candidates) {
+    if (fs::exists(c, ec)) return c;
+    tried += (tried.empty() ? "" : ", ") + c.string();
+  }
+  throw IoError(relative, "not found (looked in " + tried + ")");
 }
 
 inline nlohmann::ordered_json ToJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }

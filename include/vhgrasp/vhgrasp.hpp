@@ -20,6 +20,7 @@
 #include "vhgrasp/io/atomic_write.hpp"
 #include "vhgrasp/io/cloud_io.hpp"
 #include "vhgrasp/io/contacts_io.hpp"
+#include "vhgrasp/io/grasps_io.hpp"
 #include "vhgrasp/io/mesh_io.hpp"
 #include "vhgrasp/meshing/marching_cubes.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"

@@ -1,9 +1,14 @@
 #include "vhgrasp/meshing/mesh_utils.hpp"
 
 #include <algorithm>
+#include <cmath>
+
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <numeric>
 #include <unordered_map>
+
+#include "vhgrasp/core/error.hpp"
 
 namespace vhgrasp::meshing {
 namespace {
@@ -78,6 +83,22 @@ double SignedVolume(const TriangleMesh& mesh) {
     six_v += a.dot(b.cross(c));
   }
   return six_v / 6.0;
+}
+
+Eigen::Vector3d VolumeCentroid(const TriangleMesh& mesh) {
+  // Each face and the origin span a tetrahedron of signed volume a·(b×c)/6 and centroid (a+b+c)/4.
+  double six_v = 0.0;
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+  for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+    const Eigen::Vector3d a = mesh.vertices.col(mesh.faces(0, f)).cast<double>();
+    const Eigen::Vector3d b = mesh.vertices.col(mesh.faces(1, f)).cast<double>();
+    const Eigen::Vector3d c = mesh.vertices.col(mesh.faces(2, f)).cast<double>();
+    const double v = a.dot(b.cross(c));
+    six_v += v;
+    moment += v * (a + b + c) / 4.0;
+  }
+  if (!(std::abs(six_v) > 1e-18)) throw InvalidArgument("VolumeCentroid: the mesh encloses no volume");
+  return moment / six_v;
 }
 
 int ConnectedComponents(const TriangleMesh& mesh, std::vector<int>& face_labels) {

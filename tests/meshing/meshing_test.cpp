@@ -209,3 +209,19 @@ TEST(MarchingCubes, GpisOfAHalfSeenSphereGivesOneClosedSurfaceWithVariance) {
 
 }  // namespace
 }  // namespace vhgrasp::meshing
+
+namespace vhgrasp::meshing {
+namespace {
+
+TEST(MeshUtils, VolumeCentroidOfAnOffsetBoxIsItsCentre) {
+  const Eigen::Vector3d c(0.3, -0.2, 0.1);
+  EXPECT_TRUE(VolumeCentroid(testing::BoxMesh(Eigen::Vector3d(0.02, 0.05, 0.1), c)).isApprox(c, 1e-6));
+  TriangleMesh flat;
+  flat.vertices = Eigen::Matrix3Xf::Random(3, 3);
+  flat.faces = Eigen::Matrix3Xi(3, 2);  // a triangle and its back: closed, no volume
+  flat.faces << 0, 0, 1, 2, 2, 1;
+  EXPECT_THROW(VolumeCentroid(flat), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace vhgrasp::meshing

@@ -99,6 +99,53 @@ expect_code 0 "$bin/vhgrasp-fuse" "$tmp/plain.pcd" --json
 python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j['observations']['normals_estimated'] and j['mesh']['watertight'] and j['mesh']['volume_m3'] > 0" "$tmp/out" \
   || fail "fuse of a cloud without normals"
 
+# vhgrasp-quality: the parallel jaw across a 5 cm cube, in the object frame and mapped through a truth file.
+cat >"$tmp/cube.obj" <<'OBJ'
+v -0.025 -0.025 0.001
+v 0.025 -0.025 0.001
+v -0.025 0.025 0.001
+v 0.025 0.025 0.001
+v -0.025 -0.025 0.051
+v 0.025 -0.025 0.051
+v -0.025 0.025 0.051
+v 0.025 0.025 0.051
+f 1 3 4 2
+f 5 6 8 7
+f 1 2 6 5
+f 2 4 8 6
+f 4 3 7 8
+f 3 1 5 7
+OBJ
+echo '{"format": "vhgrasp.grasps/1", "frame": "object", "grasps": [{"pose": [[1,0,0,0],[0,1,0,0],[0,0,1,0.02],[0,0,0,1]]}, {"pose": [[1,0,0,0.5],[0,1,0,0],[0,0,1,0.02],[0,0,0,1]]}]}' >"$tmp/grasps.json"
+echo '{"format": "vhgrasp.grasps/1", "frame": "C", "grasps": [{"pose": [[1,0,0,0.1],[0,1,0,0.2],[0,0,1,0.32],[0,0,0,1]]}]}' >"$tmp/grasps_C.json"
+echo '{"format": "vhgrasp.truth/1", "mesh": "cube.obj", "scale": 1.0, "T_C_object": [[1,0,0,0.1],[0,1,0,0.2],[0,0,1,0.3],[0,0,0,1]]}' >"$tmp/truth.json"
+expect_code 0 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/grasps.json" --hand parallel_jaw --perturbations 10 --json
+python3 - "$tmp/out" <<'PY' || fail "vhgrasp-quality --json keys or values"
+import json, sys
+g = json.load(open(sys.argv[1]))["grasps"]
+assert len(g) == 2
+keys = ["contacts", "contact_count", "force_closure", "epsilon", "p_g", "starts_in_collision", "retreated", "mu",
+        "contact_model"]
+assert list(g[0]) == keys, list(g[0])
+assert g[0]["force_closure"] and g[0]["contact_count"] >= 6 and g[0]["p_g"] >= 0.8 and g[0]["contact_model"] == "soft_finger"
+assert not g[1]["force_closure"] and g[1]["contact_count"] == 0 and g[1]["p_g"] == 0
+PY
+cp "$tmp/out" "$tmp/object_frame.json"
+expect_code 0 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/grasps_C.json" --truth "$tmp/truth.json" \
+  --hand parallel_jaw --perturbations 10 --json
+python3 - "$tmp/out" "$tmp/object_frame.json" <<'PY' || fail "vhgrasp-quality --truth mapping"
+import json, sys
+a = json.load(open(sys.argv[1]))["grasps"][0]
+b = json.load(open(sys.argv[2]))["grasps"][0]
+assert a["contact_count"] == b["contact_count"] and abs(a["epsilon"] - b["epsilon"]) < 1e-9 and a["p_g"] == b["p_g"]
+PY
+expect_code 2 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/grasps_C.json" --hand parallel_jaw
+grep -q 'need --truth' "$tmp/err" || fail "frame C without truth message"
+expect_code 2 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/grasps.json" --hand no_such_hand
+echo '{"frame": "object", "grasps": [{"pose": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]}' >"$tmp/bad_grasps.json"
+expect_code 2 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/bad_grasps.json"
+grep -q 'grasps\[0\].pose' "$tmp/err" || fail "bad pose message: $(cat "$tmp/err")"
+
 if [[ $failures == 0 ]]; then echo "cli_test: all checks passed"; exit 0; fi
 echo "cli_test: $failures check(s) failed"
 exit 1

@@ -2,6 +2,7 @@
 /// \file
 /// Triangle-mesh checks and measures: watertightness, area, signed volume, connected components.
 
+#include <Eigen/Core>
 #include <vector>
 
 #include "vhgrasp/core/triangle_mesh.hpp"
@@ -26,6 +27,8 @@ long long EulerCharacteristic(const TriangleMesh& mesh);
 double Area(const TriangleMesh& mesh);
 /// Signed enclosed volume by the divergence theorem [m³]; > 0 when the faces face outward.
 double SignedVolume(const TriangleMesh& mesh);
+/// Volume centroid of a closed mesh (divergence theorem) [m]; throws InvalidArgument when the volume is ~0.
+Eigen::Vector3d VolumeCentroid(const TriangleMesh& mesh);
 /// Component label (0-based) of every face, faces connected through shared vertices; returns the count.
 int ConnectedComponents(const TriangleMesh& mesh, std::vector<int>& face_labels);
 /// The component with the most faces, unused vertices dropped (vertex scalars kept along).

@@ -1,0 +1,102 @@
+#include "vhgrasp/io/grasps_io.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "vhgrasp/core/error.hpp"
+
+namespace vhgrasp::io {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+json Load(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw IoError(path, "no such file");
+  std::ifstream in(path);
+  if (!in) throw IoError(path, "cannot open for reading");
+  std::stringstream text;
+  text << in.rdbuf();
+  if (text.str().empty()) throw FormatError(path, "", "file is empty");
+  try {
+    return json::parse(text.str());
+  } catch (const json::parse_error& e) {
+    throw FormatError(path, "byte " + std::to_string(e.byte), std::string("not valid JSON: ") + e.what());
+  }
+}
+
+/// A 4×4 array of rows holding a rigid transform (orthonormal rotation, last row 0 0 0 1).
+Eigen::Isometry3d Transform(const fs::path& path, const json& j, const std::string& where) {
+  Eigen::Matrix4d m;
+  if (!j.is_array() || j.size() != 4) throw FormatError(path, where, "expected a 4×4 array of rows");
+  for (int r = 0; r < 4; ++r) {
+    if (!j[r].is_array() || j[r].size() != 4) throw FormatError(path, where, "expected a 4×4 array of rows");
+    for (int c = 0; c < 4; ++c) {
+      if (!j[r][c].is_number()) throw FormatError(path, where, "expected numbers, found " + j[r][c].dump());
+      m(r, c) = j[r][c].get<double>();
+    }
+  }
+  const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
+  if (!m.allFinite() || !(R.transpose() * R).isIdentity(1e-6) || R.determinant() < 0 ||
+      !m.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-9)) {
+    throw FormatError(path, where, "expected a rigid transform (orthonormal rotation, last row 0 0 0 1)");
+  }
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(R).normalized().toRotationMatrix();
+  T.translation() = m.topRightCorner<3, 1>();
+  return T;
+}
+
+}  // namespace
+
+GraspsFile ReadGrasps(const fs::path& path) {
+  const json doc = Load(path);
+  if (!doc.is_object()) throw FormatError(path, "", "expected a JSON object");
+  GraspsFile file;
+  if (!doc.contains("frame") || !doc["frame"].is_string()) {
+    throw FormatError(path, "frame", "missing: expected \"C\", \"W\" or \"object\"");
+  }
+  file.frame = doc["frame"].get<std::string>();
+  if (file.frame != "C" && file.frame != "W" && file.frame != "object") {
+    throw FormatError(path, "frame", "expected \"C\", \"W\" or \"object\", found \"" + file.frame + "\"");
+  }
+  if (doc.contains("hand") && doc["hand"].is_string()) file.hand = doc["hand"].get<std::string>();
+  if (doc.contains("T_CW")) file.T_CW = Transform(path, doc["T_CW"], "T_CW");
+  if (!doc.contains("grasps") || !doc["grasps"].is_array()) {
+    throw FormatError(path, "grasps", "missing: expected an array of grasps");
+  }
+  const json& grasps = doc["grasps"];
+  for (std::size_t i = 0; i < grasps.size(); ++i) {
+    const std::string where = "grasps[" + std::to_string(i) + "]";
+    if (!grasps[i].is_object() || !grasps[i].contains("pose"))
+      throw FormatError(path, where + ".pose", "missing");
+    file.poses.push_back(Transform(path, grasps[i]["pose"], where + ".pose"));
+  }
+  return file;
+}
+
+Truth ReadTruth(const fs::path& path) {
+  const json doc = Load(path);
+  if (!doc.is_object() || doc.value("format", "") != "vhgrasp.truth/1") {
+    throw FormatError(path, "format", "expected \"vhgrasp.truth/1\"");
+  }
+  Truth truth;
+  if (!doc.contains("mesh") || !doc["mesh"].is_string())
+    throw FormatError(path, "mesh", "missing: expected a path");
+  truth.mesh = doc["mesh"].get<std::string>();
+  if (truth.mesh.is_relative()) truth.mesh = path.parent_path() / truth.mesh;
+  if (doc.contains("scale")) {
+    if (!doc["scale"].is_number() || !(doc["scale"].get<double>() > 0.0)) {
+      throw FormatError(path, "scale", "expected a number > 0");
+    }
+    truth.scale = doc["scale"].get<double>();
+  }
+  if (!doc.contains("T_C_object")) throw FormatError(path, "T_C_object", "missing");
+  truth.T_C_object = Transform(path, doc["T_C_object"], "T_C_object");
+  return truth;
+}
+
+}  // namespace vhgrasp::io

@@ -1,0 +1,119 @@
+// vhgrasp-quality: ground truth of grasps on a known mesh — closing, contacts, force closure, ε and P_G.
+
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "cli_common.hpp"
+#include "vhgrasp/hand/hand_model.hpp"
+#include "vhgrasp/io/grasps_io.hpp"
+#include "vhgrasp/io/mesh_io.hpp"
+#include "vhgrasp/meshing/mesh_utils.hpp"
+#include "vhgrasp/quality/grasp_quality.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "vhgrasp-quality: for each grasp of a grasps file (design §6; only 'frame' and each grasp's 'pose' are "
+      "read), "
+      "closes the hand on OBJECT_MESH and prints its contacts, force closure, epsilon (Ferrari-Canny, about "
+      "the "
+      "mesh's volume centroid) and P_G (the fraction of perturbed grasps in force closure). Without --truth "
+      "the poses "
+      "are in the mesh's own frame ('frame': 'object'); with it they are in the camera frame C (or W with "
+      "T_CW) and "
+      "are mapped onto the mesh, scaled as the truth says.\nExit codes: 0 ok, 1 usage, 2 unreadable or "
+      "invalid input."};
+  std::string mesh_path;
+  std::string grasps_path;
+  std::string truth_path;
+  std::string hand_name = "armar6";
+  bool json = false;
+  vhgrasp::quality::GraspEvaluator::Options o;
+  app.add_option("OBJECT_MESH", mesh_path, "the object's mesh (any format assimp reads), in metres")
+      ->required();
+  app.add_option("--grasps", grasps_path, "grasps JSON (vhgrasp.grasps/1)")->required();
+  app.add_option("--truth", truth_path,
+                 "ground truth of a simulated scene (vhgrasp.truth/1): poses are then in C");
+  app.add_option("--hand", hand_name, "a shipped hand (armar6, parallel_jaw) or a hand file")
+      ->capture_default_str();
+  app.add_option("--perturbations", o.perturbations, "perturbed grasps for P_G")->capture_default_str();
+  app.add_option("--position_range_m", o.position_range_m, "perturbation of the position, per axis [m]")
+      ->capture_default_str();
+  app.add_option("--rotation_range_rad", o.rotation_range_rad, "perturbation of the rotation, per axis [rad]")
+      ->capture_default_str();
+  app.add_option("--seed", o.seed, "seed of the perturbations")->capture_default_str();
+  app.add_option("--threads", o.threads, "threads over perturbations; 0: all cores (same result)")
+      ->capture_default_str();
+  app.add_flag("--json", json, "print {\"grasps\": [...]} as JSON");
+  if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
+
+  return vhgrasp::cli::Guard("vhgrasp-quality", vhgrasp::cli::kBadInput, [&] {
+    namespace fs = std::filesystem;
+    const fs::path hand_file = fs::exists(hand_name)
+                                   ? fs::path(hand_name)
+                                   : vhgrasp::cli::FindDataFile(fs::path("hands") / (hand_name + ".json"));
+    const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(hand_file);
+    vhgrasp::TriangleMesh mesh = vhgrasp::io::ReadMesh(mesh_path);
+    const vhgrasp::io::GraspsFile grasps = vhgrasp::io::ReadGrasps(grasps_path);
+    // Map every pose into the mesh's frame (scaled as the truth says).
+    Eigen::Isometry3d T_object_frame = Eigen::Isometry3d::Identity();
+    if (!truth_path.empty()) {
+      const vhgrasp::io::Truth truth = vhgrasp::io::ReadTruth(truth_path);
+      mesh.vertices *= static_cast<float>(truth.scale);
+      if (grasps.frame == "object") {
+        throw vhgrasp::FormatError(grasps_path, "frame", "poses in the object frame need no --truth");
+      }
+      Eigen::Isometry3d T_C_frame = Eigen::Isometry3d::Identity();
+      if (grasps.frame == "W") {
+        if (!grasps.T_CW)
+          throw vhgrasp::FormatError(grasps_path, "T_CW", "missing: frame \"W\" with --truth needs it");
+        T_C_frame = *grasps.T_CW;
+      }
+      T_object_frame = truth.T_C_object.inverse() * T_C_frame;
+    } else if (grasps.frame != "object") {
+      throw vhgrasp::FormatError(
+          grasps_path, "frame",
+          "poses in frame \"" + grasps.frame + "\" need --truth to map them onto the mesh");
+    }
+    const vhgrasp::hand::CollisionMesh object(mesh);
+    const Eigen::Vector3d centre = vhgrasp::meshing::VolumeCentroid(mesh);
+    const double lambda = vhgrasp::quality::TorqueScale(mesh, centre);
+    const vhgrasp::quality::GraspEvaluator evaluator(hand, object, centre, lambda, o);
+
+    nlohmann::ordered_json out;
+    out["grasps"] = nlohmann::ordered_json::array();
+    std::ostringstream table;
+    table << std::fixed << std::setprecision(4);
+    table << "hand " << hand.name() << " (mu " << hand.friction().mu << ", "
+          << vhgrasp::ToString(hand.friction().model) << "), object " << mesh_path << " (" << mesh.num_faces()
+          << " faces), " << grasps.poses.size() << " grasps\n";
+    table << "  #  contacts  closed  epsilon    P_G     retreated  start_in_collision\n";
+    for (std::size_t i = 0; i < grasps.poses.size(); ++i) {
+      std::cerr << "\rgrasp " << i + 1 << " / " << grasps.poses.size() << std::flush;
+      const auto q = evaluator.Evaluate(T_object_frame * grasps.poses[i]);
+      nlohmann::ordered_json g;
+      g["contacts"] = nlohmann::ordered_json::array();
+      for (const auto& c : q.closing.contacts) {
+        g["contacts"].push_back({{"point", vhgrasp::cli::ToJson(c.point)},
+                                 {"normal", vhgrasp::cli::ToJson(*c.normal)},
+                                 {"link", c.link}});
+      }
+      g["contact_count"] = q.closing.contacts.size();
+      g["force_closure"] = q.force_closure;
+      g["epsilon"] = q.epsilon;
+      g["p_g"] = q.p_g;
+      g["starts_in_collision"] = q.closing.starts_in_collision;
+      g["retreated"] = q.retreated;
+      g["mu"] = hand.friction().mu;
+      g["contact_model"] = std::string(vhgrasp::ToString(hand.friction().model));
+      out["grasps"].push_back(g);
+      table << std::setw(3) << i << std::setw(10) << q.closing.contacts.size() << std::setw(8)
+            << (q.force_closure ? "yes" : "no") << "  " << q.epsilon << "  " << std::setprecision(3) << q.p_g
+            << std::setprecision(4) << std::setw(10) << q.retreated << "  "
+            << (q.closing.starts_in_collision ? "yes" : "no") << "\n";
+    }
+    std::cerr << "\n";
+    std::cout << (json ? out.dump(2) + "\n" : table.str());
+    return vhgrasp::cli::kSuccess;
+  });
+}
