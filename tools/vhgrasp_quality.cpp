@@ -45,6 +45,11 @@ int main(int argc, char** argv) {
   app.add_option("--threads", o.threads, "threads over perturbations; 0: all cores (same result)")
       ->capture_default_str();
   app.add_flag("--json", json, "print {\"grasps\": [...]} as JSON");
+  std::string export_path;
+  app.add_option(
+      "--export", export_path,
+      "write a .glb with the mesh and the closed hand at every grasp (green: force closure, red: not, "
+      "orange: starts in collision) and the contacts");
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-quality", vhgrasp::cli::kBadInput, [&] {
@@ -80,6 +85,8 @@ int main(int argc, char** argv) {
     const double lambda = vhgrasp::quality::TorqueScale(mesh, centre);
     const vhgrasp::quality::GraspEvaluator evaluator(hand, object, centre, lambda, o);
 
+    vhgrasp::io::SceneExport scene;
+    scene.AddMesh("object", mesh, Eigen::Vector4f(0.7F, 0.7F, 0.7F, 1.0F));
     nlohmann::ordered_json out;
     out["grasps"] = nlohmann::ordered_json::array();
     std::ostringstream table;
@@ -90,7 +97,26 @@ int main(int argc, char** argv) {
     table << "  #  contacts  closed  epsilon    P_G     retreated  start_in_collision\n";
     for (std::size_t i = 0; i < grasps.poses.size(); ++i) {
       std::cerr << "\rgrasp " << i + 1 << " / " << grasps.poses.size() << std::flush;
-      const auto q = evaluator.Evaluate(T_object_frame * grasps.poses[i]);
+      const Eigen::Isometry3d T_object_tcp = T_object_frame * grasps.poses[i];
+      const auto q = evaluator.Evaluate(T_object_tcp);
+      if (!export_path.empty()) {
+        vhgrasp::TriangleMesh closed = hand.GeometryMesh(q.closing.joint_values);
+        const Eigen::Isometry3d T_object_base = T_object_tcp * hand.tcp().inverse();
+        closed.vertices =
+            (T_object_base.cast<float>() * closed.vertices.colwise().homogeneous()).topRows<3>();
+        const Eigen::Vector4f colour = q.closing.starts_in_collision ? Eigen::Vector4f(1.0F, 0.6F, 0.0F, 0.6F)
+                                       : q.force_closure             ? Eigen::Vector4f(0.1F, 0.8F, 0.2F, 0.6F)
+                                                         : Eigen::Vector4f(0.9F, 0.1F, 0.1F, 0.6F);
+        scene.AddMesh("hand " + std::to_string(i), closed, colour);
+        if (!q.closing.contacts.empty()) {
+          vhgrasp::PointCloud contacts;
+          contacts.points.resize(3, static_cast<Eigen::Index>(q.closing.contacts.size()));
+          for (std::size_t k = 0; k < q.closing.contacts.size(); ++k) {
+            contacts.points.col(static_cast<Eigen::Index>(k)) = q.closing.contacts[k].point.cast<float>();
+          }
+          scene.AddPoints("contacts " + std::to_string(i), contacts, Eigen::Vector4f(0.0F, 0.2F, 1.0F, 1.0F));
+        }
+      }
       nlohmann::ordered_json g;
       g["contacts"] = nlohmann::ordered_json::array();
       for (const auto& c : q.closing.contacts) {
@@ -114,6 +140,10 @@ int main(int argc, char** argv) {
     }
     std::cerr << "\n";
     std::cout << (json ? out.dump(2) + "\n" : table.str());
+    if (!export_path.empty()) {
+      scene.WriteGlb(export_path);
+      std::cerr << "wrote " << export_path << "\n";
+    }
     return vhgrasp::cli::kSuccess;
   });
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 
 #include "vhgrasp/core/error.hpp"
@@ -339,6 +340,83 @@ std::vector<Eigen::Isometry3d> HandModel::LinkPoses(const Eigen::VectorXd& joint
     poses[static_cast<std::size_t>(j.child)] = poses[static_cast<std::size_t>(j.parent)] * j.origin * motion;
   }
   return poses;
+}
+
+namespace {
+
+/// Appends a tessellated shape, transformed by T, to vertices/faces (outward faces).
+void AppendShape(const Shape& s, const Eigen::Isometry3d& T, int segments,
+                 std::vector<Eigen::Vector3f>& vertices, std::vector<Eigen::Vector3i>& faces) {
+  const int base = static_cast<int>(vertices.size());
+  const auto add = [&](const Eigen::Vector3d& p) { vertices.push_back((T * p).cast<float>()); };
+  if (s.type == Shape::Type::kBox) {
+    for (int k = 0; k < 8; ++k) {
+      add((Eigen::Vector3d((k & 1), (k >> 1) & 1, (k >> 2) & 1) - Eigen::Vector3d::Constant(0.5))
+              .cwiseProduct(s.size));
+    }
+    static const int kFaces[12][3] = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+                                      {2, 7, 3}, {2, 6, 7}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+    for (const auto& f : kFaces) faces.emplace_back(base + f[0], base + f[1], base + f[2]);
+    return;
+  }
+  // Sphere, capsule and cylinder as latitude rings between two poles along z.
+  const double r = s.radius_m;
+  const double half = s.type == Shape::Type::kSphere ? 0.0 : 0.5 * s.length_m;
+  std::vector<std::pair<double, double>> rings;  // (z, radius)
+  if (s.type == Shape::Type::kCylinder) {
+    rings = {{-half, r}, {half, r}};
+  } else {
+    const int lat = std::max(2, segments / 4);
+    for (int i = 1; i <= lat; ++i) {  // lower cap, then upper cap (they coincide for a sphere's equator)
+      const double a = -0.5 * std::numbers::pi + 0.5 * std::numbers::pi * i / lat;
+      rings.emplace_back(-half + r * std::sin(a), r * std::cos(a));
+    }
+    for (int i = s.type == Shape::Type::kSphere ? 1 : 0; i < lat; ++i) {
+      const double a = 0.5 * std::numbers::pi * i / lat;
+      rings.emplace_back(half + r * std::sin(a), r * std::cos(a));
+    }
+  }
+  const double bottom = s.type == Shape::Type::kCylinder ? -half : -half - r;
+  const double top = s.type == Shape::Type::kCylinder ? half : half + r;
+  add(Eigen::Vector3d(0, 0, bottom));
+  for (const auto& [z, rr] : rings) {
+    for (int k = 0; k < segments; ++k) {
+      const double a = 2 * std::numbers::pi * k / segments;
+      add(Eigen::Vector3d(rr * std::cos(a), rr * std::sin(a), z));
+    }
+  }
+  add(Eigen::Vector3d(0, 0, top));
+  const int n = static_cast<int>(rings.size());
+  const int south = base;
+  const int north = base + 1 + n * segments;
+  const auto at = [&](int ring, int k) { return base + 1 + ring * segments + (k % segments); };
+  for (int k = 0; k < segments; ++k) {
+    faces.emplace_back(south, at(0, k + 1), at(0, k));
+    for (int ring = 0; ring + 1 < n; ++ring) {
+      faces.emplace_back(at(ring, k), at(ring, k + 1), at(ring + 1, k + 1));
+      faces.emplace_back(at(ring, k), at(ring + 1, k + 1), at(ring + 1, k));
+    }
+    faces.emplace_back(north, at(n - 1, k), at(n - 1, k + 1));
+  }
+}
+
+}  // namespace
+
+TriangleMesh HandModel::GeometryMesh(const Eigen::VectorXd& joint_values, int segments) const {
+  const auto poses = LinkPoses(joint_values);
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<Eigen::Vector3i> faces;
+  for (std::size_t l = 0; l < links_.size(); ++l) {
+    for (const Shape& s : links_[l].shapes)
+      AppendShape(s, poses[l] * s.pose, std::max(4, segments), vertices, faces);
+  }
+  TriangleMesh mesh;
+  mesh.vertices.resize(3, static_cast<Eigen::Index>(vertices.size()));
+  for (std::size_t i = 0; i < vertices.size(); ++i)
+    mesh.vertices.col(static_cast<Eigen::Index>(i)) = vertices[i];
+  mesh.faces.resize(3, static_cast<Eigen::Index>(faces.size()));
+  for (std::size_t i = 0; i < faces.size(); ++i) mesh.faces.col(static_cast<Eigen::Index>(i)) = faces[i];
+  return mesh;
 }
 
 std::vector<int> HandModel::JointChain(int link) const {

@@ -7,6 +7,7 @@
 
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
+#include "vhgrasp/meshing/mesh_utils.hpp"
 
 namespace vhgrasp::hand {
 namespace {
@@ -117,6 +118,40 @@ TEST(HandModel, BadFilesNameTheFileAndTheField) {
   ExpectThrowWith<FormatError>([] { HandModel::Parse(Minimal("[]"), "t.json"); },
                                {"links[1]", "attached by no joint"});
   ExpectThrowWith<IoError>([] { HandModel::Load("/nonexistent/hand.json"); }, {"no such file"});
+}
+
+}  // namespace
+}  // namespace vhgrasp::hand
+
+namespace vhgrasp::hand {
+namespace {
+
+TEST(HandModel, GeometryMeshIsClosedPerShapeWithTheShapesVolume) {
+  const std::string text = R"({"format": "vhgrasp.hand/1", "name": "shapes",
+    "links": [{"name": "b", "shapes": [{"type": "box", "size": [0.02, 0.04, 0.06]}]},
+              {"name": "c", "shapes": [{"type": "cylinder", "radius_m": 0.01, "length_m": 0.05}]},
+              {"name": "k", "shapes": [{"type": "capsule", "radius_m": 0.01, "length_m": 0.03}]},
+              {"name": "s", "shapes": [{"type": "sphere", "radius_m": 0.02}]}],
+    "joints": [{"name": "j1", "parent": "b", "child": "c", "axis": [1, 0, 0], "limits": [0, 1], "origin": {"xyz": [1, 0, 0]}},
+               {"name": "j2", "parent": "b", "child": "k", "axis": [1, 0, 0], "limits": [0, 1], "origin": {"xyz": [2, 0, 0]}},
+               {"name": "j3", "parent": "b", "child": "s", "axis": [1, 0, 0], "limits": [0, 1], "origin": {"xyz": [3, 0, 0]}}],
+    "actuators": [{"name": "a", "joints": {"j1": 1}, "closed": 1}], "tcp": {}, "preshapes": {"open": {"a": 0}},
+    "friction": {"mu": 0.3}})";
+  const HandModel h = HandModel::Parse(text, "shapes.json");
+  const TriangleMesh m = h.GeometryMesh(Eigen::VectorXd::Zero(3), 64);
+  // Signed volume by the divergence theorem: the sum of the four shapes (tessellation costs < 1.5 %).
+  double six_v = 0.0;
+  for (Eigen::Index f = 0; f < m.num_faces(); ++f) {
+    const Eigen::Vector3d a = m.vertices.col(m.faces(0, f)).cast<double>();
+    const Eigen::Vector3d b = m.vertices.col(m.faces(1, f)).cast<double>();
+    const Eigen::Vector3d c = m.vertices.col(m.faces(2, f)).cast<double>();
+    six_v += a.dot(b.cross(c));
+  }
+  const double pi = std::numbers::pi;
+  const double expected =
+      0.02 * 0.04 * 0.06 + pi * 1e-4 * 0.05 + (pi * 1e-4 * 0.03 + 4.0 / 3 * pi * 1e-6) + 4.0 / 3 * pi * 8e-6;
+  EXPECT_NEAR(six_v / 6, expected, 0.015 * expected);
+  EXPECT_TRUE(meshing::IsWatertight(m));  // every shape closed and consistently oriented
 }
 
 }  // namespace

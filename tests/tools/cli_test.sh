@@ -119,7 +119,9 @@ OBJ
 echo '{"format": "vhgrasp.grasps/1", "frame": "object", "grasps": [{"pose": [[1,0,0,0],[0,1,0,0],[0,0,1,0.02],[0,0,0,1]]}, {"pose": [[1,0,0,0.5],[0,1,0,0],[0,0,1,0.02],[0,0,0,1]]}]}' >"$tmp/grasps.json"
 echo '{"format": "vhgrasp.grasps/1", "frame": "C", "grasps": [{"pose": [[1,0,0,0.1],[0,1,0,0.2],[0,0,1,0.32],[0,0,0,1]]}]}' >"$tmp/grasps_C.json"
 echo '{"format": "vhgrasp.truth/1", "mesh": "cube.obj", "scale": 1.0, "T_C_object": [[1,0,0,0.1],[0,1,0,0.2],[0,0,1,0.3],[0,0,0,1]]}' >"$tmp/truth.json"
-expect_code 0 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/grasps.json" --hand parallel_jaw --perturbations 10 --json
+expect_code 0 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/grasps.json" --hand parallel_jaw --perturbations 10 --json \
+  --export "$tmp/quality.glb"
+head -c 4 "$tmp/quality.glb" | grep -q glTF || fail "--export wrote no glb"
 python3 - "$tmp/out" <<'PY' || fail "vhgrasp-quality --json keys or values"
 import json, sys
 g = json.load(open(sys.argv[1]))["grasps"]

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "vhgrasp/core/friction.hpp"
+#include "vhgrasp/core/triangle_mesh.hpp"
 
 namespace vhgrasp::hand {
 
@@ -77,6 +78,9 @@ class HandModel {
   Eigen::VectorXd JointValues(const std::vector<double>& actuator_values) const;
   /// Every link's frame in the base link's frame for the given joint values.
   std::vector<Eigen::Isometry3d> LinkPoses(const Eigen::VectorXd& joint_values) const;
+  /// The hand's collision geometry as one triangle mesh in the base frame (for viewing; capsules, cylinders
+  /// and spheres are tessellated with `segments` around).
+  TriangleMesh GeometryMesh(const Eigen::VectorXd& joint_values, int segments = 16) const;
   /// Joints from the base to the link (in order, root first), for adaptive closing.
   std::vector<int> JointChain(int link) const;
 
