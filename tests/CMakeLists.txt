@@ -34,3 +34,10 @@ if(VHGRASP_BUILD_TOOLS)
                                   ${PROJECT_SOURCE_DIR}/data)
   set_tests_properties(tools.cli PROPERTIES LABELS "tools" TIMEOUT 300)
 endif()
+
+# Slow statistical tests, labelled "slow" (left out of the sanitizer run; see .ci/run).
+add_executable(vhgrasp_slow_tests slow/pg_spread_test.cpp)
+target_include_directories(vhgrasp_slow_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(vhgrasp_slow_tests PRIVATE vhgrasp::vhgrasp GTest::gtest GTest::gtest_main)
+target_compile_definitions(vhgrasp_slow_tests PRIVATE VHGRASP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+gtest_discover_tests(vhgrasp_slow_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 1200)

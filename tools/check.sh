@@ -2,7 +2,7 @@
 # Installs the dependencies, builds and runs the whole test suite: the README's test command and CI's.
 #   tools/check.sh              formatting check, Release build in build/, all tests
 #   tools/check.sh --sanitize   AddressSanitizer + UndefinedBehaviorSanitizer build in build-asan/, all tests
-#                               except those labelled "slow" (none yet)
+#                               except those labelled "slow" (see .ci/run)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
