@@ -6,6 +6,17 @@
 
 namespace vhgrasp {
 
+TriangleMesh TriangleMesh::FromLists(const std::vector<Eigen::Vector3f>& vertices,
+                                     const std::vector<Eigen::Vector3i>& faces) {
+  TriangleMesh mesh;
+  mesh.vertices.resize(3, static_cast<Eigen::Index>(vertices.size()));
+  for (std::size_t i = 0; i < vertices.size(); ++i)
+    mesh.vertices.col(static_cast<Eigen::Index>(i)) = vertices[i];
+  mesh.faces.resize(3, static_cast<Eigen::Index>(faces.size()));
+  for (std::size_t i = 0; i < faces.size(); ++i) mesh.faces.col(static_cast<Eigen::Index>(i)) = faces[i];
+  return mesh;
+}
+
 void TriangleMesh::Validate() const {
   for (Eigen::Index f = 0; f < faces.cols(); ++f) {
     for (int k = 0; k < 3; ++k) {

@@ -410,12 +410,7 @@ TriangleMesh HandModel::GeometryMesh(const Eigen::VectorXd& joint_values, int se
     for (const Shape& s : links_[l].shapes)
       AppendShape(s, poses[l] * s.pose, std::max(4, segments), vertices, faces);
   }
-  TriangleMesh mesh;
-  mesh.vertices.resize(3, static_cast<Eigen::Index>(vertices.size()));
-  for (std::size_t i = 0; i < vertices.size(); ++i)
-    mesh.vertices.col(static_cast<Eigen::Index>(i)) = vertices[i];
-  mesh.faces.resize(3, static_cast<Eigen::Index>(faces.size()));
-  for (std::size_t i = 0; i < faces.size(); ++i) mesh.faces.col(static_cast<Eigen::Index>(i)) = faces[i];
+  TriangleMesh mesh = TriangleMesh::FromLists(vertices, faces);
   return mesh;
 }
 

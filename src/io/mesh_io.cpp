@@ -89,12 +89,7 @@ TriangleMesh ReadMesh(const fs::path& path) {
                       "the mesh has no triangle faces (" + std::to_string(vertices.size()) + " vertices, " +
                           std::to_string(scene->mNumMeshes) + " meshes)");
   }
-  TriangleMesh mesh;
-  mesh.vertices.resize(3, static_cast<Eigen::Index>(vertices.size()));
-  for (std::size_t i = 0; i < vertices.size(); ++i)
-    mesh.vertices.col(static_cast<Eigen::Index>(i)) = vertices[i];
-  mesh.faces.resize(3, static_cast<Eigen::Index>(faces.size()));
-  for (std::size_t i = 0; i < faces.size(); ++i) mesh.faces.col(static_cast<Eigen::Index>(i)) = faces[i];
+  TriangleMesh mesh = TriangleMesh::FromLists(vertices, faces);
   for (Eigen::Index i = 0; i < mesh.vertices.cols(); ++i) {
     if (!mesh.vertices.col(i).allFinite()) {
       throw FormatError(path, "vertex " + std::to_string(i), "non-finite coordinate");

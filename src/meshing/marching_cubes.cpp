@@ -186,12 +186,7 @@ TriangleMesh Extract(const Grid& grid, const Values& values, const std::vector<s
       if (v.size() == 4) faces.emplace_back(v[0], v[2], v[3]);
     }
   }
-  TriangleMesh mesh;
-  mesh.vertices.resize(3, static_cast<Eigen::Index>(vertices.size()));
-  for (std::size_t i = 0; i < vertices.size(); ++i)
-    mesh.vertices.col(static_cast<Eigen::Index>(i)) = vertices[i];
-  mesh.faces.resize(3, static_cast<Eigen::Index>(faces.size()));
-  for (std::size_t i = 0; i < faces.size(); ++i) mesh.faces.col(static_cast<Eigen::Index>(i)) = faces[i];
+  TriangleMesh mesh = TriangleMesh::FromLists(vertices, faces);
   return mesh;
 }
 

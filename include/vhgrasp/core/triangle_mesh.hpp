@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 namespace vhgrasp {
 
@@ -17,6 +18,10 @@ struct TriangleMesh {
   Eigen::Index num_vertices() const { return vertices.cols(); }
   Eigen::Index num_faces() const { return faces.cols(); }
   bool has_scalar() const { return vertex_scalar.size() != 0; }
+
+  /// A mesh from vertex and face lists (as mesh builders collect them).
+  static TriangleMesh FromLists(const std::vector<Eigen::Vector3f>& vertices,
+                                const std::vector<Eigen::Vector3i>& faces);
 
   /// Throws InvalidArgument when a face index is out of range or vertex_scalar has the wrong size.
   void Validate() const;
