@@ -1,6 +1,7 @@
 #include "vhgrasp/meshing/mesh_utils.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <Eigen/Geometry>
@@ -12,6 +13,13 @@
 
 namespace vhgrasp::meshing {
 namespace {
+
+/// The three corners of face f, in double precision.
+std::array<Eigen::Vector3d, 3> FaceCorners(const TriangleMesh& mesh, Eigen::Index f) {
+  return {mesh.vertices.col(mesh.faces(0, f)).cast<double>(),
+          mesh.vertices.col(mesh.faces(1, f)).cast<double>(),
+          mesh.vertices.col(mesh.faces(2, f)).cast<double>()};
+}
 
 int Find(std::vector<int>& parent, int x) {
   while (parent[static_cast<std::size_t>(x)] != x) {
@@ -66,9 +74,7 @@ long long EulerCharacteristic(const TriangleMesh& mesh) {
 double Area(const TriangleMesh& mesh) {
   double area = 0.0;
   for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-    const Eigen::Vector3d a = mesh.vertices.col(mesh.faces(0, f)).cast<double>();
-    const Eigen::Vector3d b = mesh.vertices.col(mesh.faces(1, f)).cast<double>();
-    const Eigen::Vector3d c = mesh.vertices.col(mesh.faces(2, f)).cast<double>();
+    const auto [a, b, c] = FaceCorners(mesh, f);
     area += 0.5 * (b - a).cross(c - a).norm();
   }
   return area;
@@ -77,9 +83,7 @@ double Area(const TriangleMesh& mesh) {
 double SignedVolume(const TriangleMesh& mesh) {
   double six_v = 0.0;
   for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-    const Eigen::Vector3d a = mesh.vertices.col(mesh.faces(0, f)).cast<double>();
-    const Eigen::Vector3d b = mesh.vertices.col(mesh.faces(1, f)).cast<double>();
-    const Eigen::Vector3d c = mesh.vertices.col(mesh.faces(2, f)).cast<double>();
+    const auto [a, b, c] = FaceCorners(mesh, f);
     six_v += a.dot(b.cross(c));
   }
   return six_v / 6.0;
@@ -90,9 +94,7 @@ Eigen::Vector3d VolumeCentroid(const TriangleMesh& mesh) {
   double six_v = 0.0;
   Eigen::Vector3d moment = Eigen::Vector3d::Zero();
   for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-    const Eigen::Vector3d a = mesh.vertices.col(mesh.faces(0, f)).cast<double>();
-    const Eigen::Vector3d b = mesh.vertices.col(mesh.faces(1, f)).cast<double>();
-    const Eigen::Vector3d c = mesh.vertices.col(mesh.faces(2, f)).cast<double>();
+    const auto [a, b, c] = FaceCorners(mesh, f);
     const double v = a.dot(b.cross(c));
     six_v += v;
     moment += v * (a + b + c) / 4.0;

@@ -139,18 +139,11 @@ TEST(HandModel, GeometryMeshIsClosedPerShapeWithTheShapesVolume) {
     "friction": {"mu": 0.3}})";
   const HandModel h = HandModel::Parse(text, "shapes.json");
   const TriangleMesh m = h.GeometryMesh(Eigen::VectorXd::Zero(3), 64);
-  // Signed volume by the divergence theorem: the sum of the four shapes (tessellation costs < 1.5 %).
-  double six_v = 0.0;
-  for (Eigen::Index f = 0; f < m.num_faces(); ++f) {
-    const Eigen::Vector3d a = m.vertices.col(m.faces(0, f)).cast<double>();
-    const Eigen::Vector3d b = m.vertices.col(m.faces(1, f)).cast<double>();
-    const Eigen::Vector3d c = m.vertices.col(m.faces(2, f)).cast<double>();
-    six_v += a.dot(b.cross(c));
-  }
+  // The sum of the four shapes' volumes (tessellation costs < 1.5 %).
   const double pi = std::numbers::pi;
   const double expected =
       0.02 * 0.04 * 0.06 + pi * 1e-4 * 0.05 + (pi * 1e-4 * 0.03 + 4.0 / 3 * pi * 1e-6) + 4.0 / 3 * pi * 8e-6;
-  EXPECT_NEAR(six_v / 6, expected, 0.015 * expected);
+  EXPECT_NEAR(meshing::SignedVolume(m), expected, 0.015 * expected);
   EXPECT_TRUE(meshing::IsWatertight(m));  // every shape closed and consistently oriented
 }
 
