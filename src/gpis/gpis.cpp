@@ -6,12 +6,13 @@
 #include <iomanip>
 #include <numbers>
 #include <sstream>
-#include <thread>
+#include <vector>
 
 #include <nlopt.h>
 
 #include <optional>
 
+#include "core/parallel.hpp"
 #include "vhgrasp/core/error.hpp"
 
 namespace vhgrasp::gpis {
@@ -484,17 +485,14 @@ void Model::PredictBatch(const Eigen::Matrix3Xd& points, Eigen::VectorXd* mean, 
       if (variance) (*variance)(begin + i) = far ? k0 : var(i);
     }
   };
-  int workers = threads > 0 ? threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
-  workers = static_cast<int>(std::min<Eigen::Index>(workers, std::max<Eigen::Index>(1, chunks)));
-  std::vector<std::thread> pool;
-  for (int t = 0; t < workers; ++t) {
-    pool.emplace_back([&, t] {
-      Eigen::MatrixXd kstar;
-      Eigen::MatrixXd gstar;
-      for (Eigen::Index chunk = t; chunk < chunks; chunk += workers) run_chunk(chunk, kstar, gstar);
-    });
-  }
-  for (auto& th : pool) th.join();
+  // One scratch pair per worker, reused over its chunks.
+  const int workers = detail::ResolveThreads(threads, chunks);
+  std::vector<Eigen::MatrixXd> kstar(static_cast<std::size_t>(workers));
+  std::vector<Eigen::MatrixXd> gstar(static_cast<std::size_t>(workers));
+  detail::ParallelFor(chunks, workers, [&](int t, long long chunk) {
+    run_chunk(static_cast<Eigen::Index>(chunk), kstar[static_cast<std::size_t>(t)],
+              gstar[static_cast<std::size_t>(t)]);
+  });
 }
 
 }  // namespace vhgrasp::gpis

@@ -1,10 +1,9 @@
 #include "vhgrasp/quality/grasp_quality.hpp"
 
 #include <algorithm>
-#include <exception>
-#include <thread>
 #include <vector>
 
+#include "core/parallel.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/random.hpp"
 #include "vhgrasp/hand/collision.hpp"
@@ -120,24 +119,7 @@ GraspQuality GraspEvaluator::Evaluate(const Eigen::Isometry3d& T_object_tcp,
     if (closing.contacts.empty()) return;
     out.closed = LinearProgramTest(ContactWrenches(closing.contacts, centre_, lambda_, hand_.friction()));
   };
-  int workers =
-      o.threads > 0 ? o.threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
-  workers = std::min(workers, o.perturbations);
-  std::vector<std::thread> pool;
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(workers));
-  for (int t = 0; t < workers; ++t) {
-    pool.emplace_back([&, t] {
-      try {
-        for (int i = t; i < o.perturbations; i += workers) run(i);
-      } catch (...) {
-        errors[static_cast<std::size_t>(t)] = std::current_exception();
-      }
-    });
-  }
-  for (auto& th : pool) th.join();
-  for (const auto& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
+  detail::ParallelFor(o.perturbations, o.threads, [&](int, long long i) { run(static_cast<int>(i)); });
   q.samples = o.perturbations;
   for (const Outcome& out : outcomes) {
     q.closed += out.closed;

@@ -1,0 +1,43 @@
+#pragma once
+// Private: the one worker pool of the library. Work item i always runs the same computation whatever the
+// thread count, so results that are written per item are deterministic.
+
+#include <algorithm>
+#include <exception>
+#include <thread>
+#include <vector>
+
+namespace vhgrasp::detail {
+
+/// Workers to use: `threads` (0 or less: the hardware concurrency), at most `items`, at least 1.
+inline int ResolveThreads(int threads, long long items) {
+  const int wanted =
+      threads > 0 ? threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  return static_cast<int>(std::max<long long>(1, std::min<long long>(wanted, items)));
+}
+
+/// Runs fn(worker, i) for every i in [0, count), worker t taking i = t, t + workers, ... The first exception
+/// (of the lowest worker) is rethrown after every worker has stopped. One worker runs on the calling thread.
+template <class Fn>
+void ParallelFor(long long count, int threads, Fn&& fn) {
+  if (count <= 0) return;
+  const int workers = ResolveThreads(threads, count);
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(workers));
+  const auto work = [&](int t) {
+    try {
+      for (long long i = t; i < count; i += workers) fn(t, i);
+    } catch (...) {
+      errors[static_cast<std::size_t>(t)] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(workers - 1));
+  for (int t = 1; t < workers; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (auto& th : pool) th.join();
+  for (const auto& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+}
+
+}  // namespace vhgrasp::detail
