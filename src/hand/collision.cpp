@@ -22,6 +22,9 @@ struct CollisionMesh::Impl {
   TriangleMesh mesh;
   Eigen::Matrix3Xd normals;
   std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> bvh;
+  /// The mesh as a collision object at the identity, made once: constructing one walks every vertex to
+  /// compute its bounding box, which cost more than the queries themselves when done per query.
+  std::shared_ptr<const fcl::CollisionObjectd> object;
 };
 
 CollisionMesh::CollisionMesh(const TriangleMesh& mesh) {
@@ -46,6 +49,7 @@ CollisionMesh::CollisionMesh(const TriangleMesh& mesh) {
   impl->bvh->beginModel(static_cast<int>(triangles.size()), static_cast<int>(vertices.size()));
   impl->bvh->addSubModel(vertices, triangles);
   impl->bvh->endModel();
+  impl->object = std::make_shared<const fcl::CollisionObjectd>(impl->bvh, fcl::Transform3d::Identity());
   impl_ = impl;
 }
 
@@ -91,9 +95,10 @@ HandCollision::HandCollision(const HandModel& hand, const CollisionMesh& object)
 
 bool HandCollision::LinkInCollision(int link, const Eigen::Isometry3d& T_object_base,
                                     const Eigen::VectorXd& joint_values) const {
-  const fcl::CollisionObjectd target(object_.impl().bvh, fcl::Transform3d::Identity());
+  const fcl::CollisionObjectd& target = *object_.impl().object;
   for (const auto& o : LinkObjects(hand_, link, T_object_base, joint_values)) {
     fcl::CollisionRequestd request;
+    request.gjk_solver_type = fcl::GST_INDEP;
     fcl::CollisionResultd result;
     if (fcl::collide(&o, &target, request, result) > 0) return true;
   }
@@ -112,9 +117,10 @@ LinkDistance HandCollision::Distance(int link, const Eigen::Isometry3d& T_object
                                      const Eigen::VectorXd& joint_values) const {
   LinkDistance best;
   best.distance_m = std::numeric_limits<double>::infinity();
-  const fcl::CollisionObjectd target(object_.impl().bvh, fcl::Transform3d::Identity());
+  const fcl::CollisionObjectd& target = *object_.impl().object;
   for (const auto& o : LinkObjects(hand_, link, T_object_base, joint_values)) {
     fcl::CollisionRequestd creq;
+    creq.gjk_solver_type = fcl::GST_INDEP;
     fcl::CollisionResultd cres;
     if (fcl::collide(&o, &target, creq, cres) > 0) {
       best.distance_m = 0.0;
@@ -123,6 +129,7 @@ LinkDistance HandCollision::Distance(int link, const Eigen::Isometry3d& T_object
     }
     // The mesh goes first: FCL then reports its triangle in b1 and its nearest point first.
     fcl::DistanceRequestd request(true);
+    request.gjk_solver_type = fcl::GST_INDEP;
     fcl::DistanceResultd result;
     fcl::distance(&target, &o, request, result);
     if (!best.colliding && result.min_distance < best.distance_m) {
@@ -138,7 +145,7 @@ LinkDistance HandCollision::Distance(int link, const Eigen::Isometry3d& T_object
 LinkDistance HandCollision::PointDistance(const Eigen::Vector3d& point) const {
   // A sphere of 10 µm stands in for the point (FCL has no point shape); its radius is added back.
   constexpr double kRadius = 1e-5;
-  const fcl::CollisionObjectd target(object_.impl().bvh, fcl::Transform3d::Identity());
+  const fcl::CollisionObjectd& target = *object_.impl().object;
   fcl::Transform3d T = fcl::Transform3d::Identity();
   T.translation() = point;
   const fcl::CollisionObjectd probe(std::make_shared<fcl::Sphered>(kRadius), T);
@@ -162,6 +169,7 @@ bool HandCollision::BelowPlane(const Eigen::Vector4d& plane, const Eigen::Isomet
   for (std::size_t l = 0; l < hand_.links().size(); ++l) {
     for (const auto& o : LinkObjects(hand_, static_cast<int>(l), T_object_base, joint_values)) {
       fcl::CollisionRequestd request;
+      request.gjk_solver_type = fcl::GST_INDEP;
       fcl::CollisionResultd result;
       if (fcl::collide(&o, &below, request, result) > 0) return true;
     }

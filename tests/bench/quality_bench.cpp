@@ -63,8 +63,14 @@ const Fixture& Get() {
 void BM_CloseFiveFingerHand(benchmark::State& state) {
   const Fixture& f = Get();
   const vhgrasp::hand::Closer closer(f.hand);
-  for (auto _ : state) benchmark::DoNotOptimize(closer.Close(f.object, Eigen::Isometry3d::Identity()));
+  int queries = 0;
+  for (auto _ : state) {
+    const auto r = closer.Close(f.object, Eigen::Isometry3d::Identity());
+    queries = r.distance_queries;
+    benchmark::DoNotOptimize(r);
+  }
   state.counters["faces"] = static_cast<double>(f.mesh.num_faces());
+  state.counters["distance_queries"] = queries;
 }
 BENCHMARK(BM_CloseFiveFingerHand)->Unit(benchmark::kMillisecond);
 
