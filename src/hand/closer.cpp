@@ -34,9 +34,9 @@ double LinkRadius(const Link& link) {
 }  // namespace
 
 void Closer::Options::Validate() const {
-  if (!(max_step_rad > 0.0 && max_step_rad <= 0.02)) {
+  if (!(max_step_rad > 0.0 && max_step_rad <= 1.0)) {
     throw InvalidArgument("Closer::Options::max_step_rad = " + FormatValue(max_step_rad) +
-                          "; must be in (0, 0.02]");
+                          "; must be in (0, 1]");
   }
   if (!(contact_distance_m > 0.0)) {
     throw InvalidArgument("Closer::Options::contact_distance_m = " + FormatValue(contact_distance_m) +

@@ -107,7 +107,7 @@ TEST(Closer, FreeAirClosesFullyWithoutContactsAndAPoseInsideStartsInCollision) {
   const ClosingResult table = Closer(hand).Close(object, far, Eigen::Vector4d(0, 0, 1, 0.5));
   EXPECT_TRUE(table.starts_in_collision);
   Closer::Options bad;
-  bad.max_step_rad = 0.05;
+  bad.max_step_rad = 1.5;
   EXPECT_THROW(Closer(hand, bad), InvalidArgument);
 }
 

@@ -33,7 +33,12 @@ struct ClosingResult {
 class Closer {
  public:
   struct Options {
-    double max_step_rad = 0.02;         ///< largest actuator step [rad or m]
+    /// Largest actuator step [rad or m], in (0, 1]. Steps are conservative (never past a contact), so this
+    /// only bounds how far one step goes in free space; the contact angle's resolution comes from
+    /// contact_distance_m: a link stops between half of it and all of it from the object (1 mm at 9 cm from
+    /// the axis is 0.011 rad). 0.2 rad takes 101 distance queries to close the five-finger hand on a
+    /// cylinder where 0.02 took 386 (BENCHMARKS.md).
+    double max_step_rad = 0.2;
     double contact_distance_m = 0.001;  ///< a link this close to the object touches it
     int pad_samples = 5;                ///< samples per side of a pad's face
     std::string preshape = "open";
