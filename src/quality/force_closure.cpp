@@ -1,7 +1,5 @@
 #include "vhgrasp/quality/force_closure.hpp"
 
-#include <nlopt.h>
-
 #include <Eigen/SVD>
 
 #include <cmath>
@@ -88,93 +86,112 @@ HullQuality HullTest(const Eigen::Matrix<double, 6, Eigen::Dynamic>& wrenches) {
 
 namespace {
 
-struct LpData {
-  const Eigen::Matrix<double, 6, Eigen::Dynamic>* w;
-};
+/// max cᵀx s.t. A x = b, x ≥ 0, with b ≥ 0 and the objective bounded: a two-phase dense tableau simplex with
+/// Bland's rule (smallest index enters and leaves), which cannot cycle — these problems are highly
+/// degenerate (six of their seven right-hand sides are 0). Returns false when infeasible.
+bool SimplexMax(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& c, double* value) {
+  constexpr double kTol = 1e-11;
+  const Eigen::Index m = A.rows();
+  const Eigen::Index n = A.cols();
+  const Eigen::Index cols = n + m;  // structural, then one artificial per row; the last column is the rhs
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(m, cols + 1);
+  T.leftCols(n) = A;
+  T.block(0, n, m, m).setIdentity();
+  T.col(cols) = b;
+  std::vector<Eigen::Index> basis(static_cast<std::size_t>(m));
+  for (Eigen::Index i = 0; i < m; ++i) basis[static_cast<std::size_t>(i)] = n + i;
 
-/// Minimizes −t.
-double Objective(unsigned n, const double* x, double* grad, void* /*data*/) {
-  if (grad) {
-    for (unsigned j = 0; j + 1 < n; ++j) grad[j] = 0.0;
-    grad[n - 1] = -1.0;
-  }
-  return -x[n - 1];
-}
-
-/// Σαᵢwᵢ = 0 (6 rows) and Σαᵢ − 1 = 0.
-void Equalities(unsigned m, double* result, unsigned n, const double* x, double* grad, void* data) {
-  const auto& w = *static_cast<LpData*>(data)->w;
-  const unsigned count = n - 1;
-  for (unsigned r = 0; r < 6; ++r) {
-    double s = 0.0;
-    for (unsigned i = 0; i < count; ++i) s += w(r, i) * x[i];
-    result[r] = s;
-  }
-  double total = 0.0;
-  for (unsigned i = 0; i < count; ++i) total += x[i];
-  result[6] = total - 1.0;
-  if (grad) {
-    for (unsigned r = 0; r < m; ++r) {
-      for (unsigned j = 0; j < n; ++j) grad[r * n + j] = 0.0;
+  // Runs the simplex for the cost vector `cost` over the columns [0, allowed); false if it did not stop.
+  const auto optimize = [&](const Eigen::VectorXd& cost, Eigen::Index allowed) {
+    for (int iteration = 0; iteration < 100 * static_cast<int>(cols); ++iteration) {
+      // Reduced costs z_j − c_j = c_Bᵀ T_j − c_j; the first negative one enters.
+      Eigen::Index enter = -1;
+      for (Eigen::Index j = 0; j < allowed && enter < 0; ++j) {
+        double z = -cost(j);
+        for (Eigen::Index i = 0; i < m; ++i) z += cost(basis[static_cast<std::size_t>(i)]) * T(i, j);
+        if (z < -kTol) enter = j;
+      }
+      if (enter < 0) return true;
+      Eigen::Index leave = -1;
+      double best = std::numeric_limits<double>::infinity();
+      for (Eigen::Index i = 0; i < m; ++i) {
+        if (T(i, enter) <= kTol) continue;
+        const double ratio = T(i, cols) / T(i, enter);
+        if (ratio < best - kTol ||
+            (ratio <= best + kTol && leave >= 0 &&
+             basis[static_cast<std::size_t>(i)] < basis[static_cast<std::size_t>(leave)])) {
+          best = std::min(best, ratio);
+          leave = i;
+        }
+      }
+      if (leave < 0) return true;  // unbounded: cannot happen for the force-closure program
+      T.row(leave) /= T(leave, enter);
+      for (Eigen::Index i = 0; i < m; ++i) {
+        if (i != leave && T(i, enter) != 0.0) T.row(i) -= T(i, enter) * T.row(leave);
+      }
+      basis[static_cast<std::size_t>(leave)] = enter;
     }
-    for (unsigned r = 0; r < 6; ++r) {
-      for (unsigned i = 0; i < count; ++i) grad[r * n + i] = w(r, i);
-    }
-    for (unsigned i = 0; i < count; ++i) grad[6 * n + i] = 1.0;
+    return false;
+  };
+  // Phase I: minimize the artificials' sum.
+  Eigen::VectorXd phase1 = Eigen::VectorXd::Zero(cols);
+  phase1.tail(m).setConstant(-1.0);
+  if (!optimize(phase1, cols)) return false;
+  double infeasibility = 0.0;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    if (basis[static_cast<std::size_t>(i)] >= n) infeasibility += T(i, cols);
   }
-}
-
-/// t − αᵢ ≤ 0.
-void Inequalities(unsigned m, double* result, unsigned n, const double* x, double* grad, void* /*data*/) {
-  for (unsigned i = 0; i < m; ++i) result[i] = x[n - 1] - x[i];
-  if (grad) {
-    for (unsigned i = 0; i < m; ++i) {
-      for (unsigned j = 0; j < n; ++j) grad[i * n + j] = 0.0;
-      grad[i * n + i] = -1.0;
-      grad[i * n + n - 1] = 1.0;
+  if (infeasibility > 1e-9) return false;
+  // Drive artificials at level 0 out of the basis where a structural column allows it (else the row is
+  // redundant and its artificial stays at 0: artificials never enter in phase II).
+  for (Eigen::Index i = 0; i < m; ++i) {
+    if (basis[static_cast<std::size_t>(i)] < n) continue;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (std::abs(T(i, j)) > 1e-9) {
+        T.row(i) /= T(i, j);
+        for (Eigen::Index k = 0; k < m; ++k) {
+          if (k != i && T(k, j) != 0.0) T.row(k) -= T(k, j) * T.row(i);
+        }
+        basis[static_cast<std::size_t>(i)] = j;
+        break;
+      }
     }
   }
+  Eigen::VectorXd phase2 = Eigen::VectorXd::Zero(cols);
+  phase2.head(n) = c;
+  if (!optimize(phase2, n)) return false;
+  double v = 0.0;
+  for (Eigen::Index i = 0; i < m; ++i) v += phase2(basis[static_cast<std::size_t>(i)]) * T(i, cols);
+  *value = v;
+  return true;
 }
 
 }  // namespace
 
 bool LinearProgramTest(const Eigen::Matrix<double, 6, Eigen::Dynamic>& wrenches, double* optimum) {
-  const auto count = static_cast<unsigned>(wrenches.cols());
+  const Eigen::Index count = wrenches.cols();
   if (optimum) *optimum = -1.0;
   if (count < 7 || !wrenches.allFinite()) return false;
-  // Interior needs the wrenches to span R⁶.
+  // Interior needs the wrenches to span R⁶. (Not from W Wᵀ's eigenvalues: squaring loses the precision that
+  // tells rank 5 — two point contacts — from rank 6.)
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(wrenches);
   const auto& s = svd.singularValues();
   if (!(s(5) > 1e-9 * s(0))) return false;
-
-  const unsigned n = count + 1;  // α, then t
-  std::vector<double> lo(n, 0.0);
-  std::vector<double> hi(n, 1.0);
-  lo[n - 1] = -1.0;
-  std::vector<double> x(n, 1.0 / count);
-  x[n - 1] = 0.0;
-  LpData data{&wrenches};
-  nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, n);
-  nlopt_set_lower_bounds(opt, lo.data());
-  nlopt_set_upper_bounds(opt, hi.data());
-  nlopt_set_min_objective(opt, Objective, nullptr);
-  const std::vector<double> eq_tol(7, 1e-12);
-  const std::vector<double> in_tol(count, 1e-12);
-  nlopt_add_equality_mconstraint(opt, 7, Equalities, &data, eq_tol.data());
-  nlopt_add_inequality_mconstraint(opt, count, Inequalities, nullptr, in_tol.data());
-  nlopt_set_ftol_abs(opt, 1e-14);
-  nlopt_set_xtol_abs1(opt, 1e-14);
-  nlopt_set_maxeval(opt, 2000);
-  double value = 0.0;
-  const nlopt_result result = nlopt_optimize(opt, x.data(), &value);
-  nlopt_destroy(opt);
-  if (result < 0 && result != NLOPT_ROUNDOFF_LIMITED) return false;
-  // Accept t* only for a feasible point: the equalities must hold.
-  Eigen::Map<const Eigen::VectorXd> alpha(x.data(), count);
-  const double residual = (wrenches * alpha).norm() + std::abs(alpha.sum() - 1.0);
-  const double t = x[n - 1];
-  if (optimum) *optimum = residual < 1e-8 ? t : -1.0;
-  return residual < 1e-8 && t > 1e-9;
+  // max t s.t. Σαᵢwᵢ = 0, Σαᵢ = 1, αᵢ ≥ t; with αᵢ = βᵢ + t, βᵢ ≥ 0 and t ≥ 0 (only t > 0 matters):
+  //   Σβᵢwᵢ + t·Σwᵢ = 0,  Σβᵢ + n·t = 1.
+  Eigen::MatrixXd A(7, count + 1);
+  A.topLeftCorner(6, count) = wrenches;
+  A.topRightCorner(6, 1) = wrenches.rowwise().sum();
+  A.bottomLeftCorner(1, count).setOnes();
+  A(6, count) = static_cast<double>(count);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(7);
+  b(6) = 1.0;
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(count + 1);
+  c(count) = 1.0;
+  double t = 0.0;
+  if (!SimplexMax(A, b, c, &t)) return false;  // infeasible: the origin is outside the hull
+  if (optimum) *optimum = t;
+  return t > 1e-9;
 }
 
 ForceClosureResult EvaluateForceClosure(const std::vector<Contact>& contacts, const Eigen::Vector3d& o,

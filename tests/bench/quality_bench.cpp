@@ -87,7 +87,7 @@ void BM_ForceClosure(benchmark::State& state) {
     }
   }
   state.counters["wrenches"] = static_cast<double>(w.cols());
-  state.SetLabel(hull ? "hull (qhull)" : "linear program (NLopt)");
+  state.SetLabel(hull ? "hull (qhull)" : "linear program (simplex)");
 }
 BENCHMARK(BM_ForceClosure)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 

@@ -24,10 +24,11 @@ struct HullQuality {
 /// wrenches give "not force closure" with a diagnostic, never an exception. Thread-safe.
 HullQuality HullTest(const Eigen::Matrix<double, 6, Eigen::Dynamic>& wrenches);
 
-/// The independent test: the origin is in the interior of the wrenches' convex hull iff they span R⁶ (rank 6
-/// by SVD) and the linear program max t s.t. Σαᵢwᵢ = 0, Σαᵢ = 1, αᵢ ≥ t has t* > 0 (a strictly positive
-/// combination), solved with NLopt's SLSQP. Returns t* (≤ 0: not in force closure) through optimum when
-/// given.
+/// The independent test: the origin is in the interior of the wrenches' convex hull iff they span R⁶ (rank 6,
+/// by SVD) and the linear program max t s.t. Σαᵢwᵢ = 0, Σαᵢ = 1, αᵢ ≥ t has t* > 0 (a
+/// strictly positive combination), solved exactly by a two-phase simplex with Bland's rule (7 rows; tens of
+/// microseconds where NLopt's SLSQP took milliseconds). Returns t* through optimum when given (−1 when the
+/// origin is outside the hull, so the program is infeasible for t ≥ 0; t* ≥ 0 otherwise).
 bool LinearProgramTest(const Eigen::Matrix<double, 6, Eigen::Dynamic>& wrenches, double* optimum = nullptr);
 
 /// Both tests on the contacts of a grasp, about the object centre o with torque scale λ.
