@@ -48,6 +48,8 @@ find_package(Qhull REQUIRED)
 find_package(fcl 0.7 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(CGAL 5.5 REQUIRED)
+include(CGAL_Eigen3_support)  # CGAL::Eigen3_support: the skeleton's solver
 
 add_subdirectory(src)
 if(VHGRASP_BUILD_TOOLS)

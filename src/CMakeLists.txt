@@ -18,12 +18,20 @@ add_library(vhgrasp SHARED
   gpis/gpis.cpp
   gpis/kernel.cpp
   meshing/marching_cubes.cpp
+  meshing/decimate.cpp
   meshing/mesh_utils.cpp
+  meshing/skeleton.cpp
   perception/normals.cpp
   quality/force_closure.cpp
   quality/grasp_quality.cpp
   quality/wrench_space.cpp
   perception/segmenter.cpp
+  pipeline/pipeline.cpp
+  planning/baseline_scorer.cpp
+  planning/geometric_filter.cpp
+  planning/grasp_trial.cpp
+  planning/skeleton_planner.cpp
+  planning/surface_planner.cpp
   sim/primitive_scene.cpp
 )
 add_library(vhgrasp::vhgrasp ALIAS vhgrasp)
@@ -38,7 +46,8 @@ target_include_directories(vhgrasp
 # Public headers use only Eigen; everything else is an implementation detail.
 target_link_libraries(vhgrasp
   PUBLIC Eigen3::Eigen
-  PRIVATE ${PCL_LIBRARIES} assimp::assimp NLopt::nlopt Qhull::qhull_r fcl nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE ${PCL_LIBRARIES} assimp::assimp NLopt::nlopt Qhull::qhull_r fcl nlohmann_json::nlohmann_json Threads::Threads
+          CGAL::CGAL CGAL::Eigen3_support)
 target_include_directories(vhgrasp SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(vhgrasp PRIVATE ${PCL_DEFINITIONS})
 if(VHGRASP_SANITIZE)

@@ -15,6 +15,8 @@ add_executable(vhgrasp_tests
   quality/force_closure_test.cpp
   quality/grasp_quality_test.cpp
   perception/segmenter_test.cpp
+  pipeline/pipeline_test.cpp
+  planning/planning_test.cpp
   sim/primitive_scene_test.cpp
 )
 target_include_directories(vhgrasp_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)

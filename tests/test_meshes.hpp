@@ -4,7 +4,11 @@
 #include <cmath>
 #include <numbers>
 
+#include <algorithm>
+#include <functional>
+
 #include "vhgrasp/core/triangle_mesh.hpp"
+#include "vhgrasp/meshing/marching_cubes.hpp"
 
 namespace vhgrasp::testing {
 
@@ -46,6 +50,53 @@ inline TriangleMesh CylinderMeshX(double r, double len, const Eigen::Vector3d& c
     m.faces.col(4 * i + 3) << 2 * n + 1, a1, b1;  // cap at +x
   }
   return m;
+}
+
+/// Signed distance-like insideness (f > 0 inside, design §2) of a few solids, for meshing like a GPIS.
+using Insideness = std::function<double(const Eigen::Vector3d&)>;
+
+/// A box with rounded edges (radius r), side lengths size, centred at c.
+inline Insideness RoundedBox(const Eigen::Vector3d& size, double r, const Eigen::Vector3d& c) {
+  return [=](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d q = (p - c).cwiseAbs() - (0.5 * size - Eigen::Vector3d::Constant(r));
+    const double outside = q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
+    return r - outside;
+  };
+}
+
+/// A capped cylinder of radius r and height h standing on z = base along +z, axis through (x, y).
+inline Insideness UprightCylinder(double r, double h, double x = 0.0, double y = 0.0, double base = 0.0) {
+  return [=](const Eigen::Vector3d& p) {
+    const double radial = r - std::hypot(p.x() - x, p.y() - y);
+    const double vertical = 0.5 * h - std::abs(p.z() - (base + 0.5 * h));
+    return radial < 0.0 && vertical < 0.0 ? -std::hypot(radial, vertical) : std::min(radial, vertical);
+  };
+}
+
+/// A mug-like solid: an upright cylinder (radius r, height h, on z = 0) with a ring handle on its +x side.
+inline Insideness MugLike(double r, double h) {
+  const Insideness body = UprightCylinder(r, h);
+  return [=](const Eigen::Vector3d& p) {
+    // Torus in the x-z plane: centre (r + 0.02, 0, h/2), ring radius 0.03, tube radius 0.008.
+    const Eigen::Vector3d d = p - Eigen::Vector3d(r + 0.015, 0.0, 0.5 * h);
+    const double ring = std::hypot(std::hypot(d.x(), d.z()) - 0.03, d.y());
+    return std::max(body(p), 0.008 - ring);
+  };
+}
+
+/// Marching cubes of an insideness function over box (resolution res), seeded at seed: closed and
+/// 2-manifold like the estimated meshes the planners see.
+inline TriangleMesh MeshOf(const Insideness& f, const Eigen::AlignedBox3d& box, const Eigen::Matrix3Xd& seed,
+                           double res = 0.004) {
+  meshing::MarchingCubes::Options o;
+  o.resolution_m = res;
+  o.threads = 1;
+  const meshing::MarchingCubes mc(o);
+  const meshing::BatchField field = [&](const Eigen::Matrix3Xd& points, Eigen::VectorXd& values) {
+    values.resize(points.cols());
+    for (Eigen::Index i = 0; i < points.cols(); ++i) values(i) = f(points.col(i));
+  };
+  return mc.Run(field, box, seed).mesh;
 }
 
 }  // namespace vhgrasp::testing

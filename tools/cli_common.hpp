@@ -72,6 +72,14 @@ inline std::filesystem::path FindDataFile(const std::filesystem::path& relative)
   throw IoError(relative, "not found (looked in " + tried + ")");
 }
 
+/// A hand given as a shipped name (data/hands/NAME.json) or a path to a hand file.
+inline std::filesystem::path HandFile(const std::string& name_or_path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(name_or_path, ec)) return name_or_path;
+  return FindDataFile(fs::path("hands") / (name_or_path + ".json"));
+}
+
 inline nlohmann::ordered_json ToJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 /// A transform as a nested 4×4 array of rows (design §2).

@@ -53,11 +53,7 @@ int main(int argc, char** argv) {
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-quality", vhgrasp::cli::kBadInput, [&] {
-    namespace fs = std::filesystem;
-    const fs::path hand_file = fs::exists(hand_name)
-                                   ? fs::path(hand_name)
-                                   : vhgrasp::cli::FindDataFile(fs::path("hands") / (hand_name + ".json"));
-    const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(hand_file);
+    const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile(hand_name));
     vhgrasp::TriangleMesh mesh = vhgrasp::io::ReadMesh(mesh_path);
     const vhgrasp::io::GraspsFile grasps = vhgrasp::io::ReadGrasps(grasps_path);
     // Map every pose into the mesh's frame (scaled as the truth says).

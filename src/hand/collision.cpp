@@ -37,12 +37,28 @@ CollisionMesh::CollisionMesh(const TriangleMesh& mesh) {
     vertices[static_cast<std::size_t>(v)] = mesh.vertices.col(v).cast<double>();
   std::vector<fcl::Triangle> triangles(static_cast<std::size_t>(mesh.num_faces()));
   impl->normals.resize(3, mesh.num_faces());
+  Eigen::Matrix3Xd vertex_normals = Eigen::Matrix3Xd::Zero(3, mesh.num_vertices());  // area-weighted sums
   for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
     const auto a = static_cast<std::size_t>(mesh.faces(0, f));
     const auto b = static_cast<std::size_t>(mesh.faces(1, f));
     const auto c = static_cast<std::size_t>(mesh.faces(2, f));
     triangles[static_cast<std::size_t>(f)] = fcl::Triangle(a, b, c);
     const Eigen::Vector3d n = (vertices[b] - vertices[a]).cross(vertices[c] - vertices[a]);
+    impl->normals.col(f) = n;
+    for (int k = 0; k < 3; ++k) vertex_normals.col(mesh.faces(k, f)) += n;
+  }
+  // A zero-area face (decimation and marching cubes make a few) has no normal of its own: it takes the mean
+  // of its corners' normals, so every contact on the mesh has an outward normal.
+  for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+    Eigen::Vector3d n = impl->normals.col(f);
+    const double area2 = n.norm();
+    const double scale = (vertices[static_cast<std::size_t>(mesh.faces(1, f))] -
+                          vertices[static_cast<std::size_t>(mesh.faces(0, f))])
+                             .squaredNorm();
+    if (!(area2 > 1e-12 * scale) || !(area2 > 0.0)) {
+      n = vertex_normals.col(mesh.faces(0, f)) + vertex_normals.col(mesh.faces(1, f)) +
+          vertex_normals.col(mesh.faces(2, f));
+    }
     impl->normals.col(f) = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::Zero();
   }
   impl->bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
@@ -163,11 +179,16 @@ LinkDistance HandCollision::PointDistance(const Eigen::Vector3d& point) const {
 
 bool HandCollision::BelowPlane(const Eigen::Vector4d& plane, const Eigen::Isometry3d& T_object_base,
                                const Eigen::VectorXd& joint_values) const {
+  return HandBelowPlane(hand_, plane, T_object_base, joint_values);
+}
+
+bool HandBelowPlane(const HandModel& hand, const Eigen::Vector4d& plane,
+                    const Eigen::Isometry3d& T_frame_base, const Eigen::VectorXd& joint_values) {
   // FCL's halfspace n·p ≤ d is the solid below the plane n·p + plane[3] = 0.
   const fcl::CollisionObjectd below(std::make_shared<fcl::Halfspaced>(plane.head<3>(), -plane[3]),
                                     fcl::Transform3d::Identity());
-  for (std::size_t l = 0; l < hand_.links().size(); ++l) {
-    for (const auto& o : LinkObjects(hand_, static_cast<int>(l), T_object_base, joint_values)) {
+  for (std::size_t l = 0; l < hand.links().size(); ++l) {
+    for (const auto& o : LinkObjects(hand, static_cast<int>(l), T_frame_base, joint_values)) {
       fcl::CollisionRequestd request;
       request.gjk_solver_type = fcl::GST_INDEP;
       fcl::CollisionResultd result;

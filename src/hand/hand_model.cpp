@@ -243,9 +243,10 @@ HandModel HandModel::Parse(const std::string& text, const std::string& source) {
     h.actuators_.push_back(std::move(a));
   }
 
-  // TCP, preshapes, friction.
+  // TCP, aperture, preshapes, friction.
   const json& tcp = r.Require(doc, "", "tcp");
   h.tcp_ = r.Pose(tcp, "tcp");
+  if (doc.contains("aperture_m")) h.aperture_m_ = r.Positive(doc["aperture_m"], "aperture_m");
   const json& preshapes = r.Require(doc, "", "preshapes");
   if (!preshapes.is_object()) r.Fail("preshapes", "expected {\"name\": {\"actuator\": value, ...}, ...}");
   for (const auto& [name, values] : preshapes.items()) {

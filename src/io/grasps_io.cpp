@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "vhgrasp/core/error.hpp"
+#include "vhgrasp/io/atomic_write.hpp"
 
 namespace vhgrasp::io {
 namespace fs = std::filesystem;
@@ -97,6 +98,78 @@ Truth ReadTruth(const fs::path& path) {
   if (!doc.contains("T_C_object")) throw FormatError(path, "T_C_object", "missing");
   truth.T_C_object = Transform(path, doc["T_C_object"], "T_C_object");
   return truth;
+}
+
+namespace {
+
+using ojson = nlohmann::ordered_json;
+
+ojson Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+ojson Rows(const Eigen::Isometry3d& T) {
+  ojson rows = ojson::array();
+  const Eigen::Matrix4d m = T.matrix();
+  for (int r = 0; r < 4; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
+  return rows;
+}
+
+/// One grasp with its pose, approach and contacts mapped by T (W → the output frame).
+ojson GraspJson(const Grasp& g, int rank, const Eigen::Isometry3d& T) {
+  const Eigen::Isometry3d pose = T * g.pose_W;
+  const Eigen::Quaterniond q(pose.linear());
+  ojson j;
+  j["rank"] = rank;
+  j["score"] = g.score;
+  j["planner"] = g.planner;
+  j["preshape"] = g.preshape;
+  j["quality"] = g.quality;
+  j["pose"] = Rows(pose);
+  j["position"] = Vec(pose.translation());
+  j["quaternion_wxyz"] = {q.w(), q.x(), q.y(), q.z()};
+  j["approach"] = Vec(pose.linear().col(2));
+  j["joints"] = ojson::object();
+  for (const auto& [name, value] : g.joints) j["joints"][name] = value;
+  j["contacts"] = ojson::array();
+  for (const Contact& c : g.contacts) {
+    ojson cj;
+    cj["point"] = Vec(T * c.point);
+    if (c.normal) cj["normal"] = Vec(T.linear() * *c.normal);
+    cj["link"] = c.link;
+    j["contacts"].push_back(cj);
+  }
+  return j;
+}
+
+}  // namespace
+
+std::string FormatGrasps(const GraspsDocument& d) {
+  ojson j;
+  j["format"] = "vhgrasp.grasps/1";
+  j["frame"] = "C";
+  j["hand"] = d.hand;
+  j["T_CW"] = Rows(d.T_CW);
+  j["grasps"] = ojson::array();
+  j["grasps_W"] = ojson::array();
+  for (std::size_t i = 0; i < d.grasps_W.size(); ++i) {
+    const int rank = static_cast<int>(i) + 1;
+    j["grasps"].push_back(GraspJson(d.grasps_W[i], rank, d.T_CW));
+    j["grasps_W"].push_back(GraspJson(d.grasps_W[i], rank, Eigen::Isometry3d::Identity()));
+  }
+  j["timings_ms"] = ojson::object();
+  for (const auto& [name, ms] : d.timings.entries()) j["timings_ms"][name] = ms;
+  j["report"] = d.report;
+  return j.dump(2) + "\n";
+}
+
+void WriteGrasps(const std::filesystem::path& path, const GraspsDocument& document) {
+  const std::string text = FormatGrasps(document);
+  WriteFileAtomically(path, [&](const fs::path& temporary) {
+    std::ofstream out(temporary, std::ios::binary);
+    if (!out) throw IoError(path, "cannot open for writing");
+    out << text;
+    out.close();
+    if (!out) throw IoError(path, "write failed");
+  });
 }
 
 }  // namespace vhgrasp::io

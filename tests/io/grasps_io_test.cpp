@@ -25,6 +25,46 @@ TEST(GraspsIo, ReadsFramePosesAndTCW) {
   EXPECT_TRUE((f.poses[0].linear() * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d(0, -1, 0)));
 }
 
+TEST(GraspsIo, WrittenPlanReadsBackInTheCloudFrame) {
+  TempDir dir;
+  GraspsDocument doc;
+  doc.hand = "armar6";
+  doc.T_CW.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  doc.T_CW.translation() = Eigen::Vector3d(0.1, -0.2, 0.9);
+  for (int i = 0; i < 2; ++i) {
+    Grasp g;
+    g.pose_W.linear() = Eigen::AngleAxisd(0.3 * (i + 1), Eigen::Vector3d::UnitY()).toRotationMatrix();
+    g.pose_W.translation() = Eigen::Vector3d(0.01 * i, 0.02, 0.05);
+    g.planner = i == 0 ? "skeleton" : "surface";
+    g.quality = g.score = 0.1 / (i + 1);
+    g.joints["index_mcp"] = 0.4;
+    Contact c;
+    c.point = Eigen::Vector3d(0.03, 0.0, 0.05);
+    c.normal = Eigen::Vector3d(1, 0, 0);
+    c.link = "index_distal";
+    g.contacts.push_back(c);
+    doc.grasps_W.push_back(g);
+  }
+  doc.timings.Add("S1", 12.5);
+  doc.report = "two grasps";
+  WriteGrasps(dir / "plan.json", doc);
+  const GraspsFile f = ReadGrasps(dir / "plan.json");
+  EXPECT_EQ(f.frame, "C");
+  EXPECT_EQ(f.hand, "armar6");
+  ASSERT_TRUE(f.T_CW.has_value());
+  EXPECT_TRUE(f.T_CW->isApprox(doc.T_CW, 1e-12));
+  ASSERT_EQ(f.poses.size(), 2U);
+  for (int i = 0; i < 2; ++i)
+    EXPECT_TRUE(f.poses[static_cast<std::size_t>(i)].isApprox(
+        doc.T_CW * doc.grasps_W[static_cast<std::size_t>(i)].pose_W, 1e-12));
+  const std::string text = testing::ReadText(dir / "plan.json");
+  for (const char* key :
+       {"\"grasps_W\"", "\"quaternion_wxyz\"", "\"approach\"", "\"timings_ms\"", "\"report\"", "\"rank\": 2",
+        "\"planner\": \"skeleton\"", "\"link\": \"index_distal\"", "\"S1\": 12.5"}) {
+    EXPECT_NE(text.find(key), std::string::npos) << key;
+  }
+}
+
 TEST(GraspsIo, BadFilesNameTheField) {
   TempDir dir;
   WriteText(dir / "f.json", R"({"frame": "X", "grasps": []})");

@@ -18,6 +18,7 @@ struct Grasp {
   std::string hand;                      ///< hand name, as in its description file
   std::map<std::string, double> joints;  ///< joint name → angle [rad] or position [m] after closing
   std::string planner;                   ///< "surface", "skeleton", ...
+  std::string preshape = "open";         ///< the hand's preshape before closing (from the hand file)
   double quality = 0.0;                  ///< the planner's wrench-space quality ε on the estimated mesh
   double score = 0.0;                    ///< S6 score (P_G estimate in [0, 1], or the baseline's quality)
   std::vector<Contact> contacts;         ///< contacts in W after closing

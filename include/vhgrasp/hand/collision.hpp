@@ -68,4 +68,9 @@ class HandCollision {
   const CollisionMesh& object_;
 };
 
+/// Whether any link of the hand at T_frame_base with these joint values reaches below the plane n·p + d ≤ 0
+/// (n unit, in the same frame), e.g. the table. Needs no object. Thread-safe.
+bool HandBelowPlane(const HandModel& hand, const Eigen::Vector4d& plane,
+                    const Eigen::Isometry3d& T_frame_base, const Eigen::VectorXd& joint_values);
+
 }  // namespace vhgrasp::hand

@@ -67,6 +67,9 @@ class HandModel {
   /// The TCP frame G in the base link's frame: z = approach, y = closing direction (design §2).
   const Eigen::Isometry3d& tcp() const { return tcp_; }
   const FrictionModel& friction() const { return friction_; }
+  /// The widest object the hand is meant to close around [m] (file field `aperture_m`; 0 when the file has
+  /// none). Planners scale their size thresholds with it.
+  double aperture_m() const { return aperture_m_; }
   /// Preshape name → actuator values (one per actuator, in actuator order). Always has "open".
   const std::map<std::string, std::vector<double>>& preshapes() const { return preshapes_; }
   std::vector<double> Preshape(const std::string& name) const;
@@ -92,6 +95,7 @@ class HandModel {
   std::vector<int> parent_joint_;  ///< per link, −1 for the base
   Eigen::Isometry3d tcp_ = Eigen::Isometry3d::Identity();
   FrictionModel friction_;
+  double aperture_m_ = 0.0;
   std::map<std::string, std::vector<double>> preshapes_;
 };
 

@@ -8,6 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "vhgrasp/core/grasp.hpp"
+#include "vhgrasp/core/timer.hpp"
+
 namespace vhgrasp::io {
 
 /// The parts of a grasps file ("vhgrasp.grasps/1") that readers need.
@@ -31,5 +34,22 @@ struct Truth {
 };
 
 Truth ReadTruth(const std::filesystem::path& path);
+
+/// What vhgrasp-plan writes: ranked grasps in W and the scene frame, for the grasps file of design §6.
+struct GraspsDocument {
+  std::string hand;
+  Eigen::Isometry3d T_CW = Eigen::Isometry3d::Identity();
+  std::vector<Grasp> grasps_W;  ///< best first; rank = position + 1
+  Timings timings;              ///< written as timings_ms
+  std::string report;
+};
+
+/// The grasps file of design §6 as JSON text: "format" "vhgrasp.grasps/1", "frame" "C", "hand", "T_CW",
+/// "grasps" in C (rank, score, planner, preshape, quality, pose, position, quaternion_wxyz, approach, joints,
+/// contacts) and the same in W under "grasps_W", "timings_ms", "report".
+std::string FormatGrasps(const GraspsDocument& document);
+
+/// Writes FormatGrasps(document) to path, atomically. Throws IoError.
+void WriteGrasps(const std::filesystem::path& path, const GraspsDocument& document);
 
 }  // namespace vhgrasp::io

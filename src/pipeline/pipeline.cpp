@@ -1,0 +1,154 @@
+#include "vhgrasp/pipeline/pipeline.hpp"
+
+#include <sstream>
+
+#include "vhgrasp/core/error.hpp"
+#include "vhgrasp/meshing/decimate.hpp"
+#include "vhgrasp/meshing/mesh_utils.hpp"
+#include "vhgrasp/planning/baseline_scorer.hpp"
+#include "vhgrasp/planning/grasp_trial.hpp"
+
+namespace vhgrasp::pipeline {
+
+std::string_view ToString(ScoringMethod method) {
+  return method == ScoringMethod::kBaseline ? "baseline" : "dnn";
+}
+
+ScoringMethod ParseScoringMethod(std::string_view text) {
+  if (text == "baseline") return ScoringMethod::kBaseline;
+  if (text == "dnn") return ScoringMethod::kNetwork;
+  throw InvalidArgument("scoring method '" + std::string(text) + "': expected baseline or dnn");
+}
+
+void Pipeline::Options::Validate() const {
+  segmenter.Validate();
+  gpis.Validate();
+  meshing.Validate();
+  if (planning_max_faces < 100) {
+    throw InvalidArgument("Pipeline::Options::planning_max_faces = " + std::to_string(planning_max_faces) +
+                          "; must be >= 100");
+  }
+  if (!use_surface_planner && !use_skeleton_planner) {
+    throw InvalidArgument("Pipeline::Options: at least one planner (surface, skeleton) must be on");
+  }
+  surface.Validate();
+  skeleton.Validate();
+  filter.Validate();
+  if (method == ScoringMethod::kNetwork) {
+    throw InvalidArgument(
+        "Pipeline::Options::method = dnn: no trained network exists yet (models/ holds none and the network "
+        "engine is not part of this version); use baseline");
+  }
+}
+
+Pipeline::Pipeline(const hand::HandModel& hand, Options options) : hand_(hand), options_(std::move(options)) {
+  options_.meshing.threads = options_.threads;
+  options_.surface.threads = options_.threads;
+  options_.skeleton.threads = options_.threads;
+  options_.surface.seed = options_.seed;
+  options_.Validate();
+}
+
+PlanResult Pipeline::Run(const PointCloud& scene_C, const std::vector<Contact>& contacts_C) const {
+  const Options& o = options_;
+  PlanResult r;
+  const auto stage = [&](std::string_view name) {
+    if (o.progress) o.progress(name);
+  };
+  stage("S1 segmentation");
+  {
+    ScopedTimer t(r.timings, "S1");
+    r.scene = perception::Segmenter(o.segmenter).Run(scene_C);
+  }
+  const Eigen::Isometry3d T_WC = r.scene.T_CW.inverse();
+  std::vector<Contact> contacts_W = contacts_C;
+  for (Contact& c : contacts_W) {
+    c.point = T_WC * c.point;
+    if (c.normal) c.normal = T_WC.linear() * *c.normal;
+  }
+  stage("S3 GPIS fit");
+  const gpis::Model model = [&] {
+    ScopedTimer t(r.timings, "S3");
+    return gpis::Gpis(o.gpis).Fit(r.scene.reduced_W, contacts_W);
+  }();
+  r.fit = model.report();
+  stage("S4 marching cubes");
+  {
+    ScopedTimer t(r.timings, "S4_mesh");
+    r.mesh_W = meshing::MarchingCubes(o.meshing).Run(model).mesh;
+    r.planning_mesh_W = meshing::Decimate(r.mesh_W, o.planning_max_faces);
+  }
+  std::vector<Grasp> grasps;
+  bool run_surface = o.use_surface_planner;
+  if (o.use_skeleton_planner) {
+    stage("S4 skeleton planner");
+    ScopedTimer t(r.timings, "S4_skeleton");
+    try {
+      const planning::GraspTrial trial(hand_, r.planning_mesh_W, o.skeleton.trial);
+      r.skeleton = planning::SkeletonPlanner(hand_, o.skeleton).Plan(trial);
+      grasps.insert(grasps.end(), r.skeleton.grasps.begin(), r.skeleton.grasps.end());
+    } catch (const Error& e) {
+      r.notes.push_back(std::string("skeleton planner failed (") + e.what() +
+                        "); falling back to the surface planner");
+      run_surface = true;
+    }
+  }
+  if (run_surface) {
+    stage("S4 surface planner");
+    ScopedTimer t(r.timings, "S4_surface");
+    const planning::GraspTrial trial(hand_, r.planning_mesh_W, o.surface.trial);
+    r.surface = planning::SurfacePlanner(hand_, o.surface).Plan(trial);
+    grasps.insert(grasps.end(), r.surface.grasps.begin(), r.surface.grasps.end());
+  }
+  stage("S5 filter");
+  {
+    ScopedTimer t(r.timings, "S5");
+    r.filter = planning::GeometricFilter(hand_, o.filter).Run(grasps);
+  }
+  r.grasps = r.filter.kept;
+  {
+    ScopedTimer t(r.timings, "S6");
+    planning::BaselineScorer().Score(r.grasps);
+  }
+  {
+    ScopedTimer t(r.timings, "S7");
+    planning::RankByScore(r.grasps);
+  }
+  return r;
+}
+
+std::string PlanResult::NoGraspExplanation() const {
+  if (!grasps.empty()) return "";
+  std::ostringstream o;
+  const std::size_t planned = surface.grasps.size() + skeleton.grasps.size();
+  o << "no feasible grasp: S4 kept " << planned << " hypotheses (surface: " << surface.Report()
+    << "; skeleton: " << skeleton.Report() << ")";
+  if (planned == 0) {
+    o << ". Loosen S4: more attempts (--max_attempts), a lower --min_quality, or another --hand";
+  } else {
+    o << "; " << filter.Report()
+      << ". Loosen S5: --reach_cone_deg (180 disables the cone), --max_approach_elevation_deg, "
+         "--table_clearance_m";
+  }
+  for (const auto& n : notes) o << "; " << n;
+  return o.str();
+}
+
+std::string PlanResult::Report() const {
+  std::ostringstream o;
+  o << scene.Report() << "\n";
+  o << fit.Report() << "\n";
+  o << "S4 estimated mesh " << mesh_W.num_faces() << " faces (planning copy " << planning_mesh_W.num_faces()
+    << "), volume " << meshing::SignedVolume(mesh_W) << " m^3\n";
+  if (surface.attempts > 0) o << "S4 surface planner: " << surface.Report() << "\n";
+  if (skeleton.attempts > 0 || !skeleton.notes.empty())
+    o << "S4 skeleton planner: " << skeleton.Report() << "\n";
+  o << filter.Report() << "\n";
+  o << "S6 baseline: score = the planner's epsilon on the estimated mesh\n";
+  o << "S7 " << grasps.size() << " grasps ranked";
+  if (!grasps.empty()) o << ", best score " << grasps.front().score << " (" << grasps.front().planner << ")";
+  for (const auto& n : notes) o << "\nnote: " << n;
+  return o.str();
+}
+
+}  // namespace vhgrasp::pipeline

@@ -1,0 +1,40 @@
+#pragma once
+// Private: evaluating hypotheses in parallel while keeping the result independent of the thread count.
+
+#include <algorithm>
+#include <functional>
+
+#include "core/parallel.hpp"
+#include "vhgrasp/planning/surface_planner.hpp"
+
+namespace vhgrasp::planning::detail {
+
+/// Runs make(i) for i in [0, count) in blocks of a fixed size, in parallel within a block, and keeps accepted
+/// grasps that are distinct from those kept before, in index order, until `wanted` are kept (0: no limit).
+/// Every outcome is counted in result.outcomes and result.attempts.
+inline void CollectInOrder(int count, int wanted, int threads, double min_separation_m,
+                           double min_separation_rad, const std::function<GraspTrial::Result(int)>& make,
+                           PlannerResult& result) {
+  constexpr int kBlock = 16;  // fixed: the kept set must not depend on the thread count
+  std::vector<GraspTrial::Result> block;
+  for (int begin = 0; begin < count; begin += kBlock) {
+    if (wanted > 0 && static_cast<int>(result.grasps.size()) >= wanted) break;
+    const int n = std::min(kBlock, count - begin);
+    block.assign(static_cast<std::size_t>(n), GraspTrial::Result{});
+    vhgrasp::detail::ParallelFor(n, threads, [&](int, long long k) {
+      block[static_cast<std::size_t>(k)] = make(begin + static_cast<int>(k));
+    });
+    for (GraspTrial::Result& r : block) {
+      if (wanted > 0 && static_cast<int>(result.grasps.size()) >= wanted) break;
+      ++result.attempts;
+      if (r.outcome == TrialOutcome::kAccepted &&
+          !IsDistinct(r.grasp, result.grasps, min_separation_m, min_separation_rad)) {
+        r.outcome = TrialOutcome::kDuplicate;
+      }
+      ++result.outcomes[std::string(ToString(r.outcome))];
+      if (r.outcome == TrialOutcome::kAccepted) result.grasps.push_back(std::move(r.grasp));
+    }
+  }
+}
+
+}  // namespace vhgrasp::planning::detail

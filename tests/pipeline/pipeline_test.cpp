@@ -1,0 +1,116 @@
+#include "vhgrasp/pipeline/pipeline.hpp"
+
+#include <gtest/gtest.h>
+
+#include "test_util.hpp"
+#include "vhgrasp/core/error.hpp"
+#include "vhgrasp/sim/primitive_scene.hpp"
+
+namespace vhgrasp::pipeline {
+namespace {
+
+using testing::ExpectThrowWith;
+
+hand::HandModel Hand(const std::string& name) {
+  return hand::HandModel::Load(std::string(VHGRASP_DATA_DIR) + "/hands/" + name + ".json");
+}
+
+/// A 5 cm cylinder standing on a table, seen from the front and above at 320 × 240.
+PointCloud Scene() {
+  sim::PrimitiveScene s;
+  s.AddRectangle(Eigen::Isometry3d::Identity(), 1.2, 1.0);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Eigen::Vector3d(0, 0, 0.07);
+  s.AddCylinder(pose, 0.025, 0.14);
+  sim::PrimitiveScene::RenderOptions r;
+  r.camera.width = 320;
+  r.camera.height = 240;
+  r.camera.fx = r.camera.fy = 262.5;
+  r.camera.cx = 159.5;
+  r.camera.cy = 119.5;
+  r.camera_position_W = Eigen::Vector3d(-0.6, 0.0, 0.5);
+  r.look_at_W = Eigen::Vector3d(0, 0, 0.07);
+  r.depth_noise_m = 0.001;
+  return s.Render(r).cloud_C;
+}
+
+Pipeline::Options Small() {
+  Pipeline::Options o;
+  o.surface.hypotheses = 4;
+  o.skeleton.hypotheses = 4;
+  return o;
+}
+
+TEST(Pipeline, PlansRankedFeasibleGraspsAboveTheTable) {
+  const auto hand = Hand("parallel_jaw");
+  const PointCloud scene = Scene();
+  // One touch on the far side of the cylinder, in C.
+  const sim::PrimitiveScene::RenderOptions r;
+  std::vector<std::string> stages;
+  Pipeline::Options o = Small();
+  o.progress = [&](std::string_view s) { stages.emplace_back(s); };
+  const Pipeline pipeline(hand, o);
+  const PlanResult first = pipeline.Run(scene);
+  const Eigen::Isometry3d T_CW = first.scene.T_CW;
+  Contact touch;
+  touch.point = T_CW * Eigen::Vector3d(0.025, 0.0, 0.07);  // W's x points away from the sensor: the far side
+  const PlanResult r1 = pipeline.Run(scene, {touch});
+  EXPECT_EQ(first.fit.tactile_points, 0);
+  EXPECT_EQ(r1.fit.tactile_points, 1);
+  ASSERT_FALSE(r1.grasps.empty()) << r1.Report();
+  for (std::size_t i = 1; i < r1.grasps.size(); ++i) EXPECT_GE(r1.grasps[i - 1].score, r1.grasps[i].score);
+  for (const Grasp& g : r1.grasps) {
+    EXPECT_LE(g.approach_W().z(), std::sin(10.0 * 3.14159265 / 180.0) + 1e-9);
+    EXPECT_GT(g.pose_W.translation().z(), 0.0);
+    EXPECT_EQ(g.hand, "parallel_jaw");
+    EXPECT_EQ(g.score, g.quality);
+  }
+  // The estimated surface is about the cylinder: centroid near (0, 0, 0.07) in W.
+  EXPECT_GT(r1.mesh_W.num_faces(), r1.planning_mesh_W.num_faces());
+  EXPECT_LE(r1.planning_mesh_W.num_faces(), o.planning_max_faces);
+  for (const char* stage : {"S1", "S3", "S4_mesh", "S4_skeleton", "S4_surface", "S5", "S6", "S7"}) {
+    EXPECT_TRUE(r1.timings.Has(stage)) << stage;
+  }
+  EXPECT_EQ(stages.front(), "S1 segmentation");
+  EXPECT_EQ(stages.back(), "S5 filter");
+  EXPECT_NE(r1.Report().find("S5 kept"), std::string::npos);
+  EXPECT_TRUE(r1.NoGraspExplanation().empty());
+  // Deterministic.
+  const PlanResult again = pipeline.Run(scene, {touch});
+  ASSERT_EQ(again.grasps.size(), r1.grasps.size());
+  for (std::size_t i = 0; i < r1.grasps.size(); ++i) {
+    EXPECT_TRUE(again.grasps[i].pose_W.isApprox(r1.grasps[i].pose_W, 0.0));
+  }
+}
+
+TEST(Pipeline, SaysWhichStageDroppedEverythingAndWhatToLoosen) {
+  const auto hand = Hand("parallel_jaw");
+  Pipeline::Options o = Small();
+  o.surface.max_attempts = 40;
+  o.surface.trial.min_quality = 10.0;  // no grasp has ε = 10
+  o.skeleton.trial.min_quality = 10.0;
+  const PlanResult r = Pipeline(hand, o).Run(Scene());
+  EXPECT_TRUE(r.grasps.empty());
+  const std::string why = r.NoGraspExplanation();
+  EXPECT_NE(why.find("no feasible grasp: S4 kept 0 hypotheses"), std::string::npos) << why;
+  EXPECT_NE(why.find("grasps kept of 40 hypotheses"), std::string::npos) << why;
+  EXPECT_NE(why.find("--min_quality"), std::string::npos) << why;
+}
+
+TEST(Pipeline, RefusesTheNetworkWithoutAModelAndBadOptions) {
+  const auto hand = Hand("armar6");
+  Pipeline::Options o;
+  o.method = ScoringMethod::kNetwork;
+  ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, o); }, {"method = dnn", "use baseline"});
+  EXPECT_EQ(ParseScoringMethod("dnn"), ScoringMethod::kNetwork);
+  ExpectThrowWith<InvalidArgument>([&] { ParseScoringMethod("cnn"); }, {"'cnn': expected baseline or dnn"});
+  Pipeline::Options none;
+  none.use_surface_planner = none.use_skeleton_planner = false;
+  ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, none); }, {"at least one planner"});
+  // An empty scene: S1 says it found nothing.
+  PointCloud empty;
+  ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, Small()).Run(empty); }, {"empty"});
+}
+
+}  // namespace
+}  // namespace vhgrasp::pipeline

@@ -1,0 +1,335 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "test_meshes.hpp"
+#include "test_util.hpp"
+#include "vhgrasp/core/error.hpp"
+#include "vhgrasp/hand/closer.hpp"
+#include "vhgrasp/hand/collision.hpp"
+#include "vhgrasp/meshing/decimate.hpp"
+#include "vhgrasp/meshing/mesh_utils.hpp"
+#include "vhgrasp/meshing/skeleton.hpp"
+#include "vhgrasp/planning/baseline_scorer.hpp"
+#include "vhgrasp/planning/geometric_filter.hpp"
+#include "vhgrasp/planning/skeleton_planner.hpp"
+#include "vhgrasp/planning/surface_planner.hpp"
+#include "vhgrasp/quality/force_closure.hpp"
+#include "vhgrasp/quality/grasp_quality.hpp"
+#include "vhgrasp/quality/wrench_space.hpp"
+
+namespace vhgrasp::planning {
+namespace {
+
+using testing::ExpectThrowWith;
+using testing::MeshOf;
+
+hand::HandModel Hand(const std::string& name) {
+  return hand::HandModel::Load(std::string(VHGRASP_DATA_DIR) + "/hands/" + name + ".json");
+}
+
+Eigen::Matrix3Xd Seed(double x, double y, double z) {
+  Eigen::Matrix3Xd s(3, 1);
+  s << x, y, z;
+  return s;
+}
+
+/// The estimated-mesh stand-ins, resting on the table z = 0: closed marching-cubes meshes of solids,
+/// decimated as the pipeline does for planning.
+TriangleMesh Can() {  // 3.5 cm radius, 14 cm tall
+  return meshing::Decimate(
+      MeshOf(testing::UprightCylinder(0.035, 0.14),
+             Eigen::AlignedBox3d(Eigen::Vector3d(-0.06, -0.06, -0.03), Eigen::Vector3d(0.06, 0.06, 0.17)),
+             Seed(0.035, 0, 0.07), 0.005),
+      3000);
+}
+TriangleMesh Box() {  // 6 × 8 × 12 cm
+  return meshing::Decimate(
+      MeshOf(testing::RoundedBox(Eigen::Vector3d(0.06, 0.08, 0.12), 0.005, {0, 0, 0.06}),
+             Eigen::AlignedBox3d(Eigen::Vector3d(-0.06, -0.07, -0.03), Eigen::Vector3d(0.06, 0.07, 0.15)),
+             Seed(0.03, 0, 0.06), 0.005),
+      3000);
+}
+TriangleMesh Mug() {  // 3.5 cm radius, 10 cm tall, a ring handle
+  return meshing::Decimate(
+      MeshOf(testing::MugLike(0.035, 0.10),
+             Eigen::AlignedBox3d(Eigen::Vector3d(-0.06, -0.06, -0.03), Eigen::Vector3d(0.12, 0.06, 0.13)),
+             Seed(0.035, 0, 0.05), 0.004),
+      3000);
+}
+
+/// Every grasp re-closed by a fresh closer on the same mesh: free at its open preshape and in force closure
+/// by the linear program (the planners used the hull), and all pairwise distinct.
+void ExpectReclosedInForceClosure(const hand::HandModel& hand, const TriangleMesh& mesh,
+                                  const std::vector<Grasp>& grasps, const std::string& what) {
+  const hand::CollisionMesh object(mesh);
+  const hand::HandCollision collision(hand, object);
+  const Eigen::Vector3d o = meshing::VolumeCentroid(mesh);
+  const double lambda = quality::TorqueScale(mesh, o);
+  for (std::size_t i = 0; i < grasps.size(); ++i) {
+    const Grasp& g = grasps[i];
+    hand::Closer::Options co;
+    co.preshape = g.preshape;
+    const hand::ClosingResult c = hand::Closer(hand, co).Close(object, g.pose_W);
+    const Eigen::Isometry3d base = g.pose_W * hand.tcp().inverse();
+    EXPECT_FALSE(collision.InCollision(base, hand.JointValues(hand.Preshape(g.preshape))))
+        << what << " grasp " << i;
+    ASSERT_FALSE(c.starts_in_collision) << what << " grasp " << i;
+    EXPECT_TRUE(quality::LinearProgramTest(quality::ContactWrenches(c.contacts, o, lambda, hand.friction())))
+        << what << " grasp " << i << ": " << c.contacts.size() << " contacts";
+    EXPECT_GT(g.quality, 0.0) << what << " grasp " << i;
+    std::vector<Grasp> others = grasps;
+    others.erase(others.begin() + static_cast<std::ptrdiff_t>(i));
+    EXPECT_TRUE(IsDistinct(g, others, 0.005, 0.1745)) << what << " grasp " << i << " has a duplicate";
+  }
+}
+
+const std::vector<std::pair<std::string, TriangleMesh>>& Shapes() {
+  static const std::vector<std::pair<std::string, TriangleMesh>> shapes = {
+      {"box", Box()}, {"cylinder", Can()}, {"mug", Mug()}};
+  return shapes;
+}
+
+TEST(SurfacePlanner, FindsDistinctForceClosureGraspsOnABoxACylinderAndAMug) {
+  for (const std::string hand_name : {"armar6", "parallel_jaw"}) {
+    const auto hand = Hand(hand_name);
+    SurfacePlanner::Options o;
+    o.hypotheses = 4;
+    o.max_attempts = 400;
+    const SurfacePlanner planner(hand, o);
+    for (const auto& [shape, mesh] : Shapes()) {
+      const std::string name = hand_name + " on the " + shape;
+      const PlannerResult r = planner.Plan(mesh);
+      EXPECT_EQ(r.grasps.size(), 4U) << name << ": " << r.Report();
+      for (const Grasp& g : r.grasps) EXPECT_EQ(g.planner, "surface");
+      ExpectReclosedInForceClosure(hand, mesh, r.grasps, name);
+    }
+  }
+}
+
+TEST(SkeletonPlanner, FindsDistinctForceClosureGraspsOnABoxACylinderAndAMug) {
+  // The five-finger hand (aperture 12 cm: precision below 3 cm, power below 9 cm). The gripper's power
+  // limit, 0.75 × 8 cm, leaves the 7 cm can and the 6 cm box without skeleton grasps, as it should.
+  const auto hand = Hand("armar6");
+  SkeletonPlanner::Options o;
+  o.hypotheses = 4;
+  const SkeletonPlanner planner(hand, o);
+  for (const auto& [shape, mesh] : Shapes()) {
+    const PlannerResult r = planner.Plan(mesh);
+    EXPECT_EQ(r.grasps.size(), 4U) << shape << ": " << r.Report();
+    for (const Grasp& g : r.grasps) {
+      EXPECT_EQ(g.planner, "skeleton");
+      EXPECT_TRUE(g.preshape == "power" || g.preshape == "precision") << g.preshape;
+    }
+    ExpectReclosedInForceClosure(hand, mesh, r.grasps, shape);
+  }
+  // A hand without the preshapes falls back to "open" and says so.
+  const PlannerResult jaw = SkeletonPlanner(Hand("parallel_jaw"), o).Plan(Shapes()[2].second);
+  EXPECT_NE(jaw.Report().find("has no preshape 'power': using 'open'"), std::string::npos) << jaw.Report();
+  for (const Grasp& g : jaw.grasps) EXPECT_EQ(g.preshape, "open");
+}
+
+TEST(SurfacePlanner, SameSeedSameGraspsWhateverTheThreadCount) {
+  const auto hand = Hand("armar6");
+  const TriangleMesh mesh = Can();
+  SurfacePlanner::Options o;
+  o.hypotheses = 3;
+  o.threads = 1;
+  const PlannerResult one = SurfacePlanner(hand, o).Plan(mesh);
+  o.threads = 2;
+  const PlannerResult two = SurfacePlanner(hand, o).Plan(mesh);
+  o.seed = 2;
+  const PlannerResult other = SurfacePlanner(hand, o).Plan(mesh);
+  ASSERT_EQ(one.grasps.size(), two.grasps.size());
+  EXPECT_EQ(one.attempts, two.attempts);
+  for (std::size_t i = 0; i < one.grasps.size(); ++i) {
+    EXPECT_TRUE(one.grasps[i].pose_W.isApprox(two.grasps[i].pose_W, 0.0));
+    EXPECT_EQ(one.grasps[i].quality, two.grasps[i].quality);
+  }
+  EXPECT_FALSE(one.grasps.front().pose_W.isApprox(other.grasps.front().pose_W, 1e-6));
+}
+
+TEST(Skeleton, OfACylinderRunsAlongItsAxis) {
+  const TriangleMesh mesh = Can();
+  const meshing::Skeleton s = meshing::Skeletonizer().Run(mesh);
+  ASSERT_GT(s.vertices.cols(), 5);
+  double zmin = 1.0;
+  double zmax = -1.0;
+  for (Eigen::Index i = 0; i < s.vertices.cols(); ++i) {
+    EXPECT_LT(s.vertices.col(i).head<2>().norm(), 0.005)
+        << "vertex " << i << ": " << s.vertices.col(i).transpose();
+    zmin = std::min(zmin, s.vertices(2, i));
+    zmax = std::max(zmax, s.vertices(2, i));
+  }
+  EXPECT_GT(zmax - zmin, 0.06);  // a 14 cm can: the skeleton spans its middle
+  // At most a short spur at a cap: no more than one branch.
+  const std::vector<int> degree = s.Degrees();
+  EXPECT_LE(std::count_if(degree.begin(), degree.end(), [](int d) { return d > 2; }), 1);
+  // Every surface point maps to exactly one skeleton vertex.
+  std::size_t mapped = 0;
+  for (const auto& m : s.mapped) mapped += m.size();
+  EXPECT_EQ(mapped, static_cast<std::size_t>(s.surface_points.cols()));
+}
+
+TEST(Skeleton, IsTheSameOnEveryRun) {
+  // CGAL's flow orders its work by heap addresses unless its allocations are made deterministic.
+  const TriangleMesh mesh = Mug();
+  const meshing::Skeleton a = meshing::Skeletonizer().Run(mesh);
+  std::vector<std::vector<char>> noise;  // shift the heap between the runs
+  for (int i = 0; i < 2000; ++i) noise.emplace_back(static_cast<std::size_t>(1 + 37 * i % 401));
+  const meshing::Skeleton b = meshing::Skeletonizer().Run(mesh);
+  ASSERT_EQ(a.vertices.cols(), b.vertices.cols());
+  EXPECT_EQ(a.vertices, b.vertices);
+  EXPECT_EQ(a.edges, b.edges);
+}
+
+TEST(Skeleton, RejectsAnOpenMeshAndSeveralComponentsClearly) {
+  TriangleMesh open = testing::BoxMesh({0.05, 0.05, 0.05});
+  open.faces.conservativeResize(3, 11);
+  ExpectThrowWith<InvalidArgument>([&] { meshing::Skeletonizer().Run(open); },
+                                   {"not closed (11 faces, 3 boundary"});
+  TriangleMesh two = testing::BoxMesh({0.05, 0.05, 0.05});
+  const TriangleMesh other = testing::BoxMesh({0.05, 0.05, 0.05}, {0.2, 0, 0});
+  two.vertices.conservativeResize(3, 16);
+  two.vertices.rightCols(8) = other.vertices;
+  two.faces.conservativeResize(3, 24);
+  two.faces.rightCols(12) = other.faces.array() + 8;
+  ExpectThrowWith<InvalidArgument>([&] { meshing::Skeletonizer().Run(two); },
+                                   {"2 components; it needs exactly one"});
+  // The skeleton planner passes the error on; the pipeline then falls back to the surface planner.
+  ExpectThrowWith<InvalidArgument>([&] { SkeletonPlanner(Hand("armar6"), {}).Plan(two); }, {"2 components"});
+}
+
+TEST(Decimate, KeepsTheBudgetTheVolumeAndAClosedSurface) {
+  const TriangleMesh fine =
+      MeshOf(testing::UprightCylinder(0.035, 0.14),
+             Eigen::AlignedBox3d(Eigen::Vector3d(-0.06, -0.06, -0.03), Eigen::Vector3d(0.06, 0.06, 0.17)),
+             Seed(0.035, 0, 0.07), 0.004);
+  ASSERT_GT(fine.num_faces(), 10000);
+  const TriangleMesh coarse = meshing::Decimate(fine, 1500);
+  EXPECT_LE(coarse.num_faces(), 1500);
+  EXPECT_GT(coarse.num_faces(), 1400);
+  EXPECT_TRUE(meshing::IsWatertight(coarse));
+  const double exact = std::numbers::pi * 0.035 * 0.035 * 0.14;
+  EXPECT_NEAR(meshing::SignedVolume(coarse), exact, 0.03 * exact);
+  EXPECT_NEAR(meshing::SignedVolume(fine), exact, 0.01 * exact);
+  ExpectThrowWith<InvalidArgument>([&] { meshing::Decimate(fine, 3); }, {"max_faces = 3; must be >= 4"});
+}
+
+/// Lowest point of the hand's geometry at a pose.
+double LowestHandPoint(const hand::HandModel& hand, const Eigen::Isometry3d& tcp, const Eigen::VectorXd& q) {
+  TriangleMesh g = hand.GeometryMesh(q, 16);
+  const Eigen::Isometry3d base = tcp * hand.tcp().inverse();
+  return static_cast<double>((base.cast<float>() * g.vertices.colwise().homogeneous()).row(2).minCoeff());
+}
+
+TEST(GeometricFilter, DropsEveryGraspReachingUnderTheTableAndKeepsMostFromAbove) {
+  const auto hand = Hand("armar6");
+  SurfacePlanner::Options po;
+  po.hypotheses = 30;
+  const TriangleMesh box = Box();
+  PlannerResult planned = SurfacePlanner(hand, po).Plan(box);
+  ASSERT_EQ(planned.grasps.size(), 30U) << planned.Report();
+  // Top grasps over the box's top face, for the "keeps those from above" half.
+  const GraspTrial trial(hand, box, {});
+  for (double x : {-0.01, 0.0, 0.01}) {
+    for (double roll : {0.0, 1.5708}) {
+      Eigen::Matrix3d R;
+      R.col(2) = -Eigen::Vector3d::UnitZ();
+      R.col(0) = Eigen::Vector3d(std::cos(roll), std::sin(roll), 0);
+      R.col(1) = R.col(2).cross(R.col(0));
+      const GraspTrial::Result t = trial.Run(Eigen::Vector3d(x, 0, 0.06), R, "power", "test");
+      if (t.outcome == TrialOutcome::kAccepted) planned.grasps.push_back(t.grasp);
+    }
+  }
+  GeometricFilter::Options fo;
+  fo.reach_cone_deg = 180.0;  // only the table here
+  const FilterResult r = GeometricFilter(hand, fo).Run(planned.grasps);
+  EXPECT_EQ(r.kept.size() + static_cast<std::size_t>(r.dropped()), planned.grasps.size());
+  EXPECT_EQ(r.outside_reach, 0);
+  int above = 0;
+  int above_kept = 0;
+  for (const Grasp& g : planned.grasps) {
+    const bool kept = std::any_of(r.kept.begin(), r.kept.end(),
+                                  [&](const Grasp& k) { return k.pose_W.isApprox(g.pose_W, 0.0); });
+    // The independent check: the tessellated hand, closed at the pose and open along the last 10 cm.
+    double lowest = LowestHandPoint(hand, g.pose_W, GraspJointValues(hand, g));
+    for (double back = 0.0; back <= 0.1; back += 0.005) {
+      Eigen::Isometry3d moved = g.pose_W;
+      moved.translation() -= back * g.approach_W();
+      lowest = std::min(lowest, LowestHandPoint(hand, moved, hand.JointValues(hand.Preshape(g.preshape))));
+    }
+    const bool upward = g.approach_W().z() > std::sin(10.0 * std::numbers::pi / 180.0);
+    if (kept) {
+      EXPECT_GE(lowest, -1e-4) << "kept grasp reaches under the table";
+      EXPECT_FALSE(upward);
+    } else if (!upward) {
+      EXPECT_LT(lowest, 1e-3) << "dropped a grasp that stays above the table";
+    }
+    if (g.approach_W().z() < -0.7) {
+      ++above;
+      above_kept += kept;
+    }
+  }
+  ASSERT_GE(above, 3);
+  EXPECT_GE(2 * above_kept, above) << above_kept << " of " << above << " top grasps kept";
+  // Grasps from straight below are dropped for their direction, whatever else.
+  Grasp below = planned.grasps.front();
+  below.pose_W.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  below.pose_W.translation() = Eigen::Vector3d(0, 0, 0.3);  // far above the table, pointing up
+  EXPECT_EQ(GeometricFilter(hand, fo).Run({below}).from_below, 0);
+  below.pose_W.linear() = Eigen::Matrix3d::Identity();  // approach +z: up
+  EXPECT_EQ(GeometricFilter(hand, fo).Run({below}).from_below, 1);
+  // The reach cone: approaching toward the robot (−x of W) is out with the default cone.
+  Grasp toward = below;
+  toward.pose_W.linear() =
+      Eigen::AngleAxisd(-std::numbers::pi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  ASSERT_NEAR(toward.approach_W().x(), -1.0, 1e-12);
+  EXPECT_EQ(GeometricFilter(hand, {}).Run({toward}).outside_reach, 1);
+  GeometricFilter::Options bad;
+  bad.reach_cone_deg = 200;
+  ExpectThrowWith<InvalidArgument>([&] { GeometricFilter(hand, bad); },
+                                   {"reach_cone_deg = 200; must be in [0, 180]"});
+}
+
+TEST(BaselineScorer, BestGraspOnACylinderSucceedsOnTheTrueMesh) {
+  // The parallel jaw on a 5 cm bottle-like cylinder. (The five-finger hand's best baseline grasp on the 7 cm
+  // can reaches P_G ≈ 0.6 only: its side power grasps need the palm, and a perturbed pose backed off from the
+  // fixed object leaves the palm out; see BENCHMARKS.md.)
+  const auto hand = Hand("parallel_jaw");
+  const TriangleMesh estimated = meshing::Decimate(
+      MeshOf(testing::UprightCylinder(0.025, 0.14),
+             Eigen::AlignedBox3d(Eigen::Vector3d(-0.05, -0.05, -0.03), Eigen::Vector3d(0.05, 0.05, 0.17)),
+             Seed(0.025, 0, 0.07), 0.005),
+      3000);
+  SkeletonPlanner::Options ko;
+  ko.hypotheses = 10;
+  SurfacePlanner::Options so;
+  so.hypotheses = 10;
+  std::vector<Grasp> grasps = SkeletonPlanner(hand, ko).Plan(estimated).grasps;
+  const std::vector<Grasp> surface = SurfacePlanner(hand, so).Plan(estimated).grasps;
+  grasps.insert(grasps.end(), surface.begin(), surface.end());
+  std::vector<Grasp> kept = GeometricFilter(hand, {}).Run(grasps).kept;
+  ASSERT_FALSE(kept.empty());
+  BaselineScorer().Score(kept);
+  RankByScore(kept);
+  for (std::size_t i = 1; i < kept.size(); ++i) EXPECT_GE(kept[i - 1].score, kept[i].score);
+  for (const Grasp& g : kept) EXPECT_EQ(g.score, g.quality);
+  // The true cylinder: analytic, standing on the table.
+  TriangleMesh truth = testing::CylinderMeshX(0.025, 0.14, Eigen::Vector3d::Zero(), 96);
+  const Eigen::Matrix3f up =
+      Eigen::AngleAxisf(-std::numbers::pi_v<float> / 2, Eigen::Vector3f::UnitY()).toRotationMatrix();
+  truth.vertices = (up * truth.vertices).colwise() + Eigen::Vector3f(0, 0, 0.07F);
+  const hand::CollisionMesh object(truth);
+  const Eigen::Vector3d o = meshing::VolumeCentroid(truth);
+  quality::GraspEvaluator::Options eo;
+  eo.closer.preshape = kept.front().preshape;
+  const quality::GraspEvaluator evaluator(hand, object, o, quality::TorqueScale(truth, o), eo);
+  const quality::GraspQuality q = evaluator.Evaluate(kept.front().pose_W, Eigen::Vector4d(0, 0, 1, 0));
+  EXPECT_GE(q.p_g, 0.8) << "best grasp (" << kept.front().planner << ", eps " << kept.front().quality
+                        << ", approach " << kept.front().approach_W().transpose() << "): P_G " << q.p_g;
+}
+
+}  // namespace
+}  // namespace vhgrasp::planning

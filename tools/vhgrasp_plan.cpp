@@ -1,0 +1,197 @@
+// vhgrasp-plan: S1 -> S3 -> S4 -> S5 -> S6 -> S7 on a scene cloud (plus touches): ranked grasps.
+
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "cli_common.hpp"
+#include "vhgrasp/hand/hand_model.hpp"
+#include "vhgrasp/io/cloud_io.hpp"
+#include "vhgrasp/io/contacts_io.hpp"
+#include "vhgrasp/io/grasps_io.hpp"
+#include "vhgrasp/io/mesh_io.hpp"
+#include "vhgrasp/pipeline/pipeline.hpp"
+
+namespace {
+
+using vhgrasp::Grasp;
+
+std::string Row(const Eigen::Isometry3d& T) {
+  const Eigen::Quaterniond q(T.linear());
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(4) << std::showpos << T.translation().x() << " " << T.translation().y()
+    << " " << T.translation().z() << "   " << std::setprecision(3) << q.w() << " " << q.x() << " " << q.y()
+    << " " << q.z();
+  return o.str();
+}
+
+/// The scene for --export, in C: the cloud (thinned), the estimated mesh coloured by GP variance, the hand
+/// at each of the top grasps (the best in green).
+void Export(const std::string& path, const vhgrasp::PointCloud& scene_C,
+            const vhgrasp::pipeline::PlanResult& r, const vhgrasp::hand::HandModel& hand, int top) {
+  vhgrasp::io::SceneExport out;
+  const Eigen::Isometry3d& T_CW = r.scene.T_CW;
+  const Eigen::Index step = std::max<Eigen::Index>(1, scene_C.size() / 60000);
+  std::vector<int> keep;
+  for (Eigen::Index i = 0; i < scene_C.size(); i += step) {
+    if (scene_C.points.col(i).allFinite()) keep.push_back(static_cast<int>(i));
+  }
+  out.AddPoints("scene cloud", scene_C.Select(keep), Eigen::Vector4f(0.6F, 0.6F, 0.6F, 1.0F));
+  vhgrasp::PointCloud object = r.scene.ObjectInCloudFrame();
+  out.AddPoints("object points", object, Eigen::Vector4f(1.0F, 0.8F, 0.0F, 1.0F));
+  vhgrasp::TriangleMesh mesh = r.mesh_W;
+  mesh.vertices = (T_CW.cast<float>() * mesh.vertices.colwise().homogeneous()).topRows<3>();
+  out.AddMeshColoredByScalar("estimated surface (GP variance)", mesh);
+  for (int i = 0; i < std::min<int>(top, static_cast<int>(r.grasps.size())); ++i) {
+    const Grasp& g = r.grasps[static_cast<std::size_t>(i)];
+    vhgrasp::TriangleMesh h = hand.GeometryMesh(vhgrasp::planning::GraspJointValues(hand, g));
+    const Eigen::Isometry3d T = T_CW * g.pose_W * hand.tcp().inverse();
+    h.vertices = (T.cast<float>() * h.vertices.colwise().homogeneous()).topRows<3>();
+    out.AddMesh("grasp " + std::to_string(i + 1), h,
+                i == 0 ? Eigen::Vector4f(0.1F, 0.8F, 0.2F, 0.8F) : Eigen::Vector4f(0.2F, 0.4F, 0.9F, 0.35F));
+  }
+  out.WriteGlb(path);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "vhgrasp-plan: plans grasps for the object on the table in a scene cloud (PCD or PLY, frame C, sensor "
+      "origin from VIEWPOINT), optionally with touches: S1 segmentation, S3 GPIS fusion, S4 marching cubes "
+      "and "
+      "the skeleton and surface planners (hand closed on the estimated mesh), S5 table/reach filter, S6 "
+      "score, "
+      "S7 ranking. Prints the top grasps (pose in C and in W, approach, preshape) and the stage timings.\n"
+      "Exit codes: 0 ok, 1 usage, 2 unreadable or invalid input, 3 no object found, 4 no feasible grasp."};
+  std::string scene_path;
+  std::string contacts_path;
+  std::string hand_name = "armar6";
+  std::string out_path;
+  std::string export_path;
+  std::string method = "baseline";
+  std::string planners = "skeleton,surface";
+  int top = 5;
+  bool json = false;
+  vhgrasp::pipeline::Pipeline::Options o;
+  app.add_option("SCENE", scene_path, "scene cloud (.pcd or .ply)")->required();
+  app.add_option("--contacts", contacts_path, "touches: CSV x,y,z[,nx,ny,nz] in the cloud's frame C");
+  app.add_option("--hand", hand_name, "a shipped hand (armar6, parallel_jaw) or a hand file")
+      ->capture_default_str();
+  app.add_option("--top", top, "grasps printed (and exported)")->capture_default_str();
+  app.add_flag("--json", json, "print the grasps file (design §6) instead of a table");
+  app.add_option("--out", out_path, "write the grasps file (vhgrasp.grasps/1, frame C, every grasp)");
+  app.add_option(
+      "--export", export_path,
+      "write a .glb: the cloud, the estimated mesh coloured by GP variance, the hand at the top grasps "
+      "(best in green)");
+  app.add_option("--seed", o.seed, "seed of the surface planner's samples")->capture_default_str();
+  app.add_option("--threads", o.threads, "threads for every stage; 0: all cores (same result)")
+      ->capture_default_str();
+  app.add_option("--cluster,--cluster_index", o.segmenter.cluster_index,
+                 "take this cluster (0-based, largest first, as vhgrasp-segment lists them)");
+  app.add_option("--method", method,
+                 "S6 scoring: baseline (the planner's epsilon) or dnn (needs a trained model)")
+      ->capture_default_str();
+  app.add_option("--planners", planners, "S4 planners, comma-separated: skeleton, surface")
+      ->capture_default_str();
+  app.add_option("--hypotheses", o.surface.hypotheses, "grasps wanted from each planner")
+      ->capture_default_str();
+  app.add_option("--max_attempts", o.surface.max_attempts, "surface planner: hypotheses tried at most")
+      ->capture_default_str();
+  app.add_option("--roll_samples", o.surface.roll_samples, "surface planner: rolls per surface point")
+      ->capture_default_str();
+  app.add_option("--min_quality", o.surface.trial.min_quality, "smallest epsilon kept (both planners)")
+      ->capture_default_str();
+  app.add_option("--retreat_m", o.surface.trial.retreat_m, "back-off from the first touch before closing [m]")
+      ->capture_default_str();
+  app.add_option("--interval_m", o.skeleton.interval_m, "skeleton planner: spacing of grasp points [m]")
+      ->capture_default_str();
+  app.add_option("--planning_max_faces", o.planning_max_faces, "faces of the decimated mesh the planners use")
+      ->capture_default_str();
+  app.add_option("--resolution_m", o.meshing.resolution_m, "marching-cubes grid spacing [m]")
+      ->capture_default_str();
+  app.add_option("--reduced_points", o.segmenter.reduced_points, "visual observations for the GPIS")
+      ->capture_default_str();
+  app.add_option("--reach_cone_deg", o.filter.reach_cone_deg,
+                 "S5: approach within this angle of the reach axis (W: forward and 45 deg down); 180: off")
+      ->capture_default_str();
+  app.add_option("--max_approach_elevation_deg", o.filter.max_approach_elevation_deg,
+                 "S5: steepest upward approach [deg]")
+      ->capture_default_str();
+  app.add_option("--table_clearance_m", o.filter.table_clearance_m,
+                 "S5: the hand stays this high above the table [m]")
+      ->capture_default_str();
+  if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
+
+  return vhgrasp::cli::Guard("vhgrasp-plan", vhgrasp::cli::kNoObject, [&] {
+    o.method = vhgrasp::pipeline::ParseScoringMethod(method);
+    o.use_skeleton_planner = planners.find("skeleton") != std::string::npos;
+    o.use_surface_planner = planners.find("surface") != std::string::npos;
+    for (std::string_view rest = planners; !rest.empty();) {
+      const auto comma = rest.find(',');
+      const std::string_view name = rest.substr(0, comma);
+      if (name != "skeleton" && name != "surface") {
+        throw vhgrasp::InvalidArgument("--planners: unknown planner '" + std::string(name) +
+                                       "'; expected skeleton and/or surface");
+      }
+      rest = comma == std::string_view::npos ? std::string_view() : rest.substr(comma + 1);
+    }
+    if (top < 1) throw vhgrasp::InvalidArgument("--top must be >= 1");
+    o.skeleton.hypotheses = o.surface.hypotheses;
+    o.skeleton.trial = o.surface.trial;
+    o.progress = [](std::string_view stage) { std::cerr << "vhgrasp-plan: " << stage << "\n"; };
+    const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile(hand_name));
+    const vhgrasp::pipeline::Pipeline pipeline(hand, o);
+    const auto input = vhgrasp::io::ReadCloud(scene_path);
+    std::vector<vhgrasp::Contact> contacts;
+    if (!contacts_path.empty()) contacts = vhgrasp::io::ReadContacts(contacts_path);
+    const vhgrasp::pipeline::PlanResult r = pipeline.Run(input.cloud, contacts);
+
+    vhgrasp::io::GraspsDocument doc;
+    doc.hand = hand.name();
+    doc.T_CW = r.scene.T_CW;
+    doc.grasps_W = r.grasps;
+    doc.timings = r.timings;
+    doc.report = r.Report();
+    if (!out_path.empty()) {
+      vhgrasp::io::WriteGrasps(out_path, doc);
+      std::cerr << "wrote " << out_path << " (" << r.grasps.size() << " grasps, frame C)\n";
+    }
+    if (!export_path.empty()) {
+      Export(export_path, input.cloud, r, hand, top);
+      std::cerr << "wrote " << export_path << "\n";
+    }
+    if (r.grasps.empty()) {
+      std::cerr << "vhgrasp-plan: " << r.NoGraspExplanation() << "\n";
+      return vhgrasp::cli::kNoGrasp;
+    }
+    if (json) {
+      vhgrasp::io::GraspsDocument shown = doc;
+      if (static_cast<int>(shown.grasps_W.size()) > top) shown.grasps_W.resize(static_cast<std::size_t>(top));
+      std::cout << vhgrasp::io::FormatGrasps(shown);
+      return vhgrasp::cli::kSuccess;
+    }
+    std::ostringstream t;
+    t << "scene " << scene_path << " (" << input.cloud.size() << " points), hand " << hand.name() << ", "
+      << r.grasps.size() << " feasible grasps (" << r.skeleton.grasps.size() << " skeleton, "
+      << r.surface.grasps.size() << " surface planned; " << r.filter.dropped() << " dropped by S5)\n";
+    t << "rank  score    planner   preshape   position_C (m)              quaternion_wxyz_C          "
+         "position_W (m)              quaternion_wxyz_W          approach_C\n";
+    for (int i = 0; i < std::min<int>(top, static_cast<int>(r.grasps.size())); ++i) {
+      const Grasp& g = r.grasps[static_cast<std::size_t>(i)];
+      const Eigen::Isometry3d C = r.scene.T_CW * g.pose_W;
+      const Eigen::Vector3d a = C.linear().col(2);
+      t << std::setw(4) << i + 1 << "  " << std::fixed << std::setprecision(4) << g.score << "  " << std::left
+        << std::setw(9) << g.planner << " " << std::setw(10) << g.preshape << std::right << " " << Row(C)
+        << "   " << Row(g.pose_W) << "   " << std::setprecision(3) << std::showpos << a.x() << " " << a.y()
+        << " " << a.z() << std::noshowpos << "\n";
+    }
+    t << "timings (ms) " << std::fixed << std::setprecision(1);
+    for (const auto& [name, ms] : r.timings.entries()) t << name << " " << ms << ", ";
+    t << "total " << r.timings.TotalMs() << "\n";
+    for (const auto& n : r.notes) t << "note: " << n << "\n";
+    std::cout << t.str();
+    return vhgrasp::cli::kSuccess;
+  });
+}
