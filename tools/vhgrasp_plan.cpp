@@ -9,7 +9,6 @@
 #include "vhgrasp/io/cloud_io.hpp"
 #include "vhgrasp/io/contacts_io.hpp"
 #include "vhgrasp/io/grasps_io.hpp"
-#include "vhgrasp/io/mesh_io.hpp"
 #include "vhgrasp/pipeline/pipeline.hpp"
 
 namespace {
@@ -23,34 +22,6 @@ std::string Row(const Eigen::Isometry3d& T) {
     << " " << T.translation().z() << "   " << std::setprecision(3) << q.w() << " " << q.x() << " " << q.y()
     << " " << q.z();
   return o.str();
-}
-
-/// The scene for --export, in C: the cloud (thinned), the estimated mesh coloured by GP variance, the hand
-/// at each of the top grasps (the best in green).
-void Export(const std::string& path, const vhgrasp::PointCloud& scene_C,
-            const vhgrasp::pipeline::PlanResult& r, const vhgrasp::hand::HandModel& hand, int top) {
-  vhgrasp::io::SceneExport out;
-  const Eigen::Isometry3d& T_CW = r.scene.T_CW;
-  const Eigen::Index step = std::max<Eigen::Index>(1, scene_C.size() / 60000);
-  std::vector<int> keep;
-  for (Eigen::Index i = 0; i < scene_C.size(); i += step) {
-    if (scene_C.points.col(i).allFinite()) keep.push_back(static_cast<int>(i));
-  }
-  out.AddPoints("scene cloud", scene_C.Select(keep), Eigen::Vector4f(0.6F, 0.6F, 0.6F, 1.0F));
-  vhgrasp::PointCloud object = r.scene.ObjectInCloudFrame();
-  out.AddPoints("object points", object, Eigen::Vector4f(1.0F, 0.8F, 0.0F, 1.0F));
-  vhgrasp::TriangleMesh mesh = r.mesh_W;
-  mesh.vertices = (T_CW.cast<float>() * mesh.vertices.colwise().homogeneous()).topRows<3>();
-  out.AddMeshColoredByScalar("estimated surface (GP variance)", mesh);
-  for (int i = 0; i < std::min<int>(top, static_cast<int>(r.grasps.size())); ++i) {
-    const Grasp& g = r.grasps[static_cast<std::size_t>(i)];
-    vhgrasp::TriangleMesh h = hand.GeometryMesh(vhgrasp::planning::GraspJointValues(hand, g));
-    const Eigen::Isometry3d T = T_CW * g.pose_W * hand.tcp().inverse();
-    h.vertices = (T.cast<float>() * h.vertices.colwise().homogeneous()).topRows<3>();
-    out.AddMesh("grasp " + std::to_string(i + 1), h,
-                i == 0 ? Eigen::Vector4f(0.1F, 0.8F, 0.2F, 0.8F) : Eigen::Vector4f(0.2F, 0.4F, 0.9F, 0.35F));
-  }
-  out.WriteGlb(path);
 }
 
 }  // namespace
@@ -90,6 +61,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--cluster,--cluster_index", o.segmenter.cluster_index,
                  "take this cluster (0-based, largest first, as vhgrasp-segment lists them)");
+  std::vector<double> crop;
+  app.add_option("--crop_box_C", crop, "S1 crop box in C [m]: xmin ymin zmin xmax ymax zmax")->expected(6);
   app.add_option("--method", method,
                  "S6 scoring: baseline (the planner's epsilon) or dnn (needs a trained model)")
       ->capture_default_str();
@@ -126,6 +99,10 @@ int main(int argc, char** argv) {
 
   return vhgrasp::cli::Guard("vhgrasp-plan", vhgrasp::cli::kNoObject, [&] {
     o.method = vhgrasp::pipeline::ParseScoringMethod(method);
+    if (!crop.empty()) {
+      o.segmenter.crop_box_C = Eigen::AlignedBox3d(Eigen::Vector3d(crop[0], crop[1], crop[2]),
+                                                   Eigen::Vector3d(crop[3], crop[4], crop[5]));
+    }
     o.use_skeleton_planner = planners.find("skeleton") != std::string::npos;
     o.use_surface_planner = planners.find("surface") != std::string::npos;
     for (std::string_view rest = planners; !rest.empty();) {
@@ -159,7 +136,7 @@ int main(int argc, char** argv) {
       std::cerr << "wrote " << out_path << " (" << r.grasps.size() << " grasps, frame C)\n";
     }
     if (!export_path.empty()) {
-      Export(export_path, input.cloud, r, hand, top);
+      vhgrasp::pipeline::ExportPlanGlb(export_path, input.cloud, r, hand, top);
       std::cerr << "wrote " << export_path << "\n";
     }
     if (r.grasps.empty()) {

@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "vhgrasp/core/error.hpp"
+#include "vhgrasp/io/mesh_io.hpp"
 #include "vhgrasp/meshing/decimate.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/planning/baseline_scorer.hpp"
@@ -46,6 +47,10 @@ Pipeline::Pipeline(const hand::HandModel& hand, Options options) : hand_(hand), 
   options_.surface.threads = options_.threads;
   options_.skeleton.threads = options_.threads;
   options_.surface.seed = options_.seed;
+  // The table, z = 0 of W: hypotheses into it are dropped before closing (S5 still checks the approach).
+  const Eigen::Vector4d table(0.0, 0.0, 1.0, -options_.filter.table_clearance_m);
+  options_.surface.trial.obstacle_plane = table;
+  options_.skeleton.trial.obstacle_plane = table;
   options_.Validate();
 }
 
@@ -149,6 +154,32 @@ std::string PlanResult::Report() const {
   if (!grasps.empty()) o << ", best score " << grasps.front().score << " (" << grasps.front().planner << ")";
   for (const auto& n : notes) o << "\nnote: " << n;
   return o.str();
+}
+
+void ExportPlanGlb(const std::filesystem::path& path, const PointCloud& scene_C, const PlanResult& r,
+                   const hand::HandModel& hand, int top) {
+  io::SceneExport out;
+  const Eigen::Isometry3d& T_CW = r.scene.T_CW;
+  const Eigen::Index step = std::max<Eigen::Index>(1, scene_C.size() / 60000);
+  std::vector<int> keep;
+  for (Eigen::Index i = 0; i < scene_C.size(); i += step) {
+    if (scene_C.points.col(i).allFinite()) keep.push_back(static_cast<int>(i));
+  }
+  if (!keep.empty())
+    out.AddPoints("scene cloud", scene_C.Select(keep), Eigen::Vector4f(0.6F, 0.6F, 0.6F, 1.0F));
+  out.AddPoints("object points", r.scene.ObjectInCloudFrame(), Eigen::Vector4f(1.0F, 0.8F, 0.0F, 1.0F));
+  TriangleMesh mesh = r.mesh_W;
+  mesh.vertices = (T_CW.cast<float>() * mesh.vertices.colwise().homogeneous()).topRows<3>();
+  out.AddMeshColoredByScalar("estimated surface (GP variance)", mesh);
+  for (int i = 0; i < std::min<int>(top, static_cast<int>(r.grasps.size())); ++i) {
+    const Grasp& g = r.grasps[static_cast<std::size_t>(i)];
+    TriangleMesh h = hand.GeometryMesh(planning::GraspJointValues(hand, g));
+    const Eigen::Isometry3d T = T_CW * g.pose_W * hand.tcp().inverse();
+    h.vertices = (T.cast<float>() * h.vertices.colwise().homogeneous()).topRows<3>();
+    out.AddMesh("grasp " + std::to_string(i + 1), h,
+                i == 0 ? Eigen::Vector4f(0.1F, 0.8F, 0.2F, 0.8F) : Eigen::Vector4f(0.2F, 0.4F, 0.9F, 0.35F));
+  }
+  out.WriteGlb(path);
 }
 
 }  // namespace vhgrasp::pipeline

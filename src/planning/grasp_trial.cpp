@@ -20,6 +20,8 @@ std::string_view ToString(TrialOutcome outcome) {
       return "no_contact_on_approach";
     case TrialOutcome::kStartsInCollision:
       return "starts_in_collision";
+    case TrialOutcome::kBelowObstacle:
+      return "below_table";
     case TrialOutcome::kNoContacts:
       return "no_contacts_after_closing";
     case TrialOutcome::kNotForceClosure:
@@ -44,6 +46,10 @@ void GraspTrial::Options::Validate() const {
   if (!(min_quality >= 0.0)) {
     throw InvalidArgument("GraspTrial::Options::min_quality = " + FormatValue(min_quality) +
                           "; must be >= 0");
+  }
+  if (obstacle_plane &&
+      !(obstacle_plane->allFinite() && std::abs(obstacle_plane->head<3>().norm() - 1.0) < 1e-6)) {
+    throw InvalidArgument("GraspTrial::Options::obstacle_plane: expected (n, d) with a unit normal n");
   }
   closer.Validate();
 }
@@ -182,6 +188,10 @@ GraspTrial::Result GraspTrial::Run(const Eigen::Vector3d& target, const Eigen::M
     return result;
   }
   const Eigen::Isometry3d T_tcp = tcp_at(touching + o.retreat_m);
+  if (o.obstacle_plane && hand::HandBelowPlane(hand_, *o.obstacle_plane, T_tcp * hand_.tcp().inverse(), q)) {
+    result.outcome = TrialOutcome::kBelowObstacle;
+    return result;
+  }
   hand::ClosingResult closing = closer->second.Close(impl_->collision_mesh, T_tcp);
   if (closing.starts_in_collision) {
     result.outcome = TrialOutcome::kStartsInCollision;

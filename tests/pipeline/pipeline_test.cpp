@@ -4,6 +4,7 @@
 
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
+#include "vhgrasp/io/mesh_io.hpp"
 #include "vhgrasp/sim/primitive_scene.hpp"
 
 namespace vhgrasp::pipeline {
@@ -75,6 +76,14 @@ TEST(Pipeline, PlansRankedFeasibleGraspsAboveTheTable) {
   EXPECT_EQ(stages.back(), "S5 filter");
   EXPECT_NE(r1.Report().find("S5 kept"), std::string::npos);
   EXPECT_TRUE(r1.NoGraspExplanation().empty());
+  // The export: one glb that assimp reads back, holding the estimated mesh and the hands (points are dropped
+  // by the mesh reader).
+  testing::TempDir dir;
+  ExportPlanGlb(dir / "plan.glb", scene, r1, hand, 2);
+  const TriangleMesh back = io::ReadMesh(dir / "plan.glb");
+  const TriangleMesh jaw = hand.GeometryMesh(planning::GraspJointValues(hand, r1.grasps.front()));
+  const Eigen::Index hands = std::min<Eigen::Index>(2, static_cast<Eigen::Index>(r1.grasps.size()));
+  EXPECT_EQ(back.num_faces(), r1.mesh_W.num_faces() + hands * jaw.num_faces());
   // Deterministic.
   const PlanResult again = pipeline.Run(scene, {touch});
   ASSERT_EQ(again.grasps.size(), r1.grasps.size());

@@ -148,6 +148,42 @@ echo '{"frame": "object", "grasps": [{"pose": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,
 expect_code 2 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/bad_grasps.json"
 grep -q 'grasps\[0\].pose' "$tmp/err" || fail "bad pose message: $(cat "$tmp/err")"
 
+# vhgrasp-plan end to end on the sample scene: the grasps file of design §6, a glb, exit codes.
+expect_code 0 "$bin/vhgrasp-plan" "$scene" --hypotheses 4 --top 3 --json --out "$tmp/plan.json" \
+  --export "$tmp/plan.glb"
+python3 - "$tmp/out" "$tmp/plan.json" <<'PY' || fail "vhgrasp-plan --json / --out keys or values"
+import json, sys
+shown, written = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+for j in (shown, written):
+    assert list(j) == ["format", "frame", "hand", "T_CW", "grasps", "grasps_W", "timings_ms", "report"], list(j)
+    assert j["format"] == "vhgrasp.grasps/1" and j["frame"] == "C" and j["hand"] == "armar6"
+    assert len(j["grasps"]) == len(j["grasps_W"]) >= 1
+    keys = ["rank", "score", "planner", "preshape", "quality", "pose", "position", "quaternion_wxyz", "approach",
+            "joints", "contacts"]
+    for g in j["grasps"] + j["grasps_W"]:
+        assert list(g) == keys, list(g)
+        assert g["planner"] in ("skeleton", "surface") and len(g["contacts"]) >= 1
+    scores = [g["score"] for g in j["grasps"]]
+    assert scores == sorted(scores, reverse=True) and [g["rank"] for g in j["grasps"]] == list(range(1, len(scores) + 1))
+    assert set(j["timings_ms"]) >= {"S1", "S3", "S4_mesh", "S5", "S6", "S7"}
+assert len(shown["grasps"]) <= 3 and len(written["grasps"]) >= len(shown["grasps"])
+PY
+head -c 4 "$tmp/plan.glb" | grep -q glTF || fail "vhgrasp-plan --export is not a glb"
+# assimp reads the glb back (vhgrasp-quality loads it as a mesh).
+echo '{"frame": "object", "grasps": [{"pose": [[1,0,0,0],[0,1,0,0],[0,0,1,5],[0,0,0,1]]}]}' >"$tmp/far.json"
+expect_code 0 "$bin/vhgrasp-quality" "$tmp/plan.glb" --grasps "$tmp/far.json" --perturbations 1
+expect_code 0 "$bin/vhgrasp-plan" "$scene" --hypotheses 2 --planners surface
+grep -q "rank  score" "$tmp/out" || fail "vhgrasp-plan table"
+grep -q "S4_surface" "$tmp/out" || fail "vhgrasp-plan timings"
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --method dnn
+grep -q "no trained network" "$tmp/err" || fail "dnn refusal message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --planners sideways
+expect_code 4 "$bin/vhgrasp-plan" "$scene" --hypotheses 2 --max_attempts 20 --min_quality 10
+grep -q "no feasible grasp: S4 kept 0" "$tmp/err" || fail "no-grasp message: $(cat "$tmp/err")"
+expect_code 3 "$bin/vhgrasp-plan" "$tmp/synth.pcd" --crop_box_C -0.1 -0.1 0 0.1 0.1 0.5
+grep -q "S1:" "$tmp/err" || fail "vhgrasp-plan no-object message"
+expect_code 2 "$bin/vhgrasp-plan" "$tmp/missing.pcd"
+
 if [[ $failures == 0 ]]; then echo "cli_test: all checks passed"; exit 0; fi
 echo "cli_test: $failures check(s) failed"
 exit 1

@@ -3,6 +3,7 @@
 /// The planning pipeline S1 → S3 → S4 → S5 → S6 → S7 on one scene cloud plus optional touches (design §1).
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <string_view>
@@ -87,5 +88,11 @@ class Pipeline {
   const hand::HandModel& hand_;
   Options options_;
 };
+
+/// Writes a .glb for a person to look at, in the cloud frame C: the scene cloud (thinned to about 60 000
+/// points), the object's points, the estimated mesh coloured by GP variance, and the hand closed at each of
+/// the top grasps (the best one green, the others blue). Atomic; throws IoError.
+void ExportPlanGlb(const std::filesystem::path& path, const PointCloud& scene_C, const PlanResult& result,
+                   const hand::HandModel& hand, int top);
 
 }  // namespace vhgrasp::pipeline

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -23,6 +24,7 @@ enum class TrialOutcome {
   kAccepted,           ///< in force closure with ε ≥ the minimum quality
   kNoContact,          ///< the open hand reached the target without touching the mesh
   kStartsInCollision,  ///< the backed-off open hand intersects the mesh (a non-convex approach)
+  kBelowObstacle,      ///< the open hand at the closing pose reaches below the obstacle plane (the table)
   kNoContacts,         ///< the fingers closed without touching
   kNotForceClosure,    ///< closed, but the contacts are not in force closure
   kLowQuality,         ///< in force closure, ε below the minimum quality
@@ -47,6 +49,10 @@ class GraspTrial {
     double contact_tolerance_m = 0.0005;
     /// Grasps with ε (Ferrari–Canny L1, about the mesh's volume centroid) below this are rejected.
     double min_quality = 0.0;
+    /// Optional plane (n, d) in the planning frame the open hand must stay above, n·p + d ≥ 0: with the table
+    /// given, hypotheses under or into it are dropped before the (costly) closing. The pipeline sets z = 0 of
+    /// W.
+    std::optional<Eigen::Vector4d> obstacle_plane;
     /// Closing: step, contact distance, pad samples (the preshape is chosen per trial).
     hand::Closer::Options closer;
     void Validate() const;
