@@ -12,6 +12,7 @@ add_executable(vhgrasp_tests
   io/grasps_io_test.cpp
   gpis/gpis_test.cpp
   meshing/meshing_test.cpp
+  nn/network_test.cpp
   quality/force_closure_test.cpp
   quality/grasp_quality_test.cpp
   perception/segmenter_test.cpp

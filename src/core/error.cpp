@@ -16,6 +16,10 @@ FormatError::FormatError(std::filesystem::path path, std::string where, const st
 ModelError::ModelError(std::string layer, const std::string& expected, const std::string& found)
     : Error("layer '" + layer + "': expected " + expected + ", found " + found), layer_(std::move(layer)) {}
 
+ModelError::ModelError(const std::string& source, std::string layer, const std::string& expected,
+                       const std::string& found)
+    : Error(source + ": layer '" + layer + "': expected " + expected + ", found " + found), layer_(std::move(layer)) {}
+
 std::string FormatValue(double value) {
   char buffer[32];
   const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);

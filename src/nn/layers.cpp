@@ -1,0 +1,411 @@
+#include "nn/layers.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/parallel.hpp"
+#include "vhgrasp/core/error.hpp"
+
+namespace vhgrasp::nn::detail {
+namespace {
+
+long Product(const std::vector<int>& shape, std::size_t from = 0) {
+  long n = 1;
+  for (std::size_t i = from; i < shape.size(); ++i) n *= shape[i];
+  return n;
+}
+
+std::string Shape(const std::vector<int>& s) { return Tensor::ShapeString(s); }
+
+/// Output extent of a sliding window; < 1 when the window does not fit.
+int Slide(int in, int kernel, int stride, int pad) { return (in + 2 * pad - kernel) / stride + 1; }
+
+/// Per-sample shape of a batch tensor.
+std::vector<int> SampleShape(const Tensor& t) {
+  return std::vector<int>(t.shape().begin() + 1, t.shape().end());
+}
+
+}  // namespace
+
+std::vector<int> OutputShape(const Layer& l, const std::vector<std::vector<int>>& in,
+                             const std::string& source) {
+  const auto fail = [&](const std::string& expected, const std::string& found) {
+    throw ModelError(source, l.name, expected, found);
+  };
+  const std::size_t wanted = l.kind == LayerKind::kConcat ? 0 : 1;
+  if (wanted == 1 && in.size() != 1) fail("1 input", std::to_string(in.size()));
+  if (l.kind == LayerKind::kConcat && in.size() < 2)
+    fail("at least 2 inputs to concat", std::to_string(in.size()));
+  switch (l.kind) {
+    case LayerKind::kConv3d:
+    case LayerKind::kMaxPool3d: {
+      const auto& s = in[0];
+      if (s.size() != 4) fail("an input of C×D×H×W", Shape(s));
+      for (int a = 0; a < 3; ++a) {
+        if (l.kernel[a] < 1 || l.stride[a] < 1 || l.padding[a] < 0) {
+          fail("kernel and stride >= 1, padding >= 0", "kernel " + std::to_string(l.kernel[a]) + ", stride " +
+                                                           std::to_string(l.stride[a]) + ", padding " +
+                                                           std::to_string(l.padding[a]));
+        }
+      }
+      std::vector<int> out(4);
+      out[0] = l.kind == LayerKind::kConv3d ? l.out_channels : s[0];
+      for (int a = 0; a < 3; ++a) {
+        out[static_cast<std::size_t>(a) + 1] =
+            Slide(s[static_cast<std::size_t>(a) + 1], l.kernel[a], l.stride[a], l.padding[a]);
+        if (out[static_cast<std::size_t>(a) + 1] < 1) {
+          fail("a kernel that fits its input", "kernel " + std::to_string(l.kernel[a]) + " over " +
+                                                   std::to_string(s[static_cast<std::size_t>(a) + 1]) +
+                                                   " cells (padding " + std::to_string(l.padding[a]) + ")");
+        }
+      }
+      if (l.kind == LayerKind::kConv3d) {
+        if (l.out_channels < 1) fail("out_channels >= 1", std::to_string(l.out_channels));
+        const std::vector<int> w = {l.out_channels, s[0], l.kernel[0], l.kernel[1], l.kernel[2]};
+        if (l.weight.shape() != w) fail("weight " + Shape(w), "weight " + l.weight.ShapeString());
+        if (l.bias.size() != 0 && l.bias.shape() != std::vector<int>{l.out_channels}) {
+          fail("bias " + std::to_string(l.out_channels), "bias " + l.bias.ShapeString());
+        }
+      }
+      return out;
+    }
+    case LayerKind::kDense: {
+      if (in[0].size() != 1) fail("a flat input (add a flatten layer)", Shape(in[0]));
+      if (l.out_features < 1) fail("out_features >= 1", std::to_string(l.out_features));
+      const std::vector<int> w = {l.out_features, in[0][0]};
+      if (l.weight.shape() != w) fail("weight " + Shape(w), "weight " + l.weight.ShapeString());
+      if (l.bias.size() != 0 && l.bias.shape() != std::vector<int>{l.out_features}) {
+        fail("bias " + std::to_string(l.out_features), "bias " + l.bias.ShapeString());
+      }
+      return {l.out_features};
+    }
+    case LayerKind::kReLU:
+    case LayerKind::kLeakyReLU:
+    case LayerKind::kSigmoid:
+    case LayerKind::kDropout:
+      return in[0];
+    case LayerKind::kFlatten:
+      return {static_cast<int>(Product(in[0]))};
+    case LayerKind::kConcat: {
+      std::vector<int> out = in[0];
+      for (std::size_t i = 1; i < in.size(); ++i) {
+        if (in[i].size() != out.size() || !std::equal(in[i].begin() + 1, in[i].end(), out.begin() + 1)) {
+          fail("inputs equal in every dimension but the first", Shape(in[0]) + " and " + Shape(in[i]));
+        }
+        out[0] += in[i][0];
+      }
+      return out;
+    }
+  }
+  fail("a known layer", "kind " + std::to_string(static_cast<int>(l.kind)));
+  return {};
+}
+
+// ---------------------------------------------------------------- reference: plain loops, double sums
+
+void RunReference(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& out) {
+  const Tensor& x = *inputs[0];
+  const int n = x.dim(0);
+  std::vector<std::vector<int>> shapes;
+  for (const Tensor* t : inputs) shapes.push_back(SampleShape(*t));
+  std::vector<int> os = OutputShape(l, shapes, "RunLayer");
+  std::vector<int> full = os;
+  full.insert(full.begin(), n);
+  out.Resize(full);
+  switch (l.kind) {
+    case LayerKind::kConv3d:
+    case LayerKind::kMaxPool3d: {
+      const int C = x.dim(1), D = x.dim(2), H = x.dim(3), W = x.dim(4);
+      const int OC = os[0], OD = os[1], OH = os[2], OW = os[3];
+      const bool conv = l.kind == LayerKind::kConv3d;
+      const int inner_channels = conv ? C : 1;
+      for (int b = 0; b < n; ++b) {
+        for (int oc = 0; oc < OC; ++oc) {
+          for (int oz = 0; oz < OD; ++oz) {
+            for (int oy = 0; oy < OH; ++oy) {
+              for (int ox = 0; ox < OW; ++ox) {
+                double acc =
+                    conv ? (l.bias.size() ? static_cast<double>(l.bias[static_cast<std::size_t>(oc)]) : 0.0)
+                         : -std::numeric_limits<double>::infinity();
+                for (int ci = 0; ci < inner_channels; ++ci) {
+                  const int c = conv ? ci : oc;
+                  for (int kz = 0; kz < l.kernel[0]; ++kz) {
+                    for (int ky = 0; ky < l.kernel[1]; ++ky) {
+                      for (int kx = 0; kx < l.kernel[2]; ++kx) {
+                        const int iz = oz * l.stride[0] - l.padding[0] + kz;
+                        const int iy = oy * l.stride[1] - l.padding[1] + ky;
+                        const int ix = ox * l.stride[2] - l.padding[2] + kx;
+                        if (iz < 0 || iy < 0 || ix < 0 || iz >= D || iy >= H || ix >= W) continue;
+                        const double v =
+                            x[(((static_cast<std::size_t>(b) * C + c) * D + iz) * H + iy) * W + ix];
+                        if (conv) {
+                          acc += v * l.weight[(((static_cast<std::size_t>(oc) * C + ci) * l.kernel[0] + kz) *
+                                                   l.kernel[1] +
+                                               ky) *
+                                                  l.kernel[2] +
+                                              kx];
+                        } else {
+                          acc = std::max(acc, v);
+                        }
+                      }
+                    }
+                  }
+                }
+                out[(((static_cast<std::size_t>(b) * OC + oc) * OD + oz) * OH + oy) * OW + ox] =
+                    static_cast<float>(acc);
+              }
+            }
+          }
+        }
+      }
+      return;
+    }
+    case LayerKind::kDense: {
+      const int F = x.dim(1);
+      const int O = os[0];
+      for (int b = 0; b < n; ++b) {
+        for (int o = 0; o < O; ++o) {
+          double acc = l.bias.size() ? static_cast<double>(l.bias[static_cast<std::size_t>(o)]) : 0.0;
+          for (int i = 0; i < F; ++i) {
+            acc += static_cast<double>(l.weight[static_cast<std::size_t>(o) * F + i]) *
+                   x[static_cast<std::size_t>(b) * F + i];
+          }
+          out[static_cast<std::size_t>(b) * O + o] = static_cast<float>(acc);
+        }
+      }
+      return;
+    }
+    case LayerKind::kReLU:
+    case LayerKind::kLeakyReLU:
+    case LayerKind::kSigmoid:
+    case LayerKind::kDropout:
+    case LayerKind::kFlatten:
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        const double v = x[i];
+        double r = v;
+        if (l.kind == LayerKind::kReLU) r = v > 0.0 ? v : 0.0;
+        if (l.kind == LayerKind::kLeakyReLU) r = v > 0.0 ? v : v * static_cast<double>(l.negative_slope);
+        if (l.kind == LayerKind::kSigmoid) r = 1.0 / (1.0 + std::exp(-v));
+        out[i] = static_cast<float>(r);
+      }
+      return;
+    case LayerKind::kConcat: {
+      const long total = Product(os);
+      for (int b = 0; b < n; ++b) {
+        long at = 0;
+        for (const Tensor* t : inputs) {
+          const long part = static_cast<long>(t->size()) / n;
+          for (long i = 0; i < part; ++i)
+            out[static_cast<std::size_t>(b * total + at + i)] = (*t)[static_cast<std::size_t>(b * part + i)];
+          at += part;
+        }
+      }
+      return;
+    }
+  }
+}
+
+// ---------------------------------------------------------------- fast
+
+PackedConv PackConv(const Layer& l, const GemmKernel& kernel) {
+  PackedConv p;
+  p.mr = kernel.mr;
+  const int cout = l.weight.dim(0);
+  p.k = static_cast<int>(l.weight.size() / static_cast<std::size_t>(cout));
+  const int panels = (cout + p.mr - 1) / p.mr;
+  p.a.assign(static_cast<std::size_t>(panels) * p.k * p.mr, 0.0F);
+  for (int co = 0; co < cout; ++co) {
+    const int panel = co / p.mr;
+    const int row = co % p.mr;
+    for (int k = 0; k < p.k; ++k) {
+      p.a[(static_cast<std::size_t>(panel) * p.k + k) * p.mr + row] =
+          l.weight[static_cast<std::size_t>(co) * p.k + k];
+    }
+  }
+  return p;
+}
+
+namespace {
+
+void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& packed, const GemmKernel& kern,
+              std::vector<ConvScratch>& scratch, int threads) {
+  const int n = x.dim(0), C = x.dim(1), D = x.dim(2), H = x.dim(3), W = x.dim(4);
+  const int OC = out.dim(1), OD = out.dim(2), OH = out.dim(3), OW = out.dim(4);
+  const long P = static_cast<long>(OD) * OH * OW;
+  const int K = packed.k;
+  const int nr = kern.nr;
+  const long panels = (P + nr - 1) / nr;
+  const bool padded = l.padding[0] > 0 || l.padding[1] > 0 || l.padding[2] > 0;
+  const int kD = l.kernel[0], kH = l.kernel[1], kW = l.kernel[2];
+  // Offsets of each weight index k inside a window (unpadded case).
+  std::vector<long> kernel_offset(static_cast<std::size_t>(K));
+  for (int ci = 0, k = 0; ci < C; ++ci) {
+    for (int kz = 0; kz < kD; ++kz) {
+      for (int ky = 0; ky < kH; ++ky) {
+        for (int kx = 0; kx < kW; ++kx)
+          kernel_offset[static_cast<std::size_t>(k++)] = ((static_cast<long>(ci) * D + kz) * H + ky) * W + kx;
+      }
+    }
+  }
+  const int workers = vhgrasp::detail::ResolveThreads(threads, n * panels);
+  if (static_cast<int>(scratch.size()) < workers) scratch.resize(static_cast<std::size_t>(workers));
+  const float* bias = l.bias.size() ? l.bias.data() : nullptr;
+  vhgrasp::detail::ParallelFor(n * panels, workers, [&](int worker, long long task) {
+    ConvScratch& s = scratch[static_cast<std::size_t>(worker)];
+    s.panel.Resize({K, nr});
+    s.column_offset.resize(static_cast<std::size_t>(nr));
+    s.corner.resize(static_cast<std::size_t>(3 * nr));
+    const int b = static_cast<int>(task / panels);
+    const long p0 = (task % panels) * nr;
+    const int cols = static_cast<int>(std::min<long>(nr, P - p0));
+    const float* in = x.data() + static_cast<std::size_t>(b) * C * D * H * W;
+    for (int j = 0; j < cols; ++j) {
+      const long p = p0 + j;
+      const int oz = static_cast<int>(p / (static_cast<long>(OH) * OW));
+      const int oy = static_cast<int>((p / OW) % OH);
+      const int ox = static_cast<int>(p % OW);
+      const int z = oz * l.stride[0] - l.padding[0], y = oy * l.stride[1] - l.padding[1],
+                xx = ox * l.stride[2] - l.padding[2];
+      s.corner[static_cast<std::size_t>(3 * j)] = z;
+      s.corner[static_cast<std::size_t>(3 * j + 1)] = y;
+      s.corner[static_cast<std::size_t>(3 * j + 2)] = xx;
+      s.column_offset[static_cast<std::size_t>(j)] = (static_cast<long>(z) * H + y) * W + xx;
+    }
+    float* panel = s.panel.data();
+    if (!padded) {
+      for (int k = 0; k < K; ++k) {
+        const float* src = in + kernel_offset[static_cast<std::size_t>(k)];
+        float* dst = panel + static_cast<std::size_t>(k) * nr;
+        for (int j = 0; j < cols; ++j) dst[j] = src[s.column_offset[static_cast<std::size_t>(j)]];
+        for (int j = cols; j < nr; ++j) dst[j] = 0.0F;
+      }
+    } else {
+      int k = 0;
+      for (int ci = 0; ci < C; ++ci) {
+        for (int kz = 0; kz < kD; ++kz) {
+          for (int ky = 0; ky < kH; ++ky) {
+            for (int kx = 0; kx < kW; ++kx, ++k) {
+              float* dst = panel + static_cast<std::size_t>(k) * nr;
+              for (int j = 0; j < nr; ++j) {
+                float v = 0.0F;
+                if (j < cols) {
+                  const int z = s.corner[static_cast<std::size_t>(3 * j)] + kz;
+                  const int y = s.corner[static_cast<std::size_t>(3 * j + 1)] + ky;
+                  const int xx = s.corner[static_cast<std::size_t>(3 * j + 2)] + kx;
+                  if (z >= 0 && y >= 0 && xx >= 0 && z < D && y < H && xx < W) {
+                    v = in[((static_cast<long>(ci) * D + z) * H + y) * W + xx];
+                  }
+                }
+                dst[j] = v;
+              }
+            }
+          }
+        }
+      }
+    }
+    float* o = out.data() + static_cast<std::size_t>(b) * OC * P + p0;
+    for (int m0 = 0; m0 < OC; m0 += kern.mr) {
+      kern.tile(K, packed.a.data() + static_cast<std::size_t>(m0) * K, panel, bias ? bias + m0 : nullptr,
+                o + static_cast<std::size_t>(m0) * P, P, std::min(kern.mr, OC - m0), cols);
+    }
+  });
+}
+
+void PoolFast(const Layer& l, const Tensor& x, Tensor& out, int threads) {
+  const int n = x.dim(0), C = x.dim(1), D = x.dim(2), H = x.dim(3), W = x.dim(4);
+  const int OD = out.dim(2), OH = out.dim(3), OW = out.dim(4);
+  vhgrasp::detail::ParallelFor(static_cast<long long>(n) * C, threads, [&](int, long long plane) {
+    const float* in = x.data() + plane * D * H * W;
+    float* o = out.data() + plane * OD * OH * OW;
+    for (int oz = 0; oz < OD; ++oz) {
+      const int z0 = oz * l.stride[0] - l.padding[0];
+      for (int oy = 0; oy < OH; ++oy) {
+        const int y0 = oy * l.stride[1] - l.padding[1];
+        for (int ox = 0; ox < OW; ++ox) {
+          const int x0 = ox * l.stride[2] - l.padding[2];
+          float m = -std::numeric_limits<float>::infinity();
+          for (int z = std::max(z0, 0); z < std::min(z0 + l.kernel[0], D); ++z) {
+            for (int y = std::max(y0, 0); y < std::min(y0 + l.kernel[1], H); ++y) {
+              const float* row = in + (static_cast<long>(z) * H + y) * W;
+              for (int xx = std::max(x0, 0); xx < std::min(x0 + l.kernel[2], W); ++xx)
+                m = std::max(m, row[xx]);
+            }
+          }
+          *o++ = m;
+        }
+      }
+    }
+  });
+}
+
+}  // namespace
+
+void RunFast(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& out, const PackedConv* packed,
+             const GemmKernel& kernel, std::vector<ConvScratch>& scratch, int threads) {
+  const Tensor& x = *inputs[0];
+  const int n = x.dim(0);
+  std::vector<int> full = l.output_shape;
+  if (full.empty()) {
+    std::vector<std::vector<int>> shapes;
+    for (const Tensor* t : inputs) shapes.push_back(SampleShape(*t));
+    full = OutputShape(l, shapes, "RunLayer");
+  }
+  full.insert(full.begin(), n);
+  out.Resize(full);
+  const std::size_t size = x.size();
+  const float* in = x.data();
+  float* o = out.data();
+  switch (l.kind) {
+    case LayerKind::kConv3d: {
+      if (packed == nullptr) throw InvalidArgument("RunFast: conv3d needs packed weights");
+      ConvFast(l, x, out, *packed, kernel, scratch, threads);
+      return;
+    }
+    case LayerKind::kMaxPool3d:
+      PoolFast(l, x, out, threads);
+      return;
+    case LayerKind::kDense: {
+      const int F = x.dim(1);
+      const int O = l.out_features;
+      const float* w = l.weight.data();
+      // Weight rows outer, samples inner: each 27 KB row is read from memory once per batch.
+      vhgrasp::detail::ParallelFor(O, threads, [&](int, long long oo) {
+        const int k = static_cast<int>(oo);
+        const float b0 = l.bias.size() ? l.bias[static_cast<std::size_t>(k)] : 0.0F;
+        for (int b = 0; b < n; ++b) {
+          o[static_cast<std::size_t>(b) * O + k] =
+              b0 + kernel.dot(w + static_cast<std::size_t>(k) * F, in + static_cast<std::size_t>(b) * F, F);
+        }
+      });
+      return;
+    }
+    case LayerKind::kReLU:
+      for (std::size_t i = 0; i < size; ++i) o[i] = in[i] > 0.0F ? in[i] : 0.0F;
+      return;
+    case LayerKind::kLeakyReLU:
+      for (std::size_t i = 0; i < size; ++i) o[i] = in[i] > 0.0F ? in[i] : in[i] * l.negative_slope;
+      return;
+    case LayerKind::kSigmoid:
+      for (std::size_t i = 0; i < size; ++i) o[i] = 1.0F / (1.0F + std::exp(-in[i]));
+      return;
+    case LayerKind::kDropout:
+    case LayerKind::kFlatten:
+      std::copy(in, in + size, o);
+      return;
+    case LayerKind::kConcat: {
+      const std::size_t total = out.size() / static_cast<std::size_t>(n);
+      for (int b = 0; b < n; ++b) {
+        std::size_t at = 0;
+        for (const Tensor* t : inputs) {
+          const std::size_t part = t->size() / static_cast<std::size_t>(n);
+          std::copy(t->data() + b * part, t->data() + (b + 1) * part, o + b * total + at);
+          at += part;
+        }
+      }
+      return;
+    }
+  }
+}
+
+}  // namespace vhgrasp::nn::detail

@@ -1,0 +1,37 @@
+#pragma once
+// Private: the layer kernels. Every layer has a reference (plain nested loops, the oracle) and a fast
+// version.
+
+#include <vector>
+
+#include "nn/gemm.hpp"
+#include "vhgrasp/nn/network.hpp"
+
+namespace vhgrasp::nn::detail {
+
+/// Convolution weights re-laid for a micro-kernel: panels of mr output channels, [panel][k][mr], zero-padded.
+struct PackedConv {
+  int mr = 0;
+  int k = 0;  ///< Cin·kD·kH·kW
+  std::vector<float> a;
+};
+PackedConv PackConv(const Layer& layer, const GemmKernel& kernel);
+
+/// Scratch of one worker: a packed input panel and its gather offsets.
+struct ConvScratch {
+  Tensor panel;                     ///< k × nr, 64-byte aligned
+  std::vector<long> column_offset;  ///< per panel column: input offset of its window's corner
+  std::vector<int> corner;          ///< per panel column: (z, y, x) of the window's corner (may be < 0)
+};
+
+/// Output shape (per sample) of a layer for its input shapes; throws ModelError naming the layer.
+std::vector<int> OutputShape(const Layer& layer, const std::vector<std::vector<int>>& input_shapes,
+                             const std::string& source);
+
+void RunReference(const Layer& layer, const std::vector<const Tensor*>& inputs, Tensor& output);
+/// Fast kernels; packed is needed for conv3d. scratch holds one ConvScratch per worker (resized here).
+void RunFast(const Layer& layer, const std::vector<const Tensor*>& inputs, Tensor& output,
+             const PackedConv* packed, const GemmKernel& kernel, std::vector<ConvScratch>& scratch,
+             int threads);
+
+}  // namespace vhgrasp::nn::detail

@@ -1,0 +1,535 @@
+#include "vhgrasp/nn/network.hpp"
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "nn/layers.hpp"
+#include "vhgrasp/core/error.hpp"
+#include "vhgrasp/io/atomic_write.hpp"
+
+namespace vhgrasp::nn {
+namespace {
+
+using json = nlohmann::ordered_json;
+static_assert(std::endian::native == std::endian::little, "the .vgnn weights are little-endian float32");
+
+constexpr char kMagic[4] = {'V', 'G', 'N', 'N'};
+constexpr std::uint32_t kVersion = 1;
+constexpr const char* kFormat = "vhgrasp.vgnn/1";
+
+struct KindName {
+  LayerKind kind;
+  const char* name;
+};
+constexpr KindName kKinds[] = {
+    {LayerKind::kConv3d, "conv3d"},   {LayerKind::kMaxPool3d, "maxpool3d"},  {LayerKind::kDense, "dense"},
+    {LayerKind::kReLU, "relu"},       {LayerKind::kLeakyReLU, "leaky_relu"}, {LayerKind::kSigmoid, "sigmoid"},
+    {LayerKind::kDropout, "dropout"}, {LayerKind::kFlatten, "flatten"},      {LayerKind::kConcat, "concat"}};
+
+std::string KindList() {
+  std::string s;
+  for (const auto& k : kKinds) s += (s.empty() ? "" : ", ") + std::string(k.name);
+  return s;
+}
+
+bool HasWeights(LayerKind k) { return k == LayerKind::kConv3d || k == LayerKind::kDense; }
+
+}  // namespace
+
+std::string_view ToString(LayerKind kind) {
+  for (const auto& k : kKinds) {
+    if (k.kind == kind) return k.name;
+  }
+  return "unknown";
+}
+
+LayerKind ParseLayerKind(std::string_view text) {
+  for (const auto& k : kKinds) {
+    if (text == k.name) return k.kind;
+  }
+  throw InvalidArgument("layer type '" + std::string(text) + "': expected one of " + KindList());
+}
+
+std::string_view SimdLevel() { return detail::BestKernel().name; }
+
+std::vector<std::string_view> AvailableSimdLevels() {
+  std::vector<std::string_view> levels;
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f")) levels.push_back(detail::Avx512Kernel().name);
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
+    levels.push_back(detail::Avx2Kernel().name);
+  levels.push_back(detail::PortableKernel().name);
+  return levels;
+}
+
+struct Workspace::Buffers {
+  std::vector<Tensor> activations;
+  std::vector<Tensor> normalized;
+  std::vector<detail::ConvScratch> scratch;
+};
+
+Workspace::Workspace() : buffers_(std::make_unique<Buffers>()) {}
+Workspace::~Workspace() = default;
+Workspace::Workspace(Workspace&&) noexcept = default;
+Workspace& Workspace::operator=(Workspace&&) noexcept = default;
+
+std::size_t Workspace::allocated_bytes() const {
+  std::size_t n = 0;
+  for (const auto& t : buffers_->activations) n += t.capacity();
+  for (const auto& t : buffers_->normalized) n += t.capacity();
+  for (const auto& s : buffers_->scratch) n += s.panel.capacity();
+  return n * sizeof(float);
+}
+
+struct Network::Packed {
+  const detail::GemmKernel* kernel = nullptr;
+  std::vector<std::optional<detail::PackedConv>> conv;  ///< per layer
+};
+
+Network Network::Build(std::vector<InputSpec> inputs, std::vector<Layer> layers, std::string output,
+                       std::string provenance_json, const std::string& source) {
+  Network net;
+  std::map<std::string, int> index;  // name → −1 − input, or layer
+  std::map<std::string, std::vector<int>> shapes;
+  if (inputs.empty()) throw ModelError(source, "(inputs)", "at least one input", "none");
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const InputSpec& in = inputs[i];
+    if (in.name.empty() || index.count(in.name)) {
+      throw ModelError(source, in.name, "a unique, non-empty input name",
+                       in.name.empty() ? "an empty name" : "a duplicate");
+    }
+    if (in.shape.empty() || std::any_of(in.shape.begin(), in.shape.end(), [](int d) { return d < 1; })) {
+      throw ModelError(source, in.name, "a shape of positive dimensions", Tensor::ShapeString(in.shape));
+    }
+    for (const auto* v : {&in.mean, &in.std}) {
+      if (!v->empty() && static_cast<int>(v->size()) != in.shape[0]) {
+        throw ModelError(source, in.name,
+                         "normalization with " + std::to_string(in.shape[0]) + " values (one per channel)",
+                         std::to_string(v->size()));
+      }
+    }
+    for (float s : in.std) {
+      if (!(s > 0.0F) || !std::isfinite(s)) throw ModelError(source, in.name, "std > 0", FormatValue(s));
+    }
+    for (float m : in.mean) {
+      if (!std::isfinite(m)) throw ModelError(source, in.name, "a finite mean", FormatValue(m));
+    }
+    index[in.name] = -1 - static_cast<int>(i);
+    shapes[in.name] = in.shape;
+  }
+  auto packed = std::make_shared<Packed>();
+  packed->kernel = &detail::BestKernel();
+  for (std::size_t li = 0; li < layers.size(); ++li) {
+    Layer& l = layers[li];
+    if (l.name.empty() || index.count(l.name)) {
+      throw ModelError(source, l.name, "a unique, non-empty layer name",
+                       l.name.empty() ? "an empty name" : "a duplicate");
+    }
+    std::vector<int> src;
+    std::vector<std::vector<int>> in_shapes;
+    for (const std::string& name : l.inputs) {
+      const auto it = index.find(name);
+      if (it == index.end())
+        throw ModelError(source, l.name, "an input named by a graph input or an earlier layer",
+                         "'" + name + "'");
+      src.push_back(it->second);
+      in_shapes.push_back(shapes[name]);
+    }
+    if (!HasWeights(l.kind) && (l.weight.size() || l.bias.size())) {
+      throw ModelError(source, l.name, "no weights for a " + std::string(ToString(l.kind)) + " layer",
+                       "weights");
+    }
+    l.output_shape = detail::OutputShape(l, in_shapes, source);
+    for (const auto& [tensor, what] : {std::pair{&l.weight, "weight"}, {&l.bias, "bias"}}) {
+      for (std::size_t i = 0; i < tensor->size(); ++i) {
+        if (!std::isfinite((*tensor)[i])) {
+          throw ModelError(source, l.name, "finite weights",
+                           std::string(what) + "[" + std::to_string(i) + "] = " + FormatValue((*tensor)[i]));
+        }
+      }
+    }
+    packed->conv.emplace_back(
+        l.kind == LayerKind::kConv3d ? std::optional(detail::PackConv(l, *packed->kernel)) : std::nullopt);
+    index[l.name] = static_cast<int>(li);
+    shapes[l.name] = l.output_shape;
+    net.sources_.push_back(std::move(src));
+  }
+  const auto out = index.find(output);
+  if (out == index.end() || out->second < 0) {
+    throw ModelError(source, output, "an output naming a layer",
+                     output.empty() ? "none" : "'" + output + "'");
+  }
+  net.inputs_ = std::move(inputs);
+  net.layers_ = std::move(layers);
+  net.output_ = std::move(output);
+  net.output_index_ = out->second;
+  net.provenance_json_ = std::move(provenance_json);
+  net.packed_ = std::move(packed);
+  return net;
+}
+
+const std::vector<int>& Network::output_shape() const {
+  return layers_[static_cast<std::size_t>(output_index_)].output_shape;
+}
+
+long long Network::MultiplyAdds() const {
+  long long total = 0;
+  for (const Layer& l : layers_) {
+    long long out = 1;
+    for (int d : l.output_shape) out *= d;
+    if (l.kind == LayerKind::kConv3d)
+      total += out * static_cast<long long>(l.weight.size() / static_cast<std::size_t>(l.out_channels));
+    if (l.kind == LayerKind::kDense) total += static_cast<long long>(l.weight.size());
+  }
+  return total;
+}
+
+void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Workspace& workspace,
+                  const RunOptions& options) const {
+  if (inputs.size() != inputs_.size()) {
+    throw InvalidArgument("Network::Run: " + std::to_string(inputs.size()) +
+                          " inputs given; the network takes " + std::to_string(inputs_.size()));
+  }
+  auto& buf = workspace.buffers();
+  buf.activations.resize(layers_.size());
+  buf.normalized.resize(inputs_.size());
+  int n = -1;
+  std::vector<const Tensor*> graph_inputs(inputs.size());
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const InputSpec& spec = inputs_[i];
+    const Tensor* t = inputs[i];
+    std::vector<int> want = spec.shape;
+    want.insert(want.begin(), t && t->rank() > 0 ? t->dim(0) : 0);
+    if (t == nullptr || t->rank() == 0 || t->shape() != want || (n >= 0 && t->dim(0) != n)) {
+      throw InvalidArgument("Network::Run: input '" + spec.name + "' must be N×" +
+                            Tensor::ShapeString(spec.shape) + " with the same N as the others; found " +
+                            (t ? t->ShapeString() : std::string("none")));
+    }
+    n = t->dim(0);
+    if (spec.mean.empty() && spec.std.empty()) {
+      graph_inputs[i] = t;
+      continue;
+    }
+    Tensor& norm = buf.normalized[i];
+    norm.Resize(t->shape());
+    const std::size_t per_channel = t->size() / (static_cast<std::size_t>(n) * spec.shape[0]);
+    for (std::size_t j = 0; j < t->size(); ++j) {
+      const std::size_t c = (j / per_channel) % static_cast<std::size_t>(spec.shape[0]);
+      const float m = spec.mean.empty() ? 0.0F : spec.mean[c];
+      const float s = spec.std.empty() ? 1.0F : spec.std[c];
+      norm[j] = ((*t)[j] - m) / s;
+    }
+    graph_inputs[i] = &norm;
+  }
+  std::vector<const Tensor*> args;
+  for (std::size_t li = 0; li < layers_.size(); ++li) {
+    args.clear();
+    for (int s : sources_[li]) {
+      args.push_back(s < 0 ? graph_inputs[static_cast<std::size_t>(-1 - s)]
+                           : &buf.activations[static_cast<std::size_t>(s)]);
+    }
+    const Layer& l = layers_[li];
+    if (options.path == Path::kReference) {
+      detail::RunReference(l, args, buf.activations[li]);
+    } else {
+      const auto& pc = packed_->conv[li];
+      detail::RunFast(l, args, buf.activations[li], pc ? &*pc : nullptr, *packed_->kernel, buf.scratch,
+                      options.threads);
+    }
+  }
+  output = buf.activations[static_cast<std::size_t>(output_index_)];
+}
+
+void RunLayer(const Layer& layer, const std::vector<const Tensor*>& inputs, Tensor& output, Path path,
+              std::string_view simd) {
+  if (path == Path::kReference) {
+    detail::RunReference(layer, inputs, output);
+    return;
+  }
+  const std::vector<std::string_view> levels = AvailableSimdLevels();
+  if (!simd.empty() && std::find(levels.begin(), levels.end(), simd) == levels.end()) {
+    throw InvalidArgument("RunLayer: instruction set '" + std::string(simd) + "' is not available here");
+  }
+  const detail::GemmKernel& kernel = simd.empty()                          ? detail::BestKernel()
+                                     : simd == detail::Avx512Kernel().name ? detail::Avx512Kernel()
+                                     : simd == detail::Avx2Kernel().name   ? detail::Avx2Kernel()
+                                                                           : detail::PortableKernel();
+  std::optional<detail::PackedConv> packed;
+  if (layer.kind == LayerKind::kConv3d) packed = detail::PackConv(layer, kernel);
+  std::vector<detail::ConvScratch> scratch;
+  detail::RunFast(layer, inputs, output, packed ? &*packed : nullptr, kernel, scratch, 1);
+}
+
+// ---------------------------------------------------------------- the .vgnn file
+
+namespace {
+
+/// Reads the header's fields with errors naming the layer and field.
+struct HeaderReader {
+  const std::string& source;
+  [[noreturn]] void Fail(const std::string& layer, const std::string& expected,
+                         const std::string& found) const {
+    throw ModelError(source, layer, expected, found);
+  }
+  const json& Field(const json& j, const std::string& layer, const char* key) const {
+    if (!j.is_object() || !j.contains(key)) Fail(layer, std::string("field '") + key + "'", "none");
+    return j[key];
+  }
+  int Int(const json& j, const std::string& layer, const char* key) const {
+    const json& v = Field(j, layer, key);
+    if (!v.is_number_integer()) Fail(layer, std::string("an integer '") + key + "'", v.dump());
+    return v.get<int>();
+  }
+  std::array<int, 3> Triple(const json& j, const std::string& layer, const char* key,
+                            std::array<int, 3> fallback) const {
+    if (!j.contains(key)) return fallback;
+    const json& v = j[key];
+    if (v.is_number_integer()) return {v.get<int>(), v.get<int>(), v.get<int>()};
+    if (!v.is_array() || v.size() != 3 ||
+        !std::all_of(v.begin(), v.end(), [](const json& e) { return e.is_number_integer(); })) {
+      Fail(layer, std::string("'") + key + "' as an integer or [d, h, w]", v.dump());
+    }
+    return {v[0].get<int>(), v[1].get<int>(), v[2].get<int>()};
+  }
+  std::vector<int> Shape(const json& j, const std::string& layer) const {
+    const json& v = Field(j, layer, "shape");
+    if (!v.is_array() ||
+        !std::all_of(v.begin(), v.end(), [](const json& e) { return e.is_number_integer(); })) {
+      Fail(layer, "'shape' as a list of integers", v.dump());
+    }
+    return v.get<std::vector<int>>();
+  }
+  std::vector<float> Floats(const json& j, const std::string& layer, const char* key) const {
+    if (!j.contains(key)) return {};
+    const json& v = j[key];
+    if (!v.is_array() || !std::all_of(v.begin(), v.end(), [](const json& e) { return e.is_number(); })) {
+      Fail(layer, std::string("'") + key + "' as a list of numbers", v.dump());
+    }
+    return v.get<std::vector<float>>();
+  }
+};
+
+std::uint64_t ReadU64(std::string_view b, std::size_t at) {
+  std::uint64_t v = 0;
+  std::memcpy(&v, b.data() + at, 8);
+  return v;
+}
+
+}  // namespace
+
+Network Network::FromBytes(std::string_view bytes, const std::string& source) {
+  const HeaderReader r{source};
+  if (bytes.size() < 16)
+    r.Fail("(file)", "at least 16 bytes (magic, version, header length)",
+           std::to_string(bytes.size()) + " bytes");
+  if (std::memcmp(bytes.data(), kMagic, 4) != 0) {
+    std::string found;
+    for (int i = 0; i < 4; ++i) {
+      const auto c = static_cast<unsigned char>(bytes[static_cast<std::size_t>(i)]);
+      found += (c >= 32 && c < 127) ? std::string(1, static_cast<char>(c)) : "\\x" + std::to_string(c);
+    }
+    r.Fail("(file)", "magic \"VGNN\"", "\"" + found + "\"");
+  }
+  std::uint32_t version = 0;
+  std::memcpy(&version, bytes.data() + 4, 4);
+  if (version != kVersion)
+    r.Fail("(file)", "version " + std::to_string(kVersion), "version " + std::to_string(version));
+  const std::uint64_t header_length = ReadU64(bytes, 8);
+  if (header_length > bytes.size() - 16) {
+    r.Fail("(header)", std::to_string(header_length) + " header bytes",
+           "only " + std::to_string(bytes.size() - 16) + " (the file is truncated)");
+  }
+  json h;
+  try {
+    h = json::parse(bytes.substr(16, header_length));
+  } catch (const json::parse_error& e) {
+    r.Fail("(header)", "a JSON header", e.what());
+  }
+  if (!h.is_object()) r.Fail("(header)", "a JSON object", h.type_name());
+  if (h.contains("format") && h["format"] != kFormat)
+    r.Fail("(header)", std::string("format \"") + kFormat + "\"", h["format"].dump());
+  std::vector<InputSpec> inputs;
+  const json& ji = r.Field(h, "(header)", "inputs");
+  if (!ji.is_array()) r.Fail("(header)", "'inputs' as a list", ji.dump());
+  std::map<std::string, std::vector<int>> shapes;
+  for (const json& e : ji) {
+    InputSpec s;
+    const json& name = r.Field(e, "(inputs)", "name");
+    if (!name.is_string()) r.Fail("(inputs)", "a string 'name'", name.dump());
+    s.name = name.get<std::string>();
+    s.shape = r.Shape(e, s.name);
+    s.mean = r.Floats(e, s.name, "mean");
+    s.std = r.Floats(e, s.name, "std");
+    shapes[s.name] = s.shape;
+    inputs.push_back(std::move(s));
+  }
+  const json& jl = r.Field(h, "(header)", "layers");
+  if (!jl.is_array()) r.Fail("(header)", "'layers' as a list", jl.dump());
+  std::size_t at = 16 + header_length;
+  std::vector<Layer> layers;
+  for (std::size_t i = 0; i < jl.size(); ++i) {
+    const json& e = jl[i];
+    Layer l;
+    const std::string where = "layers[" + std::to_string(i) + "]";
+    const json& name = r.Field(e, where, "name");
+    if (!name.is_string()) r.Fail(where, "a string 'name'", name.dump());
+    l.name = name.get<std::string>();
+    const json& type = r.Field(e, l.name, "type");
+    if (!type.is_string()) r.Fail(l.name, "a string 'type'", type.dump());
+    try {
+      l.kind = ParseLayerKind(type.get<std::string>());
+    } catch (const InvalidArgument&) {
+      r.Fail(l.name, "a layer type of " + KindList(), "'" + type.get<std::string>() + "'");
+    }
+    const json& in = r.Field(e, l.name, "inputs");
+    if (!in.is_array() || !std::all_of(in.begin(), in.end(), [](const json& v) { return v.is_string(); })) {
+      r.Fail(l.name, "'inputs' as a list of names", in.dump());
+    }
+    l.inputs = in.get<std::vector<std::string>>();
+    std::vector<std::vector<int>> in_shapes;
+    for (const auto& n : l.inputs) {
+      if (!shapes.count(n))
+        r.Fail(l.name, "an input named by a graph input or an earlier layer", "'" + n + "'");
+      in_shapes.push_back(shapes[n]);
+    }
+    if (l.kind == LayerKind::kConv3d || l.kind == LayerKind::kMaxPool3d) {
+      l.kernel = r.Triple(e, l.name, "kernel", {0, 0, 0});
+      if (!e.contains("kernel")) r.Fail(l.name, "field 'kernel'", "none");
+      l.stride = r.Triple(e, l.name, "stride",
+                          l.kind == LayerKind::kMaxPool3d ? l.kernel : std::array<int, 3>{1, 1, 1});
+      l.padding = r.Triple(e, l.name, "padding", {0, 0, 0});
+    }
+    if (l.kind == LayerKind::kConv3d) l.out_channels = r.Int(e, l.name, "out_channels");
+    if (l.kind == LayerKind::kDense) l.out_features = r.Int(e, l.name, "out_features");
+    if (l.kind == LayerKind::kLeakyReLU && e.contains("negative_slope"))
+      l.negative_slope = e["negative_slope"].get<float>();
+    if (l.kind == LayerKind::kDropout && e.contains("p")) l.dropout_p = e["p"].get<float>();
+    if (HasWeights(l.kind)) {
+      // The weight shapes follow from the graph: read them in order, checking each against what is left.
+      if (in_shapes.size() != 1 || (l.kind == LayerKind::kConv3d && in_shapes[0].size() != 4) ||
+          (l.kind == LayerKind::kDense && in_shapes[0].size() != 1)) {
+        r.Fail(l.name, l.kind == LayerKind::kConv3d ? "one C×D×H×W input" : "one flat input",
+               in_shapes.empty() ? "none" : Tensor::ShapeString(in_shapes[0]));
+      }
+      std::vector<int> wshape =
+          l.kind == LayerKind::kConv3d
+              ? std::vector<int>{l.out_channels, in_shapes[0][0], l.kernel[0], l.kernel[1], l.kernel[2]}
+              : std::vector<int>{l.out_features, in_shapes[0][0]};
+      const bool has_bias = !e.contains("bias") || e["bias"] == true;
+      const std::vector<int> bshape = {wshape[0]};
+      for (const auto& [tensor, shape, what] :
+           {std::tuple{&l.weight, wshape, "weight"}, std::tuple{&l.bias, bshape, "bias"}}) {
+        if (std::string(what) == "bias" && !has_bias) continue;
+        if (std::any_of(shape.begin(), shape.end(), [](int d) { return d < 1; })) {
+          r.Fail(l.name, std::string("a ") + what + " of positive dimensions", Tensor::ShapeString(shape));
+        }
+        Tensor t(shape);
+        const std::size_t need = t.size() * sizeof(float);
+        if (bytes.size() - at < need) {
+          r.Fail(l.name,
+                 std::string(what) + " " + Tensor::ShapeString(shape) + " = " + std::to_string(t.size()) +
+                     " floats",
+                 std::to_string((bytes.size() - at) / sizeof(float)) + " (the file ends)");
+        }
+        std::memcpy(t.data(), bytes.data() + at, need);
+        at += need;
+        *tensor = std::move(t);
+      }
+    }
+    try {
+      l.output_shape = detail::OutputShape(l, in_shapes, source);
+    } catch (const ModelError&) {
+      throw;
+    }
+    shapes[l.name] = l.output_shape;
+    layers.push_back(std::move(l));
+  }
+  if (at != bytes.size()) {
+    r.Fail("(file)", std::to_string(at - 16 - header_length) + " bytes of weights",
+           std::to_string(bytes.size() - 16 - header_length) + " (" + std::to_string(bytes.size() - at) +
+               " trailing bytes)");
+  }
+  const json& out = r.Field(h, "(header)", "output");
+  if (!out.is_string()) r.Fail("(header)", "a string 'output'", out.dump());
+  const std::string provenance = h.contains("provenance") ? h["provenance"].dump() : "{}";
+  return Build(std::move(inputs), std::move(layers), out.get<std::string>(), provenance, source);
+}
+
+Network Network::Load(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw IoError(path, "no such file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path, "cannot open for reading");
+  std::stringstream s;
+  s << in.rdbuf();
+  return FromBytes(s.str(), path.string());
+}
+
+std::string Network::ToBytes() const {
+  json h;
+  h["format"] = kFormat;
+  h["inputs"] = json::array();
+  for (const InputSpec& in : inputs_) {
+    json e;
+    e["name"] = in.name;
+    e["shape"] = in.shape;
+    if (!in.mean.empty()) e["mean"] = in.mean;
+    if (!in.std.empty()) e["std"] = in.std;
+    h["inputs"].push_back(e);
+  }
+  h["layers"] = json::array();
+  std::string weights;
+  for (const Layer& l : layers_) {
+    json e;
+    e["name"] = l.name;
+    e["type"] = std::string(ToString(l.kind));
+    e["inputs"] = l.inputs;
+    if (l.kind == LayerKind::kConv3d || l.kind == LayerKind::kMaxPool3d) {
+      e["kernel"] = l.kernel;
+      e["stride"] = l.stride;
+      e["padding"] = l.padding;
+    }
+    if (l.kind == LayerKind::kConv3d) e["out_channels"] = l.out_channels;
+    if (l.kind == LayerKind::kDense) e["out_features"] = l.out_features;
+    if (l.kind == LayerKind::kLeakyReLU) e["negative_slope"] = l.negative_slope;
+    if (l.kind == LayerKind::kDropout) e["p"] = l.dropout_p;
+    if (HasWeights(l.kind)) {
+      e["bias"] = l.bias.size() > 0;
+      weights.append(reinterpret_cast<const char*>(l.weight.data()), l.weight.size() * sizeof(float));
+      if (l.bias.size())
+        weights.append(reinterpret_cast<const char*>(l.bias.data()), l.bias.size() * sizeof(float));
+    }
+    h["layers"].push_back(e);
+  }
+  h["output"] = output_;
+  h["provenance"] = json::parse(provenance_json_.empty() ? "{}" : provenance_json_);
+  const std::string header = h.dump();
+  std::string out(kMagic, 4);
+  const std::uint32_t version = kVersion;
+  const std::uint64_t length = header.size();
+  out.append(reinterpret_cast<const char*>(&version), 4);
+  out.append(reinterpret_cast<const char*>(&length), 8);
+  out += header;
+  out += weights;
+  return out;
+}
+
+void Network::Save(const std::filesystem::path& path) const {
+  const std::string bytes = ToBytes();
+  io::WriteFileAtomically(path, [&](const std::filesystem::path& tmp) {
+    std::ofstream o(tmp, std::ios::binary);
+    if (!o) throw IoError(path, "cannot open for writing");
+    o.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    o.close();
+    if (!o) throw IoError(path, "write failed");
+  });
+}
+
+}  // namespace vhgrasp::nn
