@@ -17,6 +17,9 @@ struct GemmKernel {
                int cols) = nullptr;
   /// Σ x[i]·y[i], i < n (dense layers).
   float (*dot)(const float* x, const float* y, int n) = nullptr;
+  /// Fills a k × nr convolution panel from runs (see gemm_kernel.inc), zeroing columns cols..nr−1.
+  void (*pack_runs)(int k, const float* src, const long* kernel_offset, const long* runs, int run_values,
+                    float* panel, int nr, int cols) = nullptr;
 };
 
 const GemmKernel& PortableKernel();

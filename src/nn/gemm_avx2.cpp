@@ -18,7 +18,8 @@ using K = Micro;
 }  // namespace avx2
 
 const GemmKernel& Avx2Kernel() {
-  static const GemmKernel kernel{"avx2+fma", 6, avx2::K::kNr, &avx2::K::Tile, &avx2::K::Dot};
+  static const GemmKernel kernel{"avx2+fma",        6, avx2::K::kNr, &avx2::K::Tile, &avx2::K::Dot,
+                                 &avx2::K::PackRuns};
   return kernel;
 }
 

@@ -18,7 +18,8 @@ using K = Micro;
 }  // namespace avx512
 
 const GemmKernel& Avx512Kernel() {
-  static const GemmKernel kernel{"avx512f", 8, avx512::K::kNr, &avx512::K::Tile, &avx512::K::Dot};
+  static const GemmKernel kernel{"avx512f",           8, avx512::K::kNr, &avx512::K::Tile, &avx512::K::Dot,
+                                 &avx512::K::PackRuns};
   return kernel;
 }
 

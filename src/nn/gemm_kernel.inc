@@ -44,6 +44,25 @@ struct Micro {
     for (int i = 0; i < rows; ++i) std::memcpy(c + i * ldc, tmp[i], static_cast<std::size_t>(cols) * sizeof(float));
   }
 
+  // Copies the runs of a convolution panel: for each weight index k, runs (first column, length, offset)
+  // triples of src + kernel_offset[k] into row k of the panel, whole vectors at a time. Reads and writes may
+  // pass a run's end by up to VL − 1 floats (the next run, or the next row, overwrites them; tensors keep that
+  // much slack at their end).
+  static void PackRuns(int k, const float* src, const long* kernel_offset, const long* runs, int run_values,
+                       float* panel, int nr, int cols) {
+    for (int kk = 0; kk < k; ++kk) {
+      const float* base = src + kernel_offset[kk];
+      float* dst = panel + static_cast<long>(kk) * nr;
+      for (int r = 0; r < run_values; r += 3) {
+        float* d = dst + runs[r];
+        const float* s = base + runs[r + 2];
+        const long len = runs[r + 1];
+        for (long t = 0; t < len; t += VL) *reinterpret_cast<VU*>(d + t) = *reinterpret_cast<const VU*>(s + t);
+      }
+      for (int j = cols; j < nr; ++j) dst[j] = 0.0F;
+    }
+  }
+
   static float Dot(const float* x, const float* y, int n) {
     V s0{};
     V s1{};

@@ -18,7 +18,8 @@ using K = Micro;
 }  // namespace portable
 
 const GemmKernel& PortableKernel() {
-  static const GemmKernel kernel{"portable", 4, portable::K::kNr, &portable::K::Tile, &portable::K::Dot};
+  static const GemmKernel kernel{
+      "portable", 4, portable::K::kNr, &portable::K::Tile, &portable::K::Dot, &portable::K::PackRuns};
   return kernel;
 }
 

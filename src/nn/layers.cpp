@@ -228,23 +228,74 @@ PackedConv PackConv(const Layer& l, const GemmKernel& kernel) {
 
 namespace {
 
-void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& packed, const GemmKernel& kern,
-              std::vector<ConvScratch>& scratch, int threads) {
+/// The input re-laid so that every (weight index, output row) pair reads a contiguous run: zero-padded on all
+/// sides, and along x split into `stride` phases (x = stride·q + r goes to phase r, index q), so input x
+/// stride·ox + kx is phase kx % stride at q = ox + kx / stride — consecutive in ox.
+struct Relaid {
+  const float* data = nullptr;
+  int D = 0, H = 0, phases = 1, Q = 0;  ///< per channel: D × H × phases × Q
+  long sample = 0;                      ///< floats per sample
+};
+
+Relaid Relay(const Layer& l, const Tensor& x, Tensor& buffer) {
   const int n = x.dim(0), C = x.dim(1), D = x.dim(2), H = x.dim(3), W = x.dim(4);
+  Relaid r;
+  r.D = D + 2 * l.padding[0];
+  r.H = H + 2 * l.padding[1];
+  const int Wp = W + 2 * l.padding[2];
+  r.phases = l.stride[2];
+  r.Q = (Wp + r.phases - 1) / r.phases;
+  r.sample = static_cast<long>(C) * r.D * r.H * r.phases * r.Q;
+  if (l.padding == std::array<int, 3>{0, 0, 0} && r.phases == 1) {
+    r.data = x.data();
+    return r;
+  }
+  buffer.Resize({n, static_cast<int>(r.sample)});
+  std::fill(buffer.data(), buffer.data() + buffer.size(), 0.0F);
+  // Where each input x lands in its re-laid row (no division in the copy loop).
+  std::vector<int> to(static_cast<std::size_t>(W));
+  for (int xx = 0; xx < W; ++xx) {
+    const int xp = xx + l.padding[2];
+    to[static_cast<std::size_t>(xx)] = (xp % r.phases) * r.Q + xp / r.phases;
+  }
+  for (int b = 0; b < n; ++b) {
+    for (int c = 0; c < C; ++c) {
+      for (int z = 0; z < D; ++z) {
+        for (int y = 0; y < H; ++y) {
+          const float* src = x.data() + (((static_cast<long>(b) * C + c) * D + z) * H + y) * W;
+          float* row =
+              buffer.data() + b * r.sample +
+              ((static_cast<long>(c) * r.D + z + l.padding[0]) * r.H + y + l.padding[1]) * r.phases * r.Q;
+          for (int xx = 0; xx < W; ++xx) row[to[static_cast<std::size_t>(xx)]] = src[xx];
+        }
+      }
+    }
+  }
+  r.data = buffer.data();
+  return r;
+}
+
+void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& packed, const GemmKernel& kern,
+              std::vector<ConvScratch>& scratch, Tensor& relay_buffer, int threads) {
+  const int n = x.dim(0), C = x.dim(1);
   const int OC = out.dim(1), OD = out.dim(2), OH = out.dim(3), OW = out.dim(4);
   const long P = static_cast<long>(OD) * OH * OW;
   const int K = packed.k;
   const int nr = kern.nr;
   const long panels = (P + nr - 1) / nr;
-  const bool padded = l.padding[0] > 0 || l.padding[1] > 0 || l.padding[2] > 0;
   const int kD = l.kernel[0], kH = l.kernel[1], kW = l.kernel[2];
-  // Offsets of each weight index k inside a window (unpadded case).
+  const Relaid in = Relay(l, x, relay_buffer);
+  const long row_stride = static_cast<long>(in.phases) * in.Q;  // one y step in the re-laid input
+  // Offset of each weight index's run start, relative to its output row's first input.
   std::vector<long> kernel_offset(static_cast<std::size_t>(K));
   for (int ci = 0, k = 0; ci < C; ++ci) {
     for (int kz = 0; kz < kD; ++kz) {
       for (int ky = 0; ky < kH; ++ky) {
-        for (int kx = 0; kx < kW; ++kx)
-          kernel_offset[static_cast<std::size_t>(k++)] = ((static_cast<long>(ci) * D + kz) * H + ky) * W + kx;
+        for (int kx = 0; kx < kW; ++kx) {
+          kernel_offset[static_cast<std::size_t>(k++)] =
+              ((static_cast<long>(ci) * in.D + kz) * in.H + ky) * row_stride +
+              static_cast<long>(kx % in.phases) * in.Q + kx / in.phases;
+        }
       }
     }
   }
@@ -254,56 +305,27 @@ void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& pa
   vhgrasp::detail::ParallelFor(n * panels, workers, [&](int worker, long long task) {
     ConvScratch& s = scratch[static_cast<std::size_t>(worker)];
     s.panel.Resize({K, nr});
-    s.column_offset.resize(static_cast<std::size_t>(nr));
-    s.corner.resize(static_cast<std::size_t>(3 * nr));
     const int b = static_cast<int>(task / panels);
     const long p0 = (task % panels) * nr;
     const int cols = static_cast<int>(std::min<long>(nr, P - p0));
-    const float* in = x.data() + static_cast<std::size_t>(b) * C * D * H * W;
-    for (int j = 0; j < cols; ++j) {
+    // The panel's columns as runs along output rows: (first column, length, input offset of the run).
+    s.column_offset.clear();
+    for (int j = 0; j < cols;) {
       const long p = p0 + j;
       const int oz = static_cast<int>(p / (static_cast<long>(OH) * OW));
       const int oy = static_cast<int>((p / OW) % OH);
       const int ox = static_cast<int>(p % OW);
-      const int z = oz * l.stride[0] - l.padding[0], y = oy * l.stride[1] - l.padding[1],
-                xx = ox * l.stride[2] - l.padding[2];
-      s.corner[static_cast<std::size_t>(3 * j)] = z;
-      s.corner[static_cast<std::size_t>(3 * j + 1)] = y;
-      s.corner[static_cast<std::size_t>(3 * j + 2)] = xx;
-      s.column_offset[static_cast<std::size_t>(j)] = (static_cast<long>(z) * H + y) * W + xx;
+      const int len = std::min(cols - j, OW - ox);
+      s.column_offset.push_back(j);
+      s.column_offset.push_back(len);
+      s.column_offset.push_back(
+          (static_cast<long>(oz) * l.stride[0] * in.H + static_cast<long>(oy) * l.stride[1]) * row_stride +
+          ox);
+      j += len;
     }
     float* panel = s.panel.data();
-    if (!padded) {
-      for (int k = 0; k < K; ++k) {
-        const float* src = in + kernel_offset[static_cast<std::size_t>(k)];
-        float* dst = panel + static_cast<std::size_t>(k) * nr;
-        for (int j = 0; j < cols; ++j) dst[j] = src[s.column_offset[static_cast<std::size_t>(j)]];
-        for (int j = cols; j < nr; ++j) dst[j] = 0.0F;
-      }
-    } else {
-      int k = 0;
-      for (int ci = 0; ci < C; ++ci) {
-        for (int kz = 0; kz < kD; ++kz) {
-          for (int ky = 0; ky < kH; ++ky) {
-            for (int kx = 0; kx < kW; ++kx, ++k) {
-              float* dst = panel + static_cast<std::size_t>(k) * nr;
-              for (int j = 0; j < nr; ++j) {
-                float v = 0.0F;
-                if (j < cols) {
-                  const int z = s.corner[static_cast<std::size_t>(3 * j)] + kz;
-                  const int y = s.corner[static_cast<std::size_t>(3 * j + 1)] + ky;
-                  const int xx = s.corner[static_cast<std::size_t>(3 * j + 2)] + kx;
-                  if (z >= 0 && y >= 0 && xx >= 0 && z < D && y < H && xx < W) {
-                    v = in[((static_cast<long>(ci) * D + z) * H + y) * W + xx];
-                  }
-                }
-                dst[j] = v;
-              }
-            }
-          }
-        }
-      }
-    }
+    kern.pack_runs(K, in.data + b * in.sample, kernel_offset.data(), s.column_offset.data(),
+                   static_cast<int>(s.column_offset.size()), panel, nr, cols);
     float* o = out.data() + static_cast<std::size_t>(b) * OC * P + p0;
     for (int m0 = 0; m0 < OC; m0 += kern.mr) {
       kern.tile(K, packed.a.data() + static_cast<std::size_t>(m0) * K, panel, bias ? bias + m0 : nullptr,
@@ -342,7 +364,7 @@ void PoolFast(const Layer& l, const Tensor& x, Tensor& out, int threads) {
 }  // namespace
 
 void RunFast(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& out, const PackedConv* packed,
-             const GemmKernel& kernel, std::vector<ConvScratch>& scratch, int threads) {
+             const GemmKernel& kernel, std::vector<ConvScratch>& scratch, Tensor& relay, int threads) {
   const Tensor& x = *inputs[0];
   const int n = x.dim(0);
   std::vector<int> full = l.output_shape;
@@ -359,7 +381,7 @@ void RunFast(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& o
   switch (l.kind) {
     case LayerKind::kConv3d: {
       if (packed == nullptr) throw InvalidArgument("RunFast: conv3d needs packed weights");
-      ConvFast(l, x, out, *packed, kernel, scratch, threads);
+      ConvFast(l, x, out, *packed, kernel, scratch, relay, threads);
       return;
     }
     case LayerKind::kMaxPool3d:

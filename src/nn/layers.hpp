@@ -20,8 +20,7 @@ PackedConv PackConv(const Layer& layer, const GemmKernel& kernel);
 /// Scratch of one worker: a packed input panel and its gather offsets.
 struct ConvScratch {
   Tensor panel;                     ///< k × nr, 64-byte aligned
-  std::vector<long> column_offset;  ///< per panel column: input offset of its window's corner
-  std::vector<int> corner;          ///< per panel column: (z, y, x) of the window's corner (may be < 0)
+  std::vector<long> column_offset;  ///< the panel's runs: (first column, length, input offset) triples
 };
 
 /// Output shape (per sample) of a layer for its input shapes; throws ModelError naming the layer.
@@ -29,9 +28,10 @@ std::vector<int> OutputShape(const Layer& layer, const std::vector<std::vector<i
                              const std::string& source);
 
 void RunReference(const Layer& layer, const std::vector<const Tensor*>& inputs, Tensor& output);
-/// Fast kernels; packed is needed for conv3d. scratch holds one ConvScratch per worker (resized here).
+/// Fast kernels; packed is needed for conv3d. scratch holds one ConvScratch per worker (resized here); relay
+/// holds a padded, phase-split copy of a convolution's input when it has padding or an x stride > 1.
 void RunFast(const Layer& layer, const std::vector<const Tensor*>& inputs, Tensor& output,
              const PackedConv* packed, const GemmKernel& kernel, std::vector<ConvScratch>& scratch,
-             int threads);
+             Tensor& relay, int threads);
 
 }  // namespace vhgrasp::nn::detail

@@ -73,6 +73,7 @@ struct Workspace::Buffers {
   std::vector<Tensor> activations;
   std::vector<Tensor> normalized;
   std::vector<detail::ConvScratch> scratch;
+  Tensor relay;
 };
 
 Workspace::Workspace() : buffers_(std::make_unique<Buffers>()) {}
@@ -85,6 +86,7 @@ std::size_t Workspace::allocated_bytes() const {
   for (const auto& t : buffers_->activations) n += t.capacity();
   for (const auto& t : buffers_->normalized) n += t.capacity();
   for (const auto& s : buffers_->scratch) n += s.panel.capacity();
+  n += buffers_->relay.capacity();
   return n * sizeof(float);
 }
 
@@ -241,7 +243,7 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
     } else {
       const auto& pc = packed_->conv[li];
       detail::RunFast(l, args, buf.activations[li], pc ? &*pc : nullptr, *packed_->kernel, buf.scratch,
-                      options.threads);
+                      buf.relay, options.threads);
     }
   }
   output = buf.activations[static_cast<std::size_t>(output_index_)];
@@ -264,7 +266,8 @@ void RunLayer(const Layer& layer, const std::vector<const Tensor*>& inputs, Tens
   std::optional<detail::PackedConv> packed;
   if (layer.kind == LayerKind::kConv3d) packed = detail::PackConv(layer, kernel);
   std::vector<detail::ConvScratch> scratch;
-  detail::RunFast(layer, inputs, output, packed ? &*packed : nullptr, kernel, scratch, 1);
+  Tensor relay;
+  detail::RunFast(layer, inputs, output, packed ? &*packed : nullptr, kernel, scratch, relay, 1);
 }
 
 // ---------------------------------------------------------------- the .vgnn file

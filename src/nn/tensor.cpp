@@ -39,12 +39,13 @@ Tensor& Tensor::operator=(const Tensor& other) {
 void Tensor::Resize(const std::vector<int>& shape) {
   const std::size_t n = Count(shape);
   if (n > capacity_) {
-    // 64-byte alignment (a cache line, one AVX-512 vector), padded to a whole number of lines.
-    const std::size_t bytes = ((n * sizeof(float) + 63) / 64) * 64;
+    // 64-byte alignment (a cache line, one AVX-512 vector), padded to a whole number of lines, plus one line
+    // of slack: vector kernels may read or write up to 15 floats past the end.
+    const std::size_t bytes = ((n * sizeof(float) + 63) / 64) * 64 + 64;
     auto* p = static_cast<float*>(std::aligned_alloc(64, bytes));
     if (p == nullptr) throw std::bad_alloc();
     data_.reset(p);
-    capacity_ = bytes / sizeof(float);
+    capacity_ = bytes / sizeof(float) - 16;
   }
   shape_ = shape;
   size_ = n;

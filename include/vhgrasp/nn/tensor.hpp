@@ -10,7 +10,8 @@
 namespace vhgrasp::nn {
 
 /// Row-major float32 storage with a shape; the last dimension is contiguous. Resize keeps the allocation when
-/// the new size fits, so buffers reused across calls stop allocating after the first.
+/// the new size fits, so buffers reused across calls stop allocating after the first. Every allocation has 16
+/// floats of slack after its capacity, which vector kernels may touch.
 class Tensor {
  public:
   Tensor() = default;
