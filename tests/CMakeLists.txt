@@ -27,6 +27,14 @@ target_compile_definitions(vhgrasp_tests PRIVATE
   VHGRASP_SHARED_DATA_DIR="${VHGRASP_SHARED_DATA}")
 gtest_discover_tests(vhgrasp_tests DISCOVERY_TIMEOUT 60)
 
+# Parity of the engine with PyTorch (Debian's python3-torch through /usr/bin/python3; skipped without it).
+add_executable(vhgrasp_nn_eval nn/nn_eval.cpp)
+target_link_libraries(vhgrasp_nn_eval PRIVATE vhgrasp::vhgrasp)
+add_test(NAME nn.torch_parity COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/nn/torch_parity.py
+                                      $<TARGET_FILE:vhgrasp_nn_eval>)
+set_tests_properties(nn.torch_parity PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+                     ENVIRONMENT "OMP_NUM_THREADS=1")
+
 add_subdirectory(packaging)
 if(VHGRASP_BUILD_BENCHMARKS)
   add_subdirectory(bench)

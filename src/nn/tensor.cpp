@@ -10,6 +10,7 @@ namespace vhgrasp::nn {
 namespace {
 
 std::size_t Count(const std::vector<int>& shape) {
+  if (shape.empty()) return 0;  // an empty shape is an empty tensor (there are no scalars)
   std::size_t n = 1;
   for (int d : shape) {
     if (d < 0) throw InvalidArgument("Tensor: negative dimension in shape " + Tensor::ShapeString(shape));
@@ -56,7 +57,7 @@ std::string Tensor::ShapeString() const { return ShapeString(shape_); }
 std::string Tensor::ShapeString(const std::vector<int>& shape) {
   std::string s;
   for (std::size_t i = 0; i < shape.size(); ++i) s += (i ? "×" : "") + std::to_string(shape[i]);
-  return s.empty() ? "scalar" : s;
+  return s.empty() ? "empty" : s;
 }
 
 }  // namespace vhgrasp::nn

@@ -180,3 +180,136 @@ TEST(Nn, DesignNetworkRunsFastAsTheReferenceWhateverTheThreads) {
 
 }  // namespace
 }  // namespace vhgrasp::nn
+
+namespace vhgrasp::nn {
+namespace {
+
+/// A small valid model: conv → relu → flatten → dense → sigmoid on a 1×4×4×4 input.
+Network Small() {
+  Rng rng(9);
+  std::vector<Layer> l;
+  l.push_back(testing::Conv("conv", "x", 1, 3, 2, 1, rng));
+  l.push_back(testing::Simple("relu", LayerKind::kReLU, {"conv"}));
+  l.push_back(testing::Simple("flat", LayerKind::kFlatten, {"relu"}));
+  l.push_back(testing::Dense("fc", "flat", 81, 2, rng));
+  l.push_back(testing::Simple("out", LayerKind::kSigmoid, {"fc"}));
+  std::vector<InputSpec> in(1);
+  in[0].name = "x";
+  in[0].shape = {1, 4, 4, 4};
+  in[0].mean = {0.5F};
+  in[0].std = {2.0F};
+  return Network::Build(std::move(in), std::move(l), "out", R"({"data": "test"})");
+}
+
+std::string Header(const std::string& bytes) {
+  std::uint64_t length = 0;
+  std::memcpy(&length, bytes.data() + 8, 8);
+  return bytes.substr(16, length);
+}
+
+/// The bytes of a model whose header is replaced.
+std::string WithHeader(const std::string& bytes, const std::string& header) {
+  std::uint64_t old = 0;
+  std::memcpy(&old, bytes.data() + 8, 8);
+  std::string out = bytes.substr(0, 8);
+  const std::uint64_t length = header.size();
+  out.append(reinterpret_cast<const char*>(&length), 8);
+  return out + header + bytes.substr(16 + old);
+}
+
+std::string Replace(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return s.replace(at, from.size(), to);
+}
+
+TEST(Vgnn, RoundTripsAModelAndItsOutputs) {
+  const Network net = Small();
+  testing::TempDir dir;
+  net.Save(dir / "small.vgnn");
+  const Network back = Network::Load(dir / "small.vgnn");
+  EXPECT_EQ(back.ToBytes(), net.ToBytes());
+  EXPECT_EQ(back.provenance_json(), R"({"data":"test"})");
+  ASSERT_EQ(back.inputs().size(), 1U);
+  EXPECT_EQ(back.inputs()[0].mean, std::vector<float>{0.5F});
+  Rng rng(1);
+  const Tensor x = RandomTensor({4, 1, 4, 4, 4}, rng);
+  Workspace ws;
+  Tensor a;
+  Tensor b;
+  net.Run({&x}, a, ws);
+  back.Run({&x}, b, ws);
+  EXPECT_EQ(RelativeError(a, b), 0.0);
+  // Normalization is applied: the same as running the un-normalized graph on (x − 0.5) / 2.
+  Tensor shifted = x;
+  for (std::size_t i = 0; i < shifted.size(); ++i) shifted[i] = (x[i] - 0.5F) / 2.0F;
+  std::vector<Layer> layers = net.layers();
+  std::vector<InputSpec> plain = net.inputs();
+  plain[0].mean.clear();
+  plain[0].std.clear();
+  const Network raw = Network::Build(plain, layers, "out");
+  Tensor c;
+  raw.Run({&shifted}, c, ws);
+  EXPECT_LE(RelativeError(a, c), 1e-6);
+}
+
+TEST(Vgnn, EveryMismatchIsAModelErrorNamingTheLayer) {
+  const std::string good = Small().ToBytes();
+  const std::string header = Header(good);
+  const auto expect = [](const std::string& bytes, std::initializer_list<std::string> fragments) {
+    ExpectThrowWith<ModelError>([&] { Network::FromBytes(bytes, "m.vgnn"); }, fragments);
+  };
+  expect("VGN", {"m.vgnn: layer '(file)'", "at least 16 bytes", "3 bytes"});
+  expect("XGNN" + good.substr(4), {"magic \"VGNN\"", "found \"XGNN\""});
+  std::string v2 = good;
+  v2[4] = 2;
+  expect(v2, {"expected version 1, found version 2"});
+  expect(good.substr(0, 40), {"layer '(header)'", "the file is truncated"});
+  expect(WithHeader(good, "{not json"), {"layer '(header)'", "a JSON header"});
+  expect(WithHeader(good, Replace(header, R"("type":"relu")", R"("type":"swish")")),
+         {"layer 'relu'", "a layer type of conv3d", "found 'swish'"});
+  expect(WithHeader(good, Replace(header, R"("inputs":["conv"])", R"("inputs":["nope"])")),
+         {"layer 'relu'", "found 'nope'"});
+  expect(WithHeader(good, Replace(header, R"("out_features":2)", R"("out_features":3)")),
+         {"layer 'fc'", "expected weight 3×81 = 243 floats, found 164 (the file ends)"});
+  expect(WithHeader(good, Replace(header, R"("out_channels":3)", R"("out_channels":4)")),
+         {"layer 'fc'", "expected weight 2×108 = 216 floats, found 155 (the file ends)"});
+  expect(good.substr(0, good.size() - 12), {"layer 'fc'", "expected weight 2×81 = 162 floats, found 161"});
+  expect(good.substr(0, good.size() - 4),
+         {"layer 'fc'", "expected bias 2 = 2 floats, found 1 (the file ends)"});
+  expect(good + "junk", {"layer '(file)'", "(4 trailing bytes)"});
+  expect(WithHeader(good, Replace(header, R"("kernel":[2,2,2])", R"("kernel":[5,5,5])")),
+         {"layer 'conv'", "expected weight 3×1×5×5×5 = 375 floats, found 191"});
+  std::string nan = good;
+  const float bad = std::nanf("");
+  std::memcpy(nan.data() + 16 + header.size() + 4 * 5, &bad, 4);
+  expect(nan, {"layer 'conv'", "expected finite weights, found weight[5] = nan"});
+  std::string inf = good;
+  const float huge = std::numeric_limits<float>::infinity();
+  std::memcpy(inf.data() + inf.size() - 4, &huge, 4);
+  expect(inf, {"layer 'fc'", "bias[1] = inf"});
+  ExpectThrowWith<IoError>([] { Network::Load("/no/such/model.vgnn"); }, {"no such file"});
+}
+
+TEST(Vgnn, GraphErrorsNameTheLayer) {
+  Rng rng(3);
+  std::vector<InputSpec> in(1);
+  in[0].name = "x";
+  in[0].shape = {1, 3, 3, 3};
+  std::vector<Layer> big = {testing::Conv("c", "x", 1, 2, 5, 1, rng)};
+  ExpectThrowWith<ModelError>([&] { Network::Build(in, big, "c"); },
+                              {"layer 'c'", "a kernel that fits its input", "kernel 5 over 3 cells"});
+  std::vector<Layer> dense = {testing::Dense("d", "x", 27, 2, rng)};
+  ExpectThrowWith<ModelError>([&] { Network::Build(in, dense, "d"); }, {"layer 'd'", "a flat input"});
+  std::vector<Layer> ok = {testing::Simple("r", LayerKind::kReLU, {"x"})};
+  ExpectThrowWith<ModelError>([&] { Network::Build(in, ok, "zzz"); }, {"an output naming a layer", "'zzz'"});
+  const Network net = Network::Build(in, ok, "r");
+  Tensor wrong({2, 1, 3, 3, 4});
+  Tensor out;
+  Workspace ws;
+  ExpectThrowWith<InvalidArgument>([&] { net.Run({&wrong}, out, ws); },
+                                   {"input 'x' must be N×1×3×3×3", "found 2×1×3×3×4"});
+}
+
+}  // namespace
+}  // namespace vhgrasp::nn

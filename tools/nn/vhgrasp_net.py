@@ -54,8 +54,9 @@ def _simple(name, kind, sources, **extra):
     return dict({"name": name, "type": kind, "inputs": sources}, **extra)
 
 
-def export_vgnn(model, path, provenance=None):
-    """Writes model as a .vgnn file: magic, version 1, header length, JSON header, float32 weights."""
+def export_vgnn(model, path, provenance=None, output="prob"):
+    """Writes model as a .vgnn file: magic, version 1, header length, JSON header, float32 weights. output names
+    the layer whose value the engine returns (\"prob\", or \"fc_out\" for the logit)."""
     m = model.eval()
     layers = [
         _conv("conv1", "voxels", m.conv1), _simple("relu1", "relu", ["conv1"]),
@@ -72,7 +73,7 @@ def export_vgnn(model, path, provenance=None):
     ]
     header = {"format": "vhgrasp.vgnn/1",
               "inputs": [{"name": "voxels", "shape": list(VOXEL_SHAPE)}, {"name": "pose", "shape": [POSE_FEATURES]}],
-              "layers": layers, "output": "prob", "provenance": provenance or {}}
+              "layers": layers, "output": output, "provenance": provenance or {}}
     weights = bytearray()
     for module in (m.conv1, m.conv2, m.fc_voxels, m.fc_pose1, m.fc_pose2, m.fc_joint, m.fc_out):
         for tensor in (module.weight, module.bias):

@@ -15,7 +15,8 @@ namespace vhgrasp::nn {
 class Tensor {
  public:
   Tensor() = default;
-  /// A zero-filled tensor. Throws InvalidArgument for a negative dimension.
+  /// A zero-filled tensor; an empty shape gives an empty tensor. Throws InvalidArgument for a negative
+  /// dimension.
   explicit Tensor(std::vector<int> shape);
   Tensor(const Tensor& other);
   Tensor& operator=(const Tensor& other);
