@@ -28,8 +28,10 @@ std::vector<int> SampleShape(const Tensor& t) {
 
 }  // namespace
 
-std::vector<int> OutputShape(const Layer& l, const std::vector<std::vector<int>>& in,
-                             const std::string& source) {
+namespace {
+
+std::vector<int> OutputShapeUnchecked(const Layer& l, const std::vector<std::vector<int>>& in,
+                                      const std::string& source) {
   const auto fail = [&](const std::string& expected, const std::string& found) {
     throw ModelError(source, l.name, expected, found);
   };
@@ -43,8 +45,9 @@ std::vector<int> OutputShape(const Layer& l, const std::vector<std::vector<int>>
       const auto& s = in[0];
       if (s.size() != 4) fail("an input of C×D×H×W", Shape(s));
       for (int a = 0; a < 3; ++a) {
-        if (l.kernel[a] < 1 || l.stride[a] < 1 || l.padding[a] < 0) {
-          fail("kernel and stride >= 1, padding >= 0", "kernel " + std::to_string(l.kernel[a]) + ", stride " +
+        if (l.kernel[a] < 1 || l.stride[a] < 1 || l.padding[a] < 0 || l.kernel[a] > 4096 || l.stride[a] > 4096 ||
+            l.padding[a] > 4096) {
+          fail("kernel and stride in [1, 4096], padding in [0, 4096]", "kernel " + std::to_string(l.kernel[a]) + ", stride " +
                                                            std::to_string(l.stride[a]) + ", padding " +
                                                            std::to_string(l.padding[a]));
         }
@@ -93,6 +96,7 @@ std::vector<int> OutputShape(const Layer& l, const std::vector<std::vector<int>>
         if (in[i].size() != out.size() || !std::equal(in[i].begin() + 1, in[i].end(), out.begin() + 1)) {
           fail("inputs equal in every dimension but the first", Shape(in[0]) + " and " + Shape(in[i]));
         }
+        if (static_cast<long long>(out[0]) + in[i][0] > (1LL << 30)) fail("at most 2^30 concatenated channels", "more");
         out[0] += in[i][0];
       }
       return out;
@@ -100,6 +104,34 @@ std::vector<int> OutputShape(const Layer& l, const std::vector<std::vector<int>>
   }
   fail("a known layer", "kind " + std::to_string(static_cast<int>(l.kind)));
   return {};
+}
+
+}  // namespace
+
+long long Elements(const std::vector<int>& shape) {
+  constexpr long long kLimit = 1LL << 30;
+  long long n = 1;
+  for (int d : shape) {
+    if (d < 1 || n > kLimit / d) return -1;
+    n *= d;
+  }
+  return n;
+}
+
+std::vector<int> OutputShape(const Layer& l, const std::vector<std::vector<int>>& in,
+                             const std::string& source) {
+  for (const auto& shape : in) {
+    if (Elements(shape) < 0) {
+      throw ModelError(source, l.name, "inputs of at most 2^30 elements per sample",
+                       Tensor::ShapeString(shape));
+    }
+  }
+  const std::vector<int> out = OutputShapeUnchecked(l, in, source);
+  if (Elements(out) < 0) {
+    throw ModelError(source, l.name, "an output of at most 2^30 elements per sample",
+                     Tensor::ShapeString(out));
+  }
+  return out;
 }
 
 // ---------------------------------------------------------------- reference: plain loops, double sums

@@ -23,6 +23,10 @@ struct ConvScratch {
   std::vector<long> column_offset;  ///< the panel's runs: (first column, length, input offset) triples
 };
 
+/// The number of elements of a shape, or −1 when it exceeds 2³⁰ (the engine's limit per sample) or a
+/// dimension is not positive.
+long long Elements(const std::vector<int>& shape);
+
 /// Output shape (per sample) of a layer for its input shapes; throws ModelError naming the layer.
 std::vector<int> OutputShape(const Layer& layer, const std::vector<std::vector<int>>& input_shapes,
                              const std::string& source);

@@ -107,8 +107,9 @@ Network Network::Build(std::vector<InputSpec> inputs, std::vector<Layer> layers,
       throw ModelError(source, in.name, "a unique, non-empty input name",
                        in.name.empty() ? "an empty name" : "a duplicate");
     }
-    if (in.shape.empty() || std::any_of(in.shape.begin(), in.shape.end(), [](int d) { return d < 1; })) {
-      throw ModelError(source, in.name, "a shape of positive dimensions", Tensor::ShapeString(in.shape));
+    if (in.shape.empty() || detail::Elements(in.shape) < 0) {
+      throw ModelError(source, in.name, "a shape of positive dimensions, at most 2^30 elements",
+                       Tensor::ShapeString(in.shape));
     }
     for (const auto* v : {&in.mean, &in.std}) {
       if (!v->empty() && static_cast<int>(v->size()) != in.shape[0]) {
@@ -325,6 +326,8 @@ std::uint64_t ReadU64(std::string_view b, std::size_t at) {
   return v;
 }
 
+Network InterpretHeader(const json& h, std::string_view bytes, std::size_t weights_at, const HeaderReader& r);
+
 }  // namespace
 
 Network Network::FromBytes(std::string_view bytes, const std::string& source) {
@@ -352,9 +355,22 @@ Network Network::FromBytes(std::string_view bytes, const std::string& source) {
   json h;
   try {
     h = json::parse(bytes.substr(16, header_length));
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse errors, and numbers too large to represent
     r.Fail("(header)", "a JSON header", e.what());
   }
+  try {
+    return InterpretHeader(h, bytes, 16 + header_length, r);
+  } catch (const json::exception& e) {  // a value of the wrong JSON type where a check did not look
+    r.Fail("(header)", "values of the documented types", e.what());
+  }
+}
+
+namespace {
+
+Network InterpretHeader(const json& h, std::string_view bytes, std::size_t weights_at,
+                        const HeaderReader& r) {
+  const std::size_t header_length = weights_at - 16;
+  const std::string& source = r.source;
   if (!h.is_object()) r.Fail("(header)", "a JSON object", h.type_name());
   if (h.contains("format") && h["format"] != kFormat)
     r.Fail("(header)", std::string("format \"") + kFormat + "\"", h["format"].dump());
@@ -462,8 +478,10 @@ Network Network::FromBytes(std::string_view bytes, const std::string& source) {
   const json& out = r.Field(h, "(header)", "output");
   if (!out.is_string()) r.Fail("(header)", "a string 'output'", out.dump());
   const std::string provenance = h.contains("provenance") ? h["provenance"].dump() : "{}";
-  return Build(std::move(inputs), std::move(layers), out.get<std::string>(), provenance, source);
+  return Network::Build(std::move(inputs), std::move(layers), out.get<std::string>(), provenance, source);
 }
+
+}  // namespace
 
 Network Network::Load(const std::filesystem::path& path) {
   std::error_code ec;

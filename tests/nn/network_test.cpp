@@ -278,6 +278,11 @@ TEST(Vgnn, EveryMismatchIsAModelErrorNamingTheLayer) {
   expect(good.substr(0, good.size() - 4),
          {"layer 'fc'", "expected bias 2 = 2 floats, found 1 (the file ends)"});
   expect(good + "junk", {"layer '(file)'", "(4 trailing bytes)"});
+  // Found by the fuzzer: a number too large for a double threw nlohmann's out_of_range, not a ModelError.
+  expect(WithHeader(good, Replace(header, R"("out_features":2)", R"("out_features":3e999)")),
+         {"layer '(header)'", "a JSON header", "number overflow"});
+  expect(WithHeader(good, Replace(header, R"("out_features":2)", R"("out_features":"two")")),
+         {"layer 'fc'", "an integer 'out_features'"});
   expect(WithHeader(good, Replace(header, R"("kernel":[2,2,2])", R"("kernel":[5,5,5])")),
          {"layer 'conv'", "expected weight 3×1×5×5×5 = 375 floats, found 191"});
   std::string nan = good;
