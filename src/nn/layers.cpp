@@ -45,11 +45,11 @@ std::vector<int> OutputShapeUnchecked(const Layer& l, const std::vector<std::vec
       const auto& s = in[0];
       if (s.size() != 4) fail("an input of C×D×H×W", Shape(s));
       for (int a = 0; a < 3; ++a) {
-        if (l.kernel[a] < 1 || l.stride[a] < 1 || l.padding[a] < 0 || l.kernel[a] > 4096 || l.stride[a] > 4096 ||
-            l.padding[a] > 4096) {
-          fail("kernel and stride in [1, 4096], padding in [0, 4096]", "kernel " + std::to_string(l.kernel[a]) + ", stride " +
-                                                           std::to_string(l.stride[a]) + ", padding " +
-                                                           std::to_string(l.padding[a]));
+        if (l.kernel[a] < 1 || l.stride[a] < 1 || l.padding[a] < 0 || l.kernel[a] > 4096 ||
+            l.stride[a] > 4096 || l.padding[a] > 4096) {
+          fail("kernel and stride in [1, 4096], padding in [0, 4096]",
+               "kernel " + std::to_string(l.kernel[a]) + ", stride " + std::to_string(l.stride[a]) +
+                   ", padding " + std::to_string(l.padding[a]));
         }
       }
       std::vector<int> out(4);
@@ -96,7 +96,8 @@ std::vector<int> OutputShapeUnchecked(const Layer& l, const std::vector<std::vec
         if (in[i].size() != out.size() || !std::equal(in[i].begin() + 1, in[i].end(), out.begin() + 1)) {
           fail("inputs equal in every dimension but the first", Shape(in[0]) + " and " + Shape(in[i]));
         }
-        if (static_cast<long long>(out[0]) + in[i][0] > (1LL << 30)) fail("at most 2^30 concatenated channels", "more");
+        if (static_cast<long long>(out[0]) + in[i][0] > (1LL << 30))
+          fail("at most 2^30 concatenated channels", "more");
         out[0] += in[i][0];
       }
       return out;
@@ -369,28 +370,31 @@ void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& pa
 void PoolFast(const Layer& l, const Tensor& x, Tensor& out, int threads) {
   const int n = x.dim(0), C = x.dim(1), D = x.dim(2), H = x.dim(3), W = x.dim(4);
   const int OD = out.dim(2), OH = out.dim(3), OW = out.dim(4);
-  vhgrasp::detail::ParallelFor(static_cast<long long>(n) * C, threads, [&](int, long long plane) {
-    const float* in = x.data() + plane * D * H * W;
-    float* o = out.data() + plane * OD * OH * OW;
-    for (int oz = 0; oz < OD; ++oz) {
-      const int z0 = oz * l.stride[0] - l.padding[0];
-      for (int oy = 0; oy < OH; ++oy) {
-        const int y0 = oy * l.stride[1] - l.padding[1];
-        for (int ox = 0; ox < OW; ++ox) {
-          const int x0 = ox * l.stride[2] - l.padding[2];
-          float m = -std::numeric_limits<float>::infinity();
-          for (int z = std::max(z0, 0); z < std::min(z0 + l.kernel[0], D); ++z) {
-            for (int y = std::max(y0, 0); y < std::min(y0 + l.kernel[1], H); ++y) {
-              const float* row = in + (static_cast<long>(z) * H + y) * W;
-              for (int xx = std::max(x0, 0); xx < std::min(x0 + l.kernel[2], W); ++xx)
-                m = std::max(m, row[xx]);
+  // Threads only pay for themselves on large volumes (starting one costs tens of microseconds).
+  const long long elements = static_cast<long long>(n) * C * D * H * W;
+  vhgrasp::detail::ParallelFor(
+      static_cast<long long>(n) * C, elements >= (1 << 21) ? threads : 1, [&](int, long long plane) {
+        const float* in = x.data() + plane * D * H * W;
+        float* o = out.data() + plane * OD * OH * OW;
+        for (int oz = 0; oz < OD; ++oz) {
+          const int z0 = oz * l.stride[0] - l.padding[0];
+          for (int oy = 0; oy < OH; ++oy) {
+            const int y0 = oy * l.stride[1] - l.padding[1];
+            for (int ox = 0; ox < OW; ++ox) {
+              const int x0 = ox * l.stride[2] - l.padding[2];
+              float m = -std::numeric_limits<float>::infinity();
+              for (int z = std::max(z0, 0); z < std::min(z0 + l.kernel[0], D); ++z) {
+                for (int y = std::max(y0, 0); y < std::min(y0 + l.kernel[1], H); ++y) {
+                  const float* row = in + (static_cast<long>(z) * H + y) * W;
+                  for (int xx = std::max(x0, 0); xx < std::min(x0 + l.kernel[2], W); ++xx)
+                    m = std::max(m, row[xx]);
+                }
+              }
+              *o++ = m;
             }
           }
-          *o++ = m;
         }
-      }
-    }
-  });
+      });
 }
 
 }  // namespace
@@ -424,7 +428,8 @@ void RunFast(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& o
       const int O = l.out_features;
       const float* w = l.weight.data();
       // Weight rows outer, samples inner: each 27 KB row is read from memory once per batch.
-      vhgrasp::detail::ParallelFor(O, threads, [&](int, long long oo) {
+      const long long macs = static_cast<long long>(n) * O * F;
+      vhgrasp::detail::ParallelFor(O, macs >= (1 << 22) ? threads : 1, [&](int, long long oo) {
         const int k = static_cast<int>(oo);
         const float b0 = l.bias.size() ? l.bias[static_cast<std::size_t>(k)] : 0.0F;
         for (int b = 0; b < n; ++b) {
