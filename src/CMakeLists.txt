@@ -15,6 +15,7 @@ add_library(vhgrasp SHARED
   io/contacts_io.cpp
   io/grasps_io.cpp
   io/mesh_io.cpp
+  features/voxel_view.cpp
   gpis/gpis.cpp
   gpis/kernel.cpp
   meshing/marching_cubes.cpp

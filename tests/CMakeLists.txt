@@ -10,6 +10,7 @@ add_executable(vhgrasp_tests
   io/mesh_io_test.cpp
   io/contacts_io_test.cpp
   io/grasps_io_test.cpp
+  features/voxel_view_test.cpp
   gpis/gpis_test.cpp
   meshing/meshing_test.cpp
   nn/network_test.cpp

@@ -1,0 +1,224 @@
+#include "vhgrasp/features/voxel_view.hpp"
+
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_types.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/parallel.hpp"
+#include "vhgrasp/core/error.hpp"
+
+namespace vhgrasp::features {
+namespace {
+
+/// A regular grid over a box: node (i, j, k) at origin + spacing·(i, j, k).
+struct Grid {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  double spacing = 0.01;
+  Eigen::Vector3i n = Eigen::Vector3i::Zero();
+  long Index(int i, int j, int k) const { return (static_cast<long>(k) * n.y() + j) * n.x() + i; }
+  long Nodes() const { return static_cast<long>(n.x()) * n.y() * n.z(); }
+  Eigen::Vector3d Node(long index) const {
+    const long i = index % n.x();
+    const long j = (index / n.x()) % n.y();
+    const long k = index / (static_cast<long>(n.x()) * n.y());
+    return origin +
+           spacing * Eigen::Vector3d(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
+  }
+  /// The cell holding p and p's coordinates inside it; false when p lies outside the grid.
+  bool Locate(const Eigen::Vector3d& p, Eigen::Vector3i& cell, Eigen::Vector3d& t) const {
+    const Eigen::Vector3d u = (p - origin) / spacing;
+    for (int a = 0; a < 3; ++a) {
+      if (!(u(a) >= 0.0) || u(a) > n(a) - 1) return false;
+      cell(a) = std::min(static_cast<int>(u(a)), n(a) - 2);
+      t(a) = u(a) - cell(a);
+    }
+    return true;
+  }
+};
+
+Grid MakeGrid(const Eigen::AlignedBox3d& box, double spacing) {
+  Grid g;
+  g.spacing = spacing;
+  g.origin = box.min();
+  for (int a = 0; a < 3; ++a) g.n(a) = std::max(2, static_cast<int>(std::ceil(box.sizes()(a) / spacing)) + 1);
+  return g;
+}
+
+}  // namespace
+
+void VoxelView::Options::Validate() const {
+  const auto positive = [](double v, const char* name) {
+    if (!(v > 0.0) || !std::isfinite(v)) {
+      throw InvalidArgument(std::string("VoxelView::Options::") + name + " = " + FormatValue(v) +
+                            "; must be > 0");
+    }
+  };
+  positive(side_m, "side_m");
+  positive(distance_clamp_m, "distance_clamp_m");
+  positive(field_resolution_m, "field_resolution_m");
+  positive(distance_resolution_m, "distance_resolution_m");
+  if (!(cache_margin_m >= 0.0)) {
+    throw InvalidArgument("VoxelView::Options::cache_margin_m = " + FormatValue(cache_margin_m) +
+                          "; must be >= 0");
+  }
+}
+
+struct VoxelView::Impl {
+  Eigen::Matrix3Xd observed;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud{new pcl::PointCloud<pcl::PointXYZ>};
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  Grid field_grid;
+  std::vector<float> field;  ///< clamped GPIS mean at the field grid's nodes
+  Grid nearest_grid;
+  std::vector<int> nearest;  ///< index of the nearest observed point at each node
+
+  double NearestDistance(const Eigen::Vector3d& p) const {
+    pcl::PointXYZ q(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+    std::vector<int> index(1);
+    std::vector<float> d2(1);
+    tree.nearestKSearch(q, 1, index, d2);
+    return (observed.col(index[0]) - p).norm();
+  }
+};
+
+VoxelView::VoxelView(const gpis::Model& model, const Eigen::Matrix3Xd& observed,
+                     const Eigen::Vector3d& centre, Options options)
+    : model_(model), centre_(centre), options_(options) {
+  options_.Validate();
+  if (observed.cols() == 0) throw InvalidArgument("VoxelView: no observed surface point");
+  if (!observed.allFinite() || !centre.allFinite())
+    throw InvalidArgument("VoxelView: non-finite observed point or centre");
+  auto impl = std::make_unique<Impl>();
+  impl->observed = observed;
+  impl->cloud->resize(static_cast<std::size_t>(observed.cols()));
+  for (Eigen::Index i = 0; i < observed.cols(); ++i) {
+    (*impl->cloud)[static_cast<std::size_t>(i)] =
+        pcl::PointXYZ(static_cast<float>(observed(0, i)), static_cast<float>(observed(1, i)),
+                      static_cast<float>(observed(2, i)));
+  }
+  impl->tree.setInputCloud(impl->cloud);
+  if (options_.fast) {
+    const double margin = options_.cache_margin_m > 0.0 ? options_.cache_margin_m
+                                                        : 0.5 * std::sqrt(3.0) * options_.side_m + 0.05;
+    Eigen::AlignedBox3d box(observed.rowwise().minCoeff(), observed.rowwise().maxCoeff());
+    box.min().array() -= margin;
+    box.max().array() += margin;
+    impl->field_grid = MakeGrid(box, options_.field_resolution_m);
+    Eigen::Matrix3Xd nodes(3, impl->field_grid.Nodes());
+    for (long i = 0; i < impl->field_grid.Nodes(); ++i) nodes.col(i) = impl->field_grid.Node(i);
+    Eigen::VectorXd mean;
+    model.PredictBatch(nodes, &mean, nullptr, nullptr, options_.threads);
+    impl->field.resize(static_cast<std::size_t>(mean.size()));
+    for (Eigen::Index i = 0; i < mean.size(); ++i)
+      impl->field[static_cast<std::size_t>(i)] = static_cast<float>(std::clamp(mean(i), -1.0, 1.0));
+    impl->nearest_grid = MakeGrid(box, options_.distance_resolution_m);
+    impl->nearest.resize(static_cast<std::size_t>(impl->nearest_grid.Nodes()));
+    const Impl& im = *impl;
+    detail::ParallelFor(im.nearest_grid.Nodes(), options_.threads, [&](int, long long i) {
+      const Eigen::Vector3d p = im.nearest_grid.Node(i);
+      pcl::PointXYZ q(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+      std::vector<int> index(1);
+      std::vector<float> d2(1);
+      im.tree.nearestKSearch(q, 1, index, d2);
+      impl->nearest[static_cast<std::size_t>(i)] = index[0];
+    });
+  }
+  impl_ = std::move(impl);
+}
+
+VoxelView::~VoxelView() = default;
+
+Eigen::Vector3d VoxelView::VoxelCentre(const Eigen::Isometry3d& g, int d, int h, int w) const {
+  const double s = options_.side_m / kCells;
+  const double half = 0.5 * (kCells - 1);
+  return g.translation() + (w - half) * s * g.linear().col(0) + (h - half) * s * g.linear().col(1) +
+         (d - half) * s * g.linear().col(2);
+}
+
+std::array<float, VoxelView::kPoseFeatures> VoxelView::PoseFeatures(const Eigen::Isometry3d& g) const {
+  std::array<float, kPoseFeatures> f{};
+  const Eigen::Vector3d t = g.translation() - centre_;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) f[static_cast<std::size_t>(4 * r + c)] = static_cast<float>(g.linear()(r, c));
+    f[static_cast<std::size_t>(4 * r + 3)] = static_cast<float>(t(r));
+  }
+  return f;
+}
+
+void VoxelView::Compute(const std::vector<Eigen::Isometry3d>& grasps, float* voxels, float* pose) const {
+  const Impl& im = *impl_;
+  const double clamp = options_.distance_clamp_m;
+  constexpr int kPerChannel = kCells * kCells * kCells;
+  for (std::size_t g = 0; g < grasps.size(); ++g) {
+    const auto f = PoseFeatures(grasps[g]);
+    std::copy(f.begin(), f.end(), pose + g * kPoseFeatures);
+  }
+  if (!options_.fast) {
+    for (std::size_t g = 0; g < grasps.size(); ++g) {
+      Eigen::Matrix3Xd points(3, kPerChannel);
+      for (int d = 0, i = 0; d < kCells; ++d) {
+        for (int h = 0; h < kCells; ++h) {
+          for (int w = 0; w < kCells; ++w) points.col(i++) = VoxelCentre(grasps[g], d, h, w);
+        }
+      }
+      Eigen::VectorXd mean;
+      model_.PredictBatch(points, &mean, nullptr, nullptr, options_.threads);
+      float* out = voxels + g * kFloatsPerView;
+      detail::ParallelFor(kPerChannel, options_.threads, [&](int, long long i) {
+        out[i] = static_cast<float>(std::clamp(mean(i), -1.0, 1.0));
+        out[kPerChannel + i] = static_cast<float>(std::min(im.NearestDistance(points.col(i)), clamp) / clamp);
+      });
+    }
+    return;
+  }
+  // One task per (grasp, depth slice): fine enough to spread one grasp over the threads.
+  detail::ParallelFor(
+      static_cast<long long>(grasps.size()) * kCells, options_.threads, [&](int, long long task) {
+        const std::size_t g = static_cast<std::size_t>(task / kCells);
+        const int d = static_cast<int>(task % kCells);
+        float* out = voxels + g * kFloatsPerView;
+        Eigen::Vector3i cell;
+        Eigen::Vector3d t;
+        for (int h = 0; h < kCells; ++h) {
+          for (int w = 0; w < kCells; ++w) {
+            const Eigen::Vector3d p = VoxelCentre(grasps[g], d, h, w);
+            const long i = (static_cast<long>(d) * kCells + h) * kCells + w;
+            double mean;
+            if (im.field_grid.Locate(p, cell, t)) {
+              mean = 0.0;
+              for (int c = 0; c < 8; ++c) {
+                const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
+                const double weight =
+                    (dx ? t.x() : 1 - t.x()) * (dy ? t.y() : 1 - t.y()) * (dz ? t.z() : 1 - t.z());
+                mean += weight * im.field[static_cast<std::size_t>(
+                                     im.field_grid.Index(cell.x() + dx, cell.y() + dy, cell.z() + dz))];
+              }
+            } else {
+              mean = std::clamp(model_.Mean(p), -1.0, 1.0);
+            }
+            out[i] = static_cast<float>(mean);
+            double distance;
+            if (im.nearest_grid.Locate(p, cell, t)) {
+              // The nearest observed points of the cell's corners are the candidates; the exact distance to
+              // them.
+              distance = std::numeric_limits<double>::infinity();
+              for (int c = 0; c < 8; ++c) {
+                const int n = im.nearest[static_cast<std::size_t>(im.nearest_grid.Index(
+                    cell.x() + (c & 1), cell.y() + ((c >> 1) & 1), cell.z() + ((c >> 2) & 1)))];
+                distance = std::min(distance, (im.observed.col(n) - p).norm());
+              }
+              // Near the points the nearest one changes within a cell and the corners' candidates can miss
+              // it (98 % within 1 mm on a real scene): there, ask the kd-tree.
+              if (distance < 4.0 * im.nearest_grid.spacing) distance = im.NearestDistance(p);
+            } else {
+              distance = im.NearestDistance(p);
+            }
+            out[kPerChannel + i] = static_cast<float>(std::min(distance, clamp) / clamp);
+          }
+        }
+      });
+}
+
+}  // namespace vhgrasp::features
