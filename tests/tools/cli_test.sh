@@ -184,6 +184,36 @@ expect_code 3 "$bin/vhgrasp-plan" "$tmp/synth.pcd" --crop_box_C -0.1 -0.1 0 0.1 
 grep -q "S1:" "$tmp/err" || fail "vhgrasp-plan no-object message"
 expect_code 2 "$bin/vhgrasp-plan" "$tmp/missing.pcd"
 
+# vhgrasp-score: the design network (constant weights, written without torch) on the plan's grasps.
+python3 - "$tmp/net.vgnn" <<'PY' || fail "writing a test model"
+import json, struct, sys
+from array import array
+def conv(n, i, c, k, s): return {"name": n, "type": "conv3d", "inputs": [i], "out_channels": c, "kernel": k, "stride": s}
+def dense(n, i, f): return {"name": n, "type": "dense", "inputs": [i], "out_features": f}
+def op(n, t, i, **kw): return dict({"name": n, "type": t, "inputs": i}, **kw)
+layers = [conv("conv1", "voxels", 32, 5, 2), op("r1", "relu", ["conv1"]), conv("conv2", "r1", 32, 3, 1),
+          op("r2", "relu", ["conv2"]), op("pool", "maxpool3d", ["r2"], kernel=2), op("flat", "flatten", ["pool"]),
+          dense("fv", "flat", 128), op("r3", "relu", ["fv"]), dense("fp", "pose", 64), op("r4", "relu", ["fp"]),
+          op("cat", "concat", ["r3", "r4"]), dense("fo", "cat", 1), op("prob", "sigmoid", ["fo"])]
+sizes = [32*2*125, 32, 32*32*27, 32, 128*6912, 128, 64*12, 64, 1*192, 1]
+h = json.dumps({"inputs": [{"name": "voxels", "shape": [2, 32, 32, 32]}, {"name": "pose", "shape": [12]}],
+                "layers": layers, "output": "prob"}).encode()
+with open(sys.argv[1], "wb") as f:
+    f.write(b"VGNN" + struct.pack("<IQ", 1, len(h)) + h + array("f", [0.001] * sum(sizes)).tobytes())
+PY
+expect_code 0 "$bin/vhgrasp-score" "$tmp/net.vgnn" --grasps "$tmp/plan.json" --object "$tmp/object.pcd" --json
+python3 - "$tmp/out" "$tmp/plan.json" <<'PY' || fail "vhgrasp-score --json keys or values"
+import json, sys
+j, plan = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert list(j) == ["model", "frame_axes", "object_centre", "grasps"], list(j)
+assert j["frame_axes"] == "W" and len(j["grasps"]) == len(plan["grasps"])
+assert all(0.0 < g["p_g"] < 1.0 for g in j["grasps"])
+PY
+head -c 100 "$tmp/net.vgnn" > "$tmp/cut.vgnn"
+expect_code 2 "$bin/vhgrasp-score" "$tmp/cut.vgnn" --grasps "$tmp/plan.json" --object "$tmp/object.pcd"
+grep -q "layer '(header)'" "$tmp/err" || fail "truncated model message: $(cat "$tmp/err")"
+expect_code 2 "$bin/vhgrasp-score" "$tmp/none.vgnn" --grasps "$tmp/plan.json" --object "$tmp/object.pcd"
+
 if [[ $failures == 0 ]]; then echo "cli_test: all checks passed"; exit 0; fi
 echo "cli_test: $failures check(s) failed"
 exit 1

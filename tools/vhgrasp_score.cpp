@@ -1,0 +1,132 @@
+// vhgrasp-score: S6 with the network. Scores grasps with a trained .vgnn model on grasp-aligned voxel views
+// of the GPIS fitted to an object cloud (plus touches).
+
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "cli_common.hpp"
+#include "vhgrasp/features/voxel_view.hpp"
+#include "vhgrasp/gpis/gpis.hpp"
+#include "vhgrasp/io/cloud_io.hpp"
+#include "vhgrasp/io/contacts_io.hpp"
+#include "vhgrasp/io/grasps_io.hpp"
+#include "vhgrasp/meshing/marching_cubes.hpp"
+#include "vhgrasp/meshing/mesh_utils.hpp"
+#include "vhgrasp/nn/network.hpp"
+#include "vhgrasp/perception/normals.hpp"
+#include "vhgrasp/perception/segmenter.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "vhgrasp-score: S6 with the network. Fits the GPIS to the object cloud (frame C, as vhgrasp-segment "
+      "--out "
+      "writes it) and the touches, builds each grasp's 2x32^3 voxel view (GPIS mean, distance to the closest "
+      "object point or touch) and pose relative to the estimated object's volume centroid, in the axes of W "
+      "when the grasps file gives T_CW (else C's), and prints the network's P_G per grasp.\n"
+      "Exit codes: 0 ok, 1 usage, 2 unreadable or invalid input (model, grasps, cloud)."};
+  std::string model_path;
+  std::string grasps_path;
+  std::string object_path;
+  std::string contacts_path;
+  bool json = false;
+  bool exact = false;
+  int reduced_points = 100;
+  int threads = 0;
+  app.add_option("MODEL", model_path, "trained network (.vgnn)")->required();
+  app.add_option("--grasps", grasps_path, "grasps file (vhgrasp.grasps/1, frame C or W with T_CW)")
+      ->required();
+  app.add_option("--object", object_path, "object cloud in C (.pcd or .ply), e.g. from vhgrasp-segment --out")
+      ->required();
+  app.add_option("--contacts", contacts_path, "touches: CSV x,y,z[,nx,ny,nz] in C");
+  app.add_option("--reduced_points", reduced_points, "visual observations for the GPIS")
+      ->capture_default_str();
+  app.add_flag("--exact", exact,
+               "evaluate the GPIS and the distances at every voxel (slow) instead of caching");
+  app.add_option("--threads", threads, "threads; 0: all cores (same result)")->capture_default_str();
+  app.add_flag("--json", json, "print {\"grasps\": [{\"index\", \"p_g\"}], ...} as JSON");
+  if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
+
+  return vhgrasp::cli::Guard("vhgrasp-score", vhgrasp::cli::kBadInput, [&] {
+    const vhgrasp::nn::Network net = vhgrasp::nn::Network::Load(model_path);
+    if (net.inputs().size() != 2 || net.inputs()[0].shape != std::vector<int>{2, 32, 32, 32} ||
+        net.inputs()[1].shape != std::vector<int>{12}) {
+      throw vhgrasp::ModelError(model_path, "(inputs)", "inputs voxels 2×32×32×32 and pose 12",
+                                std::to_string(net.inputs().size()) + " input(s)");
+    }
+    const vhgrasp::io::GraspsFile grasps = vhgrasp::io::ReadGrasps(grasps_path);
+    if (grasps.frame == "object") {
+      throw vhgrasp::FormatError(grasps_path, "frame",
+                                 "expected \"C\" or \"W\" (poses that go with the cloud)");
+    }
+    if (grasps.frame == "W" && !grasps.T_CW)
+      throw vhgrasp::FormatError(grasps_path, "T_CW", "missing for frame \"W\"");
+    const Eigen::Isometry3d T_CF = grasps.T_CW.value_or(Eigen::Isometry3d::Identity());  // F: W, or C
+    const Eigen::Isometry3d T_FC = T_CF.inverse();
+    const auto input = vhgrasp::io::ReadCloud(object_path);
+    vhgrasp::PointCloud cloud = input.cloud;
+    if (!cloud.has_normals()) cloud = vhgrasp::perception::WithEstimatedNormals(cloud, 30);
+    cloud.points = (T_FC.cast<float>() * cloud.points.colwise().homogeneous()).topRows<3>();
+    cloud.normals = T_FC.linear().cast<float>() * cloud.normals;
+    std::vector<vhgrasp::Contact> contacts;
+    if (!contacts_path.empty()) contacts = vhgrasp::io::ReadContacts(contacts_path);
+    for (auto& c : contacts) {
+      c.point = T_FC * c.point;
+      if (c.normal) c.normal = T_FC.linear() * *c.normal;
+    }
+    const auto reduced = cloud.Select(vhgrasp::perception::FarthestPointSample(cloud.points, reduced_points));
+    const vhgrasp::gpis::Model model = [&] {
+      try {
+        return vhgrasp::gpis::Gpis().Fit(reduced, contacts);
+      } catch (const vhgrasp::InvalidArgument& e) {
+        throw vhgrasp::FormatError(object_path, "", std::string("cannot fit a surface: ") + e.what());
+      }
+    }();
+    vhgrasp::meshing::MarchingCubes::Options mo;
+    mo.threads = threads;
+    const auto mesh = vhgrasp::meshing::MarchingCubes(mo).Run(model).mesh;
+    const Eigen::Vector3d o = vhgrasp::meshing::VolumeCentroid(mesh);
+    Eigen::Matrix3Xd observed(3, cloud.size() + static_cast<Eigen::Index>(contacts.size()));
+    observed.leftCols(cloud.size()) = cloud.points.cast<double>();
+    for (std::size_t i = 0; i < contacts.size(); ++i)
+      observed.col(cloud.size() + static_cast<Eigen::Index>(i)) = contacts[i].point;
+    vhgrasp::features::VoxelView::Options vo;
+    vo.fast = !exact;
+    vo.threads = threads;
+    const vhgrasp::features::VoxelView view(model, observed, o, vo);
+    std::vector<Eigen::Isometry3d> poses_F;
+    for (const auto& p : grasps.poses) poses_F.push_back(grasps.frame == "W" ? p : T_FC * p);
+    const int n = static_cast<int>(poses_F.size());
+    vhgrasp::nn::Tensor voxels({std::max(n, 1), 2, 32, 32, 32});
+    vhgrasp::nn::Tensor pose({std::max(n, 1), 12});
+    std::vector<float> p_g;
+    if (n > 0) {
+      view.Compute(poses_F, voxels.data(), pose.data());
+      vhgrasp::nn::Workspace ws;
+      vhgrasp::nn::Tensor out;
+      vhgrasp::nn::Network::RunOptions ro;
+      ro.threads = threads;
+      net.Run({&voxels, &pose}, out, ws, ro);
+      p_g.assign(out.data(), out.data() + out.size());
+    }
+    if (json) {
+      nlohmann::ordered_json j;
+      j["model"] = model_path;
+      j["frame_axes"] = grasps.T_CW ? "W" : "C";
+      j["object_centre"] = vhgrasp::cli::ToJson(Eigen::Vector3d(T_CF * o));
+      j["grasps"] = nlohmann::ordered_json::array();
+      for (int i = 0; i < n; ++i)
+        j["grasps"].push_back({{"index", i}, {"p_g", p_g[static_cast<std::size_t>(i)]}});
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::ostringstream t;
+      t << "model " << model_path << " (" << vhgrasp::nn::SimdLevel() << "), " << n << " grasps, object "
+        << object_path << " (" << input.cloud.size() << " points, " << contacts.size()
+        << " touches), pose axes " << (grasps.T_CW ? "W" : "C") << "\n  #   P_G\n"
+        << std::fixed << std::setprecision(4);
+      for (int i = 0; i < n; ++i) t << std::setw(3) << i << "  " << p_g[static_cast<std::size_t>(i)] << "\n";
+      std::cout << t.str();
+    }
+    return vhgrasp::cli::kSuccess;
+  });
+}
