@@ -18,7 +18,8 @@ ModelError::ModelError(std::string layer, const std::string& expected, const std
 
 ModelError::ModelError(const std::string& source, std::string layer, const std::string& expected,
                        const std::string& found)
-    : Error(source + ": layer '" + layer + "': expected " + expected + ", found " + found), layer_(std::move(layer)) {}
+    : Error(source + ": layer '" + layer + "': expected " + expected + ", found " + found),
+      layer_(std::move(layer)) {}
 
 std::string FormatValue(double value) {
   char buffer[32];

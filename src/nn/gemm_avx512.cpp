@@ -42,8 +42,8 @@ void PackRunsMasked(int k, const float* src, const long* kernel_offset, const lo
 }  // namespace avx512
 
 const GemmKernel& Avx512Kernel() {
-  static const GemmKernel kernel{"avx512f",           8, avx512::K::kNr, &avx512::K::Tile, &avx512::K::Dot,
-                                 &avx512::PackRunsMasked};
+  static const GemmKernel kernel{
+      "avx512f", 8, avx512::K::kNr, &avx512::K::Tile, &avx512::K::Dot, &avx512::PackRunsMasked};
   return kernel;
 }
 

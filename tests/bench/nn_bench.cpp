@@ -23,8 +23,8 @@ void BM_NetworkForward(benchmark::State& state) {
   }
   const double grasps = static_cast<double>(state.iterations()) * batch;
   state.counters["grasps_per_s"] = benchmark::Counter(grasps, benchmark::Counter::kIsRate);
-  state.counters["GFLOPs"] =
-      benchmark::Counter(grasps * 2.0 * static_cast<double>(net.MultiplyAdds()) * 1e-9, benchmark::Counter::kIsRate);
+  state.counters["GFLOPs"] = benchmark::Counter(grasps * 2.0 * static_cast<double>(net.MultiplyAdds()) * 1e-9,
+                                                benchmark::Counter::kIsRate);
   state.SetLabel(std::string(vhgrasp::nn::SimdLevel()));
 }
 BENCHMARK(BM_NetworkForward)

@@ -49,7 +49,8 @@ class ModelError : public Error {
  public:
   ModelError(std::string layer, const std::string& expected, const std::string& found);
   /// The same, prefixed with the model file (or other source) it came from.
-  ModelError(const std::string& source, std::string layer, const std::string& expected, const std::string& found);
+  ModelError(const std::string& source, std::string layer, const std::string& expected,
+             const std::string& found);
   const std::string& layer() const { return layer_; }
 
  private:
