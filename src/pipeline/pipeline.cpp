@@ -1,5 +1,6 @@
 #include "vhgrasp/pipeline/pipeline.hpp"
 
+#include <iomanip>
 #include <sstream>
 
 #include "vhgrasp/core/error.hpp"
@@ -74,7 +75,17 @@ PlanResult Pipeline::Run(const PointCloud& scene_C, const std::vector<Contact>& 
   stage("S3 GPIS fit");
   const gpis::Model model = [&] {
     ScopedTimer t(r.timings, "S3");
-    return gpis::Gpis(o.gpis).Fit(r.scene.reduced_W, contacts_W);
+    try {
+      return gpis::Gpis(o.gpis).Fit(r.scene.reduced_W, contacts_W);
+    } catch (const InvalidArgument& e) {
+      // The options were valid (checked at construction): it is the segmented object that cannot be fitted.
+      const Eigen::Vector3d e_W = r.scene.extent_W();
+      std::ostringstream m;
+      m << std::setprecision(3) << "S3: cannot fit a surface to the segmented object (extent " << e_W.x()
+        << " × " << e_W.y() << " × " << e_W.z() << " m): " << e.what()
+        << ". Is it one object? Choose another cluster (--cluster N) or crop (--crop_box_C)";
+      throw Error(m.str());
+    }
   }();
   r.fit = model.report();
   stage("S4 marching cubes");

@@ -4,6 +4,7 @@
 
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
+#include "vhgrasp/io/cloud_io.hpp"
 #include "vhgrasp/io/mesh_io.hpp"
 #include "vhgrasp/sim/primitive_scene.hpp"
 
@@ -104,6 +105,25 @@ TEST(Pipeline, SaysWhichStageDroppedEverythingAndWhatToLoosen) {
   EXPECT_NE(why.find("no feasible grasp: S4 kept 0 hypotheses"), std::string::npos) << why;
   EXPECT_NE(why.find("grasps kept of 40 hypotheses"), std::string::npos) << why;
   EXPECT_NE(why.find("--min_quality"), std::string::npos) << why;
+}
+
+TEST(Pipeline, AClutterClusterTooLargeForTheGpisIsABadInputNamingS3) {
+  // The real grabber frame's largest cluster is 0.5 m of clutter: S3 says so and what to do (exit 2 in the
+  // tool), instead of an option error.
+  const auto dir = testing::SharedData();
+  if (dir.empty()) GTEST_SKIP() << "../shared/data not present: real-scene test skipped";
+  const auto input = io::ReadCloud(dir / "scenes" / "pcl_grabber_frame_20121214T142255.814212.pcd");
+  try {
+    Pipeline(Hand("parallel_jaw"), Small()).Run(input.cloud);
+    ADD_FAILURE() << "expected an error";
+  } catch (const InvalidArgument& e) {
+    ADD_FAILURE() << "an option error for bad input: " << e.what();
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("S3: cannot fit a surface to the segmented object (extent 0.5"), std::string::npos)
+        << what;
+    EXPECT_NE(what.find("--cluster N"), std::string::npos) << what;
+  }
 }
 
 TEST(Pipeline, RefusesTheNetworkWithoutAModelAndBadOptions) {
