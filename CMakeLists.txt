@@ -50,6 +50,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(CGAL 5.5 REQUIRED)
 include(CGAL_Eigen3_support)  # CGAL::Eigen3_support: the skeleton's solver
+find_package(embree 3 REQUIRED)  # the depth camera's ray casting (target: embree)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)  # resting poses (Debian's BulletConfig has relative paths)
 
 add_subdirectory(src)
 if(VHGRASP_BUILD_TOOLS)

@@ -39,7 +39,17 @@ add_library(vhgrasp SHARED
   planning/grasp_trial.cpp
   planning/skeleton_planner.cpp
   planning/surface_planner.cpp
+  exploration/touch_explorer.cpp
+  exploration/touch_planner.cpp
+  sim/camera.cpp
+  sim/depth_camera.cpp
+  sim/object_generator.cpp
+  sim/object_library.cpp
   sim/primitive_scene.cpp
+  sim/scene_simulator.cpp
+  sim/surface_error.cpp
+  sim/table_scene.cpp
+  sim/touch_simulator.cpp
 )
 add_library(vhgrasp::vhgrasp ALIAS vhgrasp)
 # The GEMM micro-kernels: one translation unit per instruction set, picked at run time (nn/gemm.hpp); the rest
@@ -59,7 +69,7 @@ target_include_directories(vhgrasp
 target_link_libraries(vhgrasp
   PUBLIC Eigen3::Eigen
   PRIVATE ${PCL_LIBRARIES} assimp::assimp NLopt::nlopt Qhull::qhull_r fcl nlohmann_json::nlohmann_json Threads::Threads
-          CGAL::CGAL CGAL::Eigen3_support)
+          CGAL::CGAL CGAL::Eigen3_support embree PkgConfig::BULLET)
 target_include_directories(vhgrasp SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(vhgrasp PRIVATE ${PCL_DEFINITIONS})
 if(VHGRASP_SANITIZE)

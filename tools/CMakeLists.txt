@@ -1,5 +1,5 @@
 # Thin command-line tools (design §7): parse flags into Options, read, run, write, print.
-foreach(verb segment synth fuse quality plan score)
+foreach(verb segment synth fuse quality plan score objects sim)
   add_executable(vhgrasp_${verb} vhgrasp_${verb}.cpp)
   set_target_properties(vhgrasp_${verb} PROPERTIES OUTPUT_NAME vhgrasp-${verb}
                                                    RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

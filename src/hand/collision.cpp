@@ -159,9 +159,13 @@ LinkDistance HandCollision::Distance(int link, const Eigen::Isometry3d& T_object
 }
 
 LinkDistance HandCollision::PointDistance(const Eigen::Vector3d& point) const {
+  return object_.PointDistance(point);
+}
+
+LinkDistance CollisionMesh::PointDistance(const Eigen::Vector3d& point) const {
   // A sphere of 10 µm stands in for the point (FCL has no point shape); its radius is added back.
   constexpr double kRadius = 1e-5;
-  const fcl::CollisionObjectd& target = *object_.impl().object;
+  const fcl::CollisionObjectd& target = *impl_->object;
   fcl::Transform3d T = fcl::Transform3d::Identity();
   T.translation() = point;
   const fcl::CollisionObjectd probe(std::make_shared<fcl::Sphered>(kRadius), T);

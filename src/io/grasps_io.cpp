@@ -172,4 +172,23 @@ void WriteGrasps(const std::filesystem::path& path, const GraspsDocument& docume
   });
 }
 
+void WriteTruth(const std::filesystem::path& path, const Truth& truth) {
+  const fs::path folder = fs::absolute(path).parent_path();
+  const fs::path mesh = fs::absolute(truth.mesh).lexically_normal();
+  const fs::path relative = mesh.lexically_relative(folder);
+  ojson doc;
+  doc["format"] = "vhgrasp.truth/1";
+  doc["mesh"] = (relative.empty() ? mesh : relative).generic_string();
+  doc["scale"] = truth.scale;
+  doc["T_C_object"] = Rows(truth.T_C_object);
+  const std::string text = doc.dump(2) + "\n";
+  WriteFileAtomically(path, [&](const fs::path& temporary) {
+    std::ofstream out(temporary, std::ios::binary);
+    if (!out) throw IoError(path, "cannot open for writing");
+    out << text;
+    out.close();
+    if (!out) throw IoError(path, "write failed");
+  });
+}
+
 }  // namespace vhgrasp::io

@@ -158,4 +158,19 @@ TriangleMesh LargestComponent(const TriangleMesh& mesh) {
   return out;
 }
 
+double WindingNumber(const TriangleMesh& mesh, const Eigen::Vector3d& point) {
+  // Van Oosterom & Strackee's solid angle of each triangle seen from the point.
+  double total = 0.0;
+  for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+    const Eigen::Vector3d a = mesh.vertices.col(mesh.faces(0, f)).cast<double>() - point;
+    const Eigen::Vector3d b = mesh.vertices.col(mesh.faces(1, f)).cast<double>() - point;
+    const Eigen::Vector3d c = mesh.vertices.col(mesh.faces(2, f)).cast<double>() - point;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    const double numerator = a.dot(b.cross(c));
+    const double denominator = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+    total += 2.0 * std::atan2(numerator, denominator);
+  }
+  return total / (4.0 * M_PI);
+}
+
 }  // namespace vhgrasp::meshing

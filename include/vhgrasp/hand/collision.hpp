@@ -11,6 +11,16 @@
 
 namespace vhgrasp::hand {
 
+/// The distance between one link's geometry and the object.
+struct LinkDistance {
+  double distance_m = 0.0;  ///< ≥ 0 when apart; 0 (or below) when touching or intersecting
+  bool colliding = false;
+  Eigen::Vector3d point_on_link =
+      Eigen::Vector3d::Zero();  ///< nearest points, object frame (valid when apart)
+  Eigen::Vector3d point_on_object = Eigen::Vector3d::Zero();
+  int face = -1;  ///< object face nearest to the link
+};
+
 /// An object mesh prepared once for queries (an FCL OBBRSS bounding-volume hierarchy) with its face normals.
 /// Immutable; queries from several threads are safe.
 class CollisionMesh {
@@ -24,22 +34,15 @@ class CollisionMesh {
   const TriangleMesh& mesh() const;
   /// Unit normal of face f by the right-hand rule (outward for an outward-facing mesh).
   Eigen::Vector3d FaceNormal(int face) const;
+  /// Distance from a point to the surface (unsigned: a point inside a closed mesh has a positive distance
+  /// too), with the nearest surface point and its face. Thread-safe.
+  LinkDistance PointDistance(const Eigen::Vector3d& point) const;
 
   struct Impl;
   const Impl& impl() const { return *impl_; }
 
  private:
   std::shared_ptr<const Impl> impl_;
-};
-
-/// The distance between one link's geometry and the object.
-struct LinkDistance {
-  double distance_m = 0.0;  ///< ≥ 0 when apart; 0 (or below) when touching or intersecting
-  bool colliding = false;
-  Eigen::Vector3d point_on_link =
-      Eigen::Vector3d::Zero();  ///< nearest points, object frame (valid when apart)
-  Eigen::Vector3d point_on_object = Eigen::Vector3d::Zero();
-  int face = -1;  ///< object face nearest to the link
 };
 
 /// Queries for one hand against one object. Poses are the hand base link's frame in the object's frame.

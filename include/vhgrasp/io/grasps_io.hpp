@@ -34,6 +34,9 @@ struct Truth {
 };
 
 Truth ReadTruth(const std::filesystem::path& path);
+/// Writes a truth file (what vhgrasp-sim --truth writes), the mesh path relative to the file's folder (so a
+/// folder holding both can move). Atomic.
+void WriteTruth(const std::filesystem::path& path, const Truth& truth);
 
 /// What vhgrasp-plan writes: ranked grasps in W and the scene frame, for the grasps file of design §6.
 struct GraspsDocument {

@@ -29,6 +29,10 @@ double Area(const TriangleMesh& mesh);
 double SignedVolume(const TriangleMesh& mesh);
 /// Volume centroid of a closed mesh (divergence theorem) [m]; throws InvalidArgument when the volume is ~0.
 Eigen::Vector3d VolumeCentroid(const TriangleMesh& mesh);
+/// Generalized winding number of a point with respect to the mesh (sum of the faces' signed solid angles /
+/// 4π; Jacobson et al., SIGGRAPH 2013): ≈ 1 inside a closed outward-facing mesh, ≈ 0 outside, and a graceful
+/// value in between for meshes with small holes. O(faces).
+double WindingNumber(const TriangleMesh& mesh, const Eigen::Vector3d& point);
 /// Component label (0-based) of every face, faces connected through shared vertices; returns the count.
 int ConnectedComponents(const TriangleMesh& mesh, std::vector<int>& face_labels);
 /// The component with the most faces, unused vertices dropped (vertex scalars kept along).

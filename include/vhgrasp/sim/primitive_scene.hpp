@@ -8,23 +8,9 @@
 #include <vector>
 
 #include "vhgrasp/core/point_cloud.hpp"
+#include "vhgrasp/sim/camera.hpp"
 
 namespace vhgrasp::sim {
-
-/// Pinhole intrinsics, PrimeSense-like defaults.
-struct PinholeCamera {
-  int width = 640;
-  int height = 480;
-  double fx = 525.0;  ///< focal lengths [px]
-  double fy = 525.0;
-  double cx = 319.5;  ///< principal point [px]
-  double cy = 239.5;
-  double min_range_m = 0.4;  ///< no return closer than this (along the optical axis)
-  double max_range_m = 3.0;  ///< no return farther than this
-
-  /// Throws InvalidArgument naming the field when a value is out of range.
-  void Validate() const;
-};
 
 /// A rendered cloud and what produced it.
 struct RenderedScene {
@@ -75,9 +61,5 @@ class PrimitiveScene {
   };
   std::vector<Primitive> primitives_;
 };
-
-/// The camera's pose when it sits at position_W and looks at target_W with world z up: optical z forward,
-/// x to the right, y down. Throws InvalidArgument when the view direction is vertical or zero.
-Eigen::Isometry3d LookAt(const Eigen::Vector3d& position_W, const Eigen::Vector3d& target_W);
 
 }  // namespace vhgrasp::sim

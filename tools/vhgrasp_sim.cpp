@@ -1,0 +1,195 @@
+// vhgrasp-sim: one simulated scene: an object on a table, a head-camera depth frame, S1, S3 and K touches.
+
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "cli_common.hpp"
+#include "vhgrasp/io/cloud_io.hpp"
+#include "vhgrasp/io/contacts_io.hpp"
+#include "vhgrasp/io/grasps_io.hpp"
+#include "vhgrasp/sim/scene_simulator.hpp"
+
+namespace {
+
+using vhgrasp::cli::ToJson;
+namespace sim = vhgrasp::sim;
+
+nlohmann::ordered_json SceneJson(const sim::SimObject& object, const sim::SimulatedScene& s) {
+  nlohmann::ordered_json j;
+  j["object"] = {{"name", object.name},
+                 {"mesh", object.source.string()},
+                 {"faces", object.mesh.num_faces()},
+                 {"watertight", object.watertight},
+                 {"extent_m", ToJson(object.extent_m)}};
+  j["placement"] = {{"scale", s.placed.scale},
+                    {"T_S_object", ToJson(s.placed.T_S_object)},
+                    {"settled", s.placed.settled},
+                    {"settle_time_s", s.placed.settle_time_s}};
+  j["camera"] = {{"T_S_C", ToJson(s.T_S_C)},
+                 {"points", s.frame.cloud_C.size()},
+                 {"dropped_grazing", s.frame.dropped_grazing},
+                 {"out_of_range", s.frame.out_of_range}};
+  j["T_C_object"] = ToJson(s.T_C_object());
+  j["T_CW"] = ToJson(s.segmented.T_CW);
+  j["segmented"] = {{"points", s.segmented.object_W.size()}, {"reduced", s.segmented.reduced_W.size()}};
+  nlohmann::ordered_json attempts = nlohmann::ordered_json::array();
+  const Eigen::Isometry3d& T_CW = s.segmented.T_CW;
+  for (const auto& a : s.exploration.attempts) {
+    nlohmann::ordered_json t = {{"touch", a.touch + 1},
+                                {"target_C", ToJson(Eigen::Vector3d(T_CW * a.target.point))},
+                                {"approach_C", ToJson(Eigen::Vector3d(T_CW.linear() * a.target.approach))},
+                                {"variance", a.target.variance},
+                                {"touched", a.contact.has_value()}};
+    if (a.contact) t["contact_C"] = ToJson(Eigen::Vector3d(T_CW * a.contact->point));
+    attempts.push_back(t);
+  }
+  j["touches"] = attempts;
+  nlohmann::ordered_json errors = nlohmann::ordered_json::array();
+  for (const auto& e : s.errors) {
+    errors.push_back(
+        {{"touches", e.touches}, {"unseen_mean_m", e.unseen_mean_m}, {"all_mean_m", e.all_mean_m}});
+  }
+  j["estimate_error"] = errors;
+  vhgrasp::Timings t = s.timings;
+  for (const auto& [name, ms] : s.exploration.timings.entries()) t.Add("S2_S3_" + name, ms);
+  j["timings_ms"] = ToJson(t);
+  j["notes"] = s.exploration.notes;
+  return j;
+}
+
+void PrintTable(const sim::SimObject& object, const sim::SimulatedScene& s) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(3);
+  o << "object       " << object.Report() << "\n";
+  o << "placement    " << s.placed.Report() << "\n";
+  const Eigen::Vector3d c = s.T_S_C.translation();
+  o << "camera (S)   at (" << c.x() << ", " << c.y() << ", " << c.z() << ") m; " << s.frame.cloud_C.size()
+    << " points (" << s.frame.dropped_grazing << " dropped at grazing angles, " << s.frame.out_of_range
+    << " out of range)\n";
+  o << "S1           " << s.segmented.object_W.size() << " object points, " << s.segmented.reduced_W.size()
+    << " reduced\n";
+  o << "touches      #  result    variance  target_C (m)               contact_C (m)\n";
+  const Eigen::Isometry3d& T_CW = s.segmented.T_CW;
+  for (const auto& a : s.exploration.attempts) {
+    const Eigen::Vector3d p = T_CW * a.target.point;
+    char line[200];
+    std::snprintf(line, sizeof line, "           %3d  %-8s  %8.5f  (%6.3f, %6.3f, %6.3f)", a.touch + 1,
+                  a.contact ? "touched" : "missed", a.target.variance, p.x(), p.y(), p.z());
+    o << line;
+    if (a.contact) {
+      const Eigen::Vector3d q = T_CW * a.contact->point;
+      std::snprintf(line, sizeof line, "   (%6.3f, %6.3f, %6.3f)", q.x(), q.y(), q.z());
+      o << line;
+    }
+    o << "\n";
+  }
+  for (const auto& e : s.errors) {
+    o << "error        after " << e.touches << " touch(es): unseen side " << std::setprecision(1)
+      << e.unseen_mean_m * 1000.0 << " mm, whole surface " << e.all_mean_m * 1000.0 << " mm (mean distance "
+      << "of the true surface to the estimate)\n"
+      << std::setprecision(3);
+  }
+  o << "timings (ms) " << std::setprecision(1);
+  for (const auto& [name, ms] : s.timings.entries()) o << name << " " << ms << ", ";
+  o << "total " << s.timings.TotalMs() << "\n";
+  for (const auto& n : s.exploration.notes) o << "note         " << n << "\n";
+  std::cout << o.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "vhgrasp-sim: one simulated scene. Places OBJECT_MESH (any format assimp reads, metres) on a table in "
+      "a "
+      "random stable pose (Bullet), renders it with a PrimeSense-like depth camera in front of and above it "
+      "(Embree; Nguyen et al. 2012 noise, disparity quantization), runs S1 on the cloud, fits the GPIS (S3) "
+      "and makes K simulated touches where the estimate is most uncertain on the unseen side (S2). Writes "
+      "the "
+      "cloud (frame C, VIEWPOINT), the contacts (CSV, frame C) and the ground truth (vhgrasp.truth/1).\n"
+      "Exit codes: 0 ok, 1 usage, 2 bad input, 3 no object found in the rendered cloud."};
+  std::string mesh_path, out_path, contacts_path, truth_path, encoding = "binary_compressed",
+                                                              noise = "nguyen2012";
+  std::uint64_t seed = 1;
+  bool json = false;
+  sim::ObjectLibrary::Options lib;
+  sim::SceneSimulator::Options o;
+  app.add_option("OBJECT_MESH", mesh_path, "object mesh (.obj .stl .ply .off .dae .gltf .glb), metres")
+      ->required();
+  app.add_option("--touches", o.exploration.touches, "touches K (0-20; the paper uses 0-5)")
+      ->capture_default_str();
+  app.add_option("--seed", seed, "random seed (pose, scale, camera, noise)")->capture_default_str();
+  app.add_option("--out", out_path, "write the rendered scene cloud (.pcd or .ply, frame C)");
+  app.add_option("--encoding", encoding, "PCD encoding of --out: ascii, binary, binary_compressed")
+      ->capture_default_str();
+  app.add_option("--contacts", contacts_path,
+                 "write the touches (CSV x,y,z in C; with nx,ny,nz if --contact_normals)");
+  app.add_option("--truth", truth_path, "write the ground truth (mesh, scale, T_C_object) as JSON");
+  app.add_flag("--json", json, "print the result as one JSON object instead of a table");
+  app.add_option("--scale", lib.scale, "factor from the mesh's units to metres; 0: as stored, checked")
+      ->capture_default_str();
+  app.add_option("--scale_min", o.table.scale_min, "random object scale: lower bound")->capture_default_str();
+  app.add_option("--scale_max", o.table.scale_max, "random object scale: upper bound")->capture_default_str();
+  app.add_option("--distance_min_m", o.camera_placement.distance_min_m,
+                 "camera distance to the object: lower [m]")
+      ->capture_default_str();
+  app.add_option("--distance_max_m", o.camera_placement.distance_max_m, "camera distance: upper [m]")
+      ->capture_default_str();
+  app.add_option("--elevation_min_deg", o.camera_placement.elevation_min_deg,
+                 "camera elevation above the table: lower [deg]")
+      ->capture_default_str();
+  app.add_option("--elevation_max_deg", o.camera_placement.elevation_max_deg, "camera elevation: upper [deg]")
+      ->capture_default_str();
+  app.add_option("--azimuth_range_deg", o.camera_placement.azimuth_range_deg,
+                 "camera azimuth around the object, uniform in +-this [deg]")
+      ->capture_default_str();
+  app.add_option("--noise", noise, "depth noise model: nguyen2012 or none")->capture_default_str();
+  app.add_option("--quantize", o.camera.quantize, "quantize depth like the sensor's disparity (true/false)")
+      ->capture_default_str();
+  app.add_option("--grazing_dropout_deg", o.camera.grazing_dropout_deg,
+                 "drop returns at incidence angles beyond this [deg]; >= 90: none")
+      ->capture_default_str();
+  app.add_option("--fingertip_radius_m", o.touch.fingertip_radius_m, "radius of the touching fingertip [m]")
+      ->capture_default_str();
+  app.add_flag("--contact_normals", o.keep_true_normals, "write the true contact normals into --contacts");
+  app.add_flag("--use_contact_normals", o.exploration.use_contact_normals,
+               "give the GPIS the true contact normals (a real robot does not know them)");
+  app.add_option("--error_samples", o.error_samples,
+                 "true-surface samples for the estimate's error after each touch (0: skip)")
+      ->capture_default_str();
+  app.add_option("--threads", o.threads, "threads (0: all cores); results do not depend on it")
+      ->capture_default_str();
+  if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
+
+  return vhgrasp::cli::Guard("vhgrasp-sim", vhgrasp::cli::kNoObject, [&] {
+    namespace fs = std::filesystem;
+    o.camera.noise = sim::ParseDepthNoiseModel(noise);
+    const auto pcd_encoding = vhgrasp::io::ParsePcdEncoding(encoding);
+    const sim::SceneSimulator simulator(o);
+    const sim::SimObject object = sim::ObjectLibrary(lib).Load(mesh_path);
+    const sim::SimulatedScene scene = simulator.Run(object, seed);
+    if (!out_path.empty()) vhgrasp::io::WriteCloud(out_path, scene.frame.cloud_C, pcd_encoding);
+    if (!contacts_path.empty()) vhgrasp::io::WriteContacts(contacts_path, scene.contacts_C);
+    if (!truth_path.empty()) {
+      vhgrasp::io::Truth truth;
+      truth.mesh = fs::absolute(mesh_path);
+      truth.scale = object.scale * scene.placed.scale;
+      truth.T_C_object = scene.T_C_object();
+      vhgrasp::io::WriteTruth(truth_path, truth);
+    }
+    if (json) {
+      std::cout << SceneJson(object, scene).dump(2) << "\n";
+    } else {
+      PrintTable(object, scene);
+    }
+    if (!out_path.empty())
+      std::cerr << "wrote " << out_path << " (" << scene.frame.cloud_C.size() << " points)\n";
+    if (!contacts_path.empty())
+      std::cerr << "wrote " << contacts_path << " (" << scene.contacts_C.size() << " contacts)\n";
+    if (!truth_path.empty()) std::cerr << "wrote " << truth_path << "\n";
+    return vhgrasp::cli::kSuccess;
+  });
+}
