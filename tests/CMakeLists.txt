@@ -20,6 +20,9 @@ add_executable(vhgrasp_tests
   pipeline/pipeline_test.cpp
   planning/planning_test.cpp
   sim/primitive_scene_test.cpp
+  sim/object_test.cpp
+  sim/world_test.cpp
+  exploration/touch_planner_test.cpp
 )
 target_include_directories(vhgrasp_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(vhgrasp_tests PRIVATE vhgrasp::vhgrasp GTest::gtest GTest::gtest_main)

@@ -34,8 +34,9 @@ int main(int argc, char** argv) {
                  "spray_bottle drill (default: all)")
       ->delimiter(',');
   app.add_option("--max_faces", o.max_faces, "face budget per mesh")->capture_default_str();
-  app.add_option("--resolution_m", o.resolution_m,
-                 "marching-cubes spacing [m]; 0: largest side / 64 within [1.5, 4] mm")
+  app.add_option(
+         "--resolution_m", o.resolution_m,
+         "marching-cubes spacing [m]; 0: largest side / 25 or thinnest part / 2.5, within [1.5, 5] mm")
       ->capture_default_str();
   app.add_option("--threads", o.threads, "threads (0: all cores); the objects do not depend on it")
       ->capture_default_str();

@@ -93,6 +93,7 @@ Sdf Minus(Sdf a, Sdf b) {
 struct Shape {
   Sdf sdf;
   Eigen::AlignedBox3d box;  ///< encloses the shape
+  double finest_m = 1.0;    ///< the thinnest feature (a wall, a handle) the grid must resolve
   std::vector<std::pair<std::string, double>> dimensions_m;
 };
 
@@ -108,6 +109,7 @@ Shape MakeShape(ObjectKind kind, Rng& rng) {
     case ObjectKind::kBox:
     case ObjectKind::kFlatBox: {
       const bool flat = kind == ObjectKind::kFlatBox;
+      s.finest_m = 0.02;
       const double x = flat ? dim("size_x", 0.02, 0.05) : dim("size_x", 0.03, 0.09);
       const double y = flat ? dim("size_y", 0.10, 0.22) : dim("size_y", 0.04, 0.20);
       const double z = flat ? dim("size_z", 0.12, 0.25) : dim("size_z", 0.04, 0.20);
@@ -157,6 +159,7 @@ Shape MakeShape(ObjectKind kind, Rng& rng) {
       const double neck_r = dim("neck_radius", 0.35 * R, 0.5 * R);
       const double neck_h = dim("neck_height", 0.02, 0.04);
       const double cap_h = 0.015;
+      s.finest_m = 2 * neck_r;
       const double cap_r = neck_r + 0.002;
       const double top = body_h + shoulder_h + neck_h + cap_h;
       s.sdf =
@@ -177,6 +180,7 @@ Shape MakeShape(ObjectKind kind, Rng& rng) {
       const double bottom = 0.007;
       const double handle_R = dim("handle_radius", 0.25 * h, 0.33 * h);
       const double handle_r = dim("handle_thickness", 0.005, 0.008);
+      s.finest_m = std::min(wall, 2 * handle_r);
       const Sdf outside =
           Union({Moved([=](const Vec3& p) { return SdCylinder(p, R, h / 2); }, Vec3(0, 0, h / 2)),
                  Moved([=](const Vec3& p) { return SdTorusXZ(p, handle_R, handle_r); }, Vec3(R, 0, h / 2))});
@@ -197,6 +201,7 @@ Shape MakeShape(ObjectKind kind, Rng& rng) {
       const double head_h = dim("head_height", 0.03, 0.04);
       const double head_w = 0.03;
       const double trigger_h = dim("trigger_length", 0.025, 0.035);
+      s.finest_m = 0.01;  // the trigger
       const double corner = std::min(0.015, d / 2 - 0.002);
       const double head_z = h + neck_h + head_h / 2;
       const double head_x = head_l / 2 - 0.02;  // the head juts forward (+x) over the body
@@ -225,6 +230,7 @@ Shape MakeShape(ObjectKind kind, Rng& rng) {
       const double barrel_r = dim("barrel_radius", 0.026, 0.034);
       const double barrel_l = dim("barrel_length", 0.14, 0.18);
       const double chuck_l = 0.035;
+      s.finest_m = 0.024;  // the chuck
       const double chuck_r = 0.012;
       const double grip_z = battery.z() + grip_h / 2;
       const double barrel_z = battery.z() + grip_h + barrel_r * 0.7;
@@ -309,8 +315,10 @@ GeneratedObject ObjectGenerator::Generate(std::uint64_t seed, int index, ObjectK
   Rng rng(seed ^ 0x9E3779B97F4A7C15ULL, static_cast<std::uint64_t>(index));
   Shape shape = MakeShape(kind, rng);
   const double largest = shape.box.sizes().maxCoeff();
-  const double res =
-      options_.resolution_m > 0.0 ? options_.resolution_m : std::clamp(largest / 64.0, 0.0015, 0.004);
+  const double res = options_.resolution_m > 0.0
+                         ? options_.resolution_m
+                         // Fine enough for the thinnest part, coarse enough that decimating stays cheap.
+                         : std::clamp(std::min(largest / 25.0, shape.finest_m / 2.5), 0.0015, 0.005);
   meshing::MarchingCubes::Options mc;
   mc.resolution_m = res;
   mc.track_surface = false;

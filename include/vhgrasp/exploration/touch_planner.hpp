@@ -36,7 +36,7 @@ class TouchPlanner {
     /// A vertex this close to an observed point counts as seen [m].
     double min_observed_distance_m = 0.015;
     /// Targets keep at least this distance from each other and from earlier touches [m].
-    double min_separation_m = 0.03;
+    double min_separation_m = 0.02;
     /// Targets lie at least this high above the table plane [m] (a 1 cm fingertip needs room).
     double min_height_m = 0.015;
     /// A target whose estimated normal points down more steeply than this below the horizontal would be

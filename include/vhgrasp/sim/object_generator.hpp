@@ -51,7 +51,8 @@ class ObjectGenerator {
   struct Options {
     /// The kinds to draw from, uniformly; empty: all.
     std::vector<ObjectKind> kinds;
-    /// Marching-cubes grid spacing [m]; 0: the largest side / 64, within [1.5, 4] mm.
+    /// Marching-cubes grid spacing [m]; 0: the largest side / 25 or the thinnest part (a mug's wall) / 2.5,
+    /// whichever is finer, within [1.5, 5] mm.
     double resolution_m = 0.0;
     /// Face budget of each mesh (meshing::Decimate), ≥ 100.
     int max_faces = 6000;

@@ -56,8 +56,12 @@ class ObjectLibrary {
     /// The unit check's range for the largest bounding-box side [m] (used when scale = 0).
     double min_extent_m = 0.01;
     double max_extent_m = 1.0;
-    /// Vertices closer than this (after scaling) are merged [m].
-    double merge_distance_m = 1e-6;
+    /// Vertices on open edges closer than this (after scaling) are merged [m]; 0 merges only identical
+    /// positions (what a textured file's seams split). Vertices inside closed regions are never merged.
+    /// (A file can hold distinct vertices at identical positions — YCB's 025_mug has 3 pairs — that an
+    /// importer splitting seams cannot tell apart; welding them leaves a few boundary and non-manifold
+    /// edges, which Report() names.)
+    double merge_distance_m = 0.0;
 
     void Validate() const;
   };
@@ -81,7 +85,8 @@ class ObjectLibrary {
   Options options_;
 };
 
-/// The cheap repairs of ObjectLibrary on their own: merges vertices closer than merge_distance_m, drops
+/// The cheap repairs of ObjectLibrary on their own: merges vertices on open edges closer than
+/// merge_distance_m, drops
 /// degenerate and duplicate faces and unused vertices, orients faces consistently and outward.
 TriangleMesh RepairMesh(const TriangleMesh& mesh, double merge_distance_m, RepairReport* report = nullptr);
 
