@@ -37,8 +37,10 @@ nlohmann::ordered_json SceneJson(const sim::SimObject& object, const sim::Simula
   j["segmented"] = {{"points", s.segmented.object_W.size()}, {"reduced", s.segmented.reduced_W.size()}};
   nlohmann::ordered_json attempts = nlohmann::ordered_json::array();
   const Eigen::Isometry3d& T_CW = s.segmented.T_CW;
-  for (const auto& a : s.exploration.attempts) {
+  for (std::size_t i = 0; i < s.exploration.attempts.size(); ++i) {
+    const auto& a = s.exploration.attempts[i];
     nlohmann::ordered_json t = {{"touch", a.touch + 1},
+                                {"result", std::string(sim::ToString(s.touch_outcomes[i].result))},
                                 {"target_C", ToJson(Eigen::Vector3d(T_CW * a.target.point))},
                                 {"approach_C", ToJson(Eigen::Vector3d(T_CW.linear() * a.target.approach))},
                                 {"variance", a.target.variance},
@@ -71,13 +73,15 @@ void PrintTable(const sim::SimObject& object, const sim::SimulatedScene& s) {
     << " out of range)\n";
   o << "S1           " << s.segmented.object_W.size() << " object points, " << s.segmented.reduced_W.size()
     << " reduced\n";
-  o << "touches      #  result    variance  target_C (m)               contact_C (m)\n";
+  o << "touches      #  result            variance  target_C (m)               contact_C (m)\n";
   const Eigen::Isometry3d& T_CW = s.segmented.T_CW;
-  for (const auto& a : s.exploration.attempts) {
+  for (std::size_t i = 0; i < s.exploration.attempts.size(); ++i) {
+    const auto& a = s.exploration.attempts[i];
     const Eigen::Vector3d p = T_CW * a.target.point;
     char line[200];
-    std::snprintf(line, sizeof line, "           %3d  %-8s  %8.5f  (%6.3f, %6.3f, %6.3f)", a.touch + 1,
-                  a.contact ? "touched" : "missed", a.target.variance, p.x(), p.y(), p.z());
+    std::snprintf(line, sizeof line, "           %3d  %-16s  %8.5f  (%6.3f, %6.3f, %6.3f)", a.touch + 1,
+                  std::string(sim::ToString(s.touch_outcomes[i].result)).c_str(), a.target.variance, p.x(),
+                  p.y(), p.z());
     o << line;
     if (a.contact) {
       const Eigen::Vector3d q = T_CW * a.contact->point;

@@ -88,7 +88,15 @@ std::vector<TouchTarget> TouchPlanner::Plan(const gpis::Model& model, const Tria
     for (const TouchTarget& t : targets) close = close || (t.point - p).squaredNorm() < sep2;
     for (const Contact& c : touches) close = close || (c.point - p).squaredNorm() < sep2;
     if (close) continue;
-    targets.push_back({p, -normals[static_cast<std::size_t>(i)], variance[i]});
+    Eigen::Vector3d approach = -normals[static_cast<std::size_t>(i)];
+    if (table_plane) {
+      // A probe cannot come up from under the table: an approach that rises is levelled (it then starts
+      // beside the target at its height, which min_height_m keeps above the table).
+      const Eigen::Vector3d up = table_plane->head<3>().normalized();
+      const double rise = approach.dot(up);
+      if (rise > 0.0) approach = (approach - rise * up).normalized();
+    }
+    targets.push_back({p, approach, variance[i]});
   }
   return targets;
 }

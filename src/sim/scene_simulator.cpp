@@ -84,6 +84,7 @@ SimulatedScene SceneSimulator::Run(const SimObject& object, std::uint64_t seed) 
   exploration::TouchExplorer::Options explore = o.exploration;
   if (o.error_samples > 0) {
     explore.on_fit = [&](int touches, const gpis::Model&, const TriangleMesh& mesh) {
+      ScopedTimer t(s.timings, "error");
       EstimateError e;
       e.touches = touches;
       e.unseen_mean_m = DistanceToMesh(unseen_W, mesh).mean_m;
@@ -93,10 +94,16 @@ SimulatedScene SceneSimulator::Run(const SimObject& object, std::uint64_t seed) 
   }
   {
     ScopedTimer t(s.timings, "S2_S3");
-    s.exploration = exploration::TouchExplorer(explore).Run(s.segmented.reduced_W, s.segmented.object_W,
-                                                            T_WC.translation(), Eigen::Vector4d(0, 0, 1, 0),
-                                                            {}, simulator.AsFunction());
+    s.exploration = exploration::TouchExplorer(explore).Run(
+        s.segmented.reduced_W, s.segmented.object_W, T_WC.translation(), Eigen::Vector4d(0, 0, 1, 0), {},
+        [&](const exploration::TouchTarget& target) {
+          s.touch_outcomes.push_back(simulator.Touch(target));
+          const TouchOutcome& t = s.touch_outcomes.back();
+          return t.result == TouchResult::kTouched ? std::optional<Contact>(t.contact) : std::nullopt;
+        });
   }
+  // The error measurements ran inside the exploration: report them apart.
+  s.timings.Add("S2_S3", -s.timings.Get("error"));
   const Eigen::Isometry3d& T_CW = s.segmented.T_CW;
   for (const exploration::TouchAttempt& a : s.exploration.attempts) {
     if (!a.contact) continue;

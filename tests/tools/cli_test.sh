@@ -214,6 +214,60 @@ expect_code 2 "$bin/vhgrasp-score" "$tmp/cut.vgnn" --grasps "$tmp/plan.json" --o
 grep -q "layer '(header)'" "$tmp/err" || fail "truncated model message: $(cat "$tmp/err")"
 expect_code 2 "$bin/vhgrasp-score" "$tmp/none.vgnn" --grasps "$tmp/plan.json" --object "$tmp/object.pcd"
 
+# vhgrasp-objects: a seeded set with a manifest; the same seed makes the same files.
+expect_code 0 "$bin/vhgrasp-objects" --count 3 --seed 2 --kinds cylinder,box --out "$tmp/objs"
+python3 - "$tmp/objs/manifest.json" <<'PY' || fail "vhgrasp-objects manifest"
+import json, os, sys
+m = json.load(open(sys.argv[1]))
+assert m["format"] == "vhgrasp.objects/1" and m["seed"] == 2 and len(m["objects"]) == 3
+for o in m["objects"]:
+    assert list(o) == ["name", "kind", "index", "file", "dimensions_m", "extent_m", "volume_m3", "faces"], list(o)
+    assert o["kind"] in ("cylinder", "box") and o["name"].startswith(o["kind"] + "_")
+    assert os.path.exists(os.path.join(os.path.dirname(sys.argv[1]), o["file"]))
+    assert 0.02 <= max(o["extent_m"]) <= 0.25 and o["volume_m3"] > 0
+PY
+expect_code 0 "$bin/vhgrasp-objects" --count 1 --seed 2 --kinds cylinder,box --out "$tmp/objs_again"
+first=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['objects'][0]['file'])" "$tmp/objs/manifest.json")
+cmp -s "$tmp/objs/$first" "$tmp/objs_again/$first" || fail "vhgrasp-objects: same seed, different mesh"
+expect_code 1 "$bin/vhgrasp-objects" --count 2 --kinds teapot --out "$tmp/objs_bad"
+grep -q "teapot" "$tmp/err" || fail "bad kind message"
+
+# vhgrasp-sim: cloud, contacts and truth; bit-identical for a seed; planned on and scored against the truth.
+obj="$tmp/objs/$first"
+expect_code 0 "$bin/vhgrasp-sim" "$obj" --touches 2 --seed 3 --out "$tmp/sim.pcd" --contacts "$tmp/sim.csv" \
+  --truth "$tmp/sim_truth.json" --json --error_samples 200
+python3 - "$tmp/out" "$tmp/sim_truth.json" "$tmp/sim.csv" <<'PY' || fail "vhgrasp-sim --json, truth or contacts"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert list(j) == ["object", "placement", "camera", "T_C_object", "T_CW", "segmented", "touches", "estimate_error",
+                   "timings_ms", "notes"], list(j)
+assert j["camera"]["points"] > 10000 and j["segmented"]["reduced"] == 100
+made = [t for t in j["touches"] if t["touched"]]
+assert 1 <= len(made) <= 2 and all(t["result"] == "touched" for t in made)
+assert [e["touches"] for e in j["estimate_error"]] == list(range(len(made) + 1))
+t = json.load(open(sys.argv[2]))
+assert t["format"] == "vhgrasp.truth/1" and t["scale"] == 1.0 and t["T_C_object"] == j["T_C_object"]
+lines = open(sys.argv[3]).read().split()
+assert lines[0] == "x,y,z" and len(lines) == 1 + len(made), lines
+PY
+head -c 400 "$tmp/sim.pcd" | grep -q "VIEWPOINT 0 0 0 1 0 0 0" || fail "vhgrasp-sim --out VIEWPOINT"
+expect_code 0 "$bin/vhgrasp-sim" "$obj" --touches 2 --seed 3 --out "$tmp/sim2.pcd" --threads 1 --error_samples 0
+cmp -s "$tmp/sim.pcd" "$tmp/sim2.pcd" || fail "vhgrasp-sim: same seed, different cloud"
+expect_code 0 "$bin/vhgrasp-plan" "$tmp/sim.pcd" --contacts "$tmp/sim.csv" --out "$tmp/sim_plan.json" --top 3
+expect_code 0 "$bin/vhgrasp-quality" "$obj" --grasps "$tmp/sim_plan.json" --truth "$tmp/sim_truth.json" \
+  --perturbations 5 --json
+python3 - "$tmp/out" <<'PY' || fail "vhgrasp-quality on a simulated scene's truth"
+import json, sys
+g = json.load(open(sys.argv[1]))["grasps"]
+assert 1 <= len(g) <= 3 and all(0.0 <= x["p_g"] <= 1.0 for x in g)
+PY
+expect_code 2 "$bin/vhgrasp-sim" "$tmp/missing.obj"
+printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n120 0 0\n0 90 0\n3 0 1 2\n' > "$tmp/mm.ply"
+expect_code 2 "$bin/vhgrasp-sim" "$tmp/mm.ply"
+grep -q "millimetres" "$tmp/err" || fail "vhgrasp-sim unit message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-sim" "$obj" --touches 30
+expect_code 1 "$bin/vhgrasp-sim" "$obj" --noise kinect
+
 if [[ $failures == 0 ]]; then echo "cli_test: all checks passed"; exit 0; fi
 echo "cli_test: $failures check(s) failed"
 exit 1

@@ -52,7 +52,13 @@ class TouchExplorer {
     bool use_contact_normals = false;
     TouchPlanner::Options planner;
     gpis::Gpis::Options gpis;
-    meshing::MarchingCubes::Options meshing;
+    /// The surface the targets are taken from. 7 mm instead of marching cubes' 5 mm halves the cost of
+    /// each refit's meshing; targets are kept 2 cm apart anyway.
+    meshing::MarchingCubes::Options meshing = [] {
+      meshing::MarchingCubes::Options m;
+      m.resolution_m = 0.007;
+      return m;
+    }();
     /// Called after every fit with the number of touches so far, the model and its mesh (for example to
     /// measure how the estimate improves); optional.
     std::function<void(int touches, const gpis::Model& model, const TriangleMesh& mesh)> on_fit;

@@ -17,9 +17,10 @@ namespace vhgrasp::exploration {
 
 /// A place to touch and the direction to move the fingertip along.
 struct TouchTarget {
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();      ///< on the estimated surface [m]
-  Eigen::Vector3d approach = Eigen::Vector3d::UnitZ();  ///< unit; the negative estimated outward normal
-  double variance = 0.0;                                ///< GP variance of f at the point
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< on the estimated surface [m]
+  /// Unit; the negative estimated outward normal, levelled when it would rise from under the table.
+  Eigen::Vector3d approach = Eigen::Vector3d::UnitZ();
+  double variance = 0.0;  ///< GP variance of f at the point
 };
 
 /// Ranks touch targets on the current estimate. Candidates are the vertices of the GPIS mesh that the camera

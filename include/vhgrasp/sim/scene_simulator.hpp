@@ -36,9 +36,10 @@ struct SimulatedScene {
   DepthFrame frame;                                         ///< the cloud in C (what a robot would see)
   perception::SegmentedScene segmented;                     ///< S1 (frame W)
   exploration::ExplorationResult exploration;               ///< S2 + S3 (frame W)
-  std::vector<Contact> contacts_C;                          ///< the touches in C (true normals if kept)
-  std::vector<EstimateError> errors;                        ///< after 0, 1, … touches (if measured)
-  Timings timings;                                          ///< "place", "render", "S1", "S2_S3" [ms]
+  std::vector<TouchOutcome> touch_outcomes;  ///< one per exploration attempt, in order (frame W)
+  std::vector<Contact> contacts_C;           ///< the touches in C (true normals if kept)
+  std::vector<EstimateError> errors;         ///< after 0, 1, … touches (if measured)
+  Timings timings;  ///< "place", "render", "S1", "S2_S3", "error" (measuring EstimateError) [ms]
 
   /// p_C = T_C_object · (scale · p_mesh): the ground truth of design §6.
   Eigen::Isometry3d T_C_object() const;
