@@ -45,6 +45,9 @@ int main(int argc, char** argv) {
   app.add_option("--threads", o.threads, "threads over perturbations; 0: all cores (same result)")
       ->capture_default_str();
   app.add_flag("--json", json, "print {\"grasps\": [...]} as JSON");
+  std::size_t top = 0;
+  app.add_option("--top", top, "score only the first K grasps of the file (its best, for a plan); 0: all")
+      ->capture_default_str();
   std::string export_path;
   app.add_option(
       "--export", export_path,
@@ -55,7 +58,8 @@ int main(int argc, char** argv) {
   return vhgrasp::cli::Guard("vhgrasp-quality", vhgrasp::cli::kBadInput, [&] {
     const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile(hand_name));
     vhgrasp::TriangleMesh mesh = vhgrasp::io::ReadMesh(mesh_path);
-    const vhgrasp::io::GraspsFile grasps = vhgrasp::io::ReadGrasps(grasps_path);
+    vhgrasp::io::GraspsFile grasps = vhgrasp::io::ReadGrasps(grasps_path);
+    if (top > 0 && grasps.poses.size() > top) grasps.poses.resize(top);
     // Map every pose into the mesh's frame (scaled as the truth says).
     Eigen::Isometry3d T_object_frame = Eigen::Isometry3d::Identity();
     if (!truth_path.empty()) {

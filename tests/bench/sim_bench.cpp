@@ -1,0 +1,52 @@
+// Simulation benchmarks: a 640×480 depth frame of an object on a table, and one whole simulated scene
+// (placement, frame, S1, S3 and k touches) as vhgrasp-sim runs it, without the error measurement.
+// Run: build/bin/vhgrasp-bench --benchmark_filter=Sim --benchmark_repetitions=5
+// --benchmark_report_aggregates_only=true
+
+#include <benchmark/benchmark.h>
+
+#include "vhgrasp/sim/depth_camera.hpp"
+#include "vhgrasp/sim/object_generator.hpp"
+#include "vhgrasp/sim/scene_simulator.hpp"
+
+namespace {
+
+const vhgrasp::sim::SimObject& Drill() {
+  static const vhgrasp::sim::SimObject object = vhgrasp::sim::ObjectLibrary().Prepare(
+      vhgrasp::sim::ObjectGenerator().Generate(1, 0, vhgrasp::sim::ObjectKind::kDrill).mesh, "drill");
+  return object;
+}
+
+void BM_SimRender640x480(benchmark::State& state) {
+  const auto placed = vhgrasp::sim::TableScene().Place(Drill().mesh, 1);
+  const std::vector<vhgrasp::TriangleMesh> meshes = {placed.mesh_S, vhgrasp::sim::TableTopMesh(1.2, 0.8)};
+  vhgrasp::Rng rng(1);
+  const Eigen::Isometry3d T_S_C = vhgrasp::sim::CameraPlacement{}.Sample(Eigen::Vector3d(0, 0, 0.1), rng);
+  vhgrasp::sim::DepthCamera::Options o;
+  o.threads = static_cast<int>(state.range(0));
+  const vhgrasp::sim::DepthCamera camera(o);
+  std::size_t points = 0;
+  for (auto _ : state) points = camera.Render(meshes, T_S_C, 7).cloud_C.size();
+  state.counters["points"] = static_cast<double>(points);
+  state.counters["faces"] = static_cast<double>(placed.mesh_S.num_faces());
+}
+BENCHMARK(BM_SimRender640x480)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_SimScene(benchmark::State& state) {
+  vhgrasp::sim::SceneSimulator::Options o;
+  o.exploration.touches = static_cast<int>(state.range(0));
+  o.error_samples = 0;
+  o.threads = static_cast<int>(state.range(1));
+  const vhgrasp::sim::SceneSimulator simulator(o);
+  std::size_t touches = 0;
+  for (auto _ : state) touches = simulator.Run(Drill(), 3).contacts_C.size();
+  state.counters["touches"] = static_cast<double>(touches);
+}
+BENCHMARK(BM_SimScene)
+    ->Args({0, 2})
+    ->Args({3, 2})
+    ->Args({3, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
