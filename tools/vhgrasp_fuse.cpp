@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "vhgrasp/exploration/touch_planner.hpp"
 #include "vhgrasp/gpis/gpis.hpp"
 #include "vhgrasp/io/cloud_io.hpp"
 #include "vhgrasp/io/contacts_io.hpp"
@@ -75,6 +76,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--full_grid", full_grid, "evaluate every grid vertex instead of tracking the surface (slow)");
   app.add_option("--threads", m.threads, "threads for GP evaluations; 0: all cores")->capture_default_str();
+  int touch_targets = 0;
+  app.add_option("--touch_targets", touch_targets,
+                 "also list the K best places to touch next (S2: highest GP variance on the side the sensor, "
+                 "at the cloud's VIEWPOINT, did not see; approach = the negative estimated normal), in C")
+      ->capture_default_str();
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-fuse", vhgrasp::cli::kBadInput, [&] {
@@ -106,6 +112,13 @@ int main(int argc, char** argv) {
     const bool watertight = vhgrasp::meshing::IsWatertight(mesh);
     const double area = vhgrasp::meshing::Area(mesh);
     const double volume = vhgrasp::meshing::SignedVolume(mesh);
+    std::vector<vhgrasp::exploration::TouchTarget> targets;
+    if (touch_targets > 0) {
+      vhgrasp::exploration::TouchPlanner::Options t;
+      t.max_targets = touch_targets;
+      targets = vhgrasp::exploration::TouchPlanner(t).Plan(
+          model, mesh, input.cloud, contacts, input.cloud.sensor_origin.cast<double>(), std::nullopt);
+    }
     vhgrasp::Timings timings;
     timings.Add("fit", r.fit_ms);
     for (const auto& [name, ms] : meshed.timings.entries()) timings.Add("mesh_" + name, ms);
@@ -135,6 +148,14 @@ int main(int argc, char** argv) {
       j["timings_ms"] = vhgrasp::cli::ToJson(timings);
       j["mesh"] = {{"vertices", mesh.num_vertices()}, {"faces", mesh.num_faces()}, {"watertight", watertight},
                    {"components", meshed.components}, {"area_m2", area},           {"volume_m3", volume}};
+      if (touch_targets > 0) {
+        j["touch_targets"] = nlohmann::ordered_json::array();
+        for (const auto& t : targets) {
+          j["touch_targets"].push_back({{"point", vhgrasp::cli::ToJson(t.point)},
+                                        {"approach", vhgrasp::cli::ToJson(t.approach)},
+                                        {"variance", t.variance}});
+        }
+      }
       std::cout << j.dump(2) << "\n";
     } else {
       std::ostringstream o;
@@ -156,6 +177,13 @@ int main(int argc, char** argv) {
         << "timings (ms)  " << std::fixed << std::setprecision(1);
       for (const auto& [name, ms] : timings.entries()) o << name << " " << ms << ", ";
       o << "total " << timings.TotalMs() << "\n";
+      for (std::size_t i = 0; i < targets.size(); ++i) {
+        const auto& t = targets[i];
+        o << std::setprecision(4) << "touch target  " << i + 1 << ": point (" << t.point.x() << ", "
+          << t.point.y() << ", " << t.point.z() << ") m, approach (" << t.approach.x() << ", "
+          << t.approach.y() << ", " << t.approach.z() << "), variance " << std::setprecision(6) << t.variance
+          << "\n";
+      }
       std::cout << o.str();
     }
     if (!mesh_path.empty()) std::cerr << "wrote " << mesh_path << "\n";

@@ -214,6 +214,15 @@ expect_code 2 "$bin/vhgrasp-score" "$tmp/cut.vgnn" --grasps "$tmp/plan.json" --o
 grep -q "layer '(header)'" "$tmp/err" || fail "truncated model message: $(cat "$tmp/err")"
 expect_code 2 "$bin/vhgrasp-score" "$tmp/none.vgnn" --grasps "$tmp/plan.json" --object "$tmp/object.pcd"
 
+# S2 on a captured object: where to touch next.
+expect_code 0 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --touch_targets 2 --json
+python3 - "$tmp/out" <<'PY' || fail "vhgrasp-fuse --touch_targets"
+import json, math, sys
+t = json.load(open(sys.argv[1]))["touch_targets"]
+assert len(t) == 2 and t[0]["variance"] >= t[1]["variance"]
+assert all(abs(math.hypot(*x["approach"]) - 1) < 1e-9 for x in t)
+PY
+
 # vhgrasp-objects: a seeded set with a manifest; the same seed makes the same files.
 expect_code 0 "$bin/vhgrasp-objects" --count 3 --seed 2 --kinds cylinder,box --out "$tmp/objs"
 python3 - "$tmp/objs/manifest.json" <<'PY' || fail "vhgrasp-objects manifest"
