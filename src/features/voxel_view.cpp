@@ -4,7 +4,9 @@
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 
 #include "core/parallel.hpp"
 #include "vhgrasp/core/error.hpp"
@@ -46,6 +48,46 @@ Grid MakeGrid(const Eigen::AlignedBox3d& box, double spacing) {
   return g;
 }
 
+/// A nearest-point grid over the points' box grown by radius: every point marks the nodes within radius of
+/// it where it is the nearest so far (points in index order, ties to the lower index, so the grid depends on
+/// nothing else); −1 where no point is within radius.
+template <class Band>
+Band MakeBandImpl(const Eigen::Matrix3Xd& observed, double spacing, double radius) {
+  Eigen::AlignedBox3d box(observed.rowwise().minCoeff(), observed.rowwise().maxCoeff());
+  box.min().array() -= radius;
+  box.max().array() += radius;
+  Band band;
+  band.grid = MakeGrid(box, spacing);
+  const Grid& g = band.grid;
+  band.nearest.assign(static_cast<std::size_t>(g.Nodes()), -1);
+  std::vector<double> best(band.nearest.size(), std::numeric_limits<double>::infinity());
+  const int reach = static_cast<int>(std::ceil(radius / spacing));
+  const double r2 = radius * radius;
+  for (Eigen::Index q = 0; q < observed.cols(); ++q) {
+    const Eigen::Vector3d u = (observed.col(q) - g.origin) / spacing;
+    const Eigen::Vector3i c(static_cast<int>(std::lround(u.x())), static_cast<int>(std::lround(u.y())),
+                            static_cast<int>(std::lround(u.z())));
+    for (int k = std::max(0, c.z() - reach); k <= std::min(g.n.z() - 1, c.z() + reach); ++k) {
+      for (int j = std::max(0, c.y() - reach); j <= std::min(g.n.y() - 1, c.y() + reach); ++j) {
+        const double dz = g.origin.z() + spacing * k - observed(2, q);
+        const double dy = g.origin.y() + spacing * j - observed(1, q);
+        const double dyz = dy * dy + dz * dz;
+        if (dyz > r2) continue;
+        long n = g.Index(std::max(0, c.x() - reach), j, k);
+        for (int i = std::max(0, c.x() - reach); i <= std::min(g.n.x() - 1, c.x() + reach); ++i, ++n) {
+          const double dx = g.origin.x() + spacing * i - observed(0, q);
+          const double d2 = dx * dx + dyz;
+          if (d2 <= r2 && d2 < best[static_cast<std::size_t>(n)]) {
+            best[static_cast<std::size_t>(n)] = d2;
+            band.nearest[static_cast<std::size_t>(n)] = static_cast<int>(q);
+          }
+        }
+      }
+    }
+  }
+  return band;
+}
+
 }  // namespace
 
 void VoxelView::Options::Validate() const {
@@ -59,6 +101,10 @@ void VoxelView::Options::Validate() const {
   positive(distance_clamp_m, "distance_clamp_m");
   positive(field_resolution_m, "field_resolution_m");
   positive(distance_resolution_m, "distance_resolution_m");
+  positive(band_resolution_m, "band_resolution_m");
+  positive(band_radius_m, "band_radius_m");
+  positive(outer_band_resolution_m, "outer_band_resolution_m");
+  positive(outer_band_radius_m, "outer_band_radius_m");
   if (!(cache_margin_m >= 0.0)) {
     throw InvalidArgument("VoxelView::Options::cache_margin_m = " + FormatValue(cache_margin_m) +
                           "; must be >= 0");
@@ -73,6 +119,12 @@ struct VoxelView::Impl {
   std::vector<float> field;  ///< clamped GPIS mean at the field grid's nodes
   Grid nearest_grid;
   std::vector<int> nearest;  ///< index of the nearest observed point at each node
+  /// The same on finer grids near the points (finest first); −1 at nodes beyond the band's radius.
+  struct Band {
+    Grid grid;
+    std::vector<int> nearest;
+  };
+  std::array<Band, 2> bands;
 
   double NearestDistance(const Eigen::Vector3d& p) const {
     pcl::PointXYZ q(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
@@ -125,6 +177,13 @@ VoxelView::VoxelView(const gpis::Model& model, const Eigen::Matrix3Xd& observed,
       impl->nearest[static_cast<std::size_t>(i)] = index[0];
     });
   }
+  if (options_.fast) {
+    const std::array<std::pair<double, double>, 2> levels = {
+        std::pair{options_.band_resolution_m, options_.band_radius_m},
+        std::pair{options_.outer_band_resolution_m, options_.outer_band_radius_m}};
+    for (std::size_t b = 0; b < levels.size(); ++b)
+      impl->bands[b] = MakeBandImpl<Impl::Band>(observed, levels[b].first, levels[b].second);
+  }
   impl_ = std::move(impl);
 }
 
@@ -174,44 +233,73 @@ void VoxelView::Compute(const std::vector<Eigen::Isometry3d>& grasps, float* vox
     return;
   }
   // One task per (grasp, depth slice): fine enough to spread one grasp over the threads.
+  const double s = options_.side_m / kCells;
+  const double half = 0.5 * (kCells - 1);
   detail::ParallelFor(
       static_cast<long long>(grasps.size()) * kCells, options_.threads, [&](int, long long task) {
         const std::size_t g = static_cast<std::size_t>(task / kCells);
         const int d = static_cast<int>(task % kCells);
         float* out = voxels + g * kFloatsPerView;
+        const Eigen::Matrix3d& R = grasps[g].linear();
+        const Eigen::Vector3d step_w = s * R.col(0), step_h = s * R.col(1);
+        // The voxel centres of the slice, walked incrementally (VoxelCentre is the reference).
+        const Eigen::Vector3d slice =
+            grasps[g].translation() - half * step_w - half * step_h + (d - half) * s * R.col(2);
         Eigen::Vector3i cell;
         Eigen::Vector3d t;
         for (int h = 0; h < kCells; ++h) {
           for (int w = 0; w < kCells; ++w) {
-            const Eigen::Vector3d p = VoxelCentre(grasps[g], d, h, w);
+            const Eigen::Vector3d p = slice + h * step_h + w * step_w;
             const long i = (static_cast<long>(d) * kCells + h) * kCells + w;
             double mean;
             if (im.field_grid.Locate(p, cell, t)) {
-              mean = 0.0;
-              for (int c = 0; c < 8; ++c) {
-                const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
-                const double weight =
-                    (dx ? t.x() : 1 - t.x()) * (dy ? t.y() : 1 - t.y()) * (dz ? t.z() : 1 - t.z());
-                mean += weight * im.field[static_cast<std::size_t>(
-                                     im.field_grid.Index(cell.x() + dx, cell.y() + dy, cell.z() + dz))];
-              }
+              const Grid& fg = im.field_grid;
+              const long base = fg.Index(cell.x(), cell.y(), cell.z());
+              const long sy = fg.n.x(), sz = static_cast<long>(fg.n.x()) * fg.n.y();
+              const float* f = im.field.data() + base;
+              const double x0 = f[0] + t.x() * (f[1] - f[0]);
+              const double x1 = f[sy] + t.x() * (f[sy + 1] - f[sy]);
+              const double x2 = f[sz] + t.x() * (f[sz + 1] - f[sz]);
+              const double x3 = f[sz + sy] + t.x() * (f[sz + sy + 1] - f[sz + sy]);
+              const double y0 = x0 + t.y() * (x1 - x0);
+              const double y1 = x2 + t.y() * (x3 - x2);
+              mean = y0 + t.z() * (y1 - y0);
             } else {
               mean = std::clamp(model_.Mean(p), -1.0, 1.0);
             }
             out[i] = static_cast<float>(mean);
-            double distance;
-            if (im.nearest_grid.Locate(p, cell, t)) {
-              // The nearest observed points of the cell's corners are the candidates; the exact distance to
-              // them.
-              distance = std::numeric_limits<double>::infinity();
-              for (int c = 0; c < 8; ++c) {
-                const int n = im.nearest[static_cast<std::size_t>(im.nearest_grid.Index(
-                    cell.x() + (c & 1), cell.y() + ((c >> 1) & 1), cell.z() + ((c >> 2) & 1)))];
-                distance = std::min(distance, (im.observed.col(n) - p).norm());
+            // The nearest observed points of the voxel's cell corners are the candidates; the exact distance
+            // to them. Near the points the nearest one changes within a coarse cell, so there the bands'
+            // finer corners give them: the finest band whose 8 corners all have a point within its radius;
+            // elsewhere the coarse grid's.
+            const auto nearest_of_corners = [&](const Grid& grid, const std::vector<int>& nearest,
+                                                double& best) {
+              const long base = grid.Index(cell.x(), cell.y(), cell.z());
+              const long sy = grid.n.x(), sz = static_cast<long>(grid.n.x()) * grid.n.y();
+              const long offsets[8] = {0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1};
+              bool all = true;
+              for (long o : offsets) {
+                const int n = nearest[static_cast<std::size_t>(base + o)];
+                if (n < 0) {
+                  all = false;
+                  continue;
+                }
+                best = std::min(best, (im.observed.col(n) - p).squaredNorm());
               }
-              // Near the points the nearest one changes within a cell and the corners' candidates can miss
-              // it (98 % within 1 mm on a real scene): there, ask the kd-tree.
-              if (distance < 4.0 * im.nearest_grid.spacing) distance = im.NearestDistance(p);
+              return all;
+            };
+            double best = std::numeric_limits<double>::infinity();
+            bool found = false;
+            for (const Impl::Band& band : im.bands) {
+              if (!found && band.grid.Locate(p, cell, t))
+                found = nearest_of_corners(band.grid, band.nearest, best);
+            }
+            double distance;
+            if (found) {
+              distance = std::sqrt(best);
+            } else if (im.nearest_grid.Locate(p, cell, t)) {
+              nearest_of_corners(im.nearest_grid, im.nearest, best);
+              distance = std::sqrt(best);
             } else {
               distance = im.NearestDistance(p);
             }

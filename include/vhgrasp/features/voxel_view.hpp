@@ -20,9 +20,9 @@ namespace vhgrasp::features {
 ///
 /// Two paths. Exact: the GPIS at every voxel centre and a kd-tree nearest neighbour. Fast: the GPIS mean
 /// cached once per scene on a grid over the region voxel views can reach, read by trilinear interpolation,
-/// and a grid of nearest observed points, refined by the exact distance to the candidates of the voxel's 8
-/// grid corners; they agree within 0.02 (channel 0) and 1 mm (channel 1, before scaling) at 99 % of voxels
-/// (tested).
+/// and grids of nearest observed points — a fine one in a band around the points, a coarse one over the
+/// whole region — whose entries at the voxel's 8 cell corners are the candidates the exact distance is taken
+/// to; they agree within 0.02 (channel 0) and 1 mm (channel 1, before scaling) at 99 % of voxels (tested).
 class VoxelView {
  public:
   static constexpr int kCells = 32;
@@ -34,8 +34,15 @@ class VoxelView {
     double side_m = 0.30;                 ///< the cube's side [m]
     double distance_clamp_m = 0.15;       ///< channel 1 saturates here [m]
     bool fast = true;                     ///< cached fields (true) or exact evaluation at every voxel (false)
-    double field_resolution_m = 0.01;     ///< fast path: spacing of the cached GPIS mean [m]
-    double distance_resolution_m = 0.01;  ///< fast path: spacing of the nearest-point grid [m]
+    double field_resolution_m = 0.015;    ///< fast path: spacing of the cached GPIS mean [m]
+    double distance_resolution_m = 0.02;  ///< fast path: spacing of the coarse nearest-point grid [m]
+    /// Fast path near the points: two finer nearest-point grids over the points' bounding box grown by their
+    /// radius, filled by each point marking the nodes within that radius of it [m]. A voxel takes the finest
+    /// grid whose 8 cell corners all have a point.
+    double band_resolution_m = 0.0025;
+    double band_radius_m = 0.015;
+    double outer_band_resolution_m = 0.005;
+    double outer_band_radius_m = 0.04;
     /// Fast path: the cached region is the observations' bounding box grown by this much; voxels outside it
     /// are evaluated exactly (0: side·√3/2 + 0.05 m, which covers a grasp within 5 cm of the object) [m].
     double cache_margin_m = 0.0;
