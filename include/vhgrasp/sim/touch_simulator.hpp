@@ -58,7 +58,8 @@ class TouchSimulator {
   const Options& options() const { return options_; }
 
   TouchOutcome Touch(const exploration::TouchTarget& target) const;
-  /// The touch as the explorer calls it: the contact (with its true normal) or nothing.
+  /// The touch as the explorer calls it: the contact (with its true normal) or nothing. The function refers
+  /// to this simulator: call it only while the simulator lives.
   exploration::TouchFunction AsFunction() const;
 
  private:
