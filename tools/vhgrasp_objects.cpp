@@ -1,7 +1,6 @@
 // vhgrasp-objects: seeded procedural training objects, written as meshes with a manifest.
 
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "cli_common.hpp"
@@ -76,12 +75,7 @@ int main(int argc, char** argv) {
     }
     std::cerr << "\n";
     const fs::path manifest_path = fs::path(out_dir) / "manifest.json";
-    const std::string text = manifest.dump(2) + "\n";
-    vhgrasp::io::WriteFileAtomically(manifest_path, [&](const fs::path& tmp) {
-      std::ofstream f(tmp, std::ios::binary);
-      f << text;
-      if (!f) throw vhgrasp::IoError(manifest_path, "write failed");
-    });
+    vhgrasp::io::WriteBytesAtomically(manifest_path, manifest.dump(2) + "\n");
     std::cout << "wrote " << count << " objects and " << manifest_path.string() << "\n";
     return vhgrasp::cli::kSuccess;
   });

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <fstream>
 #include <string>
 #include <system_error>
 
@@ -33,6 +34,16 @@ void WriteFileAtomically(const std::filesystem::path& target,
     fs::remove(temporary, ec);
     throw;
   }
+}
+
+void WriteBytesAtomically(const std::filesystem::path& target, const std::string& bytes) {
+  WriteFileAtomically(target, [&](const std::filesystem::path& temporary) {
+    std::ofstream out(temporary, std::ios::binary);
+    if (!out) throw IoError(target, "cannot open for writing");
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.close();
+    if (!out) throw IoError(target, "write failed");
+  });
 }
 
 }  // namespace vhgrasp::io

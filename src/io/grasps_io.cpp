@@ -163,13 +163,7 @@ std::string FormatGrasps(const GraspsDocument& d) {
 
 void WriteGrasps(const std::filesystem::path& path, const GraspsDocument& document) {
   const std::string text = FormatGrasps(document);
-  WriteFileAtomically(path, [&](const fs::path& temporary) {
-    std::ofstream out(temporary, std::ios::binary);
-    if (!out) throw IoError(path, "cannot open for writing");
-    out << text;
-    out.close();
-    if (!out) throw IoError(path, "write failed");
-  });
+  WriteBytesAtomically(path, text);
 }
 
 void WriteTruth(const std::filesystem::path& path, const Truth& truth) {
@@ -182,13 +176,7 @@ void WriteTruth(const std::filesystem::path& path, const Truth& truth) {
   doc["scale"] = truth.scale;
   doc["T_C_object"] = Rows(truth.T_C_object);
   const std::string text = doc.dump(2) + "\n";
-  WriteFileAtomically(path, [&](const fs::path& temporary) {
-    std::ofstream out(temporary, std::ios::binary);
-    if (!out) throw IoError(path, "cannot open for writing");
-    out << text;
-    out.close();
-    if (!out) throw IoError(path, "write failed");
-  });
+  WriteBytesAtomically(path, text);
 }
 
 }  // namespace vhgrasp::io

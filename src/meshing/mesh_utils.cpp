@@ -103,6 +103,19 @@ Eigen::Vector3d VolumeCentroid(const TriangleMesh& mesh) {
   return moment / six_v;
 }
 
+Eigen::Vector3d AreaCentroid(const TriangleMesh& mesh) {
+  double area = 0.0;
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+  for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+    const auto [a, b, c] = FaceCorners(mesh, f);
+    const double w = 0.5 * (b - a).cross(c - a).norm();
+    area += w;
+    moment += w * (a + b + c) / 3.0;
+  }
+  if (!(area > 0.0)) throw InvalidArgument("AreaCentroid: the mesh has no area");
+  return moment / area;
+}
+
 int ConnectedComponents(const TriangleMesh& mesh, std::vector<int>& face_labels) {
   std::vector<int> parent(static_cast<std::size_t>(mesh.num_vertices()));
   std::iota(parent.begin(), parent.end(), 0);

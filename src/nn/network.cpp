@@ -544,13 +544,7 @@ std::string Network::ToBytes() const {
 
 void Network::Save(const std::filesystem::path& path) const {
   const std::string bytes = ToBytes();
-  io::WriteFileAtomically(path, [&](const std::filesystem::path& tmp) {
-    std::ofstream o(tmp, std::ios::binary);
-    if (!o) throw IoError(path, "cannot open for writing");
-    o.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    o.close();
-    if (!o) throw IoError(path, "write failed");
-  });
+  io::WriteBytesAtomically(path, bytes);
 }
 
 }  // namespace vhgrasp::nn

@@ -287,18 +287,7 @@ SimObject ObjectLibrary::PrepareImpl(const TriangleMesh& mesh, const std::string
   if (o.volume_m3 > 1e-6 * box_volume) {
     o.centroid_m = meshing::VolumeCentroid(o.mesh);
   } else {
-    // An open sheet: the area-weighted centroid.
-    double area = 0.0;
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (Eigen::Index f = 0; f < o.mesh.num_faces(); ++f) {
-      const Eigen::Vector3d a = o.mesh.vertices.col(o.mesh.faces(0, f)).cast<double>();
-      const Eigen::Vector3d b = o.mesh.vertices.col(o.mesh.faces(1, f)).cast<double>();
-      const Eigen::Vector3d d = o.mesh.vertices.col(o.mesh.faces(2, f)).cast<double>();
-      const double w = 0.5 * (b - a).cross(d - a).norm();
-      area += w;
-      c += w * (a + b + d) / 3.0;
-    }
-    o.centroid_m = c / area;
+    o.centroid_m = meshing::AreaCentroid(o.mesh);
     o.notes.push_back("encloses no volume: the centroid is the area centroid");
   }
   if (o.edges.boundary_edges > 0) {

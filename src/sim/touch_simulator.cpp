@@ -39,8 +39,7 @@ void TouchSimulator::Options::Validate() const {
   }
 }
 
-TouchSimulator::TouchSimulator(const TriangleMesh& truth, Options options)
-    : options_(options), truth_(truth), mesh_(truth) {
+TouchSimulator::TouchSimulator(const TriangleMesh& truth, Options options) : options_(options), mesh_(truth) {
   options_.Validate();
   if (options_.table_plane) {
     const double n = options_.table_plane->head<3>().norm();
@@ -72,7 +71,7 @@ TouchOutcome TouchSimulator::Touch(const exploration::TouchTarget& target) const
   }
   const hand::LinkDistance d0 = mesh_.PointDistance(start);
   out.steps = 1;
-  if (d0.distance_m - r <= o.contact_tolerance_m || meshing::WindingNumber(truth_, start) > 0.5) {
+  if (d0.distance_m - r <= o.contact_tolerance_m || meshing::WindingNumber(mesh_.mesh(), start) > 0.5) {
     out.result = TouchResult::kStartsInside;
     out.fingertip_centre = start;
     return out;

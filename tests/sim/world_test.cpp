@@ -241,6 +241,16 @@ TEST(MeshUtils, WindingNumberIsOneInsideAndZeroOutside) {
   EXPECT_NEAR(meshing::WindingNumber(box, Eigen::Vector3d(0.0, 0.5, 3.0)), 0.0, 1e-9);
 }
 
+TEST(MeshUtils, AreaCentroidOfASheetIsItsMiddle) {
+  TriangleMesh sheet = TableTopMesh(0.2, 0.1);
+  sheet.vertices.row(0).array() += 0.3f;
+  EXPECT_TRUE(meshing::AreaCentroid(sheet).isApprox(Eigen::Vector3d(0.3, 0, 0), 1e-6));
+  // An open sheet prepared as an object: no volume, so the area centroid, with a note.
+  const SimObject o = ObjectLibrary().Prepare(sheet, "sheet");
+  EXPECT_TRUE(o.centroid_m.isApprox(Eigen::Vector3d(0.3, 0, 0), 1e-6));
+  EXPECT_NE(o.Report().find("area centroid"), std::string::npos);
+}
+
 TEST(SurfaceError, SamplesLieOnTheMeshAndDistancesAreExact) {
   const TriangleMesh box = BoxMesh(Eigen::Vector3d(0.1, 0.1, 0.1));
   const SurfaceSamples s = SampleSurface(box, 500, 3);

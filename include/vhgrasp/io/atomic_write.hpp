@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <string>
 
 namespace vhgrasp::io {
 
@@ -12,5 +13,9 @@ namespace vhgrasp::io {
 /// Throws IoError (naming target) when the folder does not exist or the rename fails.
 void WriteFileAtomically(const std::filesystem::path& target,
                          const std::function<void(const std::filesystem::path& temporary)>& write);
+
+/// Writes bytes to target atomically (WriteFileAtomically). Throws IoError naming target when it cannot be
+/// opened or written.
+void WriteBytesAtomically(const std::filesystem::path& target, const std::string& bytes);
 
 }  // namespace vhgrasp::io

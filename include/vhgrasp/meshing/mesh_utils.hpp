@@ -29,6 +29,9 @@ double Area(const TriangleMesh& mesh);
 double SignedVolume(const TriangleMesh& mesh);
 /// Volume centroid of a closed mesh (divergence theorem) [m]; throws InvalidArgument when the volume is ~0.
 Eigen::Vector3d VolumeCentroid(const TriangleMesh& mesh);
+/// Area-weighted centroid of the surface [m] (for open sheets, which enclose no volume); throws
+/// InvalidArgument when the area is 0.
+Eigen::Vector3d AreaCentroid(const TriangleMesh& mesh);
 /// Generalized winding number of a point with respect to the mesh (sum of the faces' signed solid angles /
 /// 4π; Jacobson et al., SIGGRAPH 2013): ≈ 1 inside a closed outward-facing mesh, ≈ 0 outside, and a graceful
 /// value in between for meshes with small holes. O(faces).

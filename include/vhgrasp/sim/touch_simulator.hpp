@@ -64,7 +64,6 @@ class TouchSimulator {
 
  private:
   Options options_;
-  TriangleMesh truth_;
   hand::CollisionMesh mesh_;
 };
 
