@@ -1,4 +1,5 @@
 add_library(vhgrasp SHARED
+  core/closest_points.cpp
   core/convex_hull_2d.cpp
   core/error.cpp
   core/friction.cpp

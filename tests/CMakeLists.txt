@@ -2,6 +2,7 @@ include(GoogleTest)
 # Fixtures in data/ and the optional real data beside the checkout are found through compile definitions.
 get_filename_component(VHGRASP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
 add_executable(vhgrasp_tests
+  core/closest_points_test.cpp
   core/core_test.cpp
   hand/closer_test.cpp
   hand/collision_test.cpp

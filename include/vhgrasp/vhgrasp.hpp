@@ -2,6 +2,7 @@
 /// \file
 /// Umbrella header: every public vhgrasp header.
 
+#include "vhgrasp/core/closest_points.hpp"
 #include "vhgrasp/core/contact.hpp"
 #include "vhgrasp/core/convex_hull_2d.hpp"
 #include "vhgrasp/core/error.hpp"

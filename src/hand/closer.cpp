@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "vhgrasp/core/convex_hull_2d.hpp"
@@ -42,6 +43,14 @@ void Closer::Options::Validate() const {
     throw InvalidArgument("Closer::Options::contact_distance_m = " + FormatValue(contact_distance_m) +
                           "; must be > 0");
   }
+  if (!(far_distance_m >= 0.0)) {
+    throw InvalidArgument("Closer::Options::far_distance_m = " + FormatValue(far_distance_m) +
+                          "; must be >= 0");
+  }
+  if (!(far_relative_error >= 0.0 && far_relative_error <= 10.0)) {
+    throw InvalidArgument("Closer::Options::far_relative_error = " + FormatValue(far_relative_error) +
+                          "; must be in [0, 10]");
+  }
   if (pad_samples < 2) {
     throw InvalidArgument("Closer::Options::pad_samples = " + std::to_string(pad_samples) + "; must be >= 2");
   }
@@ -52,12 +61,14 @@ Closer::Closer(const HandModel& hand) : Closer(hand, Options{}) {}
 Closer::Closer(const HandModel& hand, Options options) : hand_(hand), options_(std::move(options)) {
   options_.Validate();
   hand_.Preshape(options_.preshape);  // throws for an unknown preshape
-  // Reach of joint j: for every link it carries, the joint offsets from j's frame down to that link
-  // (prismatic travel included) plus the link's bounding radius: no carried point is farther from j's axis,
-  // in any pose.
-  joint_reach_m_.assign(hand_.joints().size(), 0.0);
+  // Reach of link l about the k-th joint of its chain: the joint offsets from that joint's frame down to
+  // the link (prismatic travel included) plus the link's bounding radius: no point of the link is farther
+  // from the joint's axis, in any pose. Per link, not per joint: a proximal phalanx moves at half the speed
+  // of the distal one about the same knuckle, and bounding it by the distal's reach halved its steps.
+  link_reach_m_.resize(hand_.links().size());
   for (std::size_t l = 0; l < hand_.links().size(); ++l) {
     const std::vector<int> chain = hand_.JointChain(static_cast<int>(l));
+    link_reach_m_[l].assign(chain.size(), 0.0);
     for (std::size_t k = 0; k < chain.size(); ++k) {
       double reach = LinkRadius(hand_.links()[l]);
       for (std::size_t m = k + 1; m < chain.size(); ++m) {
@@ -65,8 +76,7 @@ Closer::Closer(const HandModel& hand, Options options) : hand_(hand), options_(s
         reach += j.origin.translation().norm() +
                  (j.type == Joint::Type::kPrismatic ? std::max(std::abs(j.lower), std::abs(j.upper)) : 0.0);
       }
-      auto& r = joint_reach_m_[static_cast<std::size_t>(chain[k])];
-      r = std::max(r, reach);
+      link_reach_m_[l][k] = reach;
     }
   }
 }
@@ -90,6 +100,10 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
   std::vector<std::vector<int>> chains(links.size());
   for (std::size_t l = 0; l < links.size(); ++l) chains[l] = hand_.JointChain(static_cast<int>(l));
 
+  // The last exact distance of each link, kept while the link has not moved since: the final contact pass
+  // reuses it instead of querying again (most touching links).
+  std::vector<std::optional<LinkDistance>> exact(links.size());
+  std::vector<double> last_distance(links.size(), std::numeric_limits<double>::quiet_NaN());
   for (std::size_t a = 0; a < hand_.actuators().size(); ++a) {
     const Actuator& actuator = hand_.actuators()[a];
     std::vector<char> frozen(joints.size(), 0);
@@ -119,11 +133,11 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
       for (std::size_t l = 0; l < links.size(); ++l) {
         speed[l] = 0.0;
         if (links[l].shapes.empty()) continue;
-        for (int j : chains[l]) {
-          const auto ju = static_cast<std::size_t>(j);
+        for (std::size_t k = 0; k < chains[l].size(); ++k) {
+          const auto ju = static_cast<std::size_t>(chains[l][k]);
           if (!moving(ju)) continue;
           speed[l] +=
-              std::abs(ratio[ju]) * (joints[ju].type == Joint::Type::kRevolute ? joint_reach_m_[ju] : 1.0);
+              std::abs(ratio[ju]) * (joints[ju].type == Joint::Type::kRevolute ? link_reach_m_[l][k] : 1.0);
         }
         any = any || speed[l] > 0.0;
       }
@@ -142,8 +156,18 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
           }
         }
         if (fresh[limiting]) break;
-        const LinkDistance d = collision.Distance(static_cast<int>(limiting), T_object_base, q);
+        // Far links need only a loose bound, which is far cheaper (FCL skips most of a dense mesh); near ones
+        // an exact distance, both for short steps and to decide contact.
+        const bool far = !(last_distance[limiting] <= o.far_distance_m);  // unknown counts as far
+        LinkDistance d = collision.Distance(static_cast<int>(limiting), T_object_base, q,
+                                            far ? o.far_relative_error : 0.0);
         ++result.distance_queries;
+        if (far && d.distance_m <= o.contact_distance_m && !d.colliding) {
+          d = collision.Distance(static_cast<int>(limiting), T_object_base, q);
+          ++result.distance_queries;
+        }
+        if (!far || d.distance_m <= o.contact_distance_m) exact[limiting] = d;
+        last_distance[limiting] = d.distance_m;
         bound[limiting] = d.distance_m;
         fresh[limiting] = 1;
         if (d.distance_m <= o.contact_distance_m) {
@@ -168,6 +192,7 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
         if (speed[l] == 0.0) continue;
         bound[l] = bound[l] < 0.0 ? -1.0 : std::max(0.0, bound[l] - speed[l] * dv);
         fresh[l] = 0;
+        exact[l].reset();
       }
     }
   }
@@ -177,8 +202,11 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
   const auto poses = hand_.LinkPoses(q);
   for (std::size_t l = 0; l < links.size(); ++l) {
     if (links[l].shapes.empty()) continue;
-    const LinkDistance d = collision.Distance(static_cast<int>(l), T_object_base, q);
-    ++result.distance_queries;
+    if (!exact[l]) {
+      exact[l] = collision.Distance(static_cast<int>(l), T_object_base, q);
+      ++result.distance_queries;
+    }
+    const LinkDistance& d = *exact[l];
     if (d.distance_m > o.contact_distance_m || d.face < 0) continue;
     if (!links[l].is_pad || links[l].shapes.front().type != Shape::Type::kBox) {
       result.contacts.push_back({d.point_on_object, object.FaceNormal(d.face), links[l].name});

@@ -8,12 +8,17 @@
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/math/bv/OBBRSS.h>
 #include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/detail/gjk_solver_indep.h>
+#include <fcl/narrowphase/detail/traversal/collision_node.h>
+#include <fcl/narrowphase/detail/traversal/distance/mesh_shape_distance_traversal_node.h>
 #include <fcl/narrowphase/distance.h>
 
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
+#include "vhgrasp/core/closest_points.hpp"
 #include "vhgrasp/core/error.hpp"
 
 namespace vhgrasp::hand {
@@ -91,6 +96,77 @@ std::shared_ptr<fcl::CollisionGeometryd> MakeGeometry(const Shape& s) {
   return nullptr;
 }
 
+/// FCL's own GJK solver with one leaf test replaced: a capsule against a triangle is the distance between
+/// the capsule's segment and the triangle, in closed form (core/closest_points), less the radius. GJK took
+/// 2–3 µs per triangle for it here, and a finger near a dense mesh visits hundreds of triangles per query.
+struct LeafSolver : fcl::detail::GJKSolver_indep<double> {
+  template <typename Shape>
+  bool shapeTriangleDistance(const Shape& shape, const fcl::Transform3d& T_shape, const fcl::Vector3d& p1,
+                             const fcl::Vector3d& p2, const fcl::Vector3d& p3, const fcl::Transform3d& T_mesh,
+                             double* distance, fcl::Vector3d* on_shape, fcl::Vector3d* on_triangle) const {
+    if constexpr (std::is_same_v<Shape, fcl::Capsuled>) {
+      const Eigen::Vector3d half = T_shape.linear().col(2) * (0.5 * shape.lz);
+      const ClosestPoints c = ClosestPointsSegmentTriangle(
+          T_shape.translation() - half, T_shape.translation() + half, T_mesh * p1, T_mesh * p2, T_mesh * p3);
+      *distance = c.distance - shape.radius;
+      const Eigen::Vector3d toward = c.distance > 0.0
+                                         ? Eigen::Vector3d((c.on_second - c.on_first) / c.distance)
+                                         : Eigen::Vector3d::Zero();
+      if (on_shape) *on_shape = c.on_first + shape.radius * toward;
+      if (on_triangle) *on_triangle = c.on_second;
+      return *distance > 0.0;
+    } else {
+      return GJKSolver_indep::shapeTriangleDistance(shape, T_shape, p1, p2, p3, T_mesh, distance, on_shape,
+                                                    on_triangle);
+    }
+  }
+  /// The same with the triangle given in the frame the shape is placed in (FCL's unoriented nodes).
+  template <typename Shape>
+  bool shapeTriangleDistance(const Shape& shape, const fcl::Transform3d& T_shape, const fcl::Vector3d& p1,
+                             const fcl::Vector3d& p2, const fcl::Vector3d& p3, double* distance,
+                             fcl::Vector3d* on_shape, fcl::Vector3d* on_triangle) const {
+    return shapeTriangleDistance(shape, T_shape, p1, p2, p3, fcl::Transform3d::Identity(), distance, on_shape,
+                                 on_triangle);
+  }
+};
+
+/// Distance between the mesh (at the identity) and one shape, by FCL's OBBRSS traversal with LeafSolver.
+/// relative_error = e > 0 lets the search skip every subtree whose bounding volume is at least
+/// min_distance / (1 + e) away, so the reported d satisfies d / (1 + e) ≤ true ≤ d. (FCL's request carries
+/// rel_err and abs_err but its mesh–shape initialize() leaves them at 0 in the node, and the node prunes only
+/// when both tolerances allow it, so they are set on the node here, abs_err at infinity.)
+template <typename Shape>
+fcl::DistanceResultd MeshShapeDistance(const CollisionMesh::Impl& mesh, const Shape& shape,
+                                       const fcl::Transform3d& T_shape, double relative_error) {
+  const LeafSolver solver;
+  const fcl::DistanceRequestd request(/*enable_nearest_points=*/true);
+  fcl::DistanceResultd result;
+  fcl::detail::MeshShapeDistanceTraversalNodeOBBRSS<Shape, LeafSolver> node;
+  fcl::detail::initialize(node, *mesh.bvh, fcl::Transform3d::Identity(), shape, T_shape, &solver, request,
+                          result);
+  if (relative_error > 0.0) {
+    node.rel_err = relative_error;
+    node.abs_err = std::numeric_limits<double>::infinity();
+  }
+  fcl::detail::distance(&node);
+  return result;
+}
+
+fcl::DistanceResultd ShapeDistance(const CollisionMesh::Impl& mesh, const Shape& s, const fcl::Transform3d& T,
+                                   double relative_error) {
+  switch (s.type) {
+    case Shape::Type::kBox:
+      return MeshShapeDistance(mesh, fcl::Boxd(s.size.x(), s.size.y(), s.size.z()), T, relative_error);
+    case Shape::Type::kSphere:
+      return MeshShapeDistance(mesh, fcl::Sphered(s.radius_m), T, relative_error);
+    case Shape::Type::kCapsule:
+      return MeshShapeDistance(mesh, fcl::Capsuled(s.radius_m, s.length_m), T, relative_error);
+    case Shape::Type::kCylinder:
+      return MeshShapeDistance(mesh, fcl::Cylinderd(s.radius_m, s.length_m), T, relative_error);
+  }
+  throw InvalidArgument("HandCollision: unknown shape type");
+}
+
 /// The link's shapes as FCL objects placed in the object frame.
 std::vector<fcl::CollisionObjectd> LinkObjects(const HandModel& hand, int link,
                                                const Eigen::Isometry3d& T_object_base,
@@ -130,29 +206,36 @@ bool HandCollision::InCollision(const Eigen::Isometry3d& T_object_base,
 }
 
 LinkDistance HandCollision::Distance(int link, const Eigen::Isometry3d& T_object_base,
-                                     const Eigen::VectorXd& joint_values) const {
+                                     const Eigen::VectorXd& joint_values, double relative_error) const {
+  if (!(relative_error >= 0.0)) {
+    throw InvalidArgument("HandCollision::Distance: relative_error = " + FormatValue(relative_error) +
+                          "; must be >= 0");
+  }
   LinkDistance best;
   best.distance_m = std::numeric_limits<double>::infinity();
-  const fcl::CollisionObjectd& target = *object_.impl().object;
-  for (const auto& o : LinkObjects(hand_, link, T_object_base, joint_values)) {
-    fcl::CollisionRequestd creq;
-    creq.gjk_solver_type = fcl::GST_INDEP;
-    fcl::CollisionResultd cres;
-    if (fcl::collide(&o, &target, creq, cres) > 0) {
-      best.distance_m = 0.0;
+  const Link& l = hand_.links().at(static_cast<std::size_t>(link));
+  if (l.shapes.empty()) return best;
+  const Eigen::Isometry3d T_link =
+      T_object_base * hand_.LinkPoses(joint_values)[static_cast<std::size_t>(link)];
+  for (const Shape& s : l.shapes) {
+    // No separate collision query: the traversal's distance is ≤ 0 exactly when a shape meets a triangle
+    // (a negative leaf distance, or GJK's −1 for a penetrating box), and the distance is needed anyway.
+    const fcl::DistanceResultd r =
+        ShapeDistance(object_.impl(), s, fcl::Transform3d((T_link * s.pose).matrix()), relative_error);
+    if (r.min_distance <= 0.0) {
       best.colliding = true;
+      best.distance_m = 0.0;
+      best.point_on_object = r.nearest_points[0];
+      best.point_on_link = r.nearest_points[1];
+      best.face = r.b1;
       continue;
     }
-    // The mesh goes first: FCL then reports its triangle in b1 and its nearest point first.
-    fcl::DistanceRequestd request(true);
-    request.gjk_solver_type = fcl::GST_INDEP;
-    fcl::DistanceResultd result;
-    fcl::distance(&target, &o, request, result);
-    if (!best.colliding && result.min_distance < best.distance_m) {
-      best.distance_m = std::max(0.0, result.min_distance);
-      best.point_on_object = result.nearest_points[0];
-      best.point_on_link = result.nearest_points[1];
-      best.face = result.b1;
+    const double bound = r.min_distance / (1.0 + relative_error);
+    if (!best.colliding && bound < best.distance_m) {
+      best.distance_m = bound;
+      best.point_on_object = r.nearest_points[0];
+      best.point_on_link = r.nearest_points[1];
+      best.face = r.b1;
     }
   }
   return best;

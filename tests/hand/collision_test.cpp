@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "test_meshes.hpp"
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
@@ -38,6 +40,47 @@ TEST(HandCollision, ParallelJawAroundACubeHasAnalyticDistancesAndNormals) {
   EXPECT_TRUE(collision.BelowPlane(Eigen::Vector4d(0, 0, 1, 0.02), away, closed));
   EXPECT_FALSE(collision.BelowPlane(Eigen::Vector4d(0, 0, 1, 0.04), away, closed));
   EXPECT_THROW(CollisionMesh(TriangleMesh{}), InvalidArgument);
+}
+
+TEST(HandCollision, CapsuleDistancesMatchSampledAxisAndBoundsHoldWithinTheirFactor) {
+  // Oracle: a capsule's distance is the smallest distance of its axis points less its radius, here from 401
+  // axis samples through CollisionMesh::PointDistance (FCL's sphere–triangle path, not the capsule leaf).
+  const HandModel hand = HandModel::Load(std::filesystem::path(VHGRASP_DATA_DIR) / "hands" / "armar6.json");
+  const CollisionMesh cylinder(testing::CylinderMeshX(0.03, 0.2, Eigen::Vector3d(0, 0, 0.04), 96));
+  const HandCollision collision(hand, cylinder);
+  const Eigen::VectorXd q = hand.JointValues(hand.Preshape("open"));
+  const auto poses = hand.LinkPoses(q);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int checked = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(0.6 * u(rng), Eigen::Vector3d::UnitX()).toRotationMatrix() *
+                 Eigen::AngleAxisd(0.6 * u(rng), Eigen::Vector3d::UnitY()).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(0.05 * u(rng), 0.02 * u(rng), -0.035 + 0.02 * u(rng));
+    for (int link = 1; link < static_cast<int>(hand.links().size()); ++link) {
+      const Shape& s = hand.links()[static_cast<std::size_t>(link)].shapes.front();
+      ASSERT_EQ(s.type, Shape::Type::kCapsule);
+      const LinkDistance exact = collision.Distance(link, T, q);
+      if (exact.colliding) continue;
+      const Eigen::Isometry3d T_shape = T * poses[static_cast<std::size_t>(link)] * s.pose;
+      double oracle = std::numeric_limits<double>::infinity();
+      for (int i = 0; i <= 400; ++i) {
+        const Eigen::Vector3d p = T_shape * Eigen::Vector3d(0, 0, (i / 400.0 - 0.5) * s.length_m);
+        oracle = std::min(oracle, cylinder.PointDistance(p).distance_m - s.radius_m);
+      }
+      EXPECT_NEAR(exact.distance_m, oracle, 3e-5) << "trial " << trial << " link " << link;
+      EXPECT_NEAR((exact.point_on_link - exact.point_on_object).norm(), exact.distance_m, 1e-9);
+      for (const double e : {0.25, 0.5, 1.0}) {
+        const LinkDistance bound = collision.Distance(link, T, q, e);
+        EXPECT_LE(bound.distance_m, exact.distance_m + 1e-12);
+        EXPECT_GE(bound.distance_m, exact.distance_m / (1.0 + e) - 1e-12);
+      }
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 200);
+  EXPECT_THROW(collision.Distance(1, Eigen::Isometry3d::Identity(), q, -0.1), InvalidArgument);
 }
 
 }  // namespace

@@ -36,11 +36,17 @@ class Closer {
     /// Largest actuator step [rad or m], in (0, 1]. Steps are conservative (never past a contact), so this
     /// only bounds how far one step goes in free space; the contact angle's resolution comes from
     /// contact_distance_m: a link stops between half of it and all of it from the object (1 mm at 9 cm from
-    /// the axis is 0.011 rad). 0.2 rad takes 101 distance queries to close the five-finger hand on a
-    /// cylinder where 0.02 took 386 (BENCHMARKS.md).
-    double max_step_rad = 0.2;
+    /// the axis is 0.011 rad). 0.2 rad took 101 distance queries to close the five-finger hand on a
+    /// cylinder where 0.02 took 386; 0.4 takes fewer still (BENCHMARKS.md).
+    double max_step_rad = 0.4;
     double contact_distance_m = 0.001;  ///< a link this close to the object touches it
-    int pad_samples = 5;                ///< samples per side of a pad's face
+    /// A link last found farther than far_distance_m [m] is queried for a lower bound only,
+    /// within the factor 1 + far_relative_error (HandCollision::Distance): far from a dense mesh that costs
+    /// a few µs where an exact query costs ~100 (a finger lying along a 16 k-face cylinder). Nearer links are
+    /// queried exactly. far_relative_error = 0 makes every query exact.
+    double far_distance_m = 0.005;
+    double far_relative_error = 0.5;
+    int pad_samples = 5;  ///< samples per side of a pad's face
     std::string preshape = "open";
     void Validate() const;
   };
@@ -56,7 +62,9 @@ class Closer {
  private:
   const HandModel& hand_;
   Options options_;
-  std::vector<double> joint_reach_m_;  ///< per joint: bound on the distance of carried geometry from its axis
+  /// Per link, per joint of its chain (root first): bound on the distance of the link's geometry from the
+  /// joint's axis.
+  std::vector<std::vector<double>> link_reach_m_;
 };
 
 }  // namespace vhgrasp::hand

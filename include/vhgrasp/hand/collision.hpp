@@ -56,10 +56,14 @@ class HandCollision {
   /// Whether one link intersects the object.
   bool LinkInCollision(int link, const Eigen::Isometry3d& T_object_base,
                        const Eigen::VectorXd& joint_values) const;
-  /// Distance and nearest points of one link (minimum over its shapes). A link without shapes is infinitely
-  /// far.
-  LinkDistance Distance(int link, const Eigen::Isometry3d& T_object_base,
-                        const Eigen::VectorXd& joint_values) const;
+  /// Distance and nearest points of one link (minimum over its shapes); colliding (distance 0) when a shape
+  /// meets the surface. A link without shapes is infinitely far. relative_error = 0: exact. relative_error
+  /// = e > 0: a lower bound d with true / (1 + e) ≤ d ≤ true, far cheaper when the link is far from a dense
+  /// mesh (the search skips triangles that cannot be nearer by that factor); the nearest points are then
+  /// those of a triangle at most (1 + e)·true away. Capsules use a closed-form segment–triangle leaf test
+  /// inside FCL's traversal, other shapes FCL's GJK. Throws InvalidArgument for relative_error < 0.
+  LinkDistance Distance(int link, const Eigen::Isometry3d& T_object_base, const Eigen::VectorXd& joint_values,
+                        double relative_error = 0.0) const;
   /// Distance from a point (object frame) to the object, with the nearest object point and face.
   LinkDistance PointDistance(const Eigen::Vector3d& point) const;
   /// Whether any link reaches below the plane n·p + d ≤ 0 (n unit, in the object frame), e.g. the table.
