@@ -38,10 +38,11 @@ HullQuality HullTest(const Eigen::Matrix<double, 6, Eigen::Dynamic>& wrenches) {
   for (int i = 0; i < n; ++i) {
     for (int d = 0; d < 6; ++d) points[static_cast<std::size_t>(6 * i + d)] = wrenches(d, i);
   }
-  // First exact merging ("Qt"); when qhull hits a precision or topology error on a nearly flat set (thin
-  // hulls are common: tiny patches give tiny torques), retry with joggled input ("QJ", fixed seed:
-  // deterministic).
-  for (const char* flags : {"qhull Qt", "qhull QJ"}) {
+  // First without pre-merging ("Q0": qhull's default in 6-D is exact pre-merging, "Qx", which took 3.5× as
+  // long on a closing's 48 wrenches: 8.2 vs 2.3 ms); when qhull hits a precision or topology error on a
+  // nearly flat set (thin hulls are common: tiny patches give tiny torques), retry with joggled input ("QJ",
+  // fixed seed: deterministic).
+  for (const char* flags : {"qhull Q0 Qt", "qhull QJ"}) {
     // qhull's messages go to a memory buffer, not to a file or the terminal.
     char* messages = nullptr;
     std::size_t message_size = 0;
