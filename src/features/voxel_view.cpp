@@ -30,7 +30,10 @@ struct Grid {
   }
   /// The cell holding p and p's coordinates inside it; false when p lies outside the grid.
   bool Locate(const Eigen::Vector3d& p, Eigen::Vector3i& cell, Eigen::Vector3d& t) const {
-    const Eigen::Vector3d u = (p - origin) / spacing;
+    return LocateGridCoordinates((p - origin) / spacing, cell, t);
+  }
+  /// The same for u = (p − origin) / spacing, which a caller walking a line can step instead of dividing.
+  bool LocateGridCoordinates(const Eigen::Vector3d& u, Eigen::Vector3i& cell, Eigen::Vector3d& t) const {
     for (int a = 0; a < 3; ++a) {
       if (!(u(a) >= 0.0) || u(a) > n(a) - 1) return false;
       cell(a) = std::min(static_cast<int>(u(a)), n(a) - 2);
@@ -123,8 +126,19 @@ struct VoxelView::Impl {
   struct Band {
     Grid grid;
     std::vector<int> nearest;
+    std::vector<char> complete;  ///< per cell (by its lowest node): all 8 corners have a nearest point
   };
   std::array<Band, 2> bands;
+  /// Per coarse nearest-grid cell (by its lowest node): which level answers every voxel inside it — 0 or 1
+  /// when every cell of that band overlapping it is complete and every finer band's is not, 2 (the coarse
+  /// grid) when no band cell overlapping it is complete, −1 when that differs within the cell. Most voxels
+  /// are far from the points, and this spares them two band look-ups that would find nothing.
+  std::vector<signed char> level;
+  /// Per coarse cell at level 2: the distinct nearest points of its 8 corners (usually 1–3, where the 8
+  /// corners would cost 8 look-ups and 8 distances), as coordinates: points of cell n are
+  /// far_points[far_begin[n] .. far_begin[n + 1]).
+  std::vector<int> far_begin;
+  std::vector<Eigen::Vector3d> far_points;
 
   double NearestDistance(const Eigen::Vector3d& p) const {
     pcl::PointXYZ q(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
@@ -181,8 +195,87 @@ VoxelView::VoxelView(const gpis::Model& model, const Eigen::Matrix3Xd& observed,
     const std::array<std::pair<double, double>, 2> levels = {
         std::pair{options_.band_resolution_m, options_.band_radius_m},
         std::pair{options_.outer_band_resolution_m, options_.outer_band_radius_m}};
-    for (std::size_t b = 0; b < levels.size(); ++b)
-      impl->bands[b] = MakeBandImpl<Impl::Band>(observed, levels[b].first, levels[b].second);
+    for (std::size_t b = 0; b < levels.size(); ++b) {
+      Impl::Band& band = impl->bands[b];
+      band = MakeBandImpl<Impl::Band>(observed, levels[b].first, levels[b].second);
+      const Grid& g = band.grid;
+      band.complete.assign(band.nearest.size(), 0);
+      const long sy = g.n.x(), sz = static_cast<long>(g.n.x()) * g.n.y();
+      for (int k = 0; k + 1 < g.n.z(); ++k) {
+        for (int j = 0; j + 1 < g.n.y(); ++j) {
+          for (int i = 0; i + 1 < g.n.x(); ++i) {
+            const long n = g.Index(i, j, k);
+            bool all = true;
+            for (long o : {0L, 1L, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1})
+              all = all && band.nearest[static_cast<std::size_t>(n + o)] >= 0;
+            band.complete[static_cast<std::size_t>(n)] = all;
+          }
+        }
+      }
+    }
+    // The level map. A voxel in coarse cell C lies in a band cell overlapping C (Grid::Locate puts a point on
+    // a shared face in the lower cell; the overlap test below counts both).
+    Grid& ng = impl->nearest_grid;
+    impl->level.assign(static_cast<std::size_t>(ng.Nodes()), -1);
+    // For band b and a box: 1 if every overlapping band cell is complete, 0 if none is, -1 if mixed.
+    const auto coverage = [&](const Impl::Band& band, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+      const Grid& g = band.grid;
+      Eigen::Vector3i c0, c1;
+      bool inside = true;
+      for (int a = 0; a < 3; ++a) {
+        const double u0 = (lo(a) - g.origin(a)) / g.spacing;
+        const double u1 = (hi(a) - g.origin(a)) / g.spacing;
+        if (u0 < 0.0 || u1 > g.n(a) - 1) inside = false;
+        c0(a) = std::clamp(static_cast<int>(std::floor(u0)), 0, g.n(a) - 2);
+        c1(a) = std::clamp(static_cast<int>(std::floor(u1)), 0, g.n(a) - 2);
+        if (u1 < 0.0 || u0 > g.n(a) - 1) return 0;  // no overlap: nothing complete
+      }
+      bool any = false, all = inside;
+      for (int k = c0.z(); k <= c1.z(); ++k) {
+        for (int j = c0.y(); j <= c1.y(); ++j) {
+          for (int i = c0.x(); i <= c1.x(); ++i) {
+            const bool complete = band.complete[static_cast<std::size_t>(g.Index(i, j, k))];
+            any = any || complete;
+            all = all && complete;
+          }
+        }
+        if (any && !all) return -1;
+      }
+      return all ? 1 : (any ? -1 : 0);
+    };
+    for (int k = 0; k + 1 < ng.n.z(); ++k) {
+      for (int j = 0; j + 1 < ng.n.y(); ++j) {
+        for (int i = 0; i + 1 < ng.n.x(); ++i) {
+          const long n = ng.Index(i, j, k);
+          const Eigen::Vector3d lo = ng.Node(n);
+          const Eigen::Vector3d hi = lo + Eigen::Vector3d::Constant(ng.spacing);
+          const int fine = coverage(impl->bands[0], lo, hi);
+          signed char l = -1;
+          if (fine == 1) {
+            l = 0;
+          } else if (fine == 0) {
+            const int outer = coverage(impl->bands[1], lo, hi);
+            l = outer == 1 ? 1 : (outer == 0 ? 2 : -1);
+          }
+          impl->level[static_cast<std::size_t>(n)] = l;
+        }
+      }
+    }
+    impl->far_begin.assign(static_cast<std::size_t>(ng.Nodes()) + 1, 0);
+    const long sy = ng.n.x(), sz = static_cast<long>(ng.n.x()) * ng.n.y();
+    for (long n = 0; n < ng.Nodes(); ++n) {
+      impl->far_begin[static_cast<std::size_t>(n)] = static_cast<int>(impl->far_points.size());
+      if (impl->level[static_cast<std::size_t>(n)] != 2) continue;
+      std::array<int, 8> seen{};
+      int distinct = 0;
+      for (long o : {0L, 1L, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1}) {
+        const int q = impl->nearest[static_cast<std::size_t>(n + o)];
+        if (std::find(seen.begin(), seen.begin() + distinct, q) != seen.begin() + distinct) continue;
+        seen[static_cast<std::size_t>(distinct++)] = q;
+        impl->far_points.push_back(observed.col(q));
+      }
+    }
+    impl->far_begin.back() = static_cast<int>(impl->far_points.size());
   }
   impl_ = std::move(impl);
 }
@@ -247,13 +340,18 @@ void VoxelView::Compute(const std::vector<Eigen::Isometry3d>& grasps, float* vox
             grasps[g].translation() - half * step_w - half * step_h + (d - half) * s * R.col(2);
         Eigen::Vector3i cell;
         Eigen::Vector3d t;
+        const Grid& fg = im.field_grid;
+        const Grid& ng = im.nearest_grid;
         for (int h = 0; h < kCells; ++h) {
+          // Grid coordinates of the row's first voxel and their step along the row, for both coarse grids.
+          const Eigen::Vector3d row = slice + h * step_h;
+          const Eigen::Vector3d field_u0 = (row - fg.origin) / fg.spacing, field_du = step_w / fg.spacing;
+          const Eigen::Vector3d near_u0 = (row - ng.origin) / ng.spacing, near_du = step_w / ng.spacing;
           for (int w = 0; w < kCells; ++w) {
-            const Eigen::Vector3d p = slice + h * step_h + w * step_w;
+            const Eigen::Vector3d p = row + w * step_w;
             const long i = (static_cast<long>(d) * kCells + h) * kCells + w;
             double mean;
-            if (im.field_grid.Locate(p, cell, t)) {
-              const Grid& fg = im.field_grid;
+            if (fg.LocateGridCoordinates(field_u0 + w * field_du, cell, t)) {
               const long base = fg.Index(cell.x(), cell.y(), cell.z());
               const long sy = fg.n.x(), sz = static_cast<long>(fg.n.x()) * fg.n.y();
               const float* f = im.field.data() + base;
@@ -289,19 +387,32 @@ void VoxelView::Compute(const std::vector<Eigen::Isometry3d>& grasps, float* vox
               return all;
             };
             double best = std::numeric_limits<double>::infinity();
-            bool found = false;
-            for (const Impl::Band& band : im.bands) {
-              if (!found && band.grid.Locate(p, cell, t))
-                found = nearest_of_corners(band.grid, band.nearest, best);
-            }
             double distance;
-            if (found) {
-              distance = std::sqrt(best);
-            } else if (im.nearest_grid.Locate(p, cell, t)) {
-              nearest_of_corners(im.nearest_grid, im.nearest, best);
-              distance = std::sqrt(best);
-            } else {
+            if (!ng.LocateGridCoordinates(near_u0 + w * near_du, cell, t)) {
               distance = im.NearestDistance(p);
+            } else {
+              const signed char level =
+                  im.level[static_cast<std::size_t>(im.nearest_grid.Index(cell.x(), cell.y(), cell.z()))];
+              if (level == 2) {
+                const auto n = static_cast<std::size_t>(im.nearest_grid.Index(cell.x(), cell.y(), cell.z()));
+                for (int k = im.far_begin[n]; k < im.far_begin[n + 1]; ++k)
+                  best = std::min(best, (im.far_points[static_cast<std::size_t>(k)] - p).squaredNorm());
+              } else if (level >= 0) {
+                const Impl::Band& band = im.bands[static_cast<std::size_t>(level)];
+                band.grid.Locate(p, cell, t);
+                nearest_of_corners(band.grid, band.nearest, best);
+              } else {
+                bool found = false;
+                for (const Impl::Band& band : im.bands) {
+                  if (!found && band.grid.Locate(p, cell, t))
+                    found = nearest_of_corners(band.grid, band.nearest, best);
+                }
+                if (!found) {
+                  im.nearest_grid.Locate(p, cell, t);
+                  nearest_of_corners(im.nearest_grid, im.nearest, best);
+                }
+              }
+              distance = std::sqrt(best);
             }
             out[kPerChannel + i] = static_cast<float>(std::min(distance, clamp) / clamp);
           }
