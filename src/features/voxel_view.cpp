@@ -51,6 +51,37 @@ Grid MakeGrid(const Eigen::AlignedBox3d& box, double spacing) {
   return g;
 }
 
+/// Where the points p_w = start + w·step, w = 0 … kRow − 1, fall on grid g: for each, the index of its cell's
+/// lowest node, its coordinates inside the cell, and whether it lies inside the grid at all — exactly as
+/// Grid::Locate decides, but as plain loops over the row that the compiler vectorizes (per point, Locate and
+/// Index cost about 50 instructions, a third of a voxel).
+constexpr int kRow = VoxelView::kCells;
+struct RowCells {
+  std::array<long, kRow> base;
+  std::array<double, kRow> tx, ty, tz;
+  std::array<char, kRow> inside;
+};
+
+void LocateRow(const Grid& g, const Eigen::Vector3d& start, const Eigen::Vector3d& step, RowCells& r) {
+  const Eigen::Vector3d u0 = (start - g.origin) / g.spacing;
+  const Eigen::Vector3d du = step / g.spacing;
+  const double nx = g.n.x() - 1, ny = g.n.y() - 1, nz = g.n.z() - 1;
+  const double cx = g.n.x() - 2, cy = g.n.y() - 2, cz = g.n.z() - 2;
+  for (int w = 0; w < kRow; ++w) {
+    const double ux = u0.x() + w * du.x(), uy = u0.y() + w * du.y(), uz = u0.z() + w * du.z();
+    r.inside[static_cast<std::size_t>(w)] =
+        (ux >= 0.0) & (ux <= nx) & (uy >= 0.0) & (uy <= ny) & (uz >= 0.0) & (uz <= nz);
+    // Clamped first, so the conversion is defined for points outside (whose values are not used).
+    const int ix = static_cast<int>(std::clamp(ux, 0.0, cx));
+    const int iy = static_cast<int>(std::clamp(uy, 0.0, cy));
+    const int iz = static_cast<int>(std::clamp(uz, 0.0, cz));
+    r.tx[static_cast<std::size_t>(w)] = ux - ix;
+    r.ty[static_cast<std::size_t>(w)] = uy - iy;
+    r.tz[static_cast<std::size_t>(w)] = uz - iz;
+    r.base[static_cast<std::size_t>(w)] = (static_cast<long>(iz) * g.n.y() + iy) * g.n.x() + ix;
+  }
+}
+
 /// A nearest-point grid over the points' box grown by radius: every point marks the nodes within radius of
 /// it where it is the nearest so far (points in index order, ties to the lower index, so the grid depends on
 /// nothing else); −1 where no point is within radius.
@@ -135,10 +166,11 @@ struct VoxelView::Impl {
   /// are far from the points, and this spares them two band look-ups that would find nothing.
   std::vector<signed char> level;
   /// Per coarse cell at level 2: the distinct nearest points of its 8 corners (usually 1–3, where the 8
-  /// corners would cost 8 look-ups and 8 distances), as coordinates: points of cell n are
-  /// far_points[far_begin[n] .. far_begin[n + 1]).
+  /// corners would cost 8 look-ups and 8 distances): the points of cell n are observed columns
+  /// far_points[far_begin[n] .. far_begin[n + 1]). Indices, not coordinates: the list stays small enough
+  /// for the cache (the observed points themselves are a few kB).
   std::vector<int> far_begin;
-  std::vector<Eigen::Vector3d> far_points;
+  std::vector<int> far_points;
 
   double NearestDistance(const Eigen::Vector3d& p) const {
     pcl::PointXYZ q(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
@@ -272,7 +304,7 @@ VoxelView::VoxelView(const gpis::Model& model, const Eigen::Matrix3Xd& observed,
         const int q = impl->nearest[static_cast<std::size_t>(n + o)];
         if (std::find(seen.begin(), seen.begin() + distinct, q) != seen.begin() + distinct) continue;
         seen[static_cast<std::size_t>(distinct++)] = q;
-        impl->far_points.push_back(observed.col(q));
+        impl->far_points.push_back(q);
       }
     }
     impl->far_begin.back() = static_cast<int>(impl->far_points.size());
@@ -338,83 +370,87 @@ void VoxelView::Compute(const std::vector<Eigen::Isometry3d>& grasps, float* vox
         // The voxel centres of the slice, walked incrementally (VoxelCentre is the reference).
         const Eigen::Vector3d slice =
             grasps[g].translation() - half * step_w - half * step_h + (d - half) * s * R.col(2);
-        Eigen::Vector3i cell;
-        Eigen::Vector3d t;
+        Eigen::Vector3i cell = Eigen::Vector3i::Zero();
+        Eigen::Vector3d t = Eigen::Vector3d::Zero();
         const Grid& fg = im.field_grid;
         const Grid& ng = im.nearest_grid;
-        for (int h = 0; h < kCells; ++h) {
-          // Grid coordinates of the row's first voxel and their step along the row, for both coarse grids.
-          const Eigen::Vector3d row = slice + h * step_h;
-          const Eigen::Vector3d field_u0 = (row - fg.origin) / fg.spacing, field_du = step_w / fg.spacing;
-          const Eigen::Vector3d near_u0 = (row - ng.origin) / ng.spacing, near_du = step_w / ng.spacing;
-          for (int w = 0; w < kCells; ++w) {
-            const Eigen::Vector3d p = row + w * step_w;
-            const long i = (static_cast<long>(d) * kCells + h) * kCells + w;
-            double mean;
-            if (fg.LocateGridCoordinates(field_u0 + w * field_du, cell, t)) {
-              const long base = fg.Index(cell.x(), cell.y(), cell.z());
-              const long sy = fg.n.x(), sz = static_cast<long>(fg.n.x()) * fg.n.y();
-              const float* f = im.field.data() + base;
-              const double x0 = f[0] + t.x() * (f[1] - f[0]);
-              const double x1 = f[sy] + t.x() * (f[sy + 1] - f[sy]);
-              const double x2 = f[sz] + t.x() * (f[sz + 1] - f[sz]);
-              const double x3 = f[sz + sy] + t.x() * (f[sz + sy + 1] - f[sz + sy]);
-              const double y0 = x0 + t.y() * (x1 - x0);
-              const double y1 = x2 + t.y() * (x3 - x2);
-              mean = y0 + t.z() * (y1 - y0);
-            } else {
-              mean = std::clamp(model_.Mean(p), -1.0, 1.0);
+        const long fsy = fg.n.x(), fsz = static_cast<long>(fg.n.x()) * fg.n.y();
+        RowCells field_cells, near_cells;
+        // The nearest observed points of a cell's 8 corners (base: its lowest node) are the candidates; the
+        // exact distance to them. True when all 8 corners have one.
+        const auto nearest_of_corners = [&](const Grid& grid, const std::vector<int>& nearest, long base,
+                                            const Eigen::Vector3d& p, double& best) {
+          const long sy = grid.n.x(), sz = static_cast<long>(grid.n.x()) * grid.n.y();
+          const long offsets[8] = {0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1};
+          bool all = true;
+          for (long o : offsets) {
+            const int n = nearest[static_cast<std::size_t>(base + o)];
+            if (n < 0) {
+              all = false;
+              continue;
             }
-            out[i] = static_cast<float>(mean);
-            // The nearest observed points of the voxel's cell corners are the candidates; the exact distance
-            // to them. Near the points the nearest one changes within a coarse cell, so there the bands'
-            // finer corners give them: the finest band whose 8 corners all have a point within its radius;
-            // elsewhere the coarse grid's.
-            const auto nearest_of_corners = [&](const Grid& grid, const std::vector<int>& nearest,
-                                                double& best) {
-              const long base = grid.Index(cell.x(), cell.y(), cell.z());
-              const long sy = grid.n.x(), sz = static_cast<long>(grid.n.x()) * grid.n.y();
-              const long offsets[8] = {0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1};
-              bool all = true;
-              for (long o : offsets) {
-                const int n = nearest[static_cast<std::size_t>(base + o)];
-                if (n < 0) {
-                  all = false;
-                  continue;
-                }
-                best = std::min(best, (im.observed.col(n) - p).squaredNorm());
-              }
-              return all;
-            };
+            best = std::min(best, (im.observed.col(n) - p).squaredNorm());
+          }
+          return all;
+        };
+        for (int h = 0; h < kCells; ++h) {
+          const Eigen::Vector3d row = slice + h * step_h;
+          LocateRow(fg, row, step_w, field_cells);
+          LocateRow(ng, row, step_w, near_cells);
+          float* out0 = out + (static_cast<long>(d) * kCells + h) * kCells;
+          float* out1 = out0 + kPerChannel;
+          for (int w = 0; w < kCells; ++w) {
+            const auto k = static_cast<std::size_t>(w);
+            if (!field_cells.inside[k]) {
+              out0[w] = static_cast<float>(std::clamp(model_.Mean(row + w * step_w), -1.0, 1.0));
+              continue;
+            }
+            const float* f = im.field.data() + field_cells.base[k];
+            const double tx = field_cells.tx[k], ty = field_cells.ty[k], tz = field_cells.tz[k];
+            const double x0 = f[0] + tx * (f[1] - f[0]);
+            const double x1 = f[fsy] + tx * (f[fsy + 1] - f[fsy]);
+            const double x2 = f[fsz] + tx * (f[fsz + 1] - f[fsz]);
+            const double x3 = f[fsz + fsy] + tx * (f[fsz + fsy + 1] - f[fsz + fsy]);
+            const double y0 = x0 + ty * (x1 - x0);
+            const double y1 = x2 + ty * (x3 - x2);
+            out0[w] = static_cast<float>(y0 + tz * (y1 - y0));
+          }
+          for (int w = 0; w < kCells; ++w) {
+            const auto k = static_cast<std::size_t>(w);
+            const Eigen::Vector3d p = row + w * step_w;
+            // Near the points the nearest one changes within a coarse cell, so there the bands' finer corners
+            // give the candidates: the finest band whose 8 corners all have a point within its radius;
+            // elsewhere the coarse grid's. The level map says which, except in cells where it varies.
             double best = std::numeric_limits<double>::infinity();
             double distance;
-            if (!ng.LocateGridCoordinates(near_u0 + w * near_du, cell, t)) {
+            if (!near_cells.inside[k]) {
               distance = im.NearestDistance(p);
             } else {
-              const signed char level =
-                  im.level[static_cast<std::size_t>(im.nearest_grid.Index(cell.x(), cell.y(), cell.z()))];
+              const long coarse = near_cells.base[k];
+              const signed char level = im.level[static_cast<std::size_t>(coarse)];
               if (level == 2) {
-                const auto n = static_cast<std::size_t>(im.nearest_grid.Index(cell.x(), cell.y(), cell.z()));
-                for (int k = im.far_begin[n]; k < im.far_begin[n + 1]; ++k)
-                  best = std::min(best, (im.far_points[static_cast<std::size_t>(k)] - p).squaredNorm());
-              } else if (level >= 0) {
+                const auto n = static_cast<std::size_t>(coarse);
+                for (int q = im.far_begin[n]; q < im.far_begin[n + 1]; ++q)
+                  best = std::min(
+                      best, (im.observed.col(im.far_points[static_cast<std::size_t>(q)]) - p).squaredNorm());
+              } else if (level >= 0 && im.bands[static_cast<std::size_t>(level)].grid.Locate(p, cell, t)) {
+                // (The level map only names a band whose grid covers the whole cell: Locate succeeds.)
                 const Impl::Band& band = im.bands[static_cast<std::size_t>(level)];
-                band.grid.Locate(p, cell, t);
-                nearest_of_corners(band.grid, band.nearest, best);
+                nearest_of_corners(band.grid, band.nearest, band.grid.Index(cell.x(), cell.y(), cell.z()), p,
+                                   best);
               } else {
                 bool found = false;
                 for (const Impl::Band& band : im.bands) {
-                  if (!found && band.grid.Locate(p, cell, t))
-                    found = nearest_of_corners(band.grid, band.nearest, best);
+                  if (!found && band.grid.Locate(p, cell, t)) {
+                    found = nearest_of_corners(band.grid, band.nearest,
+                                               band.grid.Index(cell.x(), cell.y(), cell.z()), p, best);
+                  }
                 }
-                if (!found) {
-                  im.nearest_grid.Locate(p, cell, t);
-                  nearest_of_corners(im.nearest_grid, im.nearest, best);
-                }
+                if (!found) nearest_of_corners(ng, im.nearest, coarse, p, best);
               }
               distance = std::sqrt(best);
             }
-            out[kPerChannel + i] = static_cast<float>(std::min(distance, clamp) / clamp);
+            out1[w] = static_cast<float>(std::min(distance, clamp) / clamp);
           }
         }
       });
