@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/parallel.hpp"
 #include "nn/layers.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/io/atomic_write.hpp"
@@ -74,6 +75,10 @@ struct Workspace::Buffers {
   std::vector<Tensor> normalized;
   std::vector<detail::ConvScratch> scratch;
   Tensor relay;
+  /// For batches on the fast path: one set of buffers per worker, each running one sample at a time, and
+  /// the sample's inputs.
+  std::vector<Buffers> workers;
+  std::vector<Tensor> sample_inputs;
 };
 
 Workspace::Workspace() : buffers_(std::make_unique<Buffers>()) {}
@@ -81,14 +86,21 @@ Workspace::~Workspace() = default;
 Workspace::Workspace(Workspace&&) noexcept = default;
 Workspace& Workspace::operator=(Workspace&&) noexcept = default;
 
-std::size_t Workspace::allocated_bytes() const {
-  std::size_t n = 0;
-  for (const auto& t : buffers_->activations) n += t.capacity();
-  for (const auto& t : buffers_->normalized) n += t.capacity();
-  for (const auto& s : buffers_->scratch) n += s.panel.capacity();
-  n += buffers_->relay.capacity();
-  return n * sizeof(float);
+namespace {
+
+std::size_t AllocatedFloats(const Workspace::Buffers& b) {
+  std::size_t n = b.relay.capacity();
+  for (const auto& t : b.activations) n += t.capacity();
+  for (const auto& t : b.normalized) n += t.capacity();
+  for (const auto& t : b.sample_inputs) n += t.capacity();
+  for (const auto& s : b.scratch) n += s.panel.capacity();
+  for (const auto& w : b.workers) n += AllocatedFloats(w);
+  return n;
 }
+
+}  // namespace
+
+std::size_t Workspace::allocated_bytes() const { return AllocatedFloats(*buffers_) * sizeof(float); }
 
 struct Network::Packed {
   const detail::GemmKernel* kernel = nullptr;
@@ -231,6 +243,45 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
     }
     graph_inputs[i] = &norm;
   }
+  if (options.path == Path::kReference || n <= 1) {
+    RunGraph(graph_inputs, buf, options.path, options.threads);
+    output = buf.activations[static_cast<std::size_t>(output_index_)];
+    return;
+  }
+  // A batch on the fast path runs one sample at a time through the whole graph, samples spread over the
+  // threads: a layer's output for a whole batch (~200 MB at 64 samples for the design network) would stream
+  // through memory between layers, where one sample's activations stay in the cache — run layer by layer, 64
+  // samples reached 85 GFLOP/s against 122 for one. Each sample's result is the same whatever the batch.
+  const int workers = vhgrasp::detail::ResolveThreads(options.threads, n);
+  if (buf.workers.size() < static_cast<std::size_t>(workers))
+    buf.workers.resize(static_cast<std::size_t>(workers));
+  std::vector<int> out_shape = output_shape();
+  out_shape.insert(out_shape.begin(), n);
+  output.Resize(out_shape);
+  const std::size_t out_per_sample = output.size() / static_cast<std::size_t>(n);
+  vhgrasp::detail::ParallelFor(n, workers, [&](int worker, long long b) {
+    Workspace::Buffers& wb = buf.workers[static_cast<std::size_t>(worker)];
+    wb.sample_inputs.resize(graph_inputs.size());
+    std::vector<const Tensor*> sample(graph_inputs.size());
+    for (std::size_t i = 0; i < graph_inputs.size(); ++i) {
+      std::vector<int> shape = inputs_[i].shape;
+      shape.insert(shape.begin(), 1);
+      Tensor& t = wb.sample_inputs[i];
+      t.Resize(shape);
+      const float* from = graph_inputs[i]->data() + static_cast<std::size_t>(b) * t.size();
+      std::copy(from, from + t.size(), t.data());
+      sample[i] = &t;
+    }
+    RunGraph(sample, wb, Path::kFast, 1);
+    const Tensor& y = wb.activations[static_cast<std::size_t>(output_index_)];
+    std::copy(y.data(), y.data() + out_per_sample,
+              output.data() + static_cast<std::size_t>(b) * out_per_sample);
+  });
+}
+
+void Network::RunGraph(const std::vector<const Tensor*>& graph_inputs, Workspace::Buffers& buf, Path path,
+                       int threads) const {
+  buf.activations.resize(layers_.size());
   std::vector<const Tensor*> args;
   for (std::size_t li = 0; li < layers_.size(); ++li) {
     args.clear();
@@ -239,15 +290,14 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
                            : &buf.activations[static_cast<std::size_t>(s)]);
     }
     const Layer& l = layers_[li];
-    if (options.path == Path::kReference) {
+    if (path == Path::kReference) {
       detail::RunReference(l, args, buf.activations[li]);
     } else {
       const auto& pc = packed_->conv[li];
       detail::RunFast(l, args, buf.activations[li], pc ? &*pc : nullptr, *packed_->kernel, buf.scratch,
-                      buf.relay, options.threads);
+                      buf.relay, threads);
     }
   }
-  output = buf.activations[static_cast<std::size_t>(output_index_)];
 }
 
 void RunLayer(const Layer& layer, const std::vector<const Tensor*>& inputs, Tensor& output, Path path,

@@ -128,6 +128,9 @@ class Network {
   std::string provenance_json_;
   struct Packed;  ///< weights re-laid for the fast kernels, made once at load
   std::shared_ptr<const Packed> packed_;
+  /// Runs every layer on graph_inputs (normalized), leaving the activations in buf.
+  void RunGraph(const std::vector<const Tensor*>& graph_inputs, Workspace::Buffers& buf, Path path,
+                int threads) const;
   /// Per layer: indices of its inputs (−1 − k for graph input k, else a layer index).
   std::vector<std::vector<int>> sources_;
   int output_index_ = -1;
