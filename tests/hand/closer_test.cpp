@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 #include <numbers>
 #include <set>
@@ -109,6 +111,49 @@ TEST(Closer, FreeAirClosesFullyWithoutContactsAndAPoseInsideStartsInCollision) {
   Closer::Options bad;
   bad.max_step_rad = 1.5;
   EXPECT_THROW(Closer(hand, bad), InvalidArgument);
+  Closer::Options loose;
+  loose.far_relative_error = -0.5;
+  testing::ExpectThrowWith<InvalidArgument>([&] { Closer(hand, loose); }, {"far_relative_error", "-0.5"});
+  Closer::Options nan_far;
+  nan_far.far_distance_m = std::numeric_limits<double>::quiet_NaN();
+  testing::ExpectThrowWith<InvalidArgument>([&] { Closer(hand, nan_far); }, {"far_distance_m"});
+}
+
+TEST(Closer, LooseBoundsForFarLinksCloseLikeExactQueries) {
+  // The fast path (far links queried for a bound within a factor) against every query exact, on poses around
+  // a cylinder: the same links touch, every joint within the contact resolution, the same force closure.
+  const HandModel hand = HandModel::Load(kHands / "armar6.json");
+  const TriangleMesh cylinder = testing::CylinderMeshX(0.03, 0.2, Eigen::Vector3d(0, 0, 0.0305), 128);
+  const CollisionMesh object(cylinder);
+  Closer::Options exact_options;
+  exact_options.far_relative_error = 0.0;
+  const Closer fast(hand);
+  const Closer exact(hand, exact_options);
+  const Eigen::Vector3d o(0, 0, 0.0305);
+  int closed = 0;
+  for (int i = 0; i < 12; ++i) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(0.05 * (i % 4 - 1.5), Eigen::Vector3d::UnitY()).toRotationMatrix() *
+                 Eigen::AngleAxisd(0.04 * (i / 4 - 1), Eigen::Vector3d::UnitX()).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(0.004 * (i % 3 - 1), 0.003 * (i % 5 - 2), -0.005 - 0.002 * (i % 2));
+    const ClosingResult a = fast.Close(object, T);
+    const ClosingResult b = exact.Close(object, T);
+    ASSERT_EQ(a.starts_in_collision, b.starts_in_collision) << "pose " << i;
+    if (a.starts_in_collision) continue;
+    // A link stops between half the contact distance and all of it: 1 mm at ≥ 4.5 cm from the knuckle is
+    // 0.022 rad at most.
+    EXPECT_LE((a.joint_values - b.joint_values).cwiseAbs().maxCoeff(), 0.025) << "pose " << i;
+    std::set<std::string> la, lb;
+    for (const auto& c : a.contacts) la.insert(c.link);
+    for (const auto& c : b.contacts) lb.insert(c.link);
+    EXPECT_EQ(la, lb) << "pose " << i;
+    EXPECT_LT(a.distance_queries, 2 * b.distance_queries);
+    const auto fa = quality::EvaluateForceClosure(a.contacts, o, Lambda(cylinder, o), hand.friction());
+    const auto fb = quality::EvaluateForceClosure(b.contacts, o, Lambda(cylinder, o), hand.friction());
+    EXPECT_EQ(fa.force_closure, fb.force_closure) << "pose " << i;
+    ++closed;
+  }
+  EXPECT_GE(closed, 8);
 }
 
 }  // namespace
