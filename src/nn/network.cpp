@@ -244,22 +244,38 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
     graph_inputs[i] = &norm;
   }
   if (options.path == Path::kReference || n <= 1) {
-    RunGraph(graph_inputs, buf, options.path, options.threads);
+    RunGraph(graph_inputs, buf, options.path, options.threads, 0, layers_.size());
     output = buf.activations[static_cast<std::size_t>(output_index_)];
     return;
   }
-  // A batch on the fast path runs one sample at a time through the whole graph, samples spread over the
-  // threads: a layer's output for a whole batch (~200 MB at 64 samples for the design network) would stream
-  // through memory between layers, where one sample's activations stay in the cache — run layer by layer, 64
-  // samples reached 85 GFLOP/s against 122 for one. Each sample's result is the same whatever the batch.
+  // A batch on the fast path runs the convolutions and pooling one sample at a time, samples spread over the
+  // threads, and the layers after the last of them (dense ones) on the whole batch. Layer by layer, a whole
+  // batch's convolution outputs (351 kB per sample for the design network's first) stream through memory,
+  // where one sample's stay in the cache: 64 samples ran at 85 GFLOP/s against 122 for one. A dense layer, in
+  // turn, reads its weights (3.5 MB for the design network's first) once per call: once per batch, not per
+  // sample. Each sample's result is the same whatever the batch and the threads.
+  std::size_t split = 0;
+  for (std::size_t li = 0; li < layers_.size(); ++li) {
+    if (layers_[li].kind == LayerKind::kConv3d || layers_[li].kind == LayerKind::kMaxPool3d) split = li + 1;
+  }
+  // The per-sample layers whose outputs the batched ones (or the caller) read: gathered into batch tensors.
+  std::vector<std::size_t> gathered;
+  for (std::size_t li = 0; li < split; ++li) {
+    bool needed = static_cast<int>(li) == output_index_;
+    for (std::size_t later = split; later < layers_.size() && !needed; ++later) {
+      for (int s : sources_[later]) needed = needed || s == static_cast<int>(li);
+    }
+    if (!needed) continue;
+    gathered.push_back(li);
+    std::vector<int> shape = layers_[li].output_shape;
+    shape.insert(shape.begin(), n);
+    buf.activations.resize(layers_.size());
+    buf.activations[li].Resize(shape);
+  }
   const int workers = vhgrasp::detail::ResolveThreads(options.threads, n);
   if (buf.workers.size() < static_cast<std::size_t>(workers))
     buf.workers.resize(static_cast<std::size_t>(workers));
-  std::vector<int> out_shape = output_shape();
-  out_shape.insert(out_shape.begin(), n);
-  output.Resize(out_shape);
-  const std::size_t out_per_sample = output.size() / static_cast<std::size_t>(n);
-  vhgrasp::detail::ParallelFor(n, workers, [&](int worker, long long b) {
+  vhgrasp::detail::ParallelFor(split > 0 ? n : 0, workers, [&](int worker, long long b) {
     Workspace::Buffers& wb = buf.workers[static_cast<std::size_t>(worker)];
     wb.sample_inputs.resize(graph_inputs.size());
     std::vector<const Tensor*> sample(graph_inputs.size());
@@ -272,18 +288,22 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
       std::copy(from, from + t.size(), t.data());
       sample[i] = &t;
     }
-    RunGraph(sample, wb, Path::kFast, 1);
-    const Tensor& y = wb.activations[static_cast<std::size_t>(output_index_)];
-    std::copy(y.data(), y.data() + out_per_sample,
-              output.data() + static_cast<std::size_t>(b) * out_per_sample);
+    RunGraph(sample, wb, Path::kFast, 1, 0, split);
+    for (std::size_t li : gathered) {
+      const Tensor& y = wb.activations[li];
+      std::copy(y.data(), y.data() + y.size(),
+                buf.activations[li].data() + static_cast<std::size_t>(b) * y.size());
+    }
   });
+  RunGraph(graph_inputs, buf, Path::kFast, options.threads, split, layers_.size());
+  output = buf.activations[static_cast<std::size_t>(output_index_)];
 }
 
 void Network::RunGraph(const std::vector<const Tensor*>& graph_inputs, Workspace::Buffers& buf, Path path,
-                       int threads) const {
+                       int threads, std::size_t begin, std::size_t end) const {
   buf.activations.resize(layers_.size());
   std::vector<const Tensor*> args;
-  for (std::size_t li = 0; li < layers_.size(); ++li) {
+  for (std::size_t li = begin; li < end; ++li) {
     args.clear();
     for (int s : sources_[li]) {
       args.push_back(s < 0 ? graph_inputs[static_cast<std::size_t>(-1 - s)]

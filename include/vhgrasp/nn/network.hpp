@@ -128,9 +128,10 @@ class Network {
   std::string provenance_json_;
   struct Packed;  ///< weights re-laid for the fast kernels, made once at load
   std::shared_ptr<const Packed> packed_;
-  /// Runs every layer on graph_inputs (normalized), leaving the activations in buf.
+  /// Runs layers [begin, end) on graph_inputs (normalized), reading earlier layers' outputs from and leaving
+  /// the activations in buf.
   void RunGraph(const std::vector<const Tensor*>& graph_inputs, Workspace::Buffers& buf, Path path,
-                int threads) const;
+                int threads, std::size_t begin, std::size_t end) const;
   /// Per layer: indices of its inputs (−1 − k for graph input k, else a layer index).
   std::vector<std::vector<int>> sources_;
   int output_index_ = -1;
