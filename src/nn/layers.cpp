@@ -308,8 +308,19 @@ Relaid Relay(const Layer& l, const Tensor& x, Tensor& buffer) {
   return r;
 }
 
+/// ParallelFor, on the pool's threads when there is one.
+template <class Fn>
+void For(vhgrasp::detail::WorkerPool* pool, long long count, int threads, Fn&& fn) {
+  if (pool != nullptr && threads > 1) {
+    pool->Run(count, threads, fn);
+  } else {
+    vhgrasp::detail::ParallelFor(count, threads, fn);
+  }
+}
+
 void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& packed, const GemmKernel& kern,
-              std::vector<ConvScratch>& scratch, Tensor& relay_buffer, int threads) {
+              std::vector<ConvScratch>& scratch, Tensor& relay_buffer, int threads,
+              vhgrasp::detail::WorkerPool* pool) {
   const int n = x.dim(0), C = x.dim(1);
   const int OC = out.dim(1), OD = out.dim(2), OH = out.dim(3), OW = out.dim(4);
   const long P = static_cast<long>(OD) * OH * OW;
@@ -335,7 +346,7 @@ void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& pa
   const int workers = vhgrasp::detail::ResolveThreads(threads, n * panels);
   if (static_cast<int>(scratch.size()) < workers) scratch.resize(static_cast<std::size_t>(workers));
   const float* bias = l.bias.size() ? l.bias.data() : nullptr;
-  vhgrasp::detail::ParallelFor(n * panels, workers, [&](int worker, long long task) {
+  For(pool, n * panels, workers, [&](int worker, long long task) {
     ConvScratch& s = scratch[static_cast<std::size_t>(worker)];
     s.panel.Resize({K, nr});
     const int b = static_cast<int>(task / panels);
@@ -367,40 +378,40 @@ void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& pa
   });
 }
 
-void PoolFast(const Layer& l, const Tensor& x, Tensor& out, int threads) {
+void PoolFast(const Layer& l, const Tensor& x, Tensor& out, int threads, vhgrasp::detail::WorkerPool* pool) {
   const int n = x.dim(0), C = x.dim(1), D = x.dim(2), H = x.dim(3), W = x.dim(4);
   const int OD = out.dim(2), OH = out.dim(3), OW = out.dim(4);
   // Threads only pay for themselves on large volumes (starting one costs tens of microseconds).
   const long long elements = static_cast<long long>(n) * C * D * H * W;
-  vhgrasp::detail::ParallelFor(
-      static_cast<long long>(n) * C, elements >= (1 << 21) ? threads : 1, [&](int, long long plane) {
-        const float* in = x.data() + plane * D * H * W;
-        float* o = out.data() + plane * OD * OH * OW;
-        for (int oz = 0; oz < OD; ++oz) {
-          const int z0 = oz * l.stride[0] - l.padding[0];
-          for (int oy = 0; oy < OH; ++oy) {
-            const int y0 = oy * l.stride[1] - l.padding[1];
-            for (int ox = 0; ox < OW; ++ox) {
-              const int x0 = ox * l.stride[2] - l.padding[2];
-              float m = -std::numeric_limits<float>::infinity();
-              for (int z = std::max(z0, 0); z < std::min(z0 + l.kernel[0], D); ++z) {
-                for (int y = std::max(y0, 0); y < std::min(y0 + l.kernel[1], H); ++y) {
-                  const float* row = in + (static_cast<long>(z) * H + y) * W;
-                  for (int xx = std::max(x0, 0); xx < std::min(x0 + l.kernel[2], W); ++xx)
-                    m = std::max(m, row[xx]);
-                }
-              }
-              *o++ = m;
+  For(pool, static_cast<long long>(n) * C, elements >= (1 << 21) ? threads : 1, [&](int, long long plane) {
+    const float* in = x.data() + plane * D * H * W;
+    float* o = out.data() + plane * OD * OH * OW;
+    for (int oz = 0; oz < OD; ++oz) {
+      const int z0 = oz * l.stride[0] - l.padding[0];
+      for (int oy = 0; oy < OH; ++oy) {
+        const int y0 = oy * l.stride[1] - l.padding[1];
+        for (int ox = 0; ox < OW; ++ox) {
+          const int x0 = ox * l.stride[2] - l.padding[2];
+          float m = -std::numeric_limits<float>::infinity();
+          for (int z = std::max(z0, 0); z < std::min(z0 + l.kernel[0], D); ++z) {
+            for (int y = std::max(y0, 0); y < std::min(y0 + l.kernel[1], H); ++y) {
+              const float* row = in + (static_cast<long>(z) * H + y) * W;
+              for (int xx = std::max(x0, 0); xx < std::min(x0 + l.kernel[2], W); ++xx)
+                m = std::max(m, row[xx]);
             }
           }
+          *o++ = m;
         }
-      });
+      }
+    }
+  });
 }
 
 }  // namespace
 
 void RunFast(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& out, const PackedConv* packed,
-             const GemmKernel& kernel, std::vector<ConvScratch>& scratch, Tensor& relay, int threads) {
+             const GemmKernel& kernel, std::vector<ConvScratch>& scratch, Tensor& relay, int threads,
+             vhgrasp::detail::WorkerPool* pool) {
   const Tensor& x = *inputs[0];
   const int n = x.dim(0);
   std::vector<int> full = l.output_shape;
@@ -417,11 +428,11 @@ void RunFast(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& o
   switch (l.kind) {
     case LayerKind::kConv3d: {
       if (packed == nullptr) throw InvalidArgument("RunFast: conv3d needs packed weights");
-      ConvFast(l, x, out, *packed, kernel, scratch, relay, threads);
+      ConvFast(l, x, out, *packed, kernel, scratch, relay, threads, pool);
       return;
     }
     case LayerKind::kMaxPool3d:
-      PoolFast(l, x, out, threads);
+      PoolFast(l, x, out, threads, pool);
       return;
     case LayerKind::kDense: {
       const int F = x.dim(1);
@@ -429,7 +440,7 @@ void RunFast(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& o
       const float* w = l.weight.data();
       // Weight rows outer, samples inner: each 27 KB row is read from memory once per batch.
       const long long macs = static_cast<long long>(n) * O * F;
-      vhgrasp::detail::ParallelFor(O, macs >= (1 << 22) ? threads : 1, [&](int, long long oo) {
+      For(pool, O, macs >= (1 << 22) ? threads : 1, [&](int, long long oo) {
         const int k = static_cast<int>(oo);
         const float b0 = l.bias.size() ? l.bias[static_cast<std::size_t>(k)] : 0.0F;
         for (int b = 0; b < n; ++b) {

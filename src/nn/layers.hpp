@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "core/worker_pool.hpp"
 #include "nn/gemm.hpp"
 #include "vhgrasp/nn/network.hpp"
 
@@ -34,8 +35,10 @@ std::vector<int> OutputShape(const Layer& layer, const std::vector<std::vector<i
 void RunReference(const Layer& layer, const std::vector<const Tensor*>& inputs, Tensor& output);
 /// Fast kernels; packed is needed for conv3d. scratch holds one ConvScratch per worker (resized here); relay
 /// holds a padded, phase-split copy of a convolution's input when it has padding or an x stride > 1.
+/// pool, when given, runs the parallel loops on threads that stay alive between calls (else threads are
+/// started per loop); the results are the same either way.
 void RunFast(const Layer& layer, const std::vector<const Tensor*>& inputs, Tensor& output,
              const PackedConv* packed, const GemmKernel& kernel, std::vector<ConvScratch>& scratch,
-             Tensor& relay, int threads);
+             Tensor& relay, int threads, vhgrasp::detail::WorkerPool* pool = nullptr);
 
 }  // namespace vhgrasp::nn::detail

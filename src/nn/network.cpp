@@ -79,6 +79,8 @@ struct Workspace::Buffers {
   /// the sample's inputs.
   std::vector<Buffers> workers;
   std::vector<Tensor> sample_inputs;
+  /// Threads kept between calls (starting them per layer cost as much as a layer of one sample).
+  std::unique_ptr<vhgrasp::detail::WorkerPool> pool;
 };
 
 Workspace::Workspace() : buffers_(std::make_unique<Buffers>()) {}
@@ -243,8 +245,11 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
     }
     graph_inputs[i] = &norm;
   }
+  const int threads = vhgrasp::detail::ResolveThreads(options.threads, 1LL << 30);
+  if (threads > 1 && (!buf.pool || buf.pool->workers() != threads))
+    buf.pool = std::make_unique<vhgrasp::detail::WorkerPool>(threads);
   if (options.path == Path::kReference || n <= 1) {
-    RunGraph(graph_inputs, buf, options.path, options.threads, 0, layers_.size());
+    RunGraph(graph_inputs, buf, options.path, threads, 0, layers_.size());
     output = buf.activations[static_cast<std::size_t>(output_index_)];
     return;
   }
@@ -275,7 +280,7 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
   const int workers = vhgrasp::detail::ResolveThreads(options.threads, n);
   if (buf.workers.size() < static_cast<std::size_t>(workers))
     buf.workers.resize(static_cast<std::size_t>(workers));
-  vhgrasp::detail::ParallelFor(split > 0 ? n : 0, workers, [&](int worker, long long b) {
+  const auto per_sample = [&](int worker, long long b) {
     Workspace::Buffers& wb = buf.workers[static_cast<std::size_t>(worker)];
     wb.sample_inputs.resize(graph_inputs.size());
     std::vector<const Tensor*> sample(graph_inputs.size());
@@ -294,8 +299,15 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
       std::copy(y.data(), y.data() + y.size(),
                 buf.activations[li].data() + static_cast<std::size_t>(b) * y.size());
     }
-  });
-  RunGraph(graph_inputs, buf, Path::kFast, options.threads, split, layers_.size());
+  };
+  if (split > 0) {
+    if (buf.pool && workers > 1) {
+      buf.pool->Run(n, workers, per_sample);
+    } else {
+      vhgrasp::detail::ParallelFor(n, workers, per_sample);
+    }
+  }
+  RunGraph(graph_inputs, buf, Path::kFast, threads, split, layers_.size());
   output = buf.activations[static_cast<std::size_t>(output_index_)];
 }
 
@@ -315,7 +327,7 @@ void Network::RunGraph(const std::vector<const Tensor*>& graph_inputs, Workspace
     } else {
       const auto& pc = packed_->conv[li];
       detail::RunFast(l, args, buf.activations[li], pc ? &*pc : nullptr, *packed_->kernel, buf.scratch,
-                      buf.relay, threads);
+                      buf.relay, threads, threads > 1 ? buf.pool.get() : nullptr);
     }
   }
 }
