@@ -5,11 +5,12 @@
 // results are the same as with ParallelFor and any thread count. Owned by one caller at a time (a per-thread
 // workspace); not for nested use from inside its own loop.
 
+#include <algorithm>
 #include <condition_variable>
 #include <exception>
-#include <functional>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 namespace vhgrasp::detail {
@@ -39,12 +40,20 @@ class WorkerPool {
   void Run(long long count, int use, Fn&& fn) {
     if (count <= 0) return;
     const int w = static_cast<int>(std::max<long long>(1, std::min<long long>({use, workers(), count})));
-    std::function<void(int)> job = [&fn, count, w](int t) {
-      for (long long i = t; i < count; i += w) fn(t, i);
+    // The job as a plain function pointer and context (no std::function: it would allocate per loop).
+    struct Job {
+      std::remove_reference_t<Fn>* fn;
+      long long count;
+      int w;
+    } job{&fn, count, w};
+    const auto run = [](void* context, int t) {
+      const Job& j = *static_cast<Job*>(context);
+      for (long long i = t; i < j.count; i += j.w) (*j.fn)(t, i);
     };
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      job_ = &job;
+      run_ = run;
+      context_ = &job;
       use_ = w;
       pending_ = w - 1;
       for (auto& e : errors_) e = nullptr;
@@ -52,14 +61,15 @@ class WorkerPool {
     }
     if (w > 1) wake_.notify_all();
     try {
-      job(0);
+      run(&job, 0);
     } catch (...) {
       errors_[0] = std::current_exception();
     }
     {
       std::unique_lock<std::mutex> lock(mutex_);
       done_.wait(lock, [this] { return pending_ == 0; });
-      job_ = nullptr;
+      run_ = nullptr;
+      context_ = nullptr;
     }
     for (const auto& e : errors_) {
       if (e) std::rethrow_exception(e);
@@ -70,16 +80,18 @@ class WorkerPool {
   void Loop(int t) {
     long long seen = 0;
     for (;;) {
-      std::function<void(int)>* job = nullptr;
+      void (*run)(void*, int) = nullptr;
+      void* context = nullptr;
       {
         std::unique_lock<std::mutex> lock(mutex_);
         wake_.wait(lock, [&] { return stop_ || (generation_ != seen && t < use_); });
         if (stop_) return;
         seen = generation_;
-        job = job_;
+        run = run_;
+        context = context_;
       }
       try {
-        (*job)(t);
+        run(context, t);
       } catch (...) {
         errors_[static_cast<std::size_t>(t)] = std::current_exception();
       }
@@ -94,7 +106,8 @@ class WorkerPool {
   std::mutex mutex_;
   std::condition_variable wake_, done_;
   std::vector<std::thread> threads_;
-  std::function<void(int)>* job_ = nullptr;
+  void (*run_)(void*, int) = nullptr;  ///< the current loop, with its context
+  void* context_ = nullptr;
   long long generation_ = 0;
   int use_ = 0;
   int pending_ = 0;

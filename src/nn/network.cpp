@@ -189,6 +189,20 @@ Network Network::Build(std::vector<InputSpec> inputs, std::vector<Layer> layers,
   net.output_index_ = out->second;
   net.provenance_json_ = std::move(provenance_json);
   net.packed_ = std::move(packed);
+  // How Run splits a batch (see there): the layers up to the last convolution or pooling run per sample; of
+  // those, the ones whose outputs later layers (or the caller) read are gathered into batch tensors.
+  net.per_sample_end_ = 0;
+  for (std::size_t li = 0; li < net.layers_.size(); ++li) {
+    const LayerKind kind = net.layers_[li].kind;
+    if (kind == LayerKind::kConv3d || kind == LayerKind::kMaxPool3d) net.per_sample_end_ = li + 1;
+  }
+  for (std::size_t li = 0; li < net.per_sample_end_; ++li) {
+    bool needed = static_cast<int>(li) == net.output_index_;
+    for (std::size_t later = net.per_sample_end_; later < net.layers_.size(); ++later) {
+      for (int s : net.sources_[later]) needed = needed || s == static_cast<int>(li);
+    }
+    if (needed) net.gathered_.push_back(li);
+  }
   return net;
 }
 
@@ -246,7 +260,7 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
     graph_inputs[i] = &norm;
   }
   const int threads = vhgrasp::detail::ResolveThreads(options.threads, 1LL << 30);
-  if (threads > 1 && (!buf.pool || buf.pool->workers() != threads))
+  if (options.path == Path::kFast && threads > 1 && (!buf.pool || buf.pool->workers() != threads))
     buf.pool = std::make_unique<vhgrasp::detail::WorkerPool>(threads);
   if (options.path == Path::kReference || n <= 1) {
     RunGraph(graph_inputs, buf, options.path, threads, 0, layers_.size());
@@ -259,22 +273,11 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
   // where one sample's stay in the cache: 64 samples ran at 85 GFLOP/s against 122 for one. A dense layer, in
   // turn, reads its weights (3.5 MB for the design network's first) once per call: once per batch, not per
   // sample. Each sample's result is the same whatever the batch and the threads.
-  std::size_t split = 0;
-  for (std::size_t li = 0; li < layers_.size(); ++li) {
-    if (layers_[li].kind == LayerKind::kConv3d || layers_[li].kind == LayerKind::kMaxPool3d) split = li + 1;
-  }
-  // The per-sample layers whose outputs the batched ones (or the caller) read: gathered into batch tensors.
-  std::vector<std::size_t> gathered;
-  for (std::size_t li = 0; li < split; ++li) {
-    bool needed = static_cast<int>(li) == output_index_;
-    for (std::size_t later = split; later < layers_.size() && !needed; ++later) {
-      for (int s : sources_[later]) needed = needed || s == static_cast<int>(li);
-    }
-    if (!needed) continue;
-    gathered.push_back(li);
+  const std::size_t split = per_sample_end_;
+  buf.activations.resize(layers_.size());
+  for (std::size_t li : gathered_) {
     std::vector<int> shape = layers_[li].output_shape;
     shape.insert(shape.begin(), n);
-    buf.activations.resize(layers_.size());
     buf.activations[li].Resize(shape);
   }
   const int workers = vhgrasp::detail::ResolveThreads(options.threads, n);
@@ -294,7 +297,7 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
       sample[i] = &t;
     }
     RunGraph(sample, wb, Path::kFast, 1, 0, split);
-    for (std::size_t li : gathered) {
+    for (std::size_t li : gathered_) {
       const Tensor& y = wb.activations[li];
       std::copy(y.data(), y.data() + y.size(),
                 buf.activations[li].data() + static_cast<std::size_t>(b) * y.size());

@@ -135,6 +135,10 @@ class Network {
   /// Per layer: indices of its inputs (−1 − k for graph input k, else a layer index).
   std::vector<std::vector<int>> sources_;
   int output_index_ = -1;
+  /// Batches on the fast path: layers [0, per_sample_end_) run one sample at a time, the rest on the batch;
+  /// gathered_: the per-sample layers whose outputs are read after the split.
+  std::size_t per_sample_end_ = 0;
+  std::vector<std::size_t> gathered_;
 };
 
 /// The instruction set the fast kernels use on this machine: "avx512f", "avx2+fma" or "portable".
