@@ -104,6 +104,7 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
   // reuses it instead of querying again (most touching links).
   std::vector<std::optional<LinkDistance>> exact(links.size());
   std::vector<double> last_distance(links.size(), std::numeric_limits<double>::quiet_NaN());
+  const HandCollision::StepQuery step_query{o.far_distance_m, o.far_relative_error, o.contact_distance_m};
   for (std::size_t a = 0; a < hand_.actuators().size(); ++a) {
     const Actuator& actuator = hand_.actuators()[a];
     std::vector<char> frozen(joints.size(), 0);
@@ -158,16 +159,10 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
         if (fresh[limiting]) break;
         // Far links need only a loose bound, which is far cheaper (FCL skips most of a dense mesh); near ones
         // an exact distance, both for short steps and to decide contact.
-        const bool far = !(last_distance[limiting] <= o.far_distance_m);  // unknown counts as far
-        LinkDistance d = collision.Distance(static_cast<int>(limiting), T_object_base, q,
-                                            far ? o.far_relative_error : 0.0);
-        ++result.distance_queries;
-        if (far && d.distance_m <= o.contact_distance_m && !d.colliding) {
-          d = collision.Distance(static_cast<int>(limiting), T_object_base, q);
-          ++result.distance_queries;
-        }
-        if (!far || d.distance_m <= o.contact_distance_m) exact[limiting] = d;
-        last_distance[limiting] = d.distance_m;
+        const LinkDistance d =
+            collision.StepDistance(static_cast<int>(limiting), T_object_base, q, step_query,
+                                   last_distance[limiting], &result.distance_queries);
+        if (d.exact) exact[limiting] = d;
         bound[limiting] = d.distance_m;
         fresh[limiting] = 1;
         if (d.distance_m <= o.contact_distance_m) {

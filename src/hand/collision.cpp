@@ -82,18 +82,27 @@ Eigen::Vector3d CollisionMesh::FaceNormal(int face) const { return impl_->normal
 
 namespace {
 
-std::shared_ptr<fcl::CollisionGeometryd> MakeGeometry(const Shape& s) {
+/// Calls f with the shape as its FCL type (fcl::Boxd, Sphered, Capsuled or Cylinderd): the one place that
+/// maps our shapes onto FCL's.
+template <class F>
+decltype(auto) WithFclShape(const Shape& s, F&& f) {
   switch (s.type) {
     case Shape::Type::kBox:
-      return std::make_shared<fcl::Boxd>(s.size.x(), s.size.y(), s.size.z());
+      return f(fcl::Boxd(s.size.x(), s.size.y(), s.size.z()));
     case Shape::Type::kSphere:
-      return std::make_shared<fcl::Sphered>(s.radius_m);
+      return f(fcl::Sphered(s.radius_m));
     case Shape::Type::kCapsule:
-      return std::make_shared<fcl::Capsuled>(s.radius_m, s.length_m);
+      return f(fcl::Capsuled(s.radius_m, s.length_m));
     case Shape::Type::kCylinder:
-      return std::make_shared<fcl::Cylinderd>(s.radius_m, s.length_m);
+      return f(fcl::Cylinderd(s.radius_m, s.length_m));
   }
-  return nullptr;
+  throw InvalidArgument("HandCollision: unknown shape type");
+}
+
+std::shared_ptr<fcl::CollisionGeometryd> MakeGeometry(const Shape& s) {
+  return WithFclShape(s, [](const auto& shape) -> std::shared_ptr<fcl::CollisionGeometryd> {
+    return std::make_shared<std::decay_t<decltype(shape)>>(shape);
+  });
 }
 
 /// FCL's own GJK solver with one leaf test replaced: a capsule against a triangle is the distance between
@@ -154,17 +163,8 @@ fcl::DistanceResultd MeshShapeDistance(const CollisionMesh::Impl& mesh, const Sh
 
 fcl::DistanceResultd ShapeDistance(const CollisionMesh::Impl& mesh, const Shape& s, const fcl::Transform3d& T,
                                    double relative_error) {
-  switch (s.type) {
-    case Shape::Type::kBox:
-      return MeshShapeDistance(mesh, fcl::Boxd(s.size.x(), s.size.y(), s.size.z()), T, relative_error);
-    case Shape::Type::kSphere:
-      return MeshShapeDistance(mesh, fcl::Sphered(s.radius_m), T, relative_error);
-    case Shape::Type::kCapsule:
-      return MeshShapeDistance(mesh, fcl::Capsuled(s.radius_m, s.length_m), T, relative_error);
-    case Shape::Type::kCylinder:
-      return MeshShapeDistance(mesh, fcl::Cylinderd(s.radius_m, s.length_m), T, relative_error);
-  }
-  throw InvalidArgument("HandCollision: unknown shape type");
+  return WithFclShape(s,
+                      [&](const auto& shape) { return MeshShapeDistance(mesh, shape, T, relative_error); });
 }
 
 /// The link's shapes as FCL objects placed in the object frame.
@@ -222,23 +222,32 @@ LinkDistance HandCollision::Distance(int link, const Eigen::Isometry3d& T_object
     // (a negative leaf distance, or GJK's −1 for a penetrating box), and the distance is needed anyway.
     const fcl::DistanceResultd r =
         ShapeDistance(object_.impl(), s, fcl::Transform3d((T_link * s.pose).matrix()), relative_error);
-    if (r.min_distance <= 0.0) {
-      best.colliding = true;
-      best.distance_m = 0.0;
-      best.point_on_object = r.nearest_points[0];
-      best.point_on_link = r.nearest_points[1];
-      best.face = r.b1;
-      continue;
-    }
-    const double bound = r.min_distance / (1.0 + relative_error);
-    if (!best.colliding && bound < best.distance_m) {
-      best.distance_m = bound;
-      best.point_on_object = r.nearest_points[0];
-      best.point_on_link = r.nearest_points[1];
-      best.face = r.b1;
-    }
+    const bool colliding = r.min_distance <= 0.0;
+    const double bound = colliding ? 0.0 : r.min_distance / (1.0 + relative_error);
+    if (best.colliding || (!colliding && bound >= best.distance_m)) continue;
+    best.colliding = colliding;
+    best.distance_m = bound;
+    best.point_on_object = r.nearest_points[0];
+    best.point_on_link = r.nearest_points[1];
+    best.face = r.b1;
   }
+  best.exact = relative_error == 0.0 || best.colliding;  // pruning never hides a triangle the link meets
   return best;
+}
+
+LinkDistance HandCollision::StepDistance(int link, const Eigen::Isometry3d& T_object_base,
+                                         const Eigen::VectorXd& joint_values, const StepQuery& query,
+                                         double& last_distance_m, int* queries) const {
+  const bool far = !(last_distance_m <= query.far_distance_m);  // never queried counts as far
+  LinkDistance d = Distance(link, T_object_base, joint_values, far ? query.far_relative_error : 0.0);
+  int made = 1;
+  if (!d.exact && d.distance_m <= query.exact_within_m) {
+    d = Distance(link, T_object_base, joint_values);
+    ++made;
+  }
+  last_distance_m = d.distance_m;
+  if (queries != nullptr) *queries += made;
+  return d;
 }
 
 LinkDistance HandCollision::PointDistance(const Eigen::Vector3d& point) const {

@@ -138,6 +138,8 @@ GraspTrial::Result GraspTrial::Run(const Eigen::Vector3d& target, const Eigen::M
   std::vector<double> bound(links, -1.0);  // < 0: unknown
   std::vector<char> fresh(links, 0);
   std::vector<double> last_distance(links, std::numeric_limits<double>::quiet_NaN());
+  const hand::HandCollision::StepQuery step_query{o.closer.far_distance_m, o.closer.far_relative_error,
+                                                  o.contact_tolerance_m};
   for (int iteration = 0; iteration < 1000; ++iteration) {
     double d = 0.0;
     for (;;) {
@@ -150,13 +152,8 @@ GraspTrial::Result GraspTrial::Run(const Eigen::Vector3d& target, const Eigen::M
         break;
       }
       // As in the closer: a far link needs only a loose lower bound (cheap), a near one an exact distance.
-      const bool far = !(last_distance[limiting] <= o.closer.far_distance_m);  // unknown counts as far
-      hand::LinkDistance ld = collision.Distance(static_cast<int>(limiting), base_at(back), q,
-                                                 far ? o.closer.far_relative_error : 0.0);
-      if (far && !ld.colliding && ld.distance_m <= o.contact_tolerance_m) {
-        ld = collision.Distance(static_cast<int>(limiting), base_at(back), q);
-      }
-      last_distance[limiting] = ld.distance_m;
+      const hand::LinkDistance ld = collision.StepDistance(static_cast<int>(limiting), base_at(back), q,
+                                                           step_query, last_distance[limiting]);
       fresh[limiting] = 1;
       if (ld.colliding) {
         d = -1.0;

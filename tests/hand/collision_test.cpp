@@ -70,9 +70,23 @@ TEST(HandCollision, CapsuleDistancesMatchSampledAxisAndBoundsHoldWithinTheirFact
         oracle = std::min(oracle, cylinder.PointDistance(p).distance_m - s.radius_m);
       }
       EXPECT_NEAR(exact.distance_m, oracle, 3e-5) << "trial " << trial << " link " << link;
+      EXPECT_TRUE(exact.exact);
+      // StepDistance: exact for a link last seen near, a bound for one never queried unless it is close.
+      double last = 0.0;
+      EXPECT_TRUE(collision.StepDistance(link, T, q, {}, last).exact);
+      EXPECT_EQ(last, exact.distance_m);
+      double never = std::numeric_limits<double>::quiet_NaN();
+      const LinkDistance step = collision.StepDistance(link, T, q, {}, never);
+      const HandCollision::StepQuery defaults;
+      if (step.exact) {  // only when its bound came within exact_within_m
+        EXPECT_LE(step.distance_m, (1.0 + defaults.far_relative_error) * defaults.exact_within_m);
+      } else {
+        EXPECT_GT(step.distance_m, defaults.exact_within_m);
+      }
       EXPECT_NEAR((exact.point_on_link - exact.point_on_object).norm(), exact.distance_m, 1e-9);
       for (const double e : {0.25, 0.5, 1.0}) {
         const LinkDistance bound = collision.Distance(link, T, q, e);
+        EXPECT_FALSE(bound.exact);
         EXPECT_LE(bound.distance_m, exact.distance_m + 1e-12);
         EXPECT_GE(bound.distance_m, exact.distance_m / (1.0 + e) - 1e-12);
       }

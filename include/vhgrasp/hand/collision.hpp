@@ -19,6 +19,8 @@ struct LinkDistance {
       Eigen::Vector3d::Zero();  ///< nearest points, object frame (valid when apart)
   Eigen::Vector3d point_on_object = Eigen::Vector3d::Zero();
   int face = -1;  ///< object face nearest to the link
+  /// false when distance_m is only a lower bound (HandCollision::Distance's relative_error, link apart)
+  bool exact = true;
 };
 
 /// An object mesh prepared once for queries (an FCL OBBRSS bounding-volume hierarchy) with its face normals.
@@ -64,6 +66,19 @@ class HandCollision {
   /// inside FCL's traversal, other shapes FCL's GJK. Throws InvalidArgument for relative_error < 0.
   LinkDistance Distance(int link, const Eigen::Isometry3d& T_object_base, const Eigen::VectorXd& joint_values,
                         double relative_error = 0.0) const;
+  /// How StepDistance queries a link.
+  struct StepQuery {
+    double far_distance_m = 0.005;    ///< a link last found farther than this gets a lower bound only
+    double far_relative_error = 0.5;  ///< within this factor (Distance's relative_error)
+    double exact_within_m = 0.001;    ///< a bound this small is replaced by the exact distance
+  };
+  /// The distance for a conservative-advancement step (closing, approaching): a link last found farther than
+  /// far_distance_m (last_distance_m; NaN: never queried) gets a cheap lower bound within the factor
+  /// 1 + far_relative_error, a nearer one its exact distance, and so does a bound within exact_within_m (to
+  /// decide contact). Updates last_distance_m; adds the queries made to *queries when given.
+  LinkDistance StepDistance(int link, const Eigen::Isometry3d& T_object_base,
+                            const Eigen::VectorXd& joint_values, const StepQuery& query,
+                            double& last_distance_m, int* queries = nullptr) const;
   /// Distance from a point (object frame) to the object, with the nearest object point and face.
   LinkDistance PointDistance(const Eigen::Vector3d& point) const;
   /// Whether any link reaches below the plane n·p + d ≤ 0 (n unit, in the object frame), e.g. the table.
