@@ -40,11 +40,9 @@ double BruteForcePointTriangle(const Vector3d& p, const Vector3d& a, const Vecto
   return best;
 }
 
-/// Oracle for a segment and a triangle: the distance from the segment's point at s to the triangle is convex
-/// in s, so a golden-section search over s of the point–triangle distance finds the minimum.
-double GoldenSegmentTriangle(const Vector3d& p0, const Vector3d& p1, const Vector3d& a, const Vector3d& b,
-                             const Vector3d& c) {
-  const auto f = [&](double s) { return ClosestPointsPointTriangle(p0 + s * (p1 - p0), a, b, c).distance; };
+/// The minimum over s in [0, 1] of a convex function, by golden-section search (ends included).
+template <class F>
+double MinimizeConvex(F&& f) {
   const double g = 0.5 * (std::sqrt(5.0) - 1.0);
   double lo = 0.0, hi = 1.0;
   for (int i = 0; i < 200; ++i) {
@@ -57,6 +55,14 @@ double GoldenSegmentTriangle(const Vector3d& p0, const Vector3d& p1, const Vecto
     }
   }
   return std::min({f(0.0), f(1.0), f(0.5 * (lo + hi))});
+}
+
+/// Oracle for a segment and a triangle: the distance from the segment's point at s to the triangle is convex
+/// in s.
+double GoldenSegmentTriangle(const Vector3d& p0, const Vector3d& p1, const Vector3d& a, const Vector3d& b,
+                             const Vector3d& c) {
+  return MinimizeConvex(
+      [&](double s) { return ClosestPointsPointTriangle(p0 + s * (p1 - p0), a, b, c).distance; });
 }
 
 Vector3d RandomPoint(std::mt19937& rng) {
@@ -124,18 +130,12 @@ TEST(ClosestPoints, SegmentSegmentAgreesWithGoldenSectionOnRandomCases) {
     const Vector3d p0 = RandomPoint(rng), p1 = RandomPoint(rng), q0 = RandomPoint(rng), q1 = RandomPoint(rng);
     const ClosestPoints r = ClosestPointsSegmentSegment(p0, p1, q0, q1);
     // The distance from p(s) to segment q is convex in s.
-    const auto f = [&](double s) {
+    const double oracle = MinimizeConvex([&](double s) {
       const Vector3d p = p0 + s * (p1 - p0);
       const Vector3d d = q1 - q0;
       const double t = std::clamp((p - q0).dot(d) / d.squaredNorm(), 0.0, 1.0);
       return (p - q0 - t * d).norm();
-    };
-    double lo = 0.0, hi = 1.0;
-    for (int k = 0; k < 200; ++k) {
-      const double m1 = lo + (hi - lo) / 3.0, m2 = hi - (hi - lo) / 3.0;
-      (f(m1) < f(m2) ? hi : lo) = f(m1) < f(m2) ? m2 : m1;
-    }
-    const double oracle = std::min({f(0.0), f(1.0), f(0.5 * (lo + hi))});
+    });
     EXPECT_NEAR(r.distance, oracle, 1e-9) << "case " << i;
     EXPECT_NEAR(r.distance, (r.on_first - r.on_second).norm(), 1e-15);
   }
