@@ -29,17 +29,20 @@ struct Grid {
            spacing * Eigen::Vector3d(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
   }
   /// The cell holding p and p's coordinates inside it; false when p lies outside the grid.
+  /// (LocateRow below makes the same decisions for a row of points.)
   bool Locate(const Eigen::Vector3d& p, Eigen::Vector3i& cell, Eigen::Vector3d& t) const {
-    return LocateGridCoordinates((p - origin) / spacing, cell, t);
-  }
-  /// The same for u = (p − origin) / spacing, which a caller walking a line can step instead of dividing.
-  bool LocateGridCoordinates(const Eigen::Vector3d& u, Eigen::Vector3i& cell, Eigen::Vector3d& t) const {
+    const Eigen::Vector3d u = (p - origin) / spacing;
     for (int a = 0; a < 3; ++a) {
       if (!(u(a) >= 0.0) || u(a) > n(a) - 1) return false;
       cell(a) = std::min(static_cast<int>(u(a)), n(a) - 2);
       t(a) = u(a) - cell(a);
     }
     return true;
+  }
+  /// Index offsets of a cell's 8 corners from its lowest node.
+  std::array<long, 8> CornerOffsets() const {
+    const long sy = n.x(), sz = static_cast<long>(n.x()) * n.y();
+    return {0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1};
   }
 };
 
@@ -232,14 +235,13 @@ VoxelView::VoxelView(const gpis::Model& model, const Eigen::Matrix3Xd& observed,
       band = MakeBandImpl<Impl::Band>(observed, levels[b].first, levels[b].second);
       const Grid& g = band.grid;
       band.complete.assign(band.nearest.size(), 0);
-      const long sy = g.n.x(), sz = static_cast<long>(g.n.x()) * g.n.y();
+      const std::array<long, 8> corners = g.CornerOffsets();
       for (int k = 0; k + 1 < g.n.z(); ++k) {
         for (int j = 0; j + 1 < g.n.y(); ++j) {
           for (int i = 0; i + 1 < g.n.x(); ++i) {
             const long n = g.Index(i, j, k);
             bool all = true;
-            for (long o : {0L, 1L, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1})
-              all = all && band.nearest[static_cast<std::size_t>(n + o)] >= 0;
+            for (long o : corners) all = all && band.nearest[static_cast<std::size_t>(n + o)] >= 0;
             band.complete[static_cast<std::size_t>(n)] = all;
           }
         }
@@ -294,13 +296,13 @@ VoxelView::VoxelView(const gpis::Model& model, const Eigen::Matrix3Xd& observed,
       }
     }
     impl->far_begin.assign(static_cast<std::size_t>(ng.Nodes()) + 1, 0);
-    const long sy = ng.n.x(), sz = static_cast<long>(ng.n.x()) * ng.n.y();
+    const std::array<long, 8> corners = ng.CornerOffsets();
     for (long n = 0; n < ng.Nodes(); ++n) {
       impl->far_begin[static_cast<std::size_t>(n)] = static_cast<int>(impl->far_points.size());
       if (impl->level[static_cast<std::size_t>(n)] != 2) continue;
       std::array<int, 8> seen{};
       int distinct = 0;
-      for (long o : {0L, 1L, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1}) {
+      for (long o : corners) {
         const int q = impl->nearest[static_cast<std::size_t>(n + o)];
         if (std::find(seen.begin(), seen.begin() + distinct, q) != seen.begin() + distinct) continue;
         seen[static_cast<std::size_t>(distinct++)] = q;
@@ -380,10 +382,8 @@ void VoxelView::Compute(const std::vector<Eigen::Isometry3d>& grasps, float* vox
         // exact distance to them. True when all 8 corners have one.
         const auto nearest_of_corners = [&](const Grid& grid, const std::vector<int>& nearest, long base,
                                             const Eigen::Vector3d& p, double& best) {
-          const long sy = grid.n.x(), sz = static_cast<long>(grid.n.x()) * grid.n.y();
-          const long offsets[8] = {0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1};
           bool all = true;
-          for (long o : offsets) {
+          for (long o : grid.CornerOffsets()) {
             const int n = nearest[static_cast<std::size_t>(base + o)];
             if (n < 0) {
               all = false;
