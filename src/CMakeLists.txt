@@ -23,9 +23,9 @@ add_library(vhgrasp SHARED
   meshing/decimate.cpp
   meshing/mesh_utils.cpp
   meshing/skeleton.cpp
-  nn/gemm_avx2.cpp
-  nn/gemm_avx512.cpp
-  nn/gemm_portable.cpp
+  nn/kernels_avx2.cpp
+  nn/kernels_avx512.cpp
+  nn/kernels_portable.cpp
   nn/layers.cpp
   nn/network.cpp
   nn/tensor.cpp
@@ -53,11 +53,11 @@ add_library(vhgrasp SHARED
   sim/touch_simulator.cpp
 )
 add_library(vhgrasp::vhgrasp ALIAS vhgrasp)
-# The GEMM micro-kernels: one translation unit per instruction set, picked at run time (nn/gemm.hpp); the rest
-# of the library stays at the baseline x86-64 instruction set.
-set_source_files_properties(nn/gemm_portable.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast")
-set_source_files_properties(nn/gemm_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=fast")
-set_source_files_properties(nn/gemm_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx2;-mfma;-ffp-contract=fast")
+# The convolution and dot-product kernels: one translation unit per instruction set, picked at run time
+# (nn/kernels.hpp); the rest of the library stays at the baseline x86-64 instruction set.
+set_source_files_properties(nn/kernels_portable.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast")
+set_source_files_properties(nn/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=fast")
+set_source_files_properties(nn/kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx2;-mfma;-ffp-contract=fast")
 set_target_properties(vhgrasp PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
                                          EXPORT_NAME vhgrasp)
 target_compile_features(vhgrasp PUBLIC cxx_std_20)

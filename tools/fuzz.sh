@@ -21,9 +21,9 @@ objects=(
   "$(compile "$root/src/nn/tensor.cpp")"
   "$(compile "$root/src/nn/layers.cpp")"
   "$(compile "$root/src/nn/network.cpp")"
-  "$(compile "$root/src/nn/gemm_portable.cpp" -ffp-contract=fast)"
-  "$(compile "$root/src/nn/gemm_avx2.cpp" -mavx2 -mfma -ffp-contract=fast)"
-  "$(compile "$root/src/nn/gemm_avx512.cpp" -mavx512f -mavx2 -mfma -ffp-contract=fast)"
+  "$(compile "$root/src/nn/kernels_portable.cpp" -ffp-contract=fast)"
+  "$(compile "$root/src/nn/kernels_avx2.cpp" -mavx2 -mfma -ffp-contract=fast)"
+  "$(compile "$root/src/nn/kernels_avx512.cpp" -mavx512f -mavx2 -mfma -ffp-contract=fast)"
   "$(compile "$root/tests/fuzz/vgnn_fuzz.cpp")"
 )
 clang++ -fsanitize=fuzzer,address,undefined -pthread "${objects[@]}" -o "$out/vgnn_fuzz"

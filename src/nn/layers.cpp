@@ -241,20 +241,22 @@ void RunReference(const Layer& l, const std::vector<const Tensor*>& inputs, Tens
 
 // ---------------------------------------------------------------- fast
 
-PackedConv PackConv(const Layer& l, const GemmKernel& kernel) {
+PackedConv PackConv(const Layer& l, const SimdKernel& kernel) {
   PackedConv p;
-  p.mr = kernel.mr;
+  p.oc_block = kernel.oc_block;
   const int cout = l.weight.dim(0);
   p.k = static_cast<int>(l.weight.size() / static_cast<std::size_t>(cout));
-  const int panels = (cout + p.mr - 1) / p.mr;
-  p.a.assign(static_cast<std::size_t>(panels) * p.k * p.mr, 0.0F);
+  const int blocks = (cout + p.oc_block - 1) / p.oc_block;
+  p.weights = Tensor({blocks, p.k, p.oc_block});
+  p.bias = Tensor({blocks, p.oc_block});
   for (int co = 0; co < cout; ++co) {
-    const int panel = co / p.mr;
-    const int row = co % p.mr;
+    const int block = co / p.oc_block;
+    const int lane = co % p.oc_block;
     for (int k = 0; k < p.k; ++k) {
-      p.a[(static_cast<std::size_t>(panel) * p.k + k) * p.mr + row] =
+      p.weights[(static_cast<std::size_t>(block) * p.k + k) * p.oc_block + lane] =
           l.weight[static_cast<std::size_t>(co) * p.k + k];
     }
+    if (l.bias.size()) p.bias[static_cast<std::size_t>(co)] = l.bias[static_cast<std::size_t>(co)];
   }
   return p;
 }
@@ -318,20 +320,19 @@ void For(vhgrasp::detail::WorkerPool* pool, long long count, int threads, Fn&& f
   }
 }
 
-void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& packed, const GemmKernel& kern,
-              std::vector<ConvScratch>& scratch, Tensor& relay_buffer, int threads,
-              vhgrasp::detail::WorkerPool* pool) {
+/// A direct convolution: every task is one tile (kernels.hpp) — a block of output channels × a run of outputs
+/// along x of one output row. No im2col panel: the tile reads the re-laid input where it lies.
+void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& packed, const SimdKernel& kern,
+              ConvScratch& scratch, int threads, vhgrasp::detail::WorkerPool* pool, Activation activation,
+              float negative_slope) {
   const int n = x.dim(0), C = x.dim(1);
   const int OC = out.dim(1), OD = out.dim(2), OH = out.dim(3), OW = out.dim(4);
   const long P = static_cast<long>(OD) * OH * OW;
-  const int K = packed.k;
-  const int nr = kern.nr;
-  const long panels = (P + nr - 1) / nr;
   const int kD = l.kernel[0], kH = l.kernel[1], kW = l.kernel[2];
-  const Relaid in = Relay(l, x, relay_buffer);
+  const Relaid in = Relay(l, x, scratch.relay);
   const long row_stride = static_cast<long>(in.phases) * in.Q;  // one y step in the re-laid input
-  // Offset of each weight index's run start, relative to its output row's first input.
-  std::vector<long> kernel_offset(static_cast<std::size_t>(K));
+  std::vector<long>& kernel_offset = scratch.kernel_offset;
+  kernel_offset.resize(static_cast<std::size_t>(packed.k));
   for (int ci = 0, k = 0; ci < C; ++ci) {
     for (int kz = 0; kz < kD; ++kz) {
       for (int ky = 0; ky < kH; ++ky) {
@@ -343,38 +344,37 @@ void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& pa
       }
     }
   }
-  const int workers = vhgrasp::detail::ResolveThreads(threads, n * panels);
-  if (static_cast<int>(scratch.size()) < workers) scratch.resize(static_cast<std::size_t>(workers));
-  const float* bias = l.bias.size() ? l.bias.data() : nullptr;
-  For(pool, n * panels, workers, [&](int worker, long long task) {
-    ConvScratch& s = scratch[static_cast<std::size_t>(worker)];
-    s.panel.Resize({K, nr});
-    const int b = static_cast<int>(task / panels);
-    const long p0 = (task % panels) * nr;
-    const int cols = static_cast<int>(std::min<long>(nr, P - p0));
-    // The panel's columns as runs along output rows: (first column, length, input offset of the run).
-    s.column_offset.clear();
-    for (int j = 0; j < cols;) {
-      const long p = p0 + j;
-      const int oz = static_cast<int>(p / (static_cast<long>(OH) * OW));
-      const int oy = static_cast<int>((p / OW) % OH);
-      const int ox = static_cast<int>(p % OW);
-      const int len = std::min(cols - j, OW - ox);
-      s.column_offset.push_back(j);
-      s.column_offset.push_back(len);
-      s.column_offset.push_back(
-          (static_cast<long>(oz) * l.stride[0] * in.H + static_cast<long>(oy) * l.stride[1]) * row_stride +
-          ox);
-      j += len;
-    }
-    float* panel = s.panel.data();
-    kern.pack_runs(K, in.data + b * in.sample, kernel_offset.data(), s.column_offset.data(),
-                   static_cast<int>(s.column_offset.size()), panel, nr, cols);
-    float* o = out.data() + static_cast<std::size_t>(b) * OC * P + p0;
-    for (int m0 = 0; m0 < OC; m0 += kern.mr) {
-      kern.tile(K, packed.a.data() + static_cast<std::size_t>(m0) * K, panel, bias ? bias + m0 : nullptr,
-                o + static_cast<std::size_t>(m0) * P, P, std::min(kern.mr, OC - m0), cols);
-    }
+  // Each output row in `pieces` near-equal runs of at most max_positions outputs.
+  const int pieces = (OW + kern.max_positions - 1) / kern.max_positions;
+  const int blocks = (OC + packed.oc_block - 1) / packed.oc_block;
+  const long long tasks = static_cast<long long>(n) * blocks * OD * OH * pieces;
+  const int workers = vhgrasp::detail::ResolveThreads(threads, tasks);
+  For(pool, tasks, workers, [&](int, long long task) {
+    const int piece = static_cast<int>(task % pieces);
+    long long rest = task / pieces;
+    const int oy = static_cast<int>(rest % OH);
+    rest /= OH;
+    const int oz = static_cast<int>(rest % OD);
+    rest /= OD;
+    const int block = static_cast<int>(rest % blocks);
+    const int b = static_cast<int>(rest / blocks);
+    const int ox = piece * (OW / pieces) + std::min(piece, OW % pieces);
+    const int positions = OW / pieces + (piece < OW % pieces ? 1 : 0);
+    const int c0 = block * packed.oc_block;
+    ConvTile t;
+    t.k = packed.k;
+    t.in = in.data + b * in.sample +
+           (static_cast<long>(oz) * l.stride[0] * in.H + static_cast<long>(oy) * l.stride[1]) * row_stride +
+           ox;
+    t.offset = kernel_offset.data();
+    t.weights = packed.weights.data() + static_cast<std::size_t>(block) * packed.k * packed.oc_block;
+    t.bias = packed.bias.data() + static_cast<std::size_t>(block) * packed.oc_block;
+    t.out = out.data() + (static_cast<long>(b) * OC + c0) * P + (static_cast<long>(oz) * OH + oy) * OW + ox;
+    t.channel_stride = P;
+    t.channels = std::min(packed.oc_block, OC - c0);
+    t.activation = activation;
+    t.negative_slope = negative_slope;
+    kern.conv_tile[positions](t);
   });
 }
 
@@ -410,8 +410,8 @@ void PoolFast(const Layer& l, const Tensor& x, Tensor& out, int threads, vhgrasp
 }  // namespace
 
 void RunFast(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& out, const PackedConv* packed,
-             const GemmKernel& kernel, std::vector<ConvScratch>& scratch, Tensor& relay, int threads,
-             vhgrasp::detail::WorkerPool* pool) {
+             const SimdKernel& kernel, ConvScratch& scratch, int threads, vhgrasp::detail::WorkerPool* pool,
+             Activation activation, float negative_slope) {
   const Tensor& x = *inputs[0];
   const int n = x.dim(0);
   std::vector<int> full = l.output_shape;
@@ -425,10 +425,12 @@ void RunFast(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& o
   const std::size_t size = x.size();
   const float* in = x.data();
   float* o = out.data();
+  if (activation != Activation::kNone && l.kind != LayerKind::kConv3d)
+    throw InvalidArgument("RunFast: only a conv3d layer applies a fused activation");
   switch (l.kind) {
     case LayerKind::kConv3d: {
       if (packed == nullptr) throw InvalidArgument("RunFast: conv3d needs packed weights");
-      ConvFast(l, x, out, *packed, kernel, scratch, relay, threads, pool);
+      ConvFast(l, x, out, *packed, kernel, scratch, threads, pool, activation, negative_slope);
       return;
     }
     case LayerKind::kMaxPool3d:

@@ -5,23 +5,26 @@
 #include <vector>
 
 #include "core/worker_pool.hpp"
-#include "nn/gemm.hpp"
+#include "nn/kernels.hpp"
 #include "vhgrasp/nn/network.hpp"
 
 namespace vhgrasp::nn::detail {
 
-/// Convolution weights re-laid for a micro-kernel: panels of mr output channels, [panel][k][mr], zero-padded.
+/// Convolution weights re-laid for the direct-convolution tiles: blocks of oc_block output channels,
+/// [block][k][oc_block] with k = (input channel, kz, ky, kx), zero-padded; the bias likewise
+/// [block][oc_block].
 struct PackedConv {
-  int mr = 0;
+  int oc_block = 0;
   int k = 0;  ///< Cin·kD·kH·kW
-  std::vector<float> a;
+  Tensor weights;
+  Tensor bias;
 };
-PackedConv PackConv(const Layer& layer, const GemmKernel& kernel);
+PackedConv PackConv(const Layer& layer, const SimdKernel& kernel);
 
-/// Scratch of one worker: a packed input panel and its gather offsets.
+/// Reusable buffers of the fast convolution.
 struct ConvScratch {
-  Tensor panel;                     ///< k × nr, 64-byte aligned
-  std::vector<long> column_offset;  ///< the panel's runs: (first column, length, input offset) triples
+  std::vector<long> kernel_offset;  ///< per weight index, the input offset relative to a tile's first input
+  Tensor relay;                     ///< a padded, phase-split copy of the input (see layers.cpp)
 };
 
 /// The number of elements of a shape, or −1 when it exceeds 2³⁰ (the engine's limit per sample) or a
@@ -33,12 +36,13 @@ std::vector<int> OutputShape(const Layer& layer, const std::vector<std::vector<i
                              const std::string& source);
 
 void RunReference(const Layer& layer, const std::vector<const Tensor*>& inputs, Tensor& output);
-/// Fast kernels; packed is needed for conv3d. scratch holds one ConvScratch per worker (resized here); relay
-/// holds a padded, phase-split copy of a convolution's input when it has padding or an x stride > 1.
-/// pool, when given, runs the parallel loops on threads that stay alive between calls (else threads are
-/// started per loop); the results are the same either way.
+/// Fast kernels; packed is needed for conv3d. activation (conv3d only) is applied to the convolution's
+/// outputs as they are stored, in place of a ReLU or LeakyReLU layer that follows it (negative_slope for the
+/// latter). pool, when given, runs the parallel loops on threads that stay alive between calls (else threads
+/// are started per loop); the results are the same either way and whatever the thread count.
 void RunFast(const Layer& layer, const std::vector<const Tensor*>& inputs, Tensor& output,
-             const PackedConv* packed, const GemmKernel& kernel, std::vector<ConvScratch>& scratch,
-             Tensor& relay, int threads, vhgrasp::detail::WorkerPool* pool = nullptr);
+             const PackedConv* packed, const SimdKernel& kernel, ConvScratch& scratch, int threads,
+             vhgrasp::detail::WorkerPool* pool = nullptr, Activation activation = Activation::kNone,
+             float negative_slope = 0.0F);
 
 }  // namespace vhgrasp::nn::detail

@@ -73,8 +73,7 @@ std::vector<std::string_view> AvailableSimdLevels() {
 struct Workspace::Buffers {
   std::vector<Tensor> activations;
   std::vector<Tensor> normalized;
-  std::vector<detail::ConvScratch> scratch;
-  Tensor relay;
+  detail::ConvScratch conv;
   /// For batches on the fast path: one set of buffers per worker, each running one sample at a time, and
   /// the sample's inputs.
   std::vector<Buffers> workers;
@@ -91,11 +90,10 @@ Workspace& Workspace::operator=(Workspace&&) noexcept = default;
 namespace {
 
 std::size_t AllocatedFloats(const Workspace::Buffers& b) {
-  std::size_t n = b.relay.capacity();
+  std::size_t n = b.conv.relay.capacity() + b.conv.kernel_offset.capacity() * sizeof(long) / sizeof(float);
   for (const auto& t : b.activations) n += t.capacity();
   for (const auto& t : b.normalized) n += t.capacity();
   for (const auto& t : b.sample_inputs) n += t.capacity();
-  for (const auto& s : b.scratch) n += s.panel.capacity();
   for (const auto& w : b.workers) n += AllocatedFloats(w);
   return n;
 }
@@ -105,8 +103,12 @@ std::size_t AllocatedFloats(const Workspace::Buffers& b) {
 std::size_t Workspace::allocated_bytes() const { return AllocatedFloats(*buffers_) * sizeof(float); }
 
 struct Network::Packed {
-  const detail::GemmKernel* kernel = nullptr;
+  const detail::SimdKernel* kernel = nullptr;
   std::vector<std::optional<detail::PackedConv>> conv;  ///< per layer
+  /// Per layer: for a convolution, the ReLU or LeakyReLU layer fused into it (the convolution stores its
+  /// outputs activated, in that layer's activation), else −1; fused[l] of the activation layer is −2 (it is
+  /// skipped on the fast path). The reference path runs every layer as it is.
+  std::vector<int> fused;
 };
 
 Network Network::Build(std::vector<InputSpec> inputs, std::vector<Layer> layers, std::string output,
@@ -188,7 +190,6 @@ Network Network::Build(std::vector<InputSpec> inputs, std::vector<Layer> layers,
   net.output_ = std::move(output);
   net.output_index_ = out->second;
   net.provenance_json_ = std::move(provenance_json);
-  net.packed_ = std::move(packed);
   // How Run splits a batch (see there): the layers up to the last convolution or pooling run per sample; of
   // those, the ones whose outputs later layers (or the caller) read are gathered into batch tensors.
   net.per_sample_end_ = 0;
@@ -196,6 +197,27 @@ Network Network::Build(std::vector<InputSpec> inputs, std::vector<Layer> layers,
     const LayerKind kind = net.layers_[li].kind;
     if (kind == LayerKind::kConv3d || kind == LayerKind::kMaxPool3d) net.per_sample_end_ = li + 1;
   }
+  // A ReLU or LeakyReLU that is a convolution's only reader, where the convolution's own output is not the
+  // network's, is fused into it (saving a pass over the output), when both are on the same side of the split.
+  packed->fused.assign(net.layers_.size(), -1);
+  for (std::size_t li = 0; li < net.layers_.size(); ++li) {
+    if (net.layers_[li].kind != LayerKind::kConv3d || static_cast<int>(li) == net.output_index_) continue;
+    std::vector<std::size_t> readers;
+    for (std::size_t later = li + 1; later < net.layers_.size(); ++later) {
+      for (int s : net.sources_[later]) {
+        if (s == static_cast<int>(li)) readers.push_back(later);
+      }
+    }
+    if (readers.size() != 1) continue;
+    const std::size_t r = readers[0];
+    const LayerKind kind = net.layers_[r].kind;
+    const bool same_side = (li < net.per_sample_end_) == (r < net.per_sample_end_) || r == li + 1;
+    if ((kind != LayerKind::kReLU && kind != LayerKind::kLeakyReLU) || !same_side) continue;
+    packed->fused[li] = static_cast<int>(r);
+    packed->fused[r] = -2;
+    if (r == li + 1) net.per_sample_end_ = std::max(net.per_sample_end_, r + 1);
+  }
+  net.packed_ = std::move(packed);
   for (std::size_t li = 0; li < net.per_sample_end_; ++li) {
     bool needed = static_cast<int>(li) == net.output_index_;
     for (std::size_t later = net.per_sample_end_; later < net.layers_.size(); ++later) {
@@ -327,11 +349,18 @@ void Network::RunGraph(const std::vector<const Tensor*>& graph_inputs, Workspace
     const Layer& l = layers_[li];
     if (path == Path::kReference) {
       detail::RunReference(l, args, buf.activations[li]);
-    } else {
-      const auto& pc = packed_->conv[li];
-      detail::RunFast(l, args, buf.activations[li], pc ? &*pc : nullptr, *packed_->kernel, buf.scratch,
-                      buf.relay, threads, threads > 1 ? buf.pool.get() : nullptr);
+      continue;
     }
+    const int fused = packed_->fused[li];
+    if (fused == -2) continue;  // stored by the convolution it follows
+    const auto& pc = packed_->conv[li];
+    const Layer* act = fused >= 0 ? &layers_[static_cast<std::size_t>(fused)] : nullptr;
+    detail::RunFast(l, args, buf.activations[act ? static_cast<std::size_t>(fused) : li], pc ? &*pc : nullptr,
+                    *packed_->kernel, buf.conv, threads, threads > 1 ? buf.pool.get() : nullptr,
+                    !act                                 ? detail::Activation::kNone
+                    : act->kind == LayerKind::kLeakyReLU ? detail::Activation::kLeakyReLU
+                                                         : detail::Activation::kReLU,
+                    act ? act->negative_slope : 0.0F);
   }
 }
 
@@ -345,15 +374,14 @@ void RunLayer(const Layer& layer, const std::vector<const Tensor*>& inputs, Tens
   if (!simd.empty() && std::find(levels.begin(), levels.end(), simd) == levels.end()) {
     throw InvalidArgument("RunLayer: instruction set '" + std::string(simd) + "' is not available here");
   }
-  const detail::GemmKernel& kernel = simd.empty()                          ? detail::BestKernel()
+  const detail::SimdKernel& kernel = simd.empty()                          ? detail::BestKernel()
                                      : simd == detail::Avx512Kernel().name ? detail::Avx512Kernel()
                                      : simd == detail::Avx2Kernel().name   ? detail::Avx2Kernel()
                                                                            : detail::PortableKernel();
   std::optional<detail::PackedConv> packed;
   if (layer.kind == LayerKind::kConv3d) packed = detail::PackConv(layer, kernel);
-  std::vector<detail::ConvScratch> scratch;
-  Tensor relay;
-  detail::RunFast(layer, inputs, output, packed ? &*packed : nullptr, kernel, scratch, relay, 1);
+  detail::ConvScratch scratch;
+  detail::RunFast(layer, inputs, output, packed ? &*packed : nullptr, kernel, scratch, 1);
 }
 
 // ---------------------------------------------------------------- the .vgnn file

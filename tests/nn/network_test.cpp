@@ -58,32 +58,71 @@ TEST(Nn, ReferenceConvolutionMatchesAHandComputedCase) {
 }
 
 TEST(Nn, FastConvolutionMatchesTheReferenceOnRandomShapes) {
+  // Every instruction set's tiles: output channels across several blocks and not a multiple of one (blocks
+  // are 8, 16 or 32 channels), output rows longer than one tile (6 or 14 positions), strides and padding.
   Rng rng(5);
-  for (int trial = 0; trial < 24; ++trial) {
-    Layer l;
-    l.name = "conv";
-    l.kind = LayerKind::kConv3d;
-    l.inputs = {"x"};
-    const int cin = static_cast<int>(rng.UniformInt(1, 5));
-    l.out_channels = static_cast<int>(rng.UniformInt(1, 19));  // not a multiple of any micro-kernel's rows
-    for (int a = 0; a < 3; ++a) {
-      l.kernel[a] = static_cast<int>(rng.UniformInt(1, 4));
-      l.stride[a] = static_cast<int>(rng.UniformInt(1, 3));
-      l.padding[a] = trial % 3 == 0 ? static_cast<int>(rng.UniformInt(0, 2)) : 0;
+  for (const std::string_view simd : AvailableSimdLevels()) {
+    for (int trial = 0; trial < 24; ++trial) {
+      Layer l;
+      l.name = "conv";
+      l.kind = LayerKind::kConv3d;
+      l.inputs = {"x"};
+      const int cin = static_cast<int>(rng.UniformInt(1, 5));
+      l.out_channels = static_cast<int>(rng.UniformInt(1, trial % 2 == 0 ? 19 : 71));
+      for (int a = 0; a < 3; ++a) {
+        l.kernel[a] = static_cast<int>(rng.UniformInt(1, 4));
+        l.stride[a] = static_cast<int>(rng.UniformInt(1, 3));
+        l.padding[a] = trial % 3 == 0 ? static_cast<int>(rng.UniformInt(0, 2)) : 0;
+      }
+      const int n = static_cast<int>(rng.UniformInt(1, 3));
+      std::vector<int> shape = {n, cin};
+      for (int a = 0; a < 3; ++a) shape.push_back(l.kernel[a] + static_cast<int>(rng.UniformInt(0, 12)));
+      if (trial % 4 == 2) shape[4] = l.kernel[2] + static_cast<int>(rng.UniformInt(15, 40));  // long rows
+      l.weight = RandomTensor({l.out_channels, cin, l.kernel[0], l.kernel[1], l.kernel[2]}, rng);
+      if (trial % 4 != 1) l.bias = RandomTensor({l.out_channels}, rng);
+      const Tensor x = RandomTensor(shape, rng);
+      Tensor ref;
+      Tensor fast;
+      RunLayer(l, {&x}, ref, Path::kReference);
+      RunLayer(l, {&x}, fast, Path::kFast, simd);
+      EXPECT_LE(RelativeError(fast, ref), 1e-4)
+          << simd << " trial " << trial << ": input " << x.ShapeString() << ", output " << ref.ShapeString();
     }
-    const int n = static_cast<int>(rng.UniformInt(1, 3));
-    std::vector<int> shape = {n, cin};
-    for (int a = 0; a < 3; ++a) shape.push_back(l.kernel[a] + static_cast<int>(rng.UniformInt(0, 12)));
-    l.weight = RandomTensor({l.out_channels, cin, l.kernel[0], l.kernel[1], l.kernel[2]}, rng);
-    if (trial % 4 != 1) l.bias = RandomTensor({l.out_channels}, rng);
-    const Tensor x = RandomTensor(shape, rng);
-    Tensor ref;
-    Tensor fast;
-    RunLayer(l, {&x}, ref, Path::kReference);
-    RunLayer(l, {&x}, fast, Path::kFast);
-    EXPECT_LE(RelativeError(fast, ref), 1e-4)
-        << "trial " << trial << ": input " << x.ShapeString() << ", output " << ref.ShapeString();
   }
+}
+
+TEST(Nn, ActivationsFusedIntoConvolutionsMatchTheReference) {
+  // conv a → leaky relu (fused); conv b → relu, where b is also read by a concat (not fused); conv c → relu
+  // → the output, c → relu fused. Fast and reference agree, and so does the fast path with one sample.
+  Rng rng(8);
+  std::vector<Layer> l;
+  l.push_back(testing::Conv("a", "x", 2, 6, 3, 1, rng));
+  Layer leaky = testing::Simple("leaky", LayerKind::kLeakyReLU, {"a"});
+  leaky.negative_slope = 0.2F;
+  l.push_back(leaky);
+  l.push_back(testing::Conv("b", "leaky", 6, 5, 2, 1, rng));
+  l.push_back(testing::Simple("rb", LayerKind::kReLU, {"b"}));
+  l.push_back(testing::Simple("cat", LayerKind::kConcat, {"b", "rb"}));
+  l.push_back(testing::Conv("c", "cat", 10, 3, 2, 1, rng));
+  l.push_back(testing::Simple("out", LayerKind::kReLU, {"c"}));
+  std::vector<InputSpec> in(1);
+  in[0].name = "x";
+  in[0].shape = {2, 9, 8, 7};
+  const Network net = Network::Build(std::move(in), std::move(l), "out");
+  const Tensor x = RandomTensor({3, 2, 9, 8, 7}, rng);
+  Workspace ws;
+  Tensor ref;
+  Tensor fast;
+  net.Run({&x}, ref, ws, {Path::kReference, 1});
+  net.Run({&x}, fast, ws, {Path::kFast, 2});
+  EXPECT_LE(RelativeError(fast, ref), 1e-4);
+  std::size_t negative = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i) negative += ref[i] == 0.0F ? 1 : 0;
+  EXPECT_GT(negative, ref.size() / 10);  // the output's ReLU did cut
+  const Tensor one = RandomTensor({1, 2, 9, 8, 7}, rng);
+  net.Run({&one}, ref, ws, {Path::kReference, 1});
+  net.Run({&one}, fast, ws, {Path::kFast, 2});
+  EXPECT_LE(RelativeError(fast, ref), 1e-4);
 }
 
 TEST(Nn, FastPoolDenseAndElementwiseLayersMatchTheReference) {

@@ -60,8 +60,8 @@ struct InputSpec {
 /// Which kernels run.
 enum class Path { kReference, kFast };
 
-/// Per-thread scratch buffers (activations, vol2col panels). One per thread; reused across calls, so a
-/// workspace stops allocating after its first call with the largest batch.
+/// Per-thread scratch buffers (activations, re-laid convolution inputs). One per thread; reused across calls,
+/// so a workspace stops allocating after its first call with the largest batch.
 class Workspace {
  public:
   Workspace();

@@ -1,0 +1,50 @@
+#pragma once
+// Private: the SIMD kernels behind the fast convolution and dense layers, one set per instruction set, chosen
+// at run time (the default build has no -march=native).
+
+#include <string_view>
+
+namespace vhgrasp::nn::detail {
+
+/// What a convolution applies to its outputs as it stores them (an activation layer fused into it).
+enum class Activation { kNone, kReLU, kLeakyReLU };
+
+/// One direct-convolution tile: `positions` consecutive outputs along x of one output row, for one block of
+/// `oc_block` output channels:
+///   out[c · channel_stride + p] = act(bias[c] + Σ_k weights[k · oc_block + c] · in[offset[k] + p])
+/// for c < channels, p < positions. The input has been re-laid so that consecutive outputs read consecutive
+/// inputs for every weight index k (padding and x stride resolved, see layers.cpp). weights and bias are the
+/// block's, zero-padded to oc_block channels and 64-byte aligned.
+struct ConvTile {
+  int k = 0;
+  const float* in = nullptr;
+  const long* offset = nullptr;
+  const float* weights = nullptr;
+  const float* bias = nullptr;
+  float* out = nullptr;
+  long channel_stride = 0;
+  int channels = 0;
+  Activation activation = Activation::kNone;
+  float negative_slope = 0.0F;
+};
+
+struct SimdKernel {
+  /// The largest number of positions one tile computes (its accumulators fill the vector registers).
+  static constexpr int kMaxPositionsLimit = 16;
+
+  std::string_view name;
+  int oc_block = 0;       ///< output channels per tile (two vectors)
+  int max_positions = 0;  ///< ≤ kMaxPositionsLimit
+  /// conv_tile[p] computes a tile of p positions, 1 ≤ p ≤ max_positions.
+  void (*conv_tile[kMaxPositionsLimit + 1])(const ConvTile& tile) = {};
+  /// Σ x[i]·y[i], i < n (dense layers).
+  float (*dot)(const float* x, const float* y, int n) = nullptr;
+};
+
+const SimdKernel& PortableKernel();
+const SimdKernel& Avx2Kernel();    // only call when the CPU has AVX2 and FMA
+const SimdKernel& Avx512Kernel();  // only call when the CPU has AVX-512F
+/// The fastest kernel set this CPU runs.
+const SimdKernel& BestKernel();
+
+}  // namespace vhgrasp::nn::detail
