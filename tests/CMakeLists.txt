@@ -4,6 +4,7 @@ get_filename_component(VHGRASP_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data
 add_executable(vhgrasp_tests
   core/closest_points_test.cpp
   core/core_test.cpp
+  core/worker_pool_test.cpp
   hand/closer_test.cpp
   hand/collision_test.cpp
   hand/hand_model_test.cpp
@@ -25,7 +26,8 @@ add_executable(vhgrasp_tests
   sim/world_test.cpp
   exploration/touch_planner_test.cpp
 )
-target_include_directories(vhgrasp_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+# src/: the header-only private worker pool is tested directly (core/worker_pool_test.cpp).
+target_include_directories(vhgrasp_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(vhgrasp_tests PRIVATE vhgrasp::vhgrasp GTest::gtest GTest::gtest_main)
 target_compile_definitions(vhgrasp_tests PRIVATE
   VHGRASP_DATA_DIR="${PROJECT_SOURCE_DIR}/data"

@@ -320,6 +320,18 @@ void For(vhgrasp::detail::WorkerPool* pool, long long count, int threads, Fn&& f
   }
 }
 
+/// For, each worker taking one contiguous range of [0, count) instead of every workers-th item: neighbouring
+/// items write neighbouring outputs (rows of a few floats), which interleaved workers would share cache
+/// lines of. Each item's computation is the same either way.
+template <class Fn>
+void ForRanges(vhgrasp::detail::WorkerPool* pool, long long count, int threads, Fn&& fn) {
+  const int workers = vhgrasp::detail::ResolveThreads(threads, count);
+  For(pool, workers, workers, [&](int worker, long long range) {
+    const long long end = count * (range + 1) / workers;
+    for (long long i = count * range / workers; i < end; ++i) fn(worker, i);
+  });
+}
+
 /// A direct convolution: every task is one tile (kernels.hpp) — a block of output channels × a run of outputs
 /// along x of one output row. No im2col panel: the tile reads the re-laid input where it lies.
 void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& packed, const SimdKernel& kern,
@@ -348,8 +360,7 @@ void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& pa
   const int pieces = (OW + kern.max_positions - 1) / kern.max_positions;
   const int blocks = (OC + packed.oc_block - 1) / packed.oc_block;
   const long long tasks = static_cast<long long>(n) * blocks * OD * OH * pieces;
-  const int workers = vhgrasp::detail::ResolveThreads(threads, tasks);
-  For(pool, tasks, workers, [&](int, long long task) {
+  ForRanges(pool, tasks, threads, [&](int, long long task) {
     const int piece = static_cast<int>(task % pieces);
     long long rest = task / pieces;
     const int oy = static_cast<int>(rest % OH);

@@ -1,0 +1,54 @@
+#include "core/worker_pool.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace vhgrasp::detail {
+namespace {
+
+TEST(WorkerPool, RunsEveryItemOnceOnItsScheduledWorker) {
+  WorkerPool pool(3);
+  EXPECT_EQ(pool.workers(), 3);
+  for (int round = 0; round < 2000; ++round) {
+    const long long count = 1 + round % 17;
+    const int use = 1 + round % 4;  // sometimes more than the pool has
+    const int w = static_cast<int>(std::min<long long>({use, 3, count}));
+    std::vector<int> worker_of(static_cast<std::size_t>(count), -1);
+    std::vector<int> runs(static_cast<std::size_t>(count), 0);
+    pool.Run(count, use, [&](int worker, long long i) {
+      worker_of[static_cast<std::size_t>(i)] = worker;
+      ++runs[static_cast<std::size_t>(i)];
+    });
+    for (long long i = 0; i < count; ++i) {
+      ASSERT_EQ(runs[static_cast<std::size_t>(i)], 1) << "round " << round << " item " << i;
+      ASSERT_EQ(worker_of[static_cast<std::size_t>(i)], static_cast<int>(i % w)) << "round " << round;
+    }
+  }
+}
+
+TEST(WorkerPool, WakesSleepingWorkersAndRethrowsTheLowestWorkersError) {
+  WorkerPool pool(2);
+  std::atomic<long long> sum{0};
+  for (int round = 0; round < 5; ++round) {
+    // Longer than the spin: the worker has gone to sleep and must be woken.
+    std::this_thread::sleep_for(WorkerPool::kSpin * 3);
+    pool.Run(100, 2, [&](int, long long i) { sum += i; });
+  }
+  EXPECT_EQ(sum.load(), 5 * 4950);
+  try {
+    pool.Run(10, 2,
+             [](int worker, long long) { throw std::runtime_error("worker " + std::to_string(worker)); });
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "worker 0");
+  }
+  pool.Run(4, 2, [&](int, long long i) { sum += i; });  // still usable
+  EXPECT_EQ(sum.load(), 5 * 4950 + 6);
+}
+
+}  // namespace
+}  // namespace vhgrasp::detail
