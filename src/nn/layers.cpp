@@ -389,33 +389,67 @@ void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& pa
   });
 }
 
+/// Whether a loop of `work` elementary steps is worth spreading over threads: on the pool's threads (woken in
+/// about a microsecond) from a few tens of microseconds of work; on threads started for the loop (tens of
+/// microseconds each) only from about a millisecond.
+bool WorthThreads(const vhgrasp::detail::WorkerPool* pool, long long work) {
+  return work >= (pool != nullptr ? (1LL << 15) : (1LL << 21));
+}
+
 void PoolFast(const Layer& l, const Tensor& x, Tensor& out, int threads, vhgrasp::detail::WorkerPool* pool) {
   const int n = x.dim(0), C = x.dim(1), D = x.dim(2), H = x.dim(3), W = x.dim(4);
   const int OD = out.dim(2), OH = out.dim(3), OW = out.dim(4);
-  // Threads only pay for themselves on large volumes (starting one costs tens of microseconds).
+  constexpr int kRow = 1024;  // rows up to this long take the two-stage path
   const long long elements = static_cast<long long>(n) * C * D * H * W;
-  For(pool, static_cast<long long>(n) * C, elements >= (1 << 21) ? threads : 1, [&](int, long long plane) {
-    const float* in = x.data() + plane * D * H * W;
-    float* o = out.data() + plane * OD * OH * OW;
-    for (int oz = 0; oz < OD; ++oz) {
-      const int z0 = oz * l.stride[0] - l.padding[0];
-      for (int oy = 0; oy < OH; ++oy) {
-        const int y0 = oy * l.stride[1] - l.padding[1];
-        for (int ox = 0; ox < OW; ++ox) {
-          const int x0 = ox * l.stride[2] - l.padding[2];
-          float m = -std::numeric_limits<float>::infinity();
-          for (int z = std::max(z0, 0); z < std::min(z0 + l.kernel[0], D); ++z) {
-            for (int y = std::max(y0, 0); y < std::min(y0 + l.kernel[1], H); ++y) {
-              const float* row = in + (static_cast<long>(z) * H + y) * W;
-              for (int xx = std::max(x0, 0); xx < std::min(x0 + l.kernel[2], W); ++xx)
-                m = std::max(m, row[xx]);
+  For(pool, static_cast<long long>(n) * C, WorthThreads(pool, elements) ? threads : 1,
+      [&](int, long long plane) {
+        const float* in = x.data() + plane * D * H * W;
+        float* o = out.data() + plane * OD * OH * OW;
+        alignas(64) float row_max[kRow];
+        for (int oz = 0; oz < OD; ++oz) {
+          const int z0 = oz * l.stride[0] - l.padding[0];
+          const int z_begin = std::max(z0, 0), z_end = std::min(z0 + l.kernel[0], D);
+          for (int oy = 0; oy < OH; ++oy, o += OW) {
+            const int y0 = oy * l.stride[1] - l.padding[1];
+            const int y_begin = std::max(y0, 0), y_end = std::min(y0 + l.kernel[1], H);
+            if (W <= kRow) {
+              // The window's rows reduced element-wise first (vectorizable), then along x.
+              std::fill(row_max, row_max + W, -std::numeric_limits<float>::infinity());
+              for (int z = z_begin; z < z_end; ++z) {
+                for (int y = y_begin; y < y_end; ++y) {
+                  const float* row = in + (static_cast<long>(z) * H + y) * W;
+                  for (int xx = 0; xx < W; ++xx) {
+                    // Through a value, not std::max's reference: GCC made that a branch around a store.
+                    const float v = row[xx];
+                    const float m = row_max[xx];
+                    row_max[xx] = v > m ? v : m;
+                  }
+                }
+              }
+              for (int ox = 0; ox < OW; ++ox) {
+                const int x0 = ox * l.stride[2] - l.padding[2];
+                float m = -std::numeric_limits<float>::infinity();
+                for (int xx = std::max(x0, 0); xx < std::min(x0 + l.kernel[2], W); ++xx)
+                  m = std::max(m, row_max[xx]);
+                o[ox] = m;
+              }
+              continue;
+            }
+            for (int ox = 0; ox < OW; ++ox) {
+              const int x0 = ox * l.stride[2] - l.padding[2];
+              float m = -std::numeric_limits<float>::infinity();
+              for (int z = z_begin; z < z_end; ++z) {
+                for (int y = y_begin; y < y_end; ++y) {
+                  const float* row = in + (static_cast<long>(z) * H + y) * W;
+                  for (int xx = std::max(x0, 0); xx < std::min(x0 + l.kernel[2], W); ++xx)
+                    m = std::max(m, row[xx]);
+                }
+              }
+              o[ox] = m;
             }
           }
-          *o++ = m;
         }
-      }
-    }
-  });
+      });
 }
 
 }  // namespace
@@ -453,7 +487,7 @@ void RunFast(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& o
       const float* w = l.weight.data();
       // Weight rows outer, samples inner: each 27 KB row is read from memory once per batch.
       const long long macs = static_cast<long long>(n) * O * F;
-      For(pool, O, macs >= (1 << 22) ? threads : 1, [&](int, long long oo) {
+      For(pool, O, WorthThreads(pool, macs / 2) ? threads : 1, [&](int, long long oo) {
         const int k = static_cast<int>(oo);
         const float b0 = l.bias.size() ? l.bias[static_cast<std::size_t>(k)] : 0.0F;
         for (int b = 0; b < n; ++b) {

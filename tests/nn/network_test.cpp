@@ -139,6 +139,19 @@ TEST(Nn, FastPoolDenseAndElementwiseLayersMatchTheReference) {
     RunLayer(pool, {&volume}, fast, Path::kFast);
     EXPECT_EQ(RelativeError(fast, ref), 0.0) << "kernel " << k;
   }
+  {
+    // Rows longer than the fast pooling's row buffer (1024) take its one-stage path.
+    const Tensor long_rows = RandomTensor({1, 2, 3, 2, 1030}, rng);
+    Layer pool = testing::Simple("pool", LayerKind::kMaxPool3d, {"x"});
+    pool.kernel = {2, 2, 3};
+    pool.stride = {1, 2, 2};
+    pool.padding = {1, 1, 1};
+    Tensor ref;
+    Tensor fast;
+    RunLayer(pool, {&long_rows}, ref, Path::kReference);
+    RunLayer(pool, {&long_rows}, fast, Path::kFast);
+    EXPECT_EQ(RelativeError(fast, ref), 0.0);
+  }
   for (int f : {1, 7, 64, 333}) {
     const Tensor x = RandomTensor({3, f}, rng);
     const Layer dense = testing::Dense("fc", "x", f, 17, rng);
