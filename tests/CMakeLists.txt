@@ -34,6 +34,15 @@ target_compile_definitions(vhgrasp_tests PRIVATE
   VHGRASP_SHARED_DATA_DIR="${VHGRASP_SHARED_DATA}")
 gtest_discover_tests(vhgrasp_tests DISCOVERY_TIMEOUT 60)
 
+# Counts the global operator new, so in a binary of its own.
+add_executable(vhgrasp_alloc_tests nn/allocation_test.cpp)
+target_include_directories(vhgrasp_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(vhgrasp_alloc_tests PRIVATE vhgrasp::vhgrasp GTest::gtest GTest::gtest_main)
+target_compile_definitions(vhgrasp_alloc_tests PRIVATE
+  VHGRASP_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  VHGRASP_SHARED_DATA_DIR="${VHGRASP_SHARED_DATA}")
+gtest_discover_tests(vhgrasp_alloc_tests DISCOVERY_TIMEOUT 60)
+
 # Parity of the engine with PyTorch (Debian's python3-torch through /usr/bin/python3; skipped without it).
 add_executable(vhgrasp_nn_eval nn/nn_eval.cpp)
 target_link_libraries(vhgrasp_nn_eval PRIVATE vhgrasp::vhgrasp)

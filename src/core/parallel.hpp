@@ -22,6 +22,10 @@ template <class Fn>
 void ParallelFor(long long count, int threads, Fn&& fn) {
   if (count <= 0) return;
   const int workers = ResolveThreads(threads, count);
+  if (workers == 1) {  // no threads, and nothing allocated
+    for (long long i = 0; i < count; ++i) fn(0, i);
+    return;
+  }
   std::vector<std::exception_ptr> errors(static_cast<std::size_t>(workers));
   const auto work = [&](int t) {
     try {

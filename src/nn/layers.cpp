@@ -272,7 +272,7 @@ struct Relaid {
   long sample = 0;                      ///< floats per sample
 };
 
-Relaid Relay(const Layer& l, const Tensor& x, Tensor& buffer) {
+Relaid Relay(const Layer& l, const Tensor& x, Tensor& buffer, std::vector<int>& to) {
   const int n = x.dim(0), C = x.dim(1), D = x.dim(2), H = x.dim(3), W = x.dim(4);
   Relaid r;
   r.D = D + 2 * l.padding[0];
@@ -288,7 +288,7 @@ Relaid Relay(const Layer& l, const Tensor& x, Tensor& buffer) {
   buffer.Resize({n, static_cast<int>(r.sample)});
   std::fill(buffer.data(), buffer.data() + buffer.size(), 0.0F);
   // Where each input x lands in its re-laid row (no division in the copy loop).
-  std::vector<int> to(static_cast<std::size_t>(W));
+  to.resize(static_cast<std::size_t>(W));
   for (int xx = 0; xx < W; ++xx) {
     const int xp = xx + l.padding[2];
     to[static_cast<std::size_t>(xx)] = (xp % r.phases) * r.Q + xp / r.phases;
@@ -335,13 +335,13 @@ void ForRanges(vhgrasp::detail::WorkerPool* pool, long long count, int threads, 
 /// A direct convolution: every task is one tile (kernels.hpp) — a block of output channels × a run of outputs
 /// along x of one output row. No im2col panel: the tile reads the re-laid input where it lies.
 void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& packed, const SimdKernel& kern,
-              ConvScratch& scratch, int threads, vhgrasp::detail::WorkerPool* pool, Activation activation,
+              Scratch& scratch, int threads, vhgrasp::detail::WorkerPool* pool, Activation activation,
               float negative_slope) {
   const int n = x.dim(0), C = x.dim(1);
   const int OC = out.dim(1), OD = out.dim(2), OH = out.dim(3), OW = out.dim(4);
   const long P = static_cast<long>(OD) * OH * OW;
   const int kD = l.kernel[0], kH = l.kernel[1], kW = l.kernel[2];
-  const Relaid in = Relay(l, x, scratch.relay);
+  const Relaid in = Relay(l, x, scratch.relay, scratch.relay_index);
   const long row_stride = static_cast<long>(in.phases) * in.Q;  // one y step in the re-laid input
   std::vector<long>& kernel_offset = scratch.kernel_offset;
   kernel_offset.resize(static_cast<std::size_t>(packed.k));
@@ -455,11 +455,12 @@ void PoolFast(const Layer& l, const Tensor& x, Tensor& out, int threads, vhgrasp
 }  // namespace
 
 void RunFast(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& out, const PackedConv* packed,
-             const SimdKernel& kernel, ConvScratch& scratch, int threads, vhgrasp::detail::WorkerPool* pool,
+             const SimdKernel& kernel, Scratch& scratch, int threads, vhgrasp::detail::WorkerPool* pool,
              Activation activation, float negative_slope) {
   const Tensor& x = *inputs[0];
   const int n = x.dim(0);
-  std::vector<int> full = l.output_shape;
+  std::vector<int>& full = scratch.shape;
+  full.assign(l.output_shape.begin(), l.output_shape.end());
   if (full.empty()) {
     std::vector<std::vector<int>> shapes;
     for (const Tensor* t : inputs) shapes.push_back(SampleShape(*t));

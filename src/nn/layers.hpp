@@ -21,10 +21,13 @@ struct PackedConv {
 };
 PackedConv PackConv(const Layer& layer, const SimdKernel& kernel);
 
-/// Reusable buffers of the fast convolution.
-struct ConvScratch {
-  std::vector<long> kernel_offset;  ///< per weight index, the input offset relative to a tile's first input
-  Tensor relay;                     ///< a padded, phase-split copy of the input (see layers.cpp)
+/// Reusable buffers of the fast layers, so that a repeated call allocates nothing.
+struct Scratch {
+  std::vector<long>
+      kernel_offset;  ///< convolution: per weight index, the input offset from a tile's first input
+  Tensor relay;       ///< convolution: a padded, phase-split copy of the input (see layers.cpp)
+  std::vector<int> relay_index;  ///< convolution: where each input x lands in its re-laid row
+  std::vector<int> shape;        ///< the output's shape
 };
 
 /// The number of elements of a shape, or −1 when it exceeds 2³⁰ (the engine's limit per sample) or a
@@ -41,7 +44,7 @@ void RunReference(const Layer& layer, const std::vector<const Tensor*>& inputs, 
 /// latter). pool, when given, runs the parallel loops on threads that stay alive between calls (else threads
 /// are started per loop); the results are the same either way and whatever the thread count.
 void RunFast(const Layer& layer, const std::vector<const Tensor*>& inputs, Tensor& output,
-             const PackedConv* packed, const SimdKernel& kernel, ConvScratch& scratch, int threads,
+             const PackedConv* packed, const SimdKernel& kernel, Scratch& scratch, int threads,
              vhgrasp::detail::WorkerPool* pool = nullptr, Activation activation = Activation::kNone,
              float negative_slope = 0.0F);
 

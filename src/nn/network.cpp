@@ -73,7 +73,10 @@ std::vector<std::string_view> AvailableSimdLevels() {
 struct Workspace::Buffers {
   std::vector<Tensor> activations;
   std::vector<Tensor> normalized;
-  detail::ConvScratch conv;
+  detail::Scratch scratch;
+  /// Lists reused across calls (a repeated call allocates nothing).
+  std::vector<const Tensor*> graph_inputs, args, sample;
+  std::vector<int> shape;
   /// For batches on the fast path: one set of buffers per worker, each running one sample at a time, and
   /// the sample's inputs.
   std::vector<Buffers> workers;
@@ -90,7 +93,8 @@ Workspace& Workspace::operator=(Workspace&&) noexcept = default;
 namespace {
 
 std::size_t AllocatedFloats(const Workspace::Buffers& b) {
-  std::size_t n = b.conv.relay.capacity() + b.conv.kernel_offset.capacity() * sizeof(long) / sizeof(float);
+  std::size_t n =
+      b.scratch.relay.capacity() + b.scratch.kernel_offset.capacity() * sizeof(long) / sizeof(float);
   for (const auto& t : b.activations) n += t.capacity();
   for (const auto& t : b.normalized) n += t.capacity();
   for (const auto& t : b.sample_inputs) n += t.capacity();
@@ -254,13 +258,14 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
   buf.activations.resize(layers_.size());
   buf.normalized.resize(inputs_.size());
   int n = -1;
-  std::vector<const Tensor*> graph_inputs(inputs.size());
+  std::vector<const Tensor*>& graph_inputs = buf.graph_inputs;
+  graph_inputs.resize(inputs.size());
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const InputSpec& spec = inputs_[i];
     const Tensor* t = inputs[i];
-    std::vector<int> want = spec.shape;
-    want.insert(want.begin(), t && t->rank() > 0 ? t->dim(0) : 0);
-    if (t == nullptr || t->rank() == 0 || t->shape() != want || (n >= 0 && t->dim(0) != n)) {
+    const bool fits = t != nullptr && t->rank() == static_cast<int>(spec.shape.size()) + 1 &&
+                      std::equal(spec.shape.begin(), spec.shape.end(), t->shape().begin() + 1);
+    if (!fits || (n >= 0 && t->dim(0) != n)) {
       throw InvalidArgument("Network::Run: input '" + spec.name + "' must be N×" +
                             Tensor::ShapeString(spec.shape) + " with the same N as the others; found " +
                             (t ? t->ShapeString() : std::string("none")));
@@ -298,9 +303,9 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
   const std::size_t split = per_sample_end_;
   buf.activations.resize(layers_.size());
   for (std::size_t li : gathered_) {
-    std::vector<int> shape = layers_[li].output_shape;
-    shape.insert(shape.begin(), n);
-    buf.activations[li].Resize(shape);
+    buf.shape.assign(1, n);
+    buf.shape.insert(buf.shape.end(), layers_[li].output_shape.begin(), layers_[li].output_shape.end());
+    buf.activations[li].Resize(buf.shape);
   }
   const int workers = vhgrasp::detail::ResolveThreads(options.threads, n);
   if (buf.workers.size() < static_cast<std::size_t>(workers))
@@ -308,12 +313,13 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
   const auto per_sample = [&](int worker, long long b) {
     Workspace::Buffers& wb = buf.workers[static_cast<std::size_t>(worker)];
     wb.sample_inputs.resize(graph_inputs.size());
-    std::vector<const Tensor*> sample(graph_inputs.size());
+    std::vector<const Tensor*>& sample = wb.sample;
+    sample.resize(graph_inputs.size());
     for (std::size_t i = 0; i < graph_inputs.size(); ++i) {
-      std::vector<int> shape = inputs_[i].shape;
-      shape.insert(shape.begin(), 1);
+      wb.shape.assign(1, 1);
+      wb.shape.insert(wb.shape.end(), inputs_[i].shape.begin(), inputs_[i].shape.end());
       Tensor& t = wb.sample_inputs[i];
-      t.Resize(shape);
+      t.Resize(wb.shape);
       const float* from = graph_inputs[i]->data() + static_cast<std::size_t>(b) * t.size();
       std::copy(from, from + t.size(), t.data());
       sample[i] = &t;
@@ -339,7 +345,7 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
 void Network::RunGraph(const std::vector<const Tensor*>& graph_inputs, Workspace::Buffers& buf, Path path,
                        int threads, std::size_t begin, std::size_t end) const {
   buf.activations.resize(layers_.size());
-  std::vector<const Tensor*> args;
+  std::vector<const Tensor*>& args = buf.args;
   for (std::size_t li = begin; li < end; ++li) {
     args.clear();
     for (int s : sources_[li]) {
@@ -356,7 +362,7 @@ void Network::RunGraph(const std::vector<const Tensor*>& graph_inputs, Workspace
     const auto& pc = packed_->conv[li];
     const Layer* act = fused >= 0 ? &layers_[static_cast<std::size_t>(fused)] : nullptr;
     detail::RunFast(l, args, buf.activations[act ? static_cast<std::size_t>(fused) : li], pc ? &*pc : nullptr,
-                    *packed_->kernel, buf.conv, threads, threads > 1 ? buf.pool.get() : nullptr,
+                    *packed_->kernel, buf.scratch, threads, threads > 1 ? buf.pool.get() : nullptr,
                     !act                                 ? detail::Activation::kNone
                     : act->kind == LayerKind::kLeakyReLU ? detail::Activation::kLeakyReLU
                                                          : detail::Activation::kReLU,
@@ -380,7 +386,7 @@ void RunLayer(const Layer& layer, const std::vector<const Tensor*>& inputs, Tens
                                                                            : detail::PortableKernel();
   std::optional<detail::PackedConv> packed;
   if (layer.kind == LayerKind::kConv3d) packed = detail::PackConv(layer, kernel);
-  detail::ConvScratch scratch;
+  detail::Scratch scratch;
   detail::RunFast(layer, inputs, output, packed ? &*packed : nullptr, kernel, scratch, 1);
 }
 

@@ -9,11 +9,15 @@
 namespace vhgrasp::nn {
 namespace {
 
-std::size_t Count(const std::vector<int>& shape) {
-  if (shape.empty()) return 0;  // an empty shape is an empty tensor (there are no scalars)
+template <class Shape>
+std::size_t Count(const Shape& shape) {
+  if (shape.size() == 0) return 0;  // an empty shape is an empty tensor (there are no scalars)
   std::size_t n = 1;
   for (int d : shape) {
-    if (d < 0) throw InvalidArgument("Tensor: negative dimension in shape " + Tensor::ShapeString(shape));
+    if (d < 0) {
+      throw InvalidArgument("Tensor: negative dimension in shape " +
+                            Tensor::ShapeString(std::vector<int>(shape.begin(), shape.end())));
+    }
     n *= static_cast<std::size_t>(d);
   }
   return n;
@@ -37,8 +41,17 @@ Tensor& Tensor::operator=(const Tensor& other) {
   return *this;
 }
 
+void Tensor::Resize(std::initializer_list<int> shape) {
+  SetSize(Count(shape));
+  shape_.assign(shape.begin(), shape.end());
+}
+
 void Tensor::Resize(const std::vector<int>& shape) {
-  const std::size_t n = Count(shape);
+  SetSize(Count(shape));
+  shape_ = shape;
+}
+
+void Tensor::SetSize(std::size_t n) {
   if (n > capacity_) {
     // 64-byte alignment (a cache line, one AVX-512 vector), padded to a whole number of lines, plus one line
     // of slack: vector kernels may read or write up to 15 floats past the end.
@@ -48,7 +61,6 @@ void Tensor::Resize(const std::vector<int>& shape) {
     data_.reset(p);
     capacity_ = bytes / sizeof(float) - 16;
   }
-  shape_ = shape;
   size_ = n;
 }
 

@@ -3,6 +3,7 @@
 /// A dense float32 tensor, row-major, 64-byte aligned: (N, C, D, H, W) for volumes, (N, F) for features.
 
 #include <cstddef>
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,11 +37,15 @@ class Tensor {
   /// Changes the shape; the contents are unspecified afterwards. Allocates only when the size grows past the
   /// capacity.
   void Resize(const std::vector<int>& shape);
+  /// The same for a braced list (Resize({n, c})) without building a vector: allocation-free on reuse.
+  void Resize(std::initializer_list<int> shape);
   /// "2×32×32×32".
   std::string ShapeString() const;
   static std::string ShapeString(const std::vector<int>& shape);
 
  private:
+  /// Sets the size to n elements, growing the allocation when it does not fit.
+  void SetSize(std::size_t n);
   struct Free {
     void operator()(float* p) const;
   };
