@@ -50,6 +50,14 @@ Grid MakeGrid(const Eigen::AlignedBox3d& box, double spacing) {
   Grid g;
   g.spacing = spacing;
   g.origin = box.min();
+  double nodes = 1.0;
+  for (int a = 0; a < 3; ++a) nodes *= std::max(2.0, std::ceil(box.sizes()(a) / spacing) + 1.0);
+  if (!(nodes < 2147483648.0)) {  // node indices are 32-bit (LocateRow)
+    throw InvalidArgument("VoxelView: a cache grid of " + FormatValue(nodes) + " nodes (box " +
+                          FormatValue(box.sizes().x()) + " × " + FormatValue(box.sizes().y()) + " × " +
+                          FormatValue(box.sizes().z()) + " m at " + FormatValue(spacing) +
+                          " m); at most 2^31: use coarser resolutions or fewer, closer points");
+  }
   for (int a = 0; a < 3; ++a) g.n(a) = std::max(2, static_cast<int>(std::ceil(box.sizes()(a) / spacing)) + 1);
   return g;
 }
@@ -60,28 +68,39 @@ Grid MakeGrid(const Eigen::AlignedBox3d& box, double spacing) {
 /// Index cost about 50 instructions, a third of a voxel).
 constexpr int kRow = VoxelView::kCells;
 struct RowCells {
-  std::array<long, kRow> base;
-  std::array<double, kRow> tx, ty, tz;
-  std::array<char, kRow> inside;
+  alignas(32) std::array<int, kRow> base;  ///< grids have < 2^31 nodes (checked where they are made)
+  alignas(32) std::array<double, kRow> tx, ty, tz;
+  alignas(32) std::array<int, kRow> inside;
 };
 
-void LocateRow(const Grid& g, const Eigen::Vector3d& start, const Eigen::Vector3d& step, RowCells& r) {
+// Separate simple loops of one type each, so that GCC vectorizes every one; with AVX2 (a clone picked at run
+// time) four points at a time and the index products in 32-bit lanes.
+__attribute__((target_clones("avx2", "default"))) void LocateRow(const Grid& g, const Eigen::Vector3d& start,
+                                                                 const Eigen::Vector3d& step, RowCells& r) {
   const Eigen::Vector3d u0 = (start - g.origin) / g.spacing;
   const Eigen::Vector3d du = step / g.spacing;
-  const double nx = g.n.x() - 1, ny = g.n.y() - 1, nz = g.n.z() - 1;
-  const double cx = g.n.x() - 2, cy = g.n.y() - 2, cz = g.n.z() - 2;
+  const double n[3] = {g.n.x() - 1.0, g.n.y() - 1.0, g.n.z() - 1.0};
+  const double last_cell[3] = {g.n.x() - 2.0, g.n.y() - 2.0, g.n.z() - 2.0};
+  std::array<double, kRow>* t[3] = {&r.tx, &r.ty, &r.tz};
+  alignas(32) std::array<int, kRow> cell[3];
+  r.inside.fill(1);
+  for (int a = 0; a < 3; ++a) {
+    std::array<double, kRow>& ta = *t[a];
+    std::array<int, kRow>& ca = cell[a];
+    const double origin = u0(a), delta = du(a), top = n[a], last = last_cell[a];
+    for (int w = 0; w < kRow; ++w) {
+      const double u = origin + w * delta;
+      r.inside[static_cast<std::size_t>(w)] &= (u >= 0.0) & (u <= top);
+      // Clamped first, so the conversion is defined for points outside (whose values are not used).
+      const int i = static_cast<int>(std::min(std::max(0.0, u), last));  // NaN: 0
+      ca[static_cast<std::size_t>(w)] = i;
+      ta[static_cast<std::size_t>(w)] = u - i;
+    }
+  }
+  const int sy = g.n.x(), sz = g.n.x() * g.n.y();
   for (int w = 0; w < kRow; ++w) {
-    const double ux = u0.x() + w * du.x(), uy = u0.y() + w * du.y(), uz = u0.z() + w * du.z();
-    r.inside[static_cast<std::size_t>(w)] =
-        (ux >= 0.0) & (ux <= nx) & (uy >= 0.0) & (uy <= ny) & (uz >= 0.0) & (uz <= nz);
-    // Clamped first, so the conversion is defined for points outside (whose values are not used).
-    const int ix = static_cast<int>(std::clamp(ux, 0.0, cx));
-    const int iy = static_cast<int>(std::clamp(uy, 0.0, cy));
-    const int iz = static_cast<int>(std::clamp(uz, 0.0, cz));
-    r.tx[static_cast<std::size_t>(w)] = ux - ix;
-    r.ty[static_cast<std::size_t>(w)] = uy - iy;
-    r.tz[static_cast<std::size_t>(w)] = uz - iz;
-    r.base[static_cast<std::size_t>(w)] = (static_cast<long>(iz) * g.n.y() + iy) * g.n.x() + ix;
+    const auto k = static_cast<std::size_t>(w);
+    r.base[k] = cell[2][k] * sz + cell[1][k] * sy + cell[0][k];
   }
 }
 
