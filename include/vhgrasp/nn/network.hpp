@@ -1,8 +1,8 @@
 #pragma once
 /// \file
 /// The S6 inference engine: a small layer graph (design §5 "Network") loaded from a `.vgnn` model file
-/// (design §6), run on batches with reference (nested loops) or fast (vol2col + blocked GEMM, AVX-512 / AVX2
-/// chosen at run time) kernels.
+/// (design §6), run on batches with reference (nested loops) or fast (direct convolution tiles in registers,
+/// AVX-512 / AVX2 / SSE2 chosen at run time) kernels.
 
 #include <array>
 #include <filesystem>
