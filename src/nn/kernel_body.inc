@@ -2,7 +2,7 @@
 // own namespaces and compiled with their own instruction-set flags. GCC vector extensions: V holds VL floats;
 // the compiler maps them onto SSE, AVX2 or AVX-512 registers and fuses the multiply-adds (-ffp-contract=fast).
 
-// The includer defines kVl and kMaxPositions (constexpr int) and the vector types V (kVl floats, aligned) and
+// The includer defines kVl, kMaxPositions, kDenseRows and kDenseSamples (constexpr int) and the vector types V (kVl floats, aligned) and
 // VU (the same, unaligned); GCC does not take a dependent vector_size inside a template.
 struct Simd {
   static constexpr int VL = kVl;
@@ -56,19 +56,46 @@ struct Simd {
     ((k.conv_tile[I + 1] = &ConvTileN<I + 1>), ...);
   }
 
-  static float Dot(const float* x, const float* y, int n) {
-    V s0{};
-    V s1{};
-    int i = 0;
-    for (; i + 2 * VL <= n; i += 2 * VL) {
-      s0 += *reinterpret_cast<const VU*>(x + i) * *reinterpret_cast<const VU*>(y + i);
-      s1 += *reinterpret_cast<const VU*>(x + i + VL) * *reinterpret_cast<const VU*>(y + i + VL);
+  // A dense tile (kernels.hpp, DenseTile): R weight rows × S samples, one vector accumulator per dot product,
+  // so each weight vector loaded serves S samples and each input vector R rows. Every dot product is summed
+  // the same way (vector chunks in order, then its lanes in order, then the tail) whatever R and S.
+  template <int R, int S>
+  static void DenseTileN(const DenseTile& t) {
+    V acc[R][S];
+#pragma GCC unroll 4
+    for (int r = 0; r < R; ++r) {
+#pragma GCC unroll 4
+      for (int s = 0; s < S; ++s) acc[r][s] = V{};
     }
-    s0 += s1;
-    float total = 0.0F;
-    for (int v = 0; v < VL; ++v) total += s0[v];
-    for (; i < n; ++i) total += x[i] * y[i];
-    return total;
+    int i = 0;
+    for (; i + VL <= t.n; i += VL) {
+      V w[R];
+#pragma GCC unroll 4
+      for (int r = 0; r < R; ++r) w[r] = *reinterpret_cast<const VU*>(t.weights + r * t.weight_stride + i);
+#pragma GCC unroll 4
+      for (int s = 0; s < S; ++s) {
+        const V x = *reinterpret_cast<const VU*>(t.in + s * t.in_stride + i);
+#pragma GCC unroll 4
+        for (int r = 0; r < R; ++r) acc[r][s] += w[r] * x;
+      }
+    }
+    for (int r = 0; r < R; ++r) {
+      for (int s = 0; s < S; ++s) {
+        float total = 0.0F;
+        for (int v = 0; v < VL; ++v) total += acc[r][s][v];
+        for (int j = i; j < t.n; ++j) total += t.weights[r * t.weight_stride + j] * t.in[s * t.in_stride + j];
+        t.out[s * t.out_stride + r] = (t.bias != nullptr ? t.bias[r] : 0.0F) + total;
+      }
+    }
+  }
+
+  template <int R, int... S>
+  static void FillDenseRow(SimdKernel& k, std::integer_sequence<int, S...>) {
+    ((k.dense_tile[R][S + 1] = &DenseTileN<R, S + 1>), ...);
+  }
+  template <int... R>
+  static void FillDenseTiles(SimdKernel& k, std::integer_sequence<int, R...>) {
+    (FillDenseRow<R + 1>(k, std::make_integer_sequence<int, kDenseSamples>()), ...);
   }
 
   static SimdKernel Make(std::string_view name) {
@@ -78,7 +105,10 @@ struct Simd {
     k.oc_block = kBlock;
     k.max_positions = kMaxPositions;
     FillConvTiles(k, std::make_integer_sequence<int, kMaxPositions>());
-    k.dot = &Dot;
+    static_assert(kDenseRows <= SimdKernel::kMaxDenseBlock && kDenseSamples <= SimdKernel::kMaxDenseBlock);
+    k.dense_rows = kDenseRows;
+    k.dense_samples = kDenseSamples;
+    FillDenseTiles(k, std::make_integer_sequence<int, kDenseRows>());
     return k;
   }
 };

@@ -28,6 +28,21 @@ struct ConvTile {
   float negative_slope = 0.0F;
 };
 
+/// A block of a dense layer: rows × samples dot products of n features,
+///   out[s · out_stride + r] = bias[r] + Σ_i weights[r · weight_stride + i] · in[s · in_stride + i],
+/// each summed in the same order whatever the block's shape (so a sample's result does not depend on the
+/// batch). bias may be null.
+struct DenseTile {
+  int n = 0;
+  const float* weights = nullptr;
+  long weight_stride = 0;
+  const float* in = nullptr;
+  long in_stride = 0;
+  const float* bias = nullptr;
+  float* out = nullptr;
+  long out_stride = 0;
+};
+
 struct SimdKernel {
   /// The largest number of positions one tile computes (its accumulators fill the vector registers).
   static constexpr int kMaxPositionsLimit = 16;
@@ -37,8 +52,11 @@ struct SimdKernel {
   int max_positions = 0;  ///< ≤ kMaxPositionsLimit
   /// conv_tile[p] computes a tile of p positions, 1 ≤ p ≤ max_positions.
   void (*conv_tile[kMaxPositionsLimit + 1])(const ConvTile& tile) = {};
-  /// Σ x[i]·y[i], i < n (dense layers).
-  float (*dot)(const float* x, const float* y, int n) = nullptr;
+  static constexpr int kMaxDenseBlock = 4;
+  int dense_rows = 0;     ///< ≤ kMaxDenseBlock weight rows per dense tile
+  int dense_samples = 0;  ///< ≤ kMaxDenseBlock samples per dense tile
+  /// dense_tile[r][s] computes r rows × s samples, 1 ≤ r ≤ dense_rows, 1 ≤ s ≤ dense_samples.
+  void (*dense_tile[kMaxDenseBlock + 1][kMaxDenseBlock + 1])(const DenseTile& tile) = {};
 };
 
 const SimdKernel& PortableKernel();

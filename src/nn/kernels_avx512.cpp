@@ -9,6 +9,8 @@ namespace vhgrasp::nn::detail {
 namespace avx512 {
 namespace {
 constexpr int kVl = 16;
+constexpr int kDenseRows = 4;
+constexpr int kDenseSamples = 4;
 constexpr int kMaxPositions = 14;
 typedef float V __attribute__((vector_size(kVl * 4), aligned(kVl * 4)));
 typedef float VU __attribute__((vector_size(kVl * 4), aligned(4)));

@@ -485,17 +485,34 @@ void RunFast(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& o
     case LayerKind::kDense: {
       const int F = x.dim(1);
       const int O = l.out_features;
-      const float* w = l.weight.data();
-      // Weight rows outer, samples inner: each 27 KB row is read from memory once per batch.
+      // Tiles of dense_rows weight rows × dense_samples samples. A task is one block of rows for a group of
+      // up to kGroup samples, the row blocks of a group consecutive: the group's inputs (27 KB per sample for
+      // the design network's first dense layer) stay in the cache while the weights (3.5 MB) stream past once
+      // per group.
+      constexpr int kGroup = 16;
+      const int rows = kernel.dense_rows, samples = kernel.dense_samples;
+      const long long row_blocks = (O + rows - 1) / rows;
+      const long long groups = (n + kGroup - 1) / kGroup;
       const long long macs = static_cast<long long>(n) * O * F;
-      For(pool, O, WorthThreads(pool, macs / 2) ? threads : 1, [&](int, long long oo) {
-        const int k = static_cast<int>(oo);
-        const float b0 = l.bias.size() ? l.bias[static_cast<std::size_t>(k)] : 0.0F;
-        for (int b = 0; b < n; ++b) {
-          o[static_cast<std::size_t>(b) * O + k] =
-              b0 + kernel.dot(w + static_cast<std::size_t>(k) * F, in + static_cast<std::size_t>(b) * F, F);
-        }
-      });
+      ForRanges(pool, row_blocks * groups, WorthThreads(pool, macs / 2) ? threads : 1,
+                [&](int, long long task) {
+                  const int r0 = static_cast<int>(task % row_blocks) * rows;
+                  const int s_begin = static_cast<int>(task / row_blocks) * kGroup;
+                  const int s_end = std::min(n, s_begin + kGroup);
+                  const int r = std::min(rows, O - r0);
+                  for (int s0 = s_begin; s0 < s_end; s0 += samples) {
+                    DenseTile t;
+                    t.n = F;
+                    t.weights = l.weight.data() + static_cast<std::size_t>(r0) * F;
+                    t.weight_stride = F;
+                    t.in = in + static_cast<std::size_t>(s0) * F;
+                    t.in_stride = F;
+                    t.bias = l.bias.size() ? l.bias.data() + r0 : nullptr;
+                    t.out = o + static_cast<std::size_t>(s0) * O + r0;
+                    t.out_stride = O;
+                    kernel.dense_tile[r][std::min(samples, s_end - s0)](t);
+                  }
+                });
       return;
     }
     case LayerKind::kReLU:

@@ -91,6 +91,42 @@ TEST(Nn, FastConvolutionMatchesTheReferenceOnRandomShapes) {
   }
 }
 
+TEST(Nn, ASamplesResultDoesNotDependOnItsBatch) {
+  // conv → relu → pool → flatten → dense (37 outputs, the network's output, so no sigmoid rounds differences
+  // away): 19 samples in one batch (a partial group of 16, partial dense tiles of rows and samples) against
+  // each alone, bit for bit, on 1 and 2 threads.
+  Rng rng(12);
+  std::vector<Layer> l;
+  l.push_back(testing::Conv("conv", "x", 2, 8, 3, 1, rng));
+  l.push_back(testing::Simple("relu", LayerKind::kReLU, {"conv"}));
+  Layer pool = testing::Simple("pool", LayerKind::kMaxPool3d, {"relu"});
+  pool.kernel = {2, 2, 2};
+  pool.stride = {2, 2, 2};
+  l.push_back(pool);
+  l.push_back(testing::Simple("flat", LayerKind::kFlatten, {"pool"}));
+  l.push_back(testing::Dense("fc", "flat", 8 * 4 * 4 * 4, 37, rng));
+  std::vector<InputSpec> in(1);
+  in[0].name = "x";
+  in[0].shape = {2, 10, 10, 10};
+  const Network net = Network::Build(std::move(in), std::move(l), "fc");
+  const Tensor x = RandomTensor({19, 2, 10, 10, 10}, rng);
+  Workspace ws;
+  for (const int threads : {1, 2}) {
+    Tensor many;
+    net.Run({&x}, many, ws, {Path::kFast, threads});
+    for (int b = 0; b < 19; ++b) {
+      Tensor one({1, 2, 10, 10, 10});
+      std::copy(x.data() + b * one.size(), x.data() + (b + 1) * one.size(), one.data());
+      Tensor alone;
+      net.Run({&one}, alone, ws, {Path::kFast, 1});
+      for (int o = 0; o < 37; ++o) {
+        ASSERT_EQ(alone[static_cast<std::size_t>(o)], many[static_cast<std::size_t>(b * 37 + o)])
+            << "sample " << b << ", output " << o << ", " << threads << " threads";
+      }
+    }
+  }
+}
+
 TEST(Nn, ActivationsFusedIntoConvolutionsMatchTheReference) {
   // conv a → leaky relu (fused); conv b → relu, where b is also read by a concat (not fused); conv c → relu
   // → the output, c → relu fused. Fast and reference agree, and so does the fast path with one sample.
