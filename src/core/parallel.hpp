@@ -7,12 +7,29 @@
 #include <thread>
 #include <vector>
 
+#if defined(__linux__)
+#include <sched.h>
+#endif
+
 namespace vhgrasp::detail {
 
-/// Workers to use: `threads` (0 or less: the hardware concurrency), at most `items`, at least 1.
+/// The CPUs this process may run on (its affinity mask: what taskset, cpusets and cluster schedulers leave
+/// it), else the hardware concurrency; at least 1. Read once per process.
+inline int AvailableCpus() {
+  static const int cpus = [] {
+#if defined(__linux__)
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+#endif
+    return static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  }();
+  return cpus;
+}
+
+/// Workers to use: `threads` (0 or less: every CPU this process may run on), at most `items`, at least 1.
 inline int ResolveThreads(int threads, long long items) {
-  const int wanted =
-      threads > 0 ? threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  const int wanted = threads > 0 ? threads : AvailableCpus();
   return static_cast<int>(std::max<long long>(1, std::min<long long>(wanted, items)));
 }
 

@@ -9,7 +9,8 @@
 // development VM (the futex call and the other virtual CPU's wake-up), as much as the work of a layer split
 // over two threads; so an idle worker watches for the next loop for kSpin before it sleeps, and the caller
 // watches for the workers to finish likewise. A worker therefore keeps its core busy for up to kSpin after
-// each loop.
+// each loop. A pool with more workers than the CPUs the process may run on does not spin: spinning threads
+// would keep the others off the CPUs (one sample on 3 workers over 2 CPUs ran 3.6× slower than on 2).
 
 #include <algorithm>
 #include <atomic>
@@ -21,6 +22,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/parallel.hpp"
+
 namespace vhgrasp::detail {
 
 class WorkerPool {
@@ -29,7 +32,8 @@ class WorkerPool {
   static constexpr std::chrono::microseconds kSpin{200};
 
   /// A pool of `workers` workers: the calling thread and workers − 1 threads.
-  explicit WorkerPool(int workers) : errors_(static_cast<std::size_t>(std::max(1, workers))) {
+  explicit WorkerPool(int workers)
+      : spin_(workers <= AvailableCpus()), errors_(static_cast<std::size_t>(std::max(1, workers))) {
     for (int t = 1; t < workers; ++t) threads_.emplace_back([this, t] { Loop(t); });
   }
   ~WorkerPool() {
@@ -92,9 +96,10 @@ class WorkerPool {
   }
 
  private:
-  /// Spins until ready() or kSpin has passed; whether ready() held.
+  /// Spins until ready() or kSpin has passed (not at all when the pool does not spin); whether ready() held.
   template <class Ready>
-  static bool SpinUntil(Ready&& ready) {
+  bool SpinUntil(Ready&& ready) const {
+    if (!spin_) return ready();
     const auto until = std::chrono::steady_clock::now() + kSpin;
     for (;;) {
       for (int i = 0; i < 64; ++i) {
@@ -135,6 +140,7 @@ class WorkerPool {
     }
   }
 
+  const bool spin_;  ///< whether waiting spins before it sleeps (not when workers outnumber the CPUs)
   std::mutex mutex_;
   std::condition_variable wake_, done_;
   std::vector<std::thread> threads_;

@@ -10,13 +10,13 @@
 namespace vhgrasp::detail {
 namespace {
 
-TEST(WorkerPool, RunsEveryItemOnceOnItsScheduledWorker) {
-  WorkerPool pool(3);
-  EXPECT_EQ(pool.workers(), 3);
+/// 2000 loops of varying size and use on `pool`: every item runs once, on the worker ParallelFor's schedule
+/// gives.
+void ExpectEveryItemOnceOnItsWorker(WorkerPool& pool) {
   for (int round = 0; round < 2000; ++round) {
     const long long count = 1 + round % 17;
-    const int use = 1 + round % 4;  // sometimes more than the pool has
-    const int w = static_cast<int>(std::min<long long>({use, 3, count}));
+    const int use = 1 + round % (pool.workers() + 1);  // sometimes more than the pool has
+    const int w = static_cast<int>(std::min<long long>({use, pool.workers(), count}));
     std::vector<int> worker_of(static_cast<std::size_t>(count), -1);
     std::vector<int> runs(static_cast<std::size_t>(count), 0);
     pool.Run(count, use, [&](int worker, long long i) {
@@ -27,6 +27,16 @@ TEST(WorkerPool, RunsEveryItemOnceOnItsScheduledWorker) {
       ASSERT_EQ(runs[static_cast<std::size_t>(i)], 1) << "round " << round << " item " << i;
       ASSERT_EQ(worker_of[static_cast<std::size_t>(i)], static_cast<int>(i % w)) << "round " << round;
     }
+  }
+}
+
+TEST(WorkerPool, RunsEveryItemOnceOnItsScheduledWorker) {
+  // Three workers (spinning where the process has three CPUs or more), and one worker more than the CPUs
+  // (never spinning).
+  for (const int workers : {3, AvailableCpus() + 1}) {
+    WorkerPool pool(workers);
+    EXPECT_EQ(pool.workers(), workers);
+    ExpectEveryItemOnceOnItsWorker(pool);
   }
 }
 

@@ -35,7 +35,7 @@ class GraspEvaluator {
     double max_retreat_m = 0.03;  ///< back-off along the approach for a perturbed start in collision
     double retreat_step_m = 0.002;
     std::uint64_t seed = 1;
-    int threads = 0;  ///< 0: hardware concurrency; the result does not depend on it
+    int threads = 0;  ///< 0: all cores; the result does not depend on it
     hand::Closer::Options closer;
     void Validate() const;
   };
