@@ -50,15 +50,16 @@ Grid MakeGrid(const Eigen::AlignedBox3d& box, double spacing) {
   Grid g;
   g.spacing = spacing;
   g.origin = box.min();
-  double nodes = 1.0;
-  for (int a = 0; a < 3; ++a) nodes *= std::max(2.0, std::ceil(box.sizes()(a) / spacing) + 1.0);
+  Eigen::Vector3d per_axis;
+  for (int a = 0; a < 3; ++a) per_axis(a) = std::max(2.0, std::ceil(box.sizes()(a) / spacing) + 1.0);
+  const double nodes = per_axis.prod();
   if (!(nodes < 2147483648.0)) {  // node indices are 32-bit (LocateRow)
     throw InvalidArgument("VoxelView: a cache grid of " + FormatValue(nodes) + " nodes (box " +
                           FormatValue(box.sizes().x()) + " × " + FormatValue(box.sizes().y()) + " × " +
                           FormatValue(box.sizes().z()) + " m at " + FormatValue(spacing) +
                           " m); at most 2^31: use coarser resolutions or fewer, closer points");
   }
-  for (int a = 0; a < 3; ++a) g.n(a) = std::max(2, static_cast<int>(std::ceil(box.sizes()(a) / spacing)) + 1);
+  g.n = per_axis.cast<int>();
   return g;
 }
 

@@ -91,6 +91,14 @@ TEST(Nn, FastConvolutionMatchesTheReferenceOnRandomShapes) {
   }
 }
 
+/// A network of `layers` on one input "x" of the given per-sample shape.
+Network OneInputNetwork(std::vector<Layer> layers, std::vector<int> shape, const std::string& output) {
+  std::vector<InputSpec> in(1);
+  in[0].name = "x";
+  in[0].shape = std::move(shape);
+  return Network::Build(std::move(in), std::move(layers), output);
+}
+
 TEST(Nn, ASamplesResultDoesNotDependOnItsBatch) {
   // conv → relu → pool → flatten → dense (37 outputs, the network's output, so no sigmoid rounds differences
   // away): 19 samples in one batch (a partial group of 16, partial dense tiles of rows and samples) against
@@ -105,10 +113,7 @@ TEST(Nn, ASamplesResultDoesNotDependOnItsBatch) {
   l.push_back(pool);
   l.push_back(testing::Simple("flat", LayerKind::kFlatten, {"pool"}));
   l.push_back(testing::Dense("fc", "flat", 8 * 4 * 4 * 4, 37, rng));
-  std::vector<InputSpec> in(1);
-  in[0].name = "x";
-  in[0].shape = {2, 10, 10, 10};
-  const Network net = Network::Build(std::move(in), std::move(l), "fc");
+  const Network net = OneInputNetwork(std::move(l), {2, 10, 10, 10}, "fc");
   const Tensor x = RandomTensor({19, 2, 10, 10, 10}, rng);
   Workspace ws;
   for (const int threads : {1, 2}) {
@@ -141,10 +146,7 @@ TEST(Nn, ActivationsFusedIntoConvolutionsMatchTheReference) {
   l.push_back(testing::Simple("cat", LayerKind::kConcat, {"b", "rb"}));
   l.push_back(testing::Conv("c", "cat", 10, 3, 2, 1, rng));
   l.push_back(testing::Simple("out", LayerKind::kReLU, {"c"}));
-  std::vector<InputSpec> in(1);
-  in[0].name = "x";
-  in[0].shape = {2, 9, 8, 7};
-  const Network net = Network::Build(std::move(in), std::move(l), "out");
+  const Network net = OneInputNetwork(std::move(l), {2, 9, 8, 7}, "out");
   const Tensor x = RandomTensor({3, 2, 9, 8, 7}, rng);
   Workspace ws;
   Tensor ref;
