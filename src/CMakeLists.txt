@@ -35,13 +35,15 @@ add_library(vhgrasp SHARED
   quality/wrench_space.cpp
   perception/segmenter.cpp
   pipeline/pipeline.cpp
-  planning/baseline_scorer.cpp
+  pipeline/simulation.cpp
+  eval/evaluation.cpp
   planning/geometric_filter.cpp
   planning/grasp_trial.cpp
   planning/skeleton_planner.cpp
   planning/surface_planner.cpp
   exploration/touch_explorer.cpp
   exploration/touch_planner.cpp
+  scoring/scorer.cpp
   sim/camera.cpp
   sim/depth_camera.cpp
   sim/object_generator.cpp

@@ -20,6 +20,9 @@ add_executable(vhgrasp_tests
   quality/grasp_quality_test.cpp
   perception/segmenter_test.cpp
   pipeline/pipeline_test.cpp
+  pipeline/simulation_test.cpp
+  scoring/scorer_test.cpp
+  eval/evaluation_test.cpp
   planning/planning_test.cpp
   sim/primitive_scene_test.cpp
   sim/object_test.cpp

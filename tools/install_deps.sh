@@ -15,6 +15,8 @@ packages=(
   libopenmpi-dev
   # training side (design §10): torch on OpenBLAS, not the reference BLAS
   python3 python3-torch python3-numpy libopenblas0-pthread
+  # the evaluation's figures (tools/eval/plot_eval.py)
+  python3-matplotlib
 )
 
 missing=()

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   int top = 5;
   bool json = false;
   vhgrasp::pipeline::Pipeline::Options o;
+  vhgrasp::pipeline::RunArgs args;
   app.add_option("SCENE", scene_path, "scene cloud (.pcd or .ply)")->required();
   app.add_option("--contacts", contacts_path, "touches: CSV x,y,z[,nx,ny,nz] in the cloud's frame C");
   app.add_option("--hand", hand_name, "a shipped hand (armar6, parallel_jaw) or a hand file")
@@ -56,8 +57,8 @@ int main(int argc, char** argv) {
       "--export", export_path,
       "write a .glb: the cloud, the estimated mesh coloured by GP variance, the hand at the top grasps "
       "(best in green)");
-  app.add_option("--seed", o.seed, "seed of the surface planner's samples")->capture_default_str();
-  app.add_option("--threads", o.threads, "threads for every stage; 0: all cores (same result)")
+  app.add_option("--seed", args.seed, "seed of the surface planner's samples")->capture_default_str();
+  app.add_option("--threads", args.threads, "threads for every stage; 0: all cores (same result)")
       ->capture_default_str();
   app.add_option("--cluster,--cluster_index", o.segmenter.cluster_index,
                  "take this cluster (0-based, largest first, as vhgrasp-segment lists them)");
@@ -68,15 +69,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--planners", planners, "S4 planners, comma-separated: skeleton, surface")
       ->capture_default_str();
-  app.add_option("--hypotheses", o.surface.hypotheses, "grasps wanted from each planner")
-      ->capture_default_str();
+  app.add_option("--hypotheses", o.hypotheses, "grasps wanted from each planner")->capture_default_str();
   app.add_option("--max_attempts", o.surface.max_attempts, "surface planner: hypotheses tried at most")
       ->capture_default_str();
   app.add_option("--roll_samples", o.surface.roll_samples, "surface planner: rolls per surface point")
       ->capture_default_str();
-  app.add_option("--min_quality", o.surface.trial.min_quality, "smallest epsilon kept (both planners)")
+  app.add_option("--min_quality", o.trial.min_quality, "smallest epsilon kept (both planners)")
       ->capture_default_str();
-  app.add_option("--retreat_m", o.surface.trial.retreat_m, "back-off from the first touch before closing [m]")
+  app.add_option("--retreat_m", o.trial.retreat_m, "back-off from the first touch before closing [m]")
       ->capture_default_str();
   app.add_option("--interval_m", o.skeleton.interval_m, "skeleton planner: spacing of grasp points [m]")
       ->capture_default_str();
@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-plan", vhgrasp::cli::kNoObject, [&] {
-    o.method = vhgrasp::pipeline::ParseScoringMethod(method);
+    o.method = vhgrasp::scoring::ParseMethod(method);
     if (!crop.empty()) {
       o.segmenter.crop_box_C = Eigen::AlignedBox3d(Eigen::Vector3d(crop[0], crop[1], crop[2]),
                                                    Eigen::Vector3d(crop[3], crop[4], crop[5]));
@@ -115,15 +115,13 @@ int main(int argc, char** argv) {
       rest = comma == std::string_view::npos ? std::string_view() : rest.substr(comma + 1);
     }
     if (top < 1) throw vhgrasp::InvalidArgument("--top must be >= 1");
-    o.skeleton.hypotheses = o.surface.hypotheses;
-    o.skeleton.trial = o.surface.trial;
-    o.progress = [](std::string_view stage) { std::cerr << "vhgrasp-plan: " << stage << "\n"; };
+    if (args.threads < 0) throw vhgrasp::InvalidArgument("--threads must be >= 0");
+    args.progress = [](std::string_view stage) { std::cerr << "vhgrasp-plan: " << stage << "\n"; };
     const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile(hand_name));
     const vhgrasp::pipeline::Pipeline pipeline(hand, o);
     const auto input = vhgrasp::io::ReadCloud(scene_path);
-    std::vector<vhgrasp::Contact> contacts;
-    if (!contacts_path.empty()) contacts = vhgrasp::io::ReadContacts(contacts_path);
-    const vhgrasp::pipeline::PlanResult r = pipeline.Run(input.cloud, contacts);
+    if (!contacts_path.empty()) args.contacts_C = vhgrasp::io::ReadContacts(contacts_path);
+    const vhgrasp::pipeline::PlanResult r = pipeline.Run(input.cloud, args);
 
     vhgrasp::io::GraspsDocument doc;
     doc.hand = hand.name();

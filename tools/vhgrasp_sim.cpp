@@ -7,17 +7,21 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "vhgrasp/hand/hand_model.hpp"
 #include "vhgrasp/io/cloud_io.hpp"
 #include "vhgrasp/io/contacts_io.hpp"
 #include "vhgrasp/io/grasps_io.hpp"
-#include "vhgrasp/sim/scene_simulator.hpp"
+#include "vhgrasp/pipeline/simulation.hpp"
 
 namespace {
 
 using vhgrasp::cli::ToJson;
 namespace sim = vhgrasp::sim;
+namespace pipeline = vhgrasp::pipeline;
 
-nlohmann::ordered_json SceneJson(const sim::SimObject& object, const sim::SimulatedScene& s) {
+nlohmann::ordered_json SceneJson(const sim::SimObject& object, const pipeline::SimulatedPerception& p) {
+  const sim::SimulatedScene& s = p.scene;
+  const pipeline::Estimate& e = p.estimate;
   nlohmann::ordered_json j;
   j["object"] = {{"name", object.name},
                  {"mesh", object.source.string()},
@@ -33,14 +37,14 @@ nlohmann::ordered_json SceneJson(const sim::SimObject& object, const sim::Simula
                  {"dropped_grazing", s.frame.dropped_grazing},
                  {"out_of_range", s.frame.out_of_range}};
   j["T_C_object"] = ToJson(s.T_C_object());
-  j["T_CW"] = ToJson(s.segmented.T_CW);
-  j["segmented"] = {{"points", s.segmented.object_W.size()}, {"reduced", s.segmented.reduced_W.size()}};
+  j["T_CW"] = ToJson(e.scene.T_CW);
+  j["segmented"] = {{"points", e.scene.object_W.size()}, {"reduced", e.scene.reduced_W.size()}};
   nlohmann::ordered_json attempts = nlohmann::ordered_json::array();
-  const Eigen::Isometry3d& T_CW = s.segmented.T_CW;
-  for (std::size_t i = 0; i < s.exploration.attempts.size(); ++i) {
-    const auto& a = s.exploration.attempts[i];
+  const Eigen::Isometry3d& T_CW = e.scene.T_CW;
+  for (std::size_t i = 0; i < e.exploration.attempts.size(); ++i) {
+    const auto& a = e.exploration.attempts[i];
     nlohmann::ordered_json t = {{"touch", a.touch + 1},
-                                {"result", std::string(sim::ToString(s.touch_outcomes[i].result))},
+                                {"result", std::string(sim::ToString(p.touch_outcomes[i].result))},
                                 {"target_C", ToJson(Eigen::Vector3d(T_CW * a.target.point))},
                                 {"approach_C", ToJson(Eigen::Vector3d(T_CW.linear() * a.target.approach))},
                                 {"variance", a.target.variance},
@@ -50,19 +54,22 @@ nlohmann::ordered_json SceneJson(const sim::SimObject& object, const sim::Simula
   }
   j["touches"] = attempts;
   nlohmann::ordered_json errors = nlohmann::ordered_json::array();
-  for (const auto& e : s.errors) {
+  for (const auto& err : p.errors) {
     errors.push_back(
-        {{"touches", e.touches}, {"unseen_mean_m", e.unseen_mean_m}, {"all_mean_m", e.all_mean_m}});
+        {{"touches", err.touches}, {"unseen_mean_m", err.unseen_mean_m}, {"all_mean_m", err.all_mean_m}});
   }
   j["estimate_error"] = errors;
   vhgrasp::Timings t = s.timings;
-  for (const auto& [name, ms] : s.exploration.timings.entries()) t.Add("S2_S3_" + name, ms);
+  for (const auto& [name, ms] : e.timings.entries()) t.Add(name, ms);
+  for (const auto& [name, ms] : e.exploration.timings.entries()) t.Add("S2_S3_" + name, ms);
   j["timings_ms"] = ToJson(t);
-  j["notes"] = s.exploration.notes;
+  j["notes"] = e.exploration.notes;
   return j;
 }
 
-void PrintTable(const sim::SimObject& object, const sim::SimulatedScene& s) {
+void PrintTable(const sim::SimObject& object, const pipeline::SimulatedPerception& p) {
+  const sim::SimulatedScene& s = p.scene;
+  const pipeline::Estimate& e = p.estimate;
   std::ostringstream o;
   o << std::fixed << std::setprecision(3);
   o << "object       " << object.Report() << "\n";
@@ -71,17 +78,17 @@ void PrintTable(const sim::SimObject& object, const sim::SimulatedScene& s) {
   o << "camera (S)   at (" << c.x() << ", " << c.y() << ", " << c.z() << ") m; " << s.frame.cloud_C.size()
     << " points (" << s.frame.dropped_grazing << " dropped at grazing angles, " << s.frame.out_of_range
     << " out of range)\n";
-  o << "S1           " << s.segmented.object_W.size() << " object points, " << s.segmented.reduced_W.size()
+  o << "S1           " << e.scene.object_W.size() << " object points, " << e.scene.reduced_W.size()
     << " reduced\n";
   o << "touches      #  result            variance  target_C (m)               contact_C (m)\n";
-  const Eigen::Isometry3d& T_CW = s.segmented.T_CW;
-  for (std::size_t i = 0; i < s.exploration.attempts.size(); ++i) {
-    const auto& a = s.exploration.attempts[i];
-    const Eigen::Vector3d p = T_CW * a.target.point;
+  const Eigen::Isometry3d& T_CW = e.scene.T_CW;
+  for (std::size_t i = 0; i < e.exploration.attempts.size(); ++i) {
+    const auto& a = e.exploration.attempts[i];
+    const Eigen::Vector3d t = T_CW * a.target.point;
     char line[200];
     std::snprintf(line, sizeof line, "           %3d  %-16s  %8.5f  (%6.3f, %6.3f, %6.3f)", a.touch + 1,
-                  std::string(sim::ToString(s.touch_outcomes[i].result)).c_str(), a.target.variance, p.x(),
-                  p.y(), p.z());
+                  std::string(sim::ToString(p.touch_outcomes[i].result)).c_str(), a.target.variance, t.x(),
+                  t.y(), t.z());
     o << line;
     if (a.contact) {
       const Eigen::Vector3d q = T_CW * a.contact->point;
@@ -90,16 +97,19 @@ void PrintTable(const sim::SimObject& object, const sim::SimulatedScene& s) {
     }
     o << "\n";
   }
-  for (const auto& e : s.errors) {
-    o << "error        after " << e.touches << " touch(es): unseen side " << std::setprecision(1)
-      << e.unseen_mean_m * 1000.0 << " mm, whole surface " << e.all_mean_m * 1000.0 << " mm (mean distance "
+  for (const auto& err : p.errors) {
+    o << "error        after " << err.touches << " touch(es): unseen side " << std::setprecision(1)
+      << err.unseen_mean_m * 1000.0 << " mm, whole surface " << err.all_mean_m * 1000.0
+      << " mm (mean distance "
       << "of the true surface to the estimate)\n"
       << std::setprecision(3);
   }
   o << "timings (ms) " << std::setprecision(1);
-  for (const auto& [name, ms] : s.timings.entries()) o << name << " " << ms << ", ";
-  o << "total " << s.timings.TotalMs() << "\n";
-  for (const auto& n : s.exploration.notes) o << "note         " << n << "\n";
+  vhgrasp::Timings t = s.timings;
+  for (const auto& [name, ms] : e.timings.entries()) t.Add(name, ms);
+  for (const auto& [name, ms] : t.entries()) o << name << " " << ms << ", ";
+  o << "total " << t.TotalMs() << "\n";
+  for (const auto& n : e.exploration.notes) o << "note         " << n << "\n";
   std::cout << o.str();
 }
 
@@ -121,9 +131,12 @@ int main(int argc, char** argv) {
   bool json = false;
   sim::ObjectLibrary::Options lib;
   sim::SceneSimulator::Options o;
+  pipeline::Pipeline::Options po;
+  pipeline::SimulationOptions so;
+  int threads = 0;
   app.add_option("OBJECT_MESH", mesh_path, "object mesh (.obj .stl .ply .off .dae .gltf .glb), metres")
       ->required();
-  app.add_option("--touches", o.exploration.touches, "touches K (0-20; the paper uses 0-5)")
+  app.add_option("--touches", po.exploration.touches, "touches K (0-20; the paper uses 0-5)")
       ->capture_default_str();
   app.add_option("--seed", seed, "random seed (pose, scale, camera, noise)")->capture_default_str();
   app.add_option("--out", out_path, "write the rendered scene cloud (.pcd or .ply, frame C)");
@@ -156,15 +169,15 @@ int main(int argc, char** argv) {
   app.add_option("--grazing_dropout_deg", o.camera.grazing_dropout_deg,
                  "drop returns at incidence angles beyond this [deg]; >= 90: none")
       ->capture_default_str();
-  app.add_option("--fingertip_radius_m", o.touch.fingertip_radius_m, "radius of the touching fingertip [m]")
+  app.add_option("--fingertip_radius_m", so.touch.fingertip_radius_m, "radius of the touching fingertip [m]")
       ->capture_default_str();
-  app.add_flag("--contact_normals", o.keep_true_normals, "write the true contact normals into --contacts");
-  app.add_flag("--use_contact_normals", o.exploration.use_contact_normals,
+  app.add_flag("--contact_normals", so.keep_true_normals, "write the true contact normals into --contacts");
+  app.add_flag("--use_contact_normals", po.exploration.use_contact_normals,
                "give the GPIS the true contact normals (a real robot does not know them)");
-  app.add_option("--error_samples", o.error_samples,
+  app.add_option("--error_samples", so.error_samples,
                  "true-surface samples for the estimate's error after each touch (0: skip)")
       ->capture_default_str();
-  app.add_option("--threads", o.threads, "threads (0: all cores); results do not depend on it")
+  app.add_option("--threads", threads, "threads (0: all cores); results do not depend on it")
       ->capture_default_str();
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
@@ -172,11 +185,21 @@ int main(int argc, char** argv) {
     namespace fs = std::filesystem;
     o.camera.noise = sim::ParseDepthNoiseModel(noise);
     const auto pcd_encoding = vhgrasp::io::ParsePcdEncoding(encoding);
+    if (threads < 0)
+      throw vhgrasp::InvalidArgument("--threads = " + std::to_string(threads) + "; must be >= 0");
+    o.camera.threads = threads;
     const sim::SceneSimulator simulator(o);
+    // S1-S3 need no hand; the pipeline is built with the default one.
+    const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile("armar6"));
+    const pipeline::Pipeline perception(hand, po);
     const sim::SimObject object = sim::ObjectLibrary(lib).Load(mesh_path);
-    const sim::SimulatedScene scene = simulator.Run(object, seed);
+    pipeline::RunArgs args;
+    args.threads = threads;
+    const pipeline::SimulatedPerception p =
+        pipeline::PerceiveSimulatedScene(perception, simulator, object, seed, so, args);
+    const sim::SimulatedScene& scene = p.scene;
     if (!out_path.empty()) vhgrasp::io::WriteCloud(out_path, scene.frame.cloud_C, pcd_encoding);
-    if (!contacts_path.empty()) vhgrasp::io::WriteContacts(contacts_path, scene.contacts_C);
+    if (!contacts_path.empty()) vhgrasp::io::WriteContacts(contacts_path, p.contacts_C);
     if (!truth_path.empty()) {
       vhgrasp::io::Truth truth;
       truth.mesh = fs::absolute(mesh_path);
@@ -185,14 +208,14 @@ int main(int argc, char** argv) {
       vhgrasp::io::WriteTruth(truth_path, truth);
     }
     if (json) {
-      std::cout << SceneJson(object, scene).dump(2) << "\n";
+      std::cout << SceneJson(object, p).dump(2) << "\n";
     } else {
-      PrintTable(object, scene);
+      PrintTable(object, p);
     }
     if (!out_path.empty())
       std::cerr << "wrote " << out_path << " (" << scene.frame.cloud_C.size() << " points)\n";
     if (!contacts_path.empty())
-      std::cerr << "wrote " << contacts_path << " (" << scene.contacts_C.size() << " contacts)\n";
+      std::cerr << "wrote " << contacts_path << " (" << p.contacts_C.size() << " contacts)\n";
     if (!truth_path.empty()) std::cerr << "wrote " << truth_path << "\n";
     return vhgrasp::cli::kSuccess;
   });

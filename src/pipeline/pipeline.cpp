@@ -7,24 +7,21 @@
 #include "vhgrasp/io/mesh_io.hpp"
 #include "vhgrasp/meshing/decimate.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"
-#include "vhgrasp/planning/baseline_scorer.hpp"
-#include "vhgrasp/planning/grasp_trial.hpp"
 
 namespace vhgrasp::pipeline {
+namespace {
 
-std::string_view ToString(ScoringMethod method) {
-  return method == ScoringMethod::kBaseline ? "baseline" : "dnn";
+Contact Transformed(const Eigen::Isometry3d& T, Contact c) {
+  c.point = T * c.point;
+  if (c.normal) c.normal = T.linear() * *c.normal;
+  return c;
 }
 
-ScoringMethod ParseScoringMethod(std::string_view text) {
-  if (text == "baseline") return ScoringMethod::kBaseline;
-  if (text == "dnn") return ScoringMethod::kNetwork;
-  throw InvalidArgument("scoring method '" + std::string(text) + "': expected baseline or dnn");
-}
+}  // namespace
 
 void Pipeline::Options::Validate() const {
   segmenter.Validate();
-  gpis.Validate();
+  exploration.Validate();
   meshing.Validate();
   if (planning_max_faces < 100) {
     throw InvalidArgument("Pipeline::Options::planning_max_faces = " + std::to_string(planning_max_faces) +
@@ -33,75 +30,122 @@ void Pipeline::Options::Validate() const {
   if (!use_surface_planner && !use_skeleton_planner) {
     throw InvalidArgument("Pipeline::Options: at least one planner (surface, skeleton) must be on");
   }
+  if (hypotheses < 1 || hypotheses > 100000) {
+    throw InvalidArgument("Pipeline::Options::hypotheses = " + std::to_string(hypotheses) +
+                          "; must be in [1, 100000]");
+  }
+  trial.Validate();
   surface.Validate();
   skeleton.Validate();
   filter.Validate();
-  if (method == ScoringMethod::kNetwork) {
-    throw InvalidArgument(
-        "Pipeline::Options::method = dnn: no trained network exists yet (models/ holds none and the network "
-        "engine is not part of this version); use baseline");
-  }
 }
 
-Pipeline::Pipeline(const hand::HandModel& hand, Options options) : hand_(hand), options_(std::move(options)) {
-  options_.meshing.threads = options_.threads;
-  options_.surface.threads = options_.threads;
-  options_.skeleton.threads = options_.threads;
-  options_.surface.seed = options_.seed;
-  // The table, z = 0 of W: hypotheses into it are dropped before closing (S5 still checks the approach).
-  const Eigen::Vector4d table(0.0, 0.0, 1.0, -options_.filter.table_clearance_m);
-  options_.surface.trial.obstacle_plane = table;
-  options_.skeleton.trial.obstacle_plane = table;
+Pipeline::Pipeline(const hand::HandModel& hand, Options options)
+    : hand_(hand), options_(std::move(options)), scorer_(scoring::MakeScorer(options_.method)) {
   options_.Validate();
 }
 
-PlanResult Pipeline::Run(const PointCloud& scene_C, const std::vector<Contact>& contacts_C) const {
+std::vector<Contact> Estimate::ContactsInCloudFrame() const {
+  std::vector<Contact> out;
+  out.reserve(contacts_W.size());
+  for (const Contact& c : contacts_W) out.push_back(Transformed(scene.T_CW, c));
+  return out;
+}
+
+Estimate Pipeline::Perceive(const PointCloud& scene_C, const RunArgs& args) const {
   const Options& o = options_;
-  PlanResult r;
+  if (args.threads < 0)
+    throw InvalidArgument("RunArgs::threads = " + std::to_string(args.threads) + "; must be >= 0");
+  if (o.exploration.touches > 0 && !args.touch_C) {
+    throw InvalidArgument("Pipeline::Perceive: " + std::to_string(o.exploration.touches) +
+                          " touches asked for (exploration.touches) but no touch function given");
+  }
   const auto stage = [&](std::string_view name) {
-    if (o.progress) o.progress(name);
+    if (args.progress) args.progress(name);
   };
+  Estimate e;
   stage("S1 segmentation");
   {
-    ScopedTimer t(r.timings, "S1");
-    r.scene = perception::Segmenter(o.segmenter).Run(scene_C);
+    ScopedTimer t(e.timings, "S1");
+    e.scene = perception::Segmenter(o.segmenter).Run(scene_C);
   }
-  const Eigen::Isometry3d T_WC = r.scene.T_CW.inverse();
-  std::vector<Contact> contacts_W = contacts_C;
-  for (Contact& c : contacts_W) {
-    c.point = T_WC * c.point;
-    if (c.normal) c.normal = T_WC.linear() * *c.normal;
+  const Eigen::Isometry3d& T_CW = e.scene.T_CW;
+  const Eigen::Isometry3d T_WC = T_CW.inverse();
+  std::vector<Contact> earlier_W;
+  for (const Contact& c : args.contacts_C) earlier_W.push_back(Transformed(T_WC, c));
+
+  // The explorer works in W; the touch function in C (what a robot driver or the simulator knows).
+  exploration::TouchExplorer::Options explore = o.exploration;
+  explore.meshing.threads = args.threads;
+  if (args.on_fit) {
+    explore.on_fit = [&](int touches, const gpis::Model& model, const TriangleMesh& mesh_W) {
+      args.on_fit(touches, model, mesh_W, T_CW);
+    };
   }
+  int touch_index = 0;
+  const exploration::TouchFunction touch_W = [&](const exploration::TouchTarget& target_W) {
+    stage("S2 touch " + std::to_string(++touch_index));
+    exploration::TouchTarget target_C = target_W;
+    target_C.point = T_CW * target_W.point;
+    target_C.approach = T_CW.linear() * target_W.approach;
+    std::optional<Contact> c = args.touch_C(target_C);
+    if (c) c = Transformed(T_WC, *c);
+    return c;
+  };
   stage("S3 GPIS fit");
-  const gpis::Model model = [&] {
-    ScopedTimer t(r.timings, "S3");
+  {
+    ScopedTimer t(e.timings, "S2_S3");
     try {
-      return gpis::Gpis(o.gpis).Fit(r.scene.reduced_W, contacts_W);
-    } catch (const InvalidArgument& e) {
+      e.exploration =
+          exploration::TouchExplorer(explore).Run(e.scene.reduced_W, e.scene.object_W, T_WC.translation(),
+                                                  Eigen::Vector4d(0, 0, 1, 0), earlier_W, touch_W);
+    } catch (const InvalidArgument& err) {
       // The options were valid (checked at construction): it is the segmented object that cannot be fitted.
-      const Eigen::Vector3d e_W = r.scene.extent_W();
+      const Eigen::Vector3d e_W = e.scene.extent_W();
       std::ostringstream m;
       m << std::setprecision(3) << "S3: cannot fit a surface to the segmented object (extent " << e_W.x()
-        << " × " << e_W.y() << " × " << e_W.z() << " m): " << e.what()
+        << " × " << e_W.y() << " × " << e_W.z() << " m): " << err.what()
         << ". Is it one object? Choose another cluster (--cluster N) or crop (--crop_box_C)";
       throw Error(m.str());
     }
-  }();
-  r.fit = model.report();
+  }
+  e.contacts_W = e.exploration.contacts;
+  e.fit = e.exploration.model->report();
+  e.notes = e.exploration.notes;
+  return e;
+}
+
+PlanResult Pipeline::Candidates(Estimate estimate, const RunArgs& args) const {
+  const Options& o = options_;
+  const auto stage = [&](std::string_view name) {
+    if (args.progress) args.progress(name);
+  };
+  PlanResult r;
+  static_cast<Estimate&>(r) = std::move(estimate);
+  const gpis::Model& model = *r.exploration.model;
   stage("S4 marching cubes");
   {
     ScopedTimer t(r.timings, "S4_mesh");
-    r.mesh_W = meshing::MarchingCubes(o.meshing).Run(model).mesh;
+    meshing::MarchingCubes::Options mc = o.meshing;
+    mc.threads = args.threads;
+    r.mesh_W = meshing::MarchingCubes(mc).Run(model).mesh;
     r.planning_mesh_W = meshing::Decimate(r.mesh_W, o.planning_max_faces);
   }
+  // One trial for both planners; the table, z = 0 of W: hypotheses into it are dropped before closing (S5
+  // still checks the approach).
+  planning::GraspTrial::Options trial_options = o.trial;
+  trial_options.obstacle_plane = Eigen::Vector4d(0.0, 0.0, 1.0, -o.filter.table_clearance_m);
+  const planning::GraspTrial trial(hand_, r.planning_mesh_W, trial_options);
   std::vector<Grasp> grasps;
   bool run_surface = o.use_surface_planner;
   if (o.use_skeleton_planner) {
     stage("S4 skeleton planner");
     ScopedTimer t(r.timings, "S4_skeleton");
+    planning::SkeletonPlanner::Options so = o.skeleton;
+    so.hypotheses = o.hypotheses;
+    so.threads = args.threads;
     try {
-      const planning::GraspTrial trial(hand_, r.planning_mesh_W, o.skeleton.trial);
-      r.skeleton = planning::SkeletonPlanner(hand_, o.skeleton).Plan(trial);
+      r.skeleton = planning::SkeletonPlanner(hand_, so).Plan(trial);
       grasps.insert(grasps.end(), r.skeleton.grasps.begin(), r.skeleton.grasps.end());
     } catch (const Error& e) {
       r.notes.push_back(std::string("skeleton planner failed (") + e.what() +
@@ -112,8 +156,11 @@ PlanResult Pipeline::Run(const PointCloud& scene_C, const std::vector<Contact>& 
   if (run_surface) {
     stage("S4 surface planner");
     ScopedTimer t(r.timings, "S4_surface");
-    const planning::GraspTrial trial(hand_, r.planning_mesh_W, o.surface.trial);
-    r.surface = planning::SurfacePlanner(hand_, o.surface).Plan(trial);
+    planning::SurfacePlanner::Options so = o.surface;
+    so.hypotheses = o.hypotheses;
+    so.threads = args.threads;
+    so.seed = args.seed;
+    r.surface = planning::SurfacePlanner(hand_, so).Plan(trial);
     grasps.insert(grasps.end(), r.surface.grasps.begin(), r.surface.grasps.end());
   }
   stage("S5 filter");
@@ -121,15 +168,24 @@ PlanResult Pipeline::Run(const PointCloud& scene_C, const std::vector<Contact>& 
     ScopedTimer t(r.timings, "S5");
     r.filter = planning::GeometricFilter(hand_, o.filter).Run(grasps);
   }
+  return r;
+}
+
+void Pipeline::ScoreAndRank(PlanResult& r) const {
   r.grasps = r.filter.kept;
+  std::vector<double> scores;
   {
     ScopedTimer t(r.timings, "S6");
-    planning::BaselineScorer().Score(r.grasps);
+    const scoring::ScoringContext context{*r.exploration.model, r.mesh_W, r.scene.object_W, r.contacts_W};
+    scores = scorer_->Score(r.grasps, context);
   }
-  {
-    ScopedTimer t(r.timings, "S7");
-    planning::RankByScore(r.grasps);
-  }
+  ScopedTimer t(r.timings, "S7");
+  scoring::ApplyScoresAndRank(r.grasps, scores);
+}
+
+PlanResult Pipeline::Run(const PointCloud& scene_C, const RunArgs& args) const {
+  PlanResult r = Candidates(Perceive(scene_C, args), args);
+  ScoreAndRank(r);
   return r;
 }
 
@@ -153,6 +209,7 @@ std::string PlanResult::NoGraspExplanation() const {
 std::string PlanResult::Report() const {
   std::ostringstream o;
   o << scene.Report() << "\n";
+  o << exploration.Report() << "\n";
   o << fit.Report() << "\n";
   o << "S4 estimated mesh " << mesh_W.num_faces() << " faces (planning copy " << planning_mesh_W.num_faces()
     << "), volume " << meshing::SignedVolume(mesh_W) << " m^3\n";

@@ -305,7 +305,7 @@ SimObject ObjectLibrary::PrepareImpl(const TriangleMesh& mesh, const std::string
   return o;
 }
 
-std::vector<SimObject> ObjectLibrary::LoadDirectory(const std::filesystem::path& folder) const {
+std::vector<std::filesystem::path> MeshFilesIn(const std::filesystem::path& folder) {
   std::error_code ec;
   if (!std::filesystem::is_directory(folder, ec)) throw IoError(folder, "not a folder");
   static const std::vector<std::string> kExtensions = {".obj", ".stl",  ".ply", ".off",
@@ -320,9 +320,12 @@ std::vector<SimObject> ObjectLibrary::LoadDirectory(const std::filesystem::path&
   }
   if (files.empty()) throw IoError(folder, "holds no mesh file (.obj .stl .ply .off .dae .gltf .glb)");
   std::sort(files.begin(), files.end());
+  return files;
+}
+
+std::vector<SimObject> ObjectLibrary::LoadDirectory(const std::filesystem::path& folder) const {
   std::vector<SimObject> objects;
-  objects.reserve(files.size());
-  for (const auto& f : files) objects.push_back(Load(f));
+  for (const auto& f : MeshFilesIn(folder)) objects.push_back(Load(f));
   return objects;
 }
 

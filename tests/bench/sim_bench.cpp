@@ -5,6 +5,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "vhgrasp/hand/hand_model.hpp"
+#include "vhgrasp/pipeline/simulation.hpp"
 #include "vhgrasp/sim/depth_camera.hpp"
 #include "vhgrasp/sim/object_generator.hpp"
 #include "vhgrasp/sim/scene_simulator.hpp"
@@ -33,13 +35,23 @@ void BM_SimRender640x480(benchmark::State& state) {
 BENCHMARK(BM_SimRender640x480)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_SimScene(benchmark::State& state) {
+  // Render, S1, and k touches with the GPIS refitted after each, as vhgrasp-sim runs them.
   vhgrasp::sim::SceneSimulator::Options o;
-  o.exploration.touches = static_cast<int>(state.range(0));
-  o.error_samples = 0;
-  o.threads = static_cast<int>(state.range(1));
+  o.camera.threads = static_cast<int>(state.range(1));
   const vhgrasp::sim::SceneSimulator simulator(o);
+  vhgrasp::pipeline::Pipeline::Options po;
+  po.exploration.touches = static_cast<int>(state.range(0));
+  static const vhgrasp::hand::HandModel hand =
+      vhgrasp::hand::HandModel::Load(std::string(VHGRASP_DATA_DIR) + "/hands/armar6.json");
+  const vhgrasp::pipeline::Pipeline pipeline(hand, po);
+  vhgrasp::pipeline::SimulationOptions so;
+  so.error_samples = 0;
+  vhgrasp::pipeline::RunArgs args;
+  args.threads = static_cast<int>(state.range(1));
   std::size_t touches = 0;
-  for (auto _ : state) touches = simulator.Run(Drill(), 3).contacts_C.size();
+  for (auto _ : state)
+    touches = vhgrasp::pipeline::PerceiveSimulatedScene(pipeline, simulator, Drill(), 3, so, args)
+                  .contacts_C.size();
   state.counters["touches"] = static_cast<double>(touches);
 }
 BENCHMARK(BM_SimScene)

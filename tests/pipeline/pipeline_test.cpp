@@ -38,9 +38,14 @@ PointCloud Scene() {
 
 Pipeline::Options Small() {
   Pipeline::Options o;
-  o.surface.hypotheses = 4;
-  o.skeleton.hypotheses = 4;
+  o.hypotheses = 4;
   return o;
+}
+
+RunArgs Touches(const std::vector<Contact>& contacts_C) {
+  RunArgs a;
+  a.contacts_C = contacts_C;
+  return a;
 }
 
 TEST(Pipeline, PlansRankedFeasibleGraspsAboveTheTable) {
@@ -49,14 +54,15 @@ TEST(Pipeline, PlansRankedFeasibleGraspsAboveTheTable) {
   // One touch on the far side of the cylinder, in C.
   const sim::PrimitiveScene::RenderOptions r;
   std::vector<std::string> stages;
-  Pipeline::Options o = Small();
-  o.progress = [&](std::string_view s) { stages.emplace_back(s); };
+  const Pipeline::Options o = Small();
   const Pipeline pipeline(hand, o);
-  const PlanResult first = pipeline.Run(scene);
+  RunArgs with_progress;
+  with_progress.progress = [&](std::string_view s) { stages.emplace_back(s); };
+  const PlanResult first = pipeline.Run(scene, with_progress);
   const Eigen::Isometry3d T_CW = first.scene.T_CW;
   Contact touch;
   touch.point = T_CW * Eigen::Vector3d(0.025, 0.0, 0.07);  // W's x points away from the sensor: the far side
-  const PlanResult r1 = pipeline.Run(scene, {touch});
+  const PlanResult r1 = pipeline.Run(scene, Touches({touch}));
   EXPECT_EQ(first.fit.tactile_points, 0);
   EXPECT_EQ(r1.fit.tactile_points, 1);
   ASSERT_FALSE(r1.grasps.empty()) << r1.Report();
@@ -70,7 +76,7 @@ TEST(Pipeline, PlansRankedFeasibleGraspsAboveTheTable) {
   // The estimated surface is about the cylinder: centroid near (0, 0, 0.07) in W.
   EXPECT_GT(r1.mesh_W.num_faces(), r1.planning_mesh_W.num_faces());
   EXPECT_LE(r1.planning_mesh_W.num_faces(), o.planning_max_faces);
-  for (const char* stage : {"S1", "S3", "S4_mesh", "S4_skeleton", "S4_surface", "S5", "S6", "S7"}) {
+  for (const char* stage : {"S1", "S2_S3", "S4_mesh", "S4_skeleton", "S4_surface", "S5", "S6", "S7"}) {
     EXPECT_TRUE(r1.timings.Has(stage)) << stage;
   }
   EXPECT_EQ(stages.front(), "S1 segmentation");
@@ -86,7 +92,7 @@ TEST(Pipeline, PlansRankedFeasibleGraspsAboveTheTable) {
   const Eigen::Index hands = std::min<Eigen::Index>(2, static_cast<Eigen::Index>(r1.grasps.size()));
   EXPECT_EQ(back.num_faces(), r1.mesh_W.num_faces() + hands * jaw.num_faces());
   // Deterministic.
-  const PlanResult again = pipeline.Run(scene, {touch});
+  const PlanResult again = pipeline.Run(scene, Touches({touch}));
   ASSERT_EQ(again.grasps.size(), r1.grasps.size());
   for (std::size_t i = 0; i < r1.grasps.size(); ++i) {
     EXPECT_TRUE(again.grasps[i].pose_W.isApprox(r1.grasps[i].pose_W, 0.0));
@@ -97,8 +103,7 @@ TEST(Pipeline, SaysWhichStageDroppedEverythingAndWhatToLoosen) {
   const auto hand = Hand("parallel_jaw");
   Pipeline::Options o = Small();
   o.surface.max_attempts = 40;
-  o.surface.trial.min_quality = 10.0;  // no grasp has ε = 10
-  o.skeleton.trial.min_quality = 10.0;
+  o.trial.min_quality = 10.0;  // no grasp has ε = 10
   const PlanResult r = Pipeline(hand, o).Run(Scene());
   EXPECT_TRUE(r.grasps.empty());
   const std::string why = r.NoGraspExplanation();
@@ -129,16 +134,67 @@ TEST(Pipeline, AClutterClusterTooLargeForTheGpisIsABadInputNamingS3) {
 TEST(Pipeline, RefusesTheNetworkWithoutAModelAndBadOptions) {
   const auto hand = Hand("armar6");
   Pipeline::Options o;
-  o.method = ScoringMethod::kNetwork;
-  ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, o); }, {"method = dnn", "use baseline"});
-  EXPECT_EQ(ParseScoringMethod("dnn"), ScoringMethod::kNetwork);
-  ExpectThrowWith<InvalidArgument>([&] { ParseScoringMethod("cnn"); }, {"'cnn': expected baseline or dnn"});
+  o.method = scoring::Method::kNetwork;
+  ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, o); }, {"dnn: no trained network", "use baseline"});
+  Pipeline::Options zero = Small();
+  zero.hypotheses = 0;
+  ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, zero); }, {"hypotheses = 0"});
   Pipeline::Options none;
   none.use_surface_planner = none.use_skeleton_planner = false;
   ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, none); }, {"at least one planner"});
   // An empty scene: S1 says it found nothing.
   PointCloud empty;
   ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, Small()).Run(empty); }, {"empty"});
+}
+
+TEST(Pipeline, MakesItsTouchesThroughTheCallbackInTheCloudFrameAndRefitsAfterEach) {
+  const auto hand = Hand("parallel_jaw");
+  const PointCloud scene = Scene();
+  Pipeline::Options o = Small();
+  o.exploration.touches = 2;
+  const Pipeline pipeline(hand, o);
+  // A probe that "touches" 1 cm short of every target, along its approach, in C.
+  std::vector<exploration::TouchTarget> targets_C;
+  RunArgs a;
+  a.touch_C = [&](const exploration::TouchTarget& t) {
+    targets_C.push_back(t);
+    Contact c;
+    c.point = t.point - 0.01 * t.approach;
+    c.normal = -t.approach;
+    c.link = "probe";
+    return std::optional<Contact>(c);
+  };
+  std::vector<int> fits;
+  a.on_fit = [&](int touches, const gpis::Model&, const TriangleMesh&, const Eigen::Isometry3d&) {
+    fits.push_back(touches);
+  };
+  const Estimate e = pipeline.Perceive(scene, a);
+  ASSERT_EQ(targets_C.size(), 2u) << e.exploration.Report();
+  EXPECT_EQ(fits, (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(e.fit.tactile_points, 2);
+  ASSERT_EQ(e.contacts_W.size(), 2u);
+  // The explorer's targets (in W) reached the callback in C; the contacts came back into W.
+  for (std::size_t i = 0; i < 2; ++i) {
+    const exploration::TouchAttempt& at = e.exploration.attempts[i];
+    EXPECT_LT((e.scene.T_CW * at.target.point - targets_C[i].point).norm(), 1e-9);
+    EXPECT_LT((e.scene.T_CW.linear() * at.target.approach - targets_C[i].approach).norm(), 1e-9);
+    const Eigen::Vector3d expected_C = targets_C[i].point - 0.01 * targets_C[i].approach;
+    EXPECT_LT((e.scene.T_CW * e.contacts_W[i].point - expected_C).norm(), 1e-9);
+    EXPECT_FALSE(e.contacts_W[i].normal.has_value());  // a robot does not sense normals: dropped
+  }
+  const std::vector<Contact> back_C = e.ContactsInCloudFrame();
+  EXPECT_LT((back_C[1].point - (targets_C[1].point - 0.01 * targets_C[1].approach)).norm(), 1e-9);
+  // Touches asked for, no function given: an error, not a silent zero.
+  ExpectThrowWith<InvalidArgument>([&] { pipeline.Perceive(scene); },
+                                   {"2 touches asked for", "no touch function"});
+  // Perceive + Candidates + ScoreAndRank is Run.
+  PlanResult split = pipeline.Candidates(pipeline.Perceive(scene, a), a);
+  EXPECT_TRUE(split.grasps.empty());
+  pipeline.ScoreAndRank(split);
+  const PlanResult whole = pipeline.Run(scene, a);
+  ASSERT_EQ(split.grasps.size(), whole.grasps.size());
+  for (std::size_t i = 0; i < whole.grasps.size(); ++i)
+    EXPECT_TRUE(split.grasps[i].pose_W.isApprox(whole.grasps[i].pose_W, 0.0));
 }
 
 }  // namespace

@@ -11,13 +11,13 @@
 #include "vhgrasp/meshing/decimate.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/meshing/skeleton.hpp"
-#include "vhgrasp/planning/baseline_scorer.hpp"
 #include "vhgrasp/planning/geometric_filter.hpp"
 #include "vhgrasp/planning/skeleton_planner.hpp"
 #include "vhgrasp/planning/surface_planner.hpp"
 #include "vhgrasp/quality/force_closure.hpp"
 #include "vhgrasp/quality/grasp_quality.hpp"
 #include "vhgrasp/quality/wrench_space.hpp"
+#include "vhgrasp/scoring/scorer.hpp"
 
 namespace vhgrasp::planning {
 namespace {
@@ -293,7 +293,7 @@ TEST(GeometricFilter, DropsEveryGraspReachingUnderTheTableAndKeepsMostFromAbove)
                                    {"reach_cone_deg = 200; must be in [0, 180]"});
 }
 
-TEST(BaselineScorer, BestGraspOnACylinderSucceedsOnTheTrueMesh) {
+TEST(Planning, BestEpsilonGraspOnACylinderSucceedsOnTheTrueMesh) {
   // The parallel jaw on a 5 cm bottle-like cylinder. (The five-finger hand's best baseline grasp on the 7 cm
   // can reaches P_G ≈ 0.6 only: its side power grasps need the palm, and a perturbed pose backed off from the
   // fixed object leaves the palm out; see BENCHMARKS.md.)
@@ -312,8 +312,10 @@ TEST(BaselineScorer, BestGraspOnACylinderSucceedsOnTheTrueMesh) {
   grasps.insert(grasps.end(), surface.begin(), surface.end());
   std::vector<Grasp> kept = GeometricFilter(hand, {}).Run(grasps).kept;
   ASSERT_FALSE(kept.empty());
-  BaselineScorer().Score(kept);
-  RankByScore(kept);
+  // The baseline's score is the planner's ε (tests/scoring/scorer_test.cpp checks BaselineScorer says so).
+  std::vector<double> epsilon;
+  for (const Grasp& g : kept) epsilon.push_back(g.quality);
+  scoring::ApplyScoresAndRank(kept, epsilon);
   for (std::size_t i = 1; i < kept.size(); ++i) EXPECT_GE(kept[i - 1].score, kept[i].score);
   for (const Grasp& g : kept) EXPECT_EQ(g.score, g.quality);
   // The true cylinder: analytic, standing on the table.

@@ -1,4 +1,5 @@
-// sim::TableScene, sim::DepthCamera, sim::TouchSimulator, exploration::TouchPlanner and sim::SceneSimulator.
+// sim::TableScene, sim::DepthCamera, sim::TouchSimulator, exploration::TouchPlanner and sim::SceneSimulator
+// (through the pipeline: tests/pipeline/simulation_test.cpp).
 
 #include <gtest/gtest.h>
 
@@ -260,82 +261,6 @@ TEST(SurfaceError, SamplesLieOnTheMeshAndDistancesAreExact) {
   const DistanceStats d = DistanceToMesh(s.points + 0.007 * s.normals, box);
   EXPECT_NEAR(d.mean_m, 0.007, 2e-5);
   EXPECT_NEAR(d.max_m, 0.007, 2e-5);
-}
-
-const SimObject& CylinderObject() {
-  static const SimObject object =
-      ObjectLibrary().Prepare(ObjectGenerator().Generate(1, 1, ObjectKind::kCylinder).mesh, "cylinder");
-  return object;
-}
-
-/// One scene per thread count, shared by the scene tests (about a second each).
-const SimulatedScene& CylinderScene(int threads = 0) {
-  const SimObject& object = CylinderObject();
-  static std::map<int, SimulatedScene> scenes;
-  auto it = scenes.find(threads);
-  if (it == scenes.end()) {
-    SceneSimulator::Options o;
-    o.exploration.touches = 3;
-    o.threads = threads;
-    it = scenes.emplace(threads, SceneSimulator(o).Run(object, 4)).first;
-  }
-  return it->second;
-}
-
-TEST(SceneSimulator, TouchesGoToTheUnseenSideAndLowerTheErrorThere) {
-  const SimulatedScene& s = CylinderScene();
-  SCOPED_TRACE(s.Report());
-  ASSERT_EQ(s.exploration.contacts.size(), 3u);
-  ASSERT_EQ(s.errors.size(), 4u);
-  const Eigen::Isometry3d T_WC = s.segmented.T_CW.inverse();
-  const Eigen::Vector3d sensor_W = T_WC.translation();
-  for (const auto& a : s.exploration.attempts) {
-    // The planner's targets face away from the camera on the estimate...
-    EXPECT_LT((-a.target.approach).dot(sensor_W - a.target.point), 0.0);
-    if (!a.contact) continue;
-    // ...and the touches land where the true surface faces away from it too.
-    ASSERT_TRUE(a.contact->normal.has_value());
-    EXPECT_LT(a.contact->normal->dot(sensor_W - a.contact->point), 0.0);
-  }
-  EXPECT_LT(s.errors[3].unseen_mean_m, 0.8 * s.errors[0].unseen_mean_m);
-  EXPECT_LT(s.errors[3].all_mean_m, s.errors[0].all_mean_m);
-  // The GP was given no normals (a robot does not sense them), the CSV contacts neither.
-  for (const Contact& c : s.exploration.contacts) EXPECT_FALSE(c.normal.has_value());
-  for (const Contact& c : s.contacts_C) EXPECT_FALSE(c.normal.has_value());
-}
-
-TEST(SceneSimulator, TheGroundTruthPutsTheMeshUnderTheObjectPoints) {
-  const SimulatedScene& s = CylinderScene();
-  TriangleMesh truth_C = s.placed.mesh_S;
-  const Eigen::Isometry3d T_CS = s.T_S_C.inverse();
-  truth_C.vertices = (T_CS * s.placed.mesh_S.vertices.cast<double>()).cast<float>();
-  std::vector<Eigen::Index> on_object;
-  for (std::size_t i = 0; i < s.frame.mesh_index.size(); ++i) {
-    if (s.frame.mesh_index[i] == 0) on_object.push_back(static_cast<Eigen::Index>(i));
-  }
-  ASSERT_GT(on_object.size(), 500u);
-  const Eigen::Matrix3Xd points = s.frame.cloud_C.points(Eigen::all, on_object).cast<double>();
-  EXPECT_LT(DistanceToMesh(points, truth_C).mean_m, 0.006);  // noise + quantization at ~0.9 m
-  // T_C_object maps the prepared (unplaced) mesh the same way.
-  const Eigen::Isometry3d T = s.T_C_object();
-  const Eigen::Vector3d v0 = T * (s.placed.scale * CylinderObject().mesh.vertices.col(0).cast<double>());
-  EXPECT_LT((v0 - truth_C.vertices.col(0).cast<double>()).norm(), 1e-5);
-  // Contacts lie on the true surface.
-  Eigen::Matrix3Xd contacts(3, static_cast<Eigen::Index>(s.contacts_C.size()));
-  for (std::size_t i = 0; i < s.contacts_C.size(); ++i)
-    contacts.col(static_cast<Eigen::Index>(i)) = s.contacts_C[i].point;
-  EXPECT_LT(DistanceToMesh(contacts, truth_C).max_m, 1e-4);
-}
-
-TEST(SceneSimulator, SameSeedSameSceneBitForBitForAnyThreadCount) {
-  const SimulatedScene& a = CylinderScene(1);
-  const SimulatedScene& b = CylinderScene(2);
-  EXPECT_EQ(a.frame.cloud_C.points, b.frame.cloud_C.points);
-  ASSERT_EQ(a.contacts_C.size(), b.contacts_C.size());
-  for (std::size_t i = 0; i < a.contacts_C.size(); ++i)
-    EXPECT_EQ(a.contacts_C[i].point, b.contacts_C[i].point);
-  EXPECT_EQ(a.exploration.mesh.vertices, b.exploration.mesh.vertices);
-  EXPECT_EQ(a.T_C_object().matrix(), b.T_C_object().matrix());
 }
 
 TEST(Truth, WritesAndReadsBack) {

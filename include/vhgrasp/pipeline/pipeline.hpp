@@ -1,6 +1,9 @@
 #pragma once
 /// \file
-/// The planning pipeline S1 → S3 → S4 → S5 → S6 → S7 on one scene cloud plus optional touches (design §1).
+/// The pipeline S1 → S2 → S3 → S4 → S5 → S6 → S7 on one scene cloud (design §1): segmentation, k touches
+/// through a touch callback (a simulator or a robot driver) with the GPIS refitted after each, hypotheses,
+/// the table / reach filter, scoring and ranking. The one place the stages are chained: vhgrasp-plan,
+/// vhgrasp-sim and vhgrasp-eval all run it.
 
 #include <cstdint>
 #include <filesystem>
@@ -14,40 +17,66 @@
 #include "vhgrasp/core/point_cloud.hpp"
 #include "vhgrasp/core/timer.hpp"
 #include "vhgrasp/core/triangle_mesh.hpp"
+#include "vhgrasp/exploration/touch_explorer.hpp"
 #include "vhgrasp/gpis/gpis.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
 #include "vhgrasp/meshing/marching_cubes.hpp"
 #include "vhgrasp/perception/segmenter.hpp"
 #include "vhgrasp/planning/geometric_filter.hpp"
+#include "vhgrasp/planning/grasp_trial.hpp"
 #include "vhgrasp/planning/skeleton_planner.hpp"
 #include "vhgrasp/planning/surface_planner.hpp"
+#include "vhgrasp/scoring/scorer.hpp"
 
 namespace vhgrasp::pipeline {
 
-/// How S6 scores grasps.
-enum class ScoringMethod {
-  kBaseline,  ///< the planner's own wrench-space quality on the estimated mesh (the paper's baseline)
-  kNetwork,   ///< the 3D CNN on grasp-aligned voxel views (needs a trained model)
+/// What S1–S3 made: the segmented scene, the touches and the GPIS fitted to everything.
+struct Estimate {
+  perception::SegmentedScene scene;            ///< S1: table, scene frame (T_CW), object points in W
+  exploration::ExplorationResult exploration;  ///< S2 + S3: touches tried and made, the final model (W)
+  std::vector<Contact> contacts_W;             ///< every touch the model saw (given and made), in W
+  gpis::FitReport fit;                         ///< S3, the last fit
+  Timings timings;                             ///< S1, S2_S3 so far [ms]
+  std::vector<std::string> notes;  ///< warnings (fewer touches than asked, a planner fell back, ...)
+  /// The touches in the cloud frame C (normals kept as the model saw them).
+  std::vector<Contact> ContactsInCloudFrame() const;
 };
-std::string_view ToString(ScoringMethod method);
-/// Parses "baseline" or "dnn"; throws InvalidArgument otherwise.
-ScoringMethod ParseScoringMethod(std::string_view text);
 
-/// What a pipeline run produced.
-struct PlanResult {
-  perception::SegmentedScene scene;  ///< S1: table, scene frame (T_CW), object points in W
-  gpis::FitReport fit;               ///< S3
+/// What a whole pipeline run produced.
+struct PlanResult : Estimate {
   TriangleMesh mesh_W;               ///< S4: the estimated surface in W, GP variance per vertex
   TriangleMesh planning_mesh_W;      ///< the decimated copy the planners closed the hand on
   planning::PlannerResult surface;   ///< S4 surface planner (empty when off)
   planning::PlannerResult skeleton;  ///< S4 skeleton planner (empty when off or when it fell back)
-  planning::FilterResult filter;     ///< S5
-  std::vector<Grasp> grasps;         ///< S6 + S7: scored, best first, in W
-  Timings timings;                   ///< S1, S3, S4_mesh, S4_surface, S4_skeleton, S5, S6, S7 [ms]
-  std::vector<std::string> notes;    ///< warnings (a planner that fell back, ...)
+  planning::FilterResult filter;     ///< S5; filter.kept: the candidates in planner order, unscored
+  std::vector<Grasp> grasps;         ///< S6 + S7: the candidates scored, best first, in W
   /// Why no grasp survived, stage by stage, and which options to loosen; empty when some did.
   std::string NoGraspExplanation() const;
   std::string Report() const;  ///< one paragraph per stage
+};
+
+/// What one run is given besides the cloud: the touches known before (for example read from a file), the
+/// touch callback that makes new ones, and the run's seed and threads. Nothing here is kept by the Pipeline.
+struct RunArgs {
+  /// Touches made before the run, in the cloud frame C (outward normals optional).
+  std::vector<Contact> contacts_C;
+  /// Makes one touch: target and approach in the cloud frame C, the contact returned in C (or nothing on a
+  /// miss). Called Options::exploration.touches times at most, from the calling thread; may be empty when
+  /// no touches are asked for.
+  exploration::TouchFunction touch_C;
+  /// Seed of every random choice of the run (the surface planner's samples); the same seed gives the same
+  /// result.
+  std::uint64_t seed = 1;
+  /// Threads for every stage (0: the CPUs this process may run on); the result does not depend on it.
+  int threads = 0;
+  /// Called with the stage's name ("S1 segmentation", "S2 touch 1", "S3 GPIS fit", ...) as each stage
+  /// starts; may be empty. For progress display; called on the calling thread.
+  std::function<void(std::string_view stage)> progress;
+  /// Called after every S3 fit with the touches made so far, the model and its (coarse) mesh in W, and the
+  /// scene frame T_CW; may be empty (the simulator measures how the estimate improves with it).
+  std::function<void(int touches, const gpis::Model& model, const TriangleMesh& mesh_W,
+                     const Eigen::Isometry3d& T_CW)>
+      on_fit;
 };
 
 /// Composes the stages from one Options struct. Const and thread-safe; the hand must outlive it.
@@ -55,38 +84,53 @@ class Pipeline {
  public:
   struct Options {
     perception::Segmenter::Options segmenter;
-    gpis::Gpis::Options gpis;
+    /// S2 + S3: the number of touches (`exploration.touches`, 0 with touches from a file), where to touch,
+    /// and the GPIS (`exploration.gpis`) fitted after each touch and used by S4–S6.
+    exploration::TouchExplorer::Options exploration;
     meshing::MarchingCubes::Options meshing;
     /// The estimated mesh is decimated to at most this many faces for planning (closing and collision cost
     /// grows with the faces; a 5 mm GPIS mesh of a box has ~24 k) [faces].
     int planning_max_faces = 3000;
     bool use_surface_planner = true;
     bool use_skeleton_planner = true;
+    /// Grasps wanted from each planner (it replaces the planners' own `hypotheses`, which the pipeline does
+    /// not read).
+    int hypotheses = 50;
+    /// The one approach-close-score step both planners run (it replaces the planners' own `trial`). Its
+    /// obstacle plane is the table, z = table_clearance_m in W, set by the pipeline from `filter`.
+    planning::GraspTrial::Options trial;
     planning::SurfacePlanner::Options surface;
     planning::SkeletonPlanner::Options skeleton;
     planning::GeometricFilter::Options filter;
-    ScoringMethod method = ScoringMethod::kBaseline;
-    /// Seed of every random choice (the surface planner's samples).
-    std::uint64_t seed = 1;
-    /// Threads for every stage (0: all cores); the result does not depend on it.
-    int threads = 0;
-    /// Called with the stage's name ("S1", "S3", "S4 mesh", ...) as each stage starts; may be empty. For
-    /// progress display; called on the thread that runs the pipeline.
-    std::function<void(std::string_view stage)> progress;
+    scoring::Method method = scoring::Method::kBaseline;
     void Validate() const;
   };
 
+  /// Throws InvalidArgument for invalid options, and for a scoring method that cannot be built.
   Pipeline(const hand::HandModel& hand, Options options);
   const Options& options() const { return options_; }
+  const hand::HandModel& hand() const { return hand_; }
 
-  /// Plans grasps for the object on the table in scene_C; contacts_C: touches in the same frame C (outward
-  /// normals optional). Throws NotFoundError (stage "S1") when no object is found, Error when the surface
-  /// cannot be estimated. An empty grasp list is a result, not an error (see NoGraspExplanation).
-  PlanResult Run(const PointCloud& scene_C, const std::vector<Contact>& contacts_C = {}) const;
+  /// S1 → S7: plans grasps for the object on the table in scene_C. Throws NotFoundError (stage "S1") when
+  /// no object is found, Error when the surface cannot be estimated. An empty grasp list is a result, not an
+  /// error (see NoGraspExplanation).
+  PlanResult Run(const PointCloud& scene_C, const RunArgs& args = {}) const;
+
+  /// S1 → S3 only: segmentation, the touches, the fitted GPIS.
+  Estimate Perceive(const PointCloud& scene_C, const RunArgs& args = {}) const;
+
+  /// S4 → S5 on an estimate: the candidates (in result.filter.kept) with nothing scored yet
+  /// (result.grasps empty). What the evaluation runs once per scene before every method ranks the same
+  /// candidates.
+  PlanResult Candidates(Estimate estimate, const RunArgs& args = {}) const;
+
+  /// S6 + S7: the pipeline's scorer on result's candidates, written into result.grasps, best first.
+  void ScoreAndRank(PlanResult& result) const;
 
  private:
   const hand::HandModel& hand_;
   Options options_;
+  std::unique_ptr<scoring::Scorer> scorer_;
 };
 
 /// Writes a .glb for a person to look at, in the cloud frame C: the scene cloud (thinned to about 60 000

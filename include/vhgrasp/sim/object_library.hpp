@@ -85,6 +85,10 @@ class ObjectLibrary {
   Options options_;
 };
 
+/// Every mesh file (.obj .stl .ply .off .dae .gltf .glb, any case) directly in a folder, sorted by file name.
+/// Throws IoError when the folder does not exist or holds none.
+std::vector<std::filesystem::path> MeshFilesIn(const std::filesystem::path& folder);
+
 /// The cheap repairs of ObjectLibrary on their own: merges vertices on open edges closer than
 /// merge_distance_m, drops
 /// degenerate and duplicate faces and unused vertices, orients faces consistently and outward.

@@ -1,18 +1,15 @@
 #pragma once
 /// \file
-/// One simulated scene, end to end: an object placed on a table, a depth frame from a head camera, S1
-/// segmentation, the S3 fit and k simulated S2 touches. What vhgrasp-sim runs and what dataset generation
-/// repeats.
+/// One simulated scene: an object placed on a table and a depth frame from a head camera, with its ground
+/// truth, the simulated touch (S2) on the true surface, and the measure of an estimate against the truth.
+/// Perception, touches and fitting run in pipeline::Pipeline (pipeline/simulation.hpp wires them up).
 
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "vhgrasp/core/contact.hpp"
 #include "vhgrasp/core/timer.hpp"
-#include "vhgrasp/exploration/touch_explorer.hpp"
-#include "vhgrasp/perception/segmenter.hpp"
 #include "vhgrasp/sim/depth_camera.hpp"
 #include "vhgrasp/sim/object_library.hpp"
 #include "vhgrasp/sim/table_scene.hpp"
@@ -20,7 +17,7 @@
 
 namespace vhgrasp::sim {
 
-/// How good the estimate was after a number of touches.
+/// How good an estimate was after a number of touches.
 struct EstimateError {
   int touches = 0;
   /// Mean distance from the true surface's unseen side (its normal facing away from the camera, above the
@@ -34,12 +31,10 @@ struct SimulatedScene {
   PlacedObject placed;                                      ///< the object in the table frame S
   Eigen::Isometry3d T_S_C = Eigen::Isometry3d::Identity();  ///< the camera in S
   DepthFrame frame;                                         ///< the cloud in C (what a robot would see)
-  perception::SegmentedScene segmented;                     ///< S1 (frame W)
-  exploration::ExplorationResult exploration;               ///< S2 + S3 (frame W)
-  std::vector<TouchOutcome> touch_outcomes;  ///< one per exploration attempt, in order (frame W)
-  std::vector<Contact> contacts_C;           ///< the touches in C (true normals if kept)
-  std::vector<EstimateError> errors;         ///< after 0, 1, … touches (if measured)
-  Timings timings;  ///< "place", "render", "S1", "S2_S3", "error" (measuring EstimateError) [ms]
+  TriangleMesh truth_C;                                     ///< the placed, scaled true surface in C
+  /// The table plane in C, (n, d) with n up (toward the camera's side) and n·p + d = 0.
+  Eigen::Vector4d table_C = Eigen::Vector4d::Zero();
+  Timings timings;  ///< "place", "render" [ms]
 
   /// p_C = T_C_object · (scale · p_mesh): the ground truth of design §6.
   Eigen::Isometry3d T_C_object() const;
@@ -47,29 +42,16 @@ struct SimulatedScene {
 };
 
 /// Runs a scene from a seed: TableScene places the object, CameraPlacement picks the camera, DepthCamera
-/// renders object and table, perception::Segmenter runs S1 on the cloud, and TouchExplorer makes k touches
-/// with a TouchSimulator on the true mesh (the true table blocks the fingertip). Deterministic for a seed,
-/// whatever the thread count. Const and thread-safe.
+/// renders object and table. Deterministic for a seed, whatever the thread count. Const and thread-safe.
 class SceneSimulator {
  public:
   struct Options {
     TableScene::Options table;
     CameraPlacement camera_placement;
-    DepthCamera::Options camera;
+    DepthCamera::Options camera;  ///< its `threads` render the frame (0: the CPUs of the affinity mask)
     /// The table top's size (a rectangle centred under the object) [m].
     double table_size_x_m = 1.2;
     double table_size_y_m = 0.8;
-    perception::Segmenter::Options segmenter;
-    exploration::TouchExplorer::Options exploration;
-    TouchSimulator::Options touch;
-    /// Contacts keep their true normals in contacts_C and the CSV (the GP uses them only with
-    /// exploration.use_contact_normals).
-    bool keep_true_normals = false;
-    /// Measure EstimateError after every fit from this many true-surface samples (0: do not measure).
-    int error_samples = 2000;
-    /// Threads for rendering, fitting and meshing (0: hardware concurrency); results do not depend on it.
-    int threads = 0;
-
     void Validate() const;
   };
 
@@ -77,12 +59,28 @@ class SceneSimulator {
   explicit SceneSimulator(Options options);
   const Options& options() const { return options_; }
 
-  /// Throws NotFoundError when S1 finds no object in the rendered cloud (the camera missed it), and what the
-  /// stages throw.
+  /// Throws what placing and rendering throw (InvalidArgument for a mesh without faces).
   SimulatedScene Run(const SimObject& object, std::uint64_t seed) const;
 
  private:
   Options options_;
+};
+
+/// The simulated touch on a scene: a TouchSimulator on the true surface in C, the true table blocking the
+/// fingertip. The scene must outlive it.
+TouchSimulator SceneTouchSimulator(const SimulatedScene& scene, TouchSimulator::Options options);
+
+/// Measures estimates of one scene against its truth: samples the true surface once (seeded), keeps what
+/// lies above the table, and splits off the side the camera faces away from. Immutable; Measure is
+/// thread-safe.
+class EstimateErrorMeter {
+ public:
+  EstimateErrorMeter(const SimulatedScene& scene, int samples, std::uint64_t seed);
+  /// mesh_W: an estimated surface in S1's scene frame W, T_CW: that frame in C.
+  EstimateError Measure(int touches, const TriangleMesh& mesh_W, const Eigen::Isometry3d& T_CW) const;
+
+ private:
+  Eigen::Matrix3Xd unseen_C_, all_C_;
 };
 
 }  // namespace vhgrasp::sim

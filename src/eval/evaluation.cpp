@@ -1,0 +1,859 @@
+#include "vhgrasp/eval/evaluation.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "core/parallel.hpp"
+#include "vhgrasp/core/error.hpp"
+#include "vhgrasp/core/random.hpp"
+#include "vhgrasp/hand/collision.hpp"
+#include "vhgrasp/io/atomic_write.hpp"
+#include "vhgrasp/meshing/mesh_utils.hpp"
+#include "vhgrasp/quality/wrench_space.hpp"
+#include "vhgrasp/scoring/scorer.hpp"
+
+namespace vhgrasp::eval {
+namespace fs = std::filesystem;
+
+std::string_view ToString(Method method) {
+  switch (method) {
+    case Method::kBaseline:
+      return "baseline";
+    case Method::kNetwork:
+      return "dnn";
+    case Method::kOracle:
+      return "oracle";
+  }
+  return "?";
+}
+
+Method ParseMethod(std::string_view text) {
+  if (text == "baseline") return Method::kBaseline;
+  if (text == "dnn") return Method::kNetwork;
+  if (text == "oracle") return Method::kOracle;
+  throw InvalidArgument("evaluation method '" + std::string(text) + "': expected baseline, dnn or oracle");
+}
+
+namespace {
+
+nlohmann::json ReadJson(const fs::path& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw IoError(path, "is a folder, not a JSON file");
+  std::ifstream in(path);
+  if (!in) throw IoError(path, "cannot open");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw FormatError(path, "byte " + std::to_string(e.byte), std::string("not JSON: ") + e.what());
+  }
+}
+
+const nlohmann::json& Field(const fs::path& path, const nlohmann::json& j, const std::string& where,
+                            const char* key) {
+  if (!j.is_object() || !j.contains(key)) throw FormatError(path, where + key, "missing");
+  return j.at(key);
+}
+
+std::string StringField(const fs::path& path, const nlohmann::json& j, const std::string& where,
+                        const char* key) {
+  const nlohmann::json& v = Field(path, j, where, key);
+  if (!v.is_string()) throw FormatError(path, where + key, "expected a string, found " + v.dump());
+  return v.get<std::string>();
+}
+
+/// FNV-1a, 64 bit: a name's hash that never changes between runs, compilers or platforms.
+std::uint64_t StableHash(std::string_view text) {
+  std::uint64_t h = 14695981039346656037ULL;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+}  // namespace
+
+std::vector<EvalObject> ListObjects(const fs::path& source) {
+  std::error_code ec;
+  std::vector<EvalObject> out;
+  if (fs::is_directory(source, ec)) {
+    for (const fs::path& f : sim::MeshFilesIn(source)) out.push_back({f.stem().string(), f, 0.0});
+    return out;
+  }
+  if (!fs::exists(source, ec))
+    throw IoError(source, "does not exist (expected a folder of meshes or a manifest)");
+  const nlohmann::json j = ReadJson(source);
+  const std::string format = StringField(source, j, "", "format");
+  if (format != "vhgrasp.objects/1")
+    throw FormatError(source, "format", "expected \"vhgrasp.objects/1\", found \"" + format + "\"");
+  const nlohmann::json& objects = Field(source, j, "", "objects");
+  if (!objects.is_array() || objects.empty())
+    throw FormatError(source, "objects", "expected a non-empty array");
+  std::optional<std::uint64_t> seed;
+  if (j.contains("seed")) {
+    if (!j.at("seed").is_number_unsigned()) throw FormatError(source, "seed", "expected an unsigned integer");
+    seed = j.at("seed").get<std::uint64_t>();
+  }
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const std::string where = "objects[" + std::to_string(i) + "].";
+    EvalObject o;
+    o.generator_seed = seed;
+    o.file = source.parent_path() / StringField(source, objects[i], where, "file");
+    o.name =
+        objects[i].contains("name") ? StringField(source, objects[i], where, "name") : o.file.stem().string();
+    if (objects[i].contains("scale")) {
+      const nlohmann::json& s = objects[i].at("scale");
+      if (!s.is_number() || !(s.get<double>() > 0.0) || !std::isfinite(s.get<double>()))
+        throw FormatError(source, where + "scale", "expected a number > 0, found " + s.dump());
+      o.scale = s.get<double>();
+    }
+    if (!names.insert(o.name).second)
+      throw FormatError(source, where + "name", "'" + o.name + "' given twice");
+    out.push_back(o);
+  }
+  return out;
+}
+
+ObjectSplit ReadSplit(const fs::path& path) {
+  const nlohmann::json j = ReadJson(path);
+  const std::string format = StringField(path, j, "", "format");
+  if (format != "vhgrasp.splits/1")
+    throw FormatError(path, "format", "expected \"vhgrasp.splits/1\", found \"" + format + "\"");
+  ObjectSplit s;
+  const auto names = [&](const char* key) {
+    const nlohmann::json& a = Field(path, j, "", key);
+    if (!a.is_array()) throw FormatError(path, key, "expected an array of object names");
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (!a[i].is_string())
+        throw FormatError(path, std::string(key) + "[" + std::to_string(i) + "]", "expected a name");
+      out.push_back(a[i].get<std::string>());
+    }
+    return out;
+  };
+  s.train = names("train");
+  s.validation = names("validation");
+  for (const std::string& v : s.validation) {
+    if (std::find(s.train.begin(), s.train.end(), v) != s.train.end())
+      throw FormatError(path, "validation", "'" + v + "' is in train too");
+  }
+  const nlohmann::json& g = Field(path, j, "", "generated");
+  const auto range = [&](const char* key, std::uint64_t& first, std::uint64_t& last) {
+    const nlohmann::json& r = Field(path, g, "generated.", key);
+    if (!r.is_array() || r.size() != 2 || !r[0].is_number_unsigned() || !r[1].is_number_unsigned() ||
+        r[0].get<std::uint64_t>() > r[1].get<std::uint64_t>())
+      throw FormatError(path, std::string("generated.") + key, "expected [first, last] seeds, first <= last");
+    first = r[0].get<std::uint64_t>();
+    last = r[1].get<std::uint64_t>();
+  };
+  range("train_seeds", s.train_seed_first, s.train_seed_last);
+  range("validation_seeds", s.validation_seed_first, s.validation_seed_last);
+  if (s.train_seed_first <= s.validation_seed_last && s.validation_seed_first <= s.train_seed_last)
+    throw FormatError(path, "generated", "the train and validation seed ranges overlap");
+  return s;
+}
+
+std::vector<EvalObject> SelectValidation(const std::vector<EvalObject>& objects, const ObjectSplit& split) {
+  std::vector<EvalObject> out;
+  for (const EvalObject& o : objects) {
+    if (o.generator_seed) {
+      const std::uint64_t s = *o.generator_seed;
+      if (s >= split.train_seed_first && s <= split.train_seed_last) {
+        throw InvalidArgument("object '" + o.name + "' was generated from seed " + std::to_string(s) +
+                              ", a training seed of the split (" + std::to_string(split.train_seed_first) +
+                              "–" + std::to_string(split.train_seed_last) + "): not a validation object");
+      }
+      if (s >= split.validation_seed_first && s <= split.validation_seed_last) out.push_back(o);
+    } else if (std::find(split.validation.begin(), split.validation.end(), o.name) !=
+               split.validation.end()) {
+      out.push_back(o);
+    }
+  }
+  if (out.empty())
+    throw InvalidArgument("no validation object among the " + std::to_string(objects.size()) + " given");
+  return out;
+}
+
+void Evaluator::Options::Validate() const {
+  if (trials < 1 || trials > 100000)
+    throw InvalidArgument("Evaluator::Options::trials = " + std::to_string(trials) +
+                          "; must be in [1, 100000]");
+  if (touches.empty()) throw InvalidArgument("Evaluator::Options::touches is empty; give at least one count");
+  for (int t : touches) {
+    if (t < 0 || t > 20)
+      throw InvalidArgument("Evaluator::Options::touches: " + std::to_string(t) +
+                            "; each must be in [0, 20]");
+  }
+  if (std::set<int>(touches.begin(), touches.end()).size() != touches.size())
+    throw InvalidArgument("Evaluator::Options::touches: a count is given twice");
+  if (methods.empty()) throw InvalidArgument("Evaluator::Options::methods is empty; give at least one");
+  if (std::set<Method>(methods.begin(), methods.end()).size() != methods.size())
+    throw InvalidArgument("Evaluator::Options::methods: a method is given twice");
+  if (!(success_p_g > 0.0 && success_p_g <= 1.0))
+    throw InvalidArgument("Evaluator::Options::success_p_g = " + FormatValue(success_p_g) +
+                          "; must be in (0, 1]");
+  pipeline.Validate();
+  simulator.Validate();
+  simulation.Validate();
+  truth.Validate();
+}
+
+Evaluator::Evaluator(const hand::HandModel& hand, Options options)
+    : hand_(hand), options_(std::move(options)) {
+  options_.Validate();
+  for (Method m : options_.methods) {
+    if (m == Method::kNetwork) scoring::MakeScorer(scoring::Method::kNetwork);  // throws until a model ships
+  }
+}
+
+std::uint64_t Evaluator::SceneSeed(std::string_view object, int trial) const {
+  const std::uint64_t per_object = Rng(options_.seed, StableHash(object)).NextU64();
+  return Rng(per_object, static_cast<std::uint64_t>(trial)).NextU64();
+}
+
+namespace {
+
+std::string OneLine(std::string text, std::size_t max = 300) {
+  for (char& c : text) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  if (text.size() > max) text = text.substr(0, max - 3) + "...";
+  return text;
+}
+
+/// A planner's outcome counts, without its timings (a failure reason must be the same on every run).
+std::string Outcomes(const planning::PlannerResult& r) {
+  std::ostringstream o;
+  o << r.grasps.size() << " of " << r.attempts << " hypotheses kept";
+  std::string sep = " (";
+  for (const auto& [name, count] : r.outcomes) {
+    if (count == 0) continue;
+    o << sep << name << " " << count;
+    sep = ", ";
+  }
+  if (sep != " (") o << ")";
+  return o.str();
+}
+
+}  // namespace
+
+TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int touches, int threads) const {
+  const Options& o = options_;
+  TrialResult r;
+  r.timings.object = object.name;
+  r.timings.trial = trial;
+  r.timings.touches = touches;
+  const std::uint64_t seed = SceneSeed(object.name, trial);
+  const auto rows_with = [&](const std::string& stage, const std::string& reason, int hypotheses,
+                             int after_s5) {
+    r.rows.clear();
+    for (Method m : o.methods) {
+      TrialRow row;
+      row.object = object.name;
+      row.trial = trial;
+      row.touches = touches;
+      row.method = std::string(ToString(m));
+      row.hypotheses = hypotheses;
+      row.after_s5 = after_s5;
+      row.failure_stage = stage;
+      row.failure_reason = OneLine(reason);
+      r.rows.push_back(row);
+    }
+  };
+
+  pipeline::Pipeline::Options po = o.pipeline;
+  po.exploration.touches = touches;
+  po.method = scoring::Method::kBaseline;
+  const pipeline::Pipeline pipe(hand_, po);
+  sim::SceneSimulator::Options simo = o.simulator;
+  simo.camera.threads = threads;
+  pipeline::SimulationOptions so = o.simulation;
+  so.error_samples = 0;
+  pipeline::RunArgs args;
+  args.threads = threads;
+  std::string stage = "sim";
+  args.progress = [&](std::string_view s) { stage = std::string(s.substr(0, 2)); };
+
+  std::optional<pipeline::SimulatedPerception> perceived;
+  pipeline::PlanResult plan;
+  try {
+    perceived = pipeline::PerceiveSimulatedScene(pipe, sim::SceneSimulator(simo), object, seed, so, args);
+    for (const auto& [name, ms] : perceived->scene.timings.entries()) r.timings.stages.Add(name, ms);
+    plan = pipe.Candidates(std::move(perceived->estimate), args);
+    for (const auto& [name, ms] : plan.timings.entries()) r.timings.stages.Add(name, ms);
+  } catch (const Error& e) {
+    // S1 found nothing, the surface could not be estimated, ...: a failure of every method, never a skip.
+    rows_with(stage, e.what(), 0, 0);
+    return r;
+  }
+  const int hypotheses = static_cast<int>(plan.surface.grasps.size() + plan.skeleton.grasps.size());
+  const std::vector<Grasp>& candidates = plan.filter.kept;
+  const int n = static_cast<int>(candidates.size());
+  if (n == 0) {
+    if (hypotheses == 0) {
+      rows_with("S4",
+                "S4 kept no hypothesis: surface " + Outcomes(plan.surface) + "; skeleton " +
+                    Outcomes(plan.skeleton),
+                0, 0);
+    } else {
+      rows_with("S5", plan.filter.Report(), hypotheses, 0);
+    }
+    return r;
+  }
+  rows_with("", "", hypotheses, n);
+
+  // The ground truth, in C: the true mesh, its volume centroid, the true table.
+  const sim::SimulatedScene& scene = perceived->scene;
+  const hand::CollisionMesh truth(scene.truth_C);
+  const Eigen::Vector3d centre = meshing::VolumeCentroid(scene.truth_C);
+  const double lambda = quality::TorqueScale(scene.truth_C, centre);
+  const Eigen::Isometry3d& T_CW = plan.scene.T_CW;
+  std::vector<double> p_g(static_cast<std::size_t>(n), -1.0);
+  const auto label = [&](int i, int label_threads) {
+    if (p_g[static_cast<std::size_t>(i)] >= 0.0) return;  // computed once per trial, shared by the methods
+    const Grasp& g = candidates[static_cast<std::size_t>(i)];
+    quality::GraspEvaluator::Options eo = o.truth;
+    eo.seed = Rng(seed, 1'000'000ULL + static_cast<std::uint64_t>(i)).NextU64();
+    eo.threads = label_threads;
+    eo.closer.preshape = g.preshape;
+    const quality::GraspEvaluator evaluator(hand_, truth, centre, lambda, eo);
+    p_g[static_cast<std::size_t>(i)] = evaluator.Evaluate(T_CW * g.pose_W, scene.table_C).p_g;
+  };
+  const auto time_ms = [](auto&& fn) {
+    const auto t0 = std::chrono::steady_clock::now();
+    fn();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  };
+  for (std::size_t k = 0; k < o.methods.size(); ++k) {
+    const Method m = o.methods[k];
+    TrialRow& row = r.rows[k];
+    const std::string name(ToString(m));
+    int pick = 0;
+    if (m == Method::kOracle) {
+      const double ms = time_ms(
+          [&] { detail::ParallelFor(n, threads, [&](int, long long i) { label(static_cast<int>(i), 1); }); });
+      r.timings.stages.Add(name + "_truth", ms);
+      int good = 0;
+      for (int i = 0; i < n; ++i) {
+        if (p_g[static_cast<std::size_t>(i)] > p_g[static_cast<std::size_t>(pick)]) pick = i;
+        good += p_g[static_cast<std::size_t>(i)] >= o.success_p_g ? 1 : 0;
+      }
+      row.score = p_g[static_cast<std::size_t>(pick)];
+      row.good_fraction = static_cast<double>(good) / n;
+    } else {
+      std::vector<double> scores;
+      const double s6 = time_ms([&] {
+        const std::unique_ptr<scoring::Scorer> scorer = scoring::MakeScorer(
+            m == Method::kBaseline ? scoring::Method::kBaseline : scoring::Method::kNetwork);
+        const scoring::ScoringContext context{*plan.exploration.model, plan.mesh_W, plan.scene.object_W,
+                                              plan.contacts_W};
+        scores = scorer->Score(candidates, context);
+      });
+      r.timings.stages.Add(name + "_S6", s6);
+      for (int i = 1; i < n; ++i) {
+        if (scores[static_cast<std::size_t>(i)] > scores[static_cast<std::size_t>(pick)])
+          pick = i;  // first best
+      }
+      row.score = scores[static_cast<std::size_t>(pick)];
+      r.timings.stages.Add(name + "_truth", time_ms([&] { label(pick, threads); }));
+    }
+    row.p_g = p_g[static_cast<std::size_t>(pick)];
+    row.success = row.p_g >= o.success_p_g;
+  }
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// CSV
+
+namespace {
+
+const char* const kTrialsHeader =
+    "object,trial,touches,method,success,p_g,score,hypotheses,after_s5,failure_stage,failure_reason,"
+    "good_fraction";
+const char* const kTimingsHeader = "object,trial,touches,stage,ms";
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  return q + "\"";
+}
+
+std::string Number(double v) {
+  if (std::isnan(v)) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string FormatRow(const TrialRow& r) {
+  std::ostringstream o;
+  o << CsvField(r.object) << ',' << r.trial << ',' << r.touches << ',' << r.method << ','
+    << (r.success ? 1 : 0) << ',' << Number(r.p_g) << ',' << Number(r.score) << ',' << r.hypotheses << ','
+    << r.after_s5 << ',' << r.failure_stage << ',' << CsvField(r.failure_reason) << ','
+    << Number(r.good_fraction) << '\n';
+  return o.str();
+}
+
+std::string FormatTimings(const TrialTimings& t) {
+  std::ostringstream o;
+  for (const auto& [stage, ms] : t.stages.entries()) {
+    o << CsvField(t.object) << ',' << t.trial << ',' << t.touches << ',' << stage << ',' << Number(ms)
+      << '\n';
+  }
+  return o.str();
+}
+
+/// Splits one CSV record (quotes as written by CsvField); nullopt when a quote is left open.
+std::optional<std::vector<std::string>> SplitCsv(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        out.back() += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        out.back() += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.emplace_back();
+    } else {
+      out.back() += c;
+    }
+  }
+  if (quoted) return std::nullopt;
+  return out;
+}
+
+/// The complete lines of a file (a last line without its newline, a write cut short, is left out) and
+/// whether such a partial line was there.
+std::vector<std::string> ReadLines(const fs::path& path, bool* partial_tail) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path, "cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  std::vector<std::string> lines;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    const std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) break;
+    lines.push_back(text.substr(start, end - start));
+    start = end + 1;
+  }
+  if (partial_tail) *partial_tail = start < text.size();
+  return lines;
+}
+
+double ParseDouble(const fs::path& path, std::size_t line, const char* column, const std::string& s) {
+  if (s.empty()) return std::numeric_limits<double>::quiet_NaN();
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(s, &used);
+    if (used == s.size()) return v;
+  } catch (const std::exception&) {
+  }
+  throw FormatError(path, "line " + std::to_string(line) + ", column " + column,
+                    "expected a number, found '" + s + "'");
+}
+
+int ParseInt(const fs::path& path, std::size_t line, const char* column, const std::string& s) {
+  try {
+    std::size_t used = 0;
+    const int v = std::stoi(s, &used);
+    if (used == s.size()) return v;
+  } catch (const std::exception&) {
+  }
+  throw FormatError(path, "line " + std::to_string(line) + ", column " + column,
+                    "expected an integer, found '" + s + "'");
+}
+
+TrialRow ParseRow(const fs::path& path, std::size_t line_no, const std::string& line) {
+  const auto f = SplitCsv(line);
+  if (!f || f->size() != 12)
+    throw FormatError(path, "line " + std::to_string(line_no),
+                      "expected 12 comma-separated fields (" + std::string(kTrialsHeader) + ")");
+  const std::vector<std::string>& v = *f;
+  TrialRow r;
+  r.object = v[0];
+  r.trial = ParseInt(path, line_no, "trial", v[1]);
+  r.touches = ParseInt(path, line_no, "touches", v[2]);
+  r.method = v[3];
+  if (v[4] != "0" && v[4] != "1")
+    throw FormatError(path, "line " + std::to_string(line_no) + ", column success",
+                      "expected 0 or 1, found '" + v[4] + "'");
+  r.success = v[4] == "1";
+  r.p_g = ParseDouble(path, line_no, "p_g", v[5]);
+  r.score = ParseDouble(path, line_no, "score", v[6]);
+  r.hypotheses = ParseInt(path, line_no, "hypotheses", v[7]);
+  r.after_s5 = ParseInt(path, line_no, "after_s5", v[8]);
+  r.failure_stage = v[9];
+  r.failure_reason = v[10];
+  r.good_fraction = ParseDouble(path, line_no, "good_fraction", v[11]);
+  return r;
+}
+
+using Key = std::tuple<std::string, int, int>;  // object, trial, touches
+
+void AppendDurably(const fs::path& path, const std::string& bytes) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw IoError(path, "cannot open for appending");
+  std::size_t written = 0;
+  while (written < bytes.size()) {
+    const ssize_t w = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (w <= 0) {
+      ::close(fd);
+      throw IoError(path, "cannot append (disk full?)");
+    }
+    written += static_cast<std::size_t>(w);
+  }
+  ::fsync(fd);
+  ::close(fd);
+}
+
+}  // namespace
+
+std::vector<TrialRow> ReadTrials(const fs::path& path) {
+  bool partial = false;
+  const std::vector<std::string> lines = ReadLines(path, &partial);
+  if (lines.empty() || lines[0] != kTrialsHeader)
+    throw FormatError(path, "line 1", "expected the header '" + std::string(kTrialsHeader) + "'");
+  std::vector<TrialRow> rows;
+  for (std::size_t i = 1; i < lines.size(); ++i) rows.push_back(ParseRow(path, i + 1, lines[i]));
+  return rows;
+}
+
+RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject>& objects,
+                        const sim::ObjectLibrary::Options& library, const fs::path& out_dir, int threads,
+                        const std::function<void(const Progress&)>& progress) {
+  const Evaluator::Options& o = evaluator.options();
+  const auto t0 = std::chrono::steady_clock::now();
+  if (objects.empty()) throw InvalidArgument("RunEvaluation: no objects");
+  if (threads < 0)
+    throw InvalidArgument("RunEvaluation: threads = " + std::to_string(threads) + "; must be >= 0");
+  std::set<std::string> names;
+  for (const EvalObject& obj : objects) {
+    if (!names.insert(obj.name).second)
+      throw InvalidArgument("RunEvaluation: two objects are named '" + obj.name + "'; names must be unique");
+  }
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) throw IoError(out_dir, "cannot create the folder: " + ec.message());
+
+  // The configuration that decides the rows: a folder made with another one cannot be resumed.
+  nlohmann::ordered_json config;
+  config["format"] = "vhgrasp.eval_config/1";
+  config["hand"] = evaluator.hand().name();
+  config["seed"] = o.seed;
+  std::vector<std::string> method_names;
+  for (Method m : o.methods) method_names.emplace_back(ToString(m));
+  config["methods"] = method_names;
+  config["success_p_g"] = o.success_p_g;
+  config["perturbations"] = o.truth.perturbations;
+  config["position_range_m"] = o.truth.position_range_m;
+  config["rotation_range_rad"] = o.truth.rotation_range_rad;
+  config["hypotheses"] = o.pipeline.hypotheses;
+  const fs::path config_path = out_dir / "config.json";
+  const std::string config_text = config.dump(2) + "\n";
+  if (fs::exists(config_path, ec)) {
+    std::ifstream in(config_path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    if (ss.str() != config_text) {
+      throw IoError(out_dir, "holds an evaluation made with other options (config.json: " +
+                                 OneLine(ss.str(), 400) + "; this run: " + OneLine(config_text, 400) +
+                                 "); use another --out folder, or delete this one to start over");
+    }
+  }
+
+  // Resume: keep complete trials, drop what a killed run left half-written.
+  const fs::path trials_path = out_dir / "trials.csv";
+  const fs::path timings_path = out_dir / "timings.csv";
+  std::map<Key, std::vector<TrialRow>> done;
+  std::vector<Key> done_order;
+  if (fs::exists(trials_path, ec)) {
+    bool partial = false;
+    const std::vector<std::string> lines = ReadLines(trials_path, &partial);
+    if (lines.empty() || lines[0] != kTrialsHeader)
+      throw FormatError(trials_path, "line 1", "expected the header '" + std::string(kTrialsHeader) + "'");
+    std::map<Key, std::vector<TrialRow>> groups;
+    std::vector<Key> order;
+    for (std::size_t i = 1; i < lines.size(); ++i) {
+      TrialRow row = ParseRow(trials_path, i + 1, lines[i]);
+      const Key key{row.object, row.trial, row.touches};
+      if (!groups.count(key)) order.push_back(key);
+      groups[key].push_back(std::move(row));
+    }
+    for (const Key& key : order) {
+      const std::vector<TrialRow>& g = groups[key];
+      bool complete = g.size() == o.methods.size();
+      for (std::size_t k = 0; complete && k < g.size(); ++k) complete = g[k].method == method_names[k];
+      if (complete) {
+        done[key] = g;
+        done_order.push_back(key);
+      }
+    }
+  }
+  std::map<Key, std::string> timing_text;
+  if (fs::exists(timings_path, ec)) {
+    const std::vector<std::string> lines = ReadLines(timings_path, nullptr);
+    for (std::size_t i = 1; i < lines.size(); ++i) {
+      const auto f = SplitCsv(lines[i]);
+      if (!f || f->size() != 5) continue;  // a timing row cut short: timings are informative only
+      const Key key{(*f)[0], ParseInt(timings_path, i + 1, "trial", (*f)[1]),
+                    ParseInt(timings_path, i + 1, "touches", (*f)[2])};
+      if (done.count(key)) timing_text[key] += lines[i] + "\n";
+    }
+  }
+  const auto rewrite = [&](const std::vector<Key>& order) {
+    std::string trials = std::string(kTrialsHeader) + "\n";
+    std::string timings = std::string(kTimingsHeader) + "\n";
+    for (const Key& key : order) {
+      for (const TrialRow& row : done.at(key)) trials += FormatRow(row);
+      if (timing_text.count(key)) timings += timing_text.at(key);
+    }
+    io::WriteBytesAtomically(trials_path, trials);
+    io::WriteBytesAtomically(timings_path, timings);
+  };
+  rewrite(done_order);
+  io::WriteBytesAtomically(config_path, config_text);
+
+  // The work, in the final order.
+  struct Work {
+    std::size_t object;
+    int trial;
+    int touches;
+  };
+  std::vector<Key> all;
+  std::vector<Work> pending;
+  for (std::size_t oi = 0; oi < objects.size(); ++oi) {
+    for (int t = 0; t < o.trials; ++t) {
+      for (int k : o.touches) {
+        const Key key{objects[oi].name, t, k};
+        all.push_back(key);
+        if (!done.count(key)) pending.push_back({oi, t, k});
+      }
+    }
+  }
+  RunReport report;
+  report.trials_total = static_cast<long long>(all.size());
+  report.trials_resumed = report.trials_total - static_cast<long long>(pending.size());
+
+  std::mutex mutex;  // guards the files, `done`, the object cache and progress
+  std::map<std::size_t, std::shared_ptr<const sim::SimObject>> cache;
+  const auto object_of = [&](std::size_t oi) {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = cache.find(oi);
+    if (it != cache.end()) return it->second;
+    sim::ObjectLibrary::Options lo = library;
+    if (objects[oi].scale > 0.0) lo.scale = objects[oi].scale;
+    auto obj = std::make_shared<const sim::SimObject>(sim::ObjectLibrary(lo).Load(objects[oi].file));
+    cache[oi] = obj;
+    return obj;
+  };
+  const int workers =
+      detail::ResolveThreads(threads, static_cast<long long>(std::max<std::size_t>(1, pending.size())));
+  const int inner_threads = workers > 1 ? 1 : threads;
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(workers));
+  const auto work = [&](int w) {
+    try {
+      while (!stop) {
+        const std::size_t i = next.fetch_add(1);
+        if (i >= pending.size()) return;
+        const Work& item = pending[i];
+        const auto object = object_of(item.object);
+        TrialResult result = evaluator.RunTrial(*object, item.trial, item.touches, inner_threads);
+        std::lock_guard<std::mutex> lock(mutex);
+        const Key key{object->name, item.trial, item.touches};
+        // Timings first: a trial whose rows are in trials.csv is done; its timing rows are best effort.
+        const std::string t = FormatTimings(result.timings);
+        AppendDurably(timings_path, t);
+        std::string rows;
+        for (const TrialRow& row : result.rows) rows += FormatRow(row);
+        AppendDurably(trials_path, rows);
+        done[key] = std::move(result.rows);
+        timing_text[key] = t;
+        ++report.trials_run;
+        if (progress) {
+          Progress p;
+          p.done = report.trials_resumed + report.trials_run;
+          p.total = report.trials_total;
+          p.run_here = report.trials_run;
+          p.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          progress(p);
+        }
+      }
+    } catch (...) {
+      errors[static_cast<std::size_t>(w)] = std::current_exception();
+      stop = true;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(work, w);
+  work(0);
+  for (auto& th : pool) th.join();
+  for (const auto& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  // Everything done: the fixed order, whatever the thread count and however often the run was resumed.
+  rewrite(all);
+  std::vector<TrialRow> rows;
+  for (const Key& key : all) rows.insert(rows.end(), done.at(key).begin(), done.at(key).end());
+  std::vector<std::string> object_order;
+  for (const EvalObject& obj : objects) object_order.push_back(obj.name);
+  io::WriteBytesAtomically(out_dir / "summary.md", Summarize(rows, object_order, method_names));
+  report.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return report;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Summary
+
+std::pair<double, double> WilsonInterval(long long k, long long n, double z) {
+  if (n <= 0) return {0.0, 1.0};
+  const double p = static_cast<double>(k) / static_cast<double>(n);
+  const double nn = static_cast<double>(n);
+  const double z2 = z * z;
+  const double centre = (p + z2 / (2 * nn)) / (1 + z2 / nn);
+  const double half = z * std::sqrt(p * (1 - p) / nn + z2 / (4 * nn * nn)) / (1 + z2 / nn);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+std::string Summarize(const std::vector<TrialRow>& rows, const std::vector<std::string>& object_order,
+                      const std::vector<std::string>& method_order) {
+  struct Tally {
+    long long n = 0, k = 0;
+    double p_g_sum = 0.0;
+    long long good_n = 0;
+    double good_sum = 0.0;
+    void Add(const TrialRow& r) {
+      ++n;
+      k += r.success ? 1 : 0;
+      p_g_sum += r.p_g;
+      if (!std::isnan(r.good_fraction)) {
+        ++good_n;
+        good_sum += r.good_fraction;
+      }
+    }
+  };
+  std::set<int> touch_set;
+  for (const TrialRow& r : rows) touch_set.insert(r.touches);
+  const std::vector<int> touches(touch_set.begin(), touch_set.end());
+  std::map<std::tuple<int, std::string, std::string>, Tally> tally;   // touches, object ("" = all), method
+  std::map<std::pair<std::string, std::string>, long long> failures;  // method, stage
+  for (const TrialRow& r : rows) {
+    tally[{r.touches, r.object, r.method}].Add(r);
+    tally[{r.touches, "", r.method}].Add(r);
+    if (!r.failure_stage.empty()) ++failures[{r.method, r.failure_stage}];
+  }
+  const auto pct = [](double v) {
+    std::ostringstream o;
+    o << std::fixed << std::setprecision(0) << 100.0 * v;
+    return o.str();
+  };
+  const auto cell = [&](const Tally& t) {
+    const auto [lo, hi] = WilsonInterval(t.k, t.n);
+    std::ostringstream o;
+    o << pct(t.n ? static_cast<double>(t.k) / t.n : 0.0) << " % (" << t.k << "/" << t.n << ", " << pct(lo)
+      << "–" << pct(hi) << "), P_G " << std::fixed << std::setprecision(2) << (t.n ? t.p_g_sum / t.n : 0.0);
+    return o.str();
+  };
+  std::ostringstream o;
+  o << "# Evaluation summary\n\n";
+  o << "Success: the method's top grasp reaches P_G ≥ the threshold on the true mesh. Cells: success rate "
+       "(successes/trials, Wilson 95 % interval), then the mean P_G of the picks. A scene that failed before "
+       "S6 counts as a failure of every method.\n";
+  for (int k : touches) {
+    o << "\n## " << k << " touch" << (k == 1 ? "" : "es") << "\n\n| object |";
+    for (const std::string& m : method_order) o << " " << m << " |";
+    o << "\n|---|";
+    for (std::size_t i = 0; i < method_order.size(); ++i) o << "---|";
+    o << "\n";
+    std::vector<std::string> objects = object_order;
+    objects.push_back("");
+    for (const std::string& obj : objects) {
+      if (!obj.empty() && !tally.count({k, obj, method_order.front()})) continue;
+      o << "| " << (obj.empty() ? "**all**" : obj) << " |";
+      for (const std::string& m : method_order) {
+        auto it = tally.find({k, obj, m});
+        o << " " << (it == tally.end() ? "–" : cell(it->second)) << " |";
+      }
+      o << "\n";
+    }
+    // The failure ratio of every method to the first (the paper: ~7× fewer failures for the network).
+    const Tally& first = tally[{k, "", method_order.front()}];
+    for (std::size_t i = 1; i < method_order.size(); ++i) {
+      const Tally& t = tally[{k, "", method_order[i]}];
+      const long long f0 = first.n - first.k, f1 = t.n - t.k;
+      o << "\nFailures, " << method_order.front() << " : " << method_order[i] << " = " << f0 << " : " << f1;
+      if (f1 > 0) o << " (" << std::fixed << std::setprecision(2) << static_cast<double>(f0) / f1 << "×)";
+      o << ".";
+    }
+    for (const std::string& m : method_order) {
+      const Tally& t = tally[{k, "", m}];
+      if (t.good_n > 0) {
+        o << "\nCandidates with P_G ≥ the threshold, mean over the " << t.good_n
+          << " scenes that had candidates: " << pct(t.good_sum / t.good_n) << " %.";
+      }
+    }
+    o << "\n";
+  }
+  o << "\n## Where scenes failed (rows of each method, all touch counts)\n\n| method | stage | rows "
+       "|\n|---|---|---|\n";
+  for (const auto& [key, count] : failures)
+    o << "| " << key.first << " | " << key.second << " | " << count << " |\n";
+  if (failures.empty()) o << "| – | – | 0 |\n";
+  if (touches.size() > 1) {
+    for (const std::string& m : method_order) {
+      o << "\n## " << m << ": success % by touches (the paper's Table I)\n\n| object |";
+      for (int k : touches) o << " " << k << " |";
+      o << "\n|---|";
+      for (std::size_t i = 0; i < touches.size(); ++i) o << "---|";
+      o << "\n";
+      std::vector<std::string> objects = object_order;
+      objects.push_back("");
+      for (const std::string& obj : objects) {
+        o << "| " << (obj.empty() ? "**mean**" : obj) << " |";
+        for (int k : touches) {
+          auto it = tally.find({k, obj, m});
+          o << " "
+            << (it == tally.end() || it->second.n == 0
+                    ? "–"
+                    : pct(static_cast<double>(it->second.k) / it->second.n))
+            << " |";
+        }
+        o << "\n";
+      }
+    }
+  }
+  return o.str();
+}
+
+}  // namespace vhgrasp::eval

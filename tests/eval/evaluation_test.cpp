@@ -1,0 +1,223 @@
+// eval: object sources and the split, one trial (paired methods, the oracle's ceiling, failures counted), and
+// a whole run that resumes after being killed to the same CSV, for any thread count.
+#include "vhgrasp/eval/evaluation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "test_util.hpp"
+#include "vhgrasp/core/error.hpp"
+#include "vhgrasp/io/mesh_io.hpp"
+#include "vhgrasp/sim/object_generator.hpp"
+
+namespace vhgrasp::eval {
+namespace {
+
+using testing::ExpectThrowWith;
+namespace fs = std::filesystem;
+
+const hand::HandModel& Jaw() {
+  static const hand::HandModel hand =
+      hand::HandModel::Load(std::string(VHGRASP_DATA_DIR) + "/hands/parallel_jaw.json");
+  return hand;
+}
+
+/// A quick configuration: few hypotheses and perturbations, a small camera image.
+Evaluator::Options Quick() {
+  Evaluator::Options o;
+  o.trials = 2;
+  o.touches = {0};
+  o.pipeline.hypotheses = 6;
+  o.pipeline.use_skeleton_planner = false;
+  o.pipeline.surface.max_attempts = 120;
+  o.truth.perturbations = 6;
+  o.truth.rotation_range_rad = 0.0;
+  o.simulator.camera.camera.width = 320;
+  o.simulator.camera.camera.height = 240;
+  o.simulator.camera.camera.fx = o.simulator.camera.camera.fy = 262.5;
+  o.simulator.camera.camera.cx = 159.5;
+  o.simulator.camera.camera.cy = 119.5;
+  return o;
+}
+
+const sim::SimObject& Cylinder() {
+  static const sim::SimObject object = sim::ObjectLibrary().Prepare(
+      sim::ObjectGenerator().Generate(1, 1, sim::ObjectKind::kCylinder).mesh, "cylinder");
+  return object;
+}
+
+TEST(Evaluation, MethodsRankTheSameCandidatesAndTheOracleIsTheCeiling) {
+  const Evaluator both(Jaw(), Quick());
+  Evaluator::Options only = Quick();
+  only.methods = {Method::kBaseline};
+  const Evaluator baseline_only(Jaw(), only);
+  for (int trial = 0; trial < 2; ++trial) {
+    const TrialResult r = both.RunTrial(Cylinder(), trial, 0);
+    ASSERT_EQ(r.rows.size(), 2u);
+    const TrialRow& b = r.rows[0];
+    const TrialRow& o = r.rows[1];
+    SCOPED_TRACE("trial " + std::to_string(trial) + ": " + b.failure_stage + " " + b.failure_reason);
+    EXPECT_EQ(b.method, "baseline");
+    EXPECT_EQ(o.method, "oracle");
+    // Paired: one scene, one plan.
+    EXPECT_EQ(b.hypotheses, o.hypotheses);
+    EXPECT_EQ(b.after_s5, o.after_s5);
+    EXPECT_EQ(b.failure_stage, o.failure_stage);
+    EXPECT_GE(o.p_g, b.p_g);  // the oracle labels every candidate, the baseline's pick among them
+    EXPECT_EQ(o.score, o.p_g);
+    EXPECT_EQ(b.success, b.p_g >= 0.8);
+    EXPECT_EQ(o.success, o.p_g >= 0.8);
+    if (o.after_s5 > 0) {
+      EXPECT_GE(o.good_fraction, 0.0);
+      EXPECT_LE(o.good_fraction, 1.0);
+      EXPECT_EQ(o.good_fraction > 0.0, o.success);
+      EXPECT_TRUE(std::isnan(b.good_fraction));
+    }
+    // The candidates do not depend on which methods run: the baseline's row alone is the same.
+    const TrialRow alone = baseline_only.RunTrial(Cylinder(), trial, 0).rows.at(0);
+    EXPECT_EQ(alone.p_g, b.p_g);
+    EXPECT_EQ(alone.score, b.score);
+    EXPECT_EQ(alone.after_s5, b.after_s5);
+  }
+  EXPECT_NE(both.SceneSeed("cylinder", 0), both.SceneSeed("cylinder", 1));
+  EXPECT_NE(both.SceneSeed("cylinder", 0), both.SceneSeed("cylindex", 0));
+}
+
+TEST(Evaluation, ASceneWhereS1FindsNothingIsAFailureOfEveryMethod) {
+  Evaluator::Options o = Quick();
+  o.pipeline.segmenter.min_cluster_points = 1000000;  // no cluster this large: S1 finds no object
+  const TrialResult r = Evaluator(Jaw(), o).RunTrial(Cylinder(), 0, 1);
+  ASSERT_EQ(r.rows.size(), 2u);
+  for (const TrialRow& row : r.rows) {
+    EXPECT_EQ(row.failure_stage, "S1");
+    EXPECT_FALSE(row.success);
+    EXPECT_EQ(row.p_g, 0.0);
+    EXPECT_EQ(row.touches, 1);
+    EXPECT_NE(row.failure_reason.find("S1"), std::string::npos) << row.failure_reason;
+    EXPECT_EQ(row.failure_reason.find('\n'), std::string::npos);
+  }
+}
+
+TEST(Evaluation, AKilledRunResumesToTheSameCsvForAnyThreadCount) {
+  testing::TempDir dir;
+  io::WriteMeshPly(dir / "cylinder.ply", Cylinder().mesh);
+  const std::vector<EvalObject> objects = ListObjects(dir.path());
+  ASSERT_EQ(objects.size(), 1u);
+  EXPECT_EQ(objects[0].name, "cylinder");
+  Evaluator::Options o = Quick();
+  o.trials = 3;
+  const Evaluator evaluator(Jaw(), o);
+  // Uninterrupted, two trials at a time.
+  const RunReport whole = RunEvaluation(evaluator, objects, {}, dir / "a", 2);
+  EXPECT_EQ(whole.trials_total, 3);
+  EXPECT_EQ(whole.trials_run, 3);
+  const std::string expected = testing::ReadText(dir / "a" / "trials.csv");
+  const std::vector<TrialRow> rows = ReadTrials(dir / "a" / "trials.csv");
+  ASSERT_EQ(rows.size(), 6u);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].trial, static_cast<int>(i / 2));
+    EXPECT_EQ(rows[i].method, i % 2 == 0 ? "baseline" : "oracle");
+  }
+  EXPECT_NE(testing::ReadText(dir / "a" / "summary.md").find("| **all** |"), std::string::npos);
+  EXPECT_NE(testing::ReadText(dir / "a" / "timings.csv").find("oracle_truth"), std::string::npos);
+
+  // Killed after its first trial (the progress callback stands in for kill -9), with half a row written
+  // after it, as a write cut short leaves it; then resumed on one thread.
+  struct Killed {};
+  EXPECT_THROW(RunEvaluation(evaluator, objects, {}, dir / "b", 1,
+                             [](const Progress& p) {
+                               if (p.run_here == 1) throw Killed{};
+                             }),
+               Killed);
+  {
+    std::ofstream cut(dir / "b" / "trials.csv", std::ios::app);
+    cut << "cylinder,1,0,baseline,0,0.5";
+  }
+  const RunReport resumed = RunEvaluation(evaluator, objects, {}, dir / "b", 1);
+  EXPECT_EQ(resumed.trials_resumed, 1);
+  EXPECT_EQ(resumed.trials_run, 2);
+  EXPECT_EQ(testing::ReadText(dir / "b" / "trials.csv"), expected);
+  // A finished folder reruns nothing; more trials extend it.
+  EXPECT_EQ(RunEvaluation(evaluator, objects, {}, dir / "b", 1).trials_run, 0);
+  // A folder made with other options is refused, not mixed.
+  Evaluator::Options other = o;
+  other.seed = 2;
+  ExpectThrowWith<IoError>([&] { RunEvaluation(Evaluator(Jaw(), other), objects, {}, dir / "b", 1); },
+                           {"other options", "another --out"});
+}
+
+TEST(Evaluation, WilsonIntervalsAndTheSummaryTables) {
+  // Known values: 8 of 10 → [0.490, 0.943]; 0 of 10 → [0, 0.278]; 10 of 10 → [0.722, 1].
+  auto [lo, hi] = WilsonInterval(8, 10);
+  EXPECT_NEAR(lo, 0.4902, 1e-3);
+  EXPECT_NEAR(hi, 0.9433, 1e-3);
+  std::tie(lo, hi) = WilsonInterval(0, 10);
+  EXPECT_NEAR(lo, 0.0, 1e-12);
+  EXPECT_NEAR(hi, 0.2775, 1e-3);
+  std::tie(lo, hi) = WilsonInterval(10, 10);
+  EXPECT_NEAR(lo, 0.7225, 1e-3);
+  EXPECT_NEAR(hi, 1.0, 1e-12);
+  std::vector<TrialRow> rows;
+  for (int t = 0; t < 4; ++t) {
+    for (const char* m : {"baseline", "oracle"}) {
+      TrialRow r;
+      r.object = "mug";
+      r.trial = t;
+      r.touches = t % 2;
+      r.method = m;
+      r.success = std::string(m) == "oracle" || t == 0;
+      r.p_g = r.success ? 0.9 : 0.1;
+      rows.push_back(r);
+    }
+  }
+  rows[3].failure_stage = "S5";  // trial 1, oracle
+  const std::string s = Summarize(rows, {"mug"}, {"baseline", "oracle"});
+  EXPECT_NE(s.find("## 0 touches"), std::string::npos) << s;
+  EXPECT_NE(s.find("## 1 touch\n"), std::string::npos) << s;
+  // 0 touches: trials 0 and 2; baseline 1/2, oracle 2/2.
+  EXPECT_NE(s.find("| mug | 50 % (1/2,"), std::string::npos) << s;
+  EXPECT_NE(s.find("Failures, baseline : oracle = 1 : 0."), std::string::npos) << s;
+  EXPECT_NE(s.find("| oracle | S5 | 1 |"), std::string::npos) << s;
+  EXPECT_NE(s.find("success % by touches"), std::string::npos) << s;
+}
+
+TEST(Evaluation, ObjectSourcesAndTheSplitAreCheckedAndNamed) {
+  testing::TempDir dir;
+  testing::WriteText(
+      dir / "manifest.json",
+      R"({"format": "vhgrasp.objects/1", "seed": 7, "objects": [{"name": "a", "file": "a.ply"},)"
+      R"( {"name": "b", "file": "b.ply", "scale": 0.001}]})");
+  const std::vector<EvalObject> m = ListObjects(dir / "manifest.json");
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m[1].scale, 0.001);
+  EXPECT_EQ(m[0].file, dir / "a.ply");
+  EXPECT_EQ(*m[0].generator_seed, 7u);
+  testing::WriteText(dir / "bad.json",
+                     R"({"format": "vhgrasp.objects/1", "objects": [{"file": "a.ply", "scale": -1}]})");
+  ExpectThrowWith<FormatError>([&] { ListObjects(dir / "bad.json"); }, {"bad.json", "objects[0].scale"});
+  ExpectThrowWith<IoError>([&] { ListObjects(dir / "none"); }, {"does not exist"});
+  testing::WriteText(dir / "split.json",
+                     R"({"format": "vhgrasp.splits/1", "train": ["x"], "validation": ["y"],)"
+                     R"( "generated": {"train_seeds": [1, 5], "validation_seeds": [6, 9]}})");
+  const ObjectSplit split = ReadSplit(dir / "split.json");
+  std::vector<EvalObject> objects = {
+      {"x", "x.obj", 0.0, std::nullopt}, {"y", "y.obj", 0.0, std::nullopt}, {"g", "g.ply", 0.0, 7}};
+  const std::vector<EvalObject> v = SelectValidation(objects, split);
+  ASSERT_EQ(v.size(), 2u);
+  EXPECT_EQ(v[0].name, "y");
+  EXPECT_EQ(v[1].name, "g");
+  objects.push_back({"t", "t.ply", 0.0, 3});
+  ExpectThrowWith<InvalidArgument>([&] { SelectValidation(objects, split); }, {"'t'", "training seed"});
+  testing::WriteText(dir / "overlap.json",
+                     R"({"format": "vhgrasp.splits/1", "train": ["x"], "validation": ["x"],)"
+                     R"( "generated": {"train_seeds": [1, 5], "validation_seeds": [6, 9]}})");
+  ExpectThrowWith<FormatError>([&] { ReadSplit(dir / "overlap.json"); }, {"'x' is in train too"});
+  // The project's own split file is valid and keeps training and validation apart.
+  const ObjectSplit project = ReadSplit(fs::path(VHGRASP_DATA_DIR) / "splits" / "objects.json");
+  EXPECT_GE(project.validation.size(), 8u);
+  EXPECT_GE(project.train.size(), 12u);
+}
+
+}  // namespace
+}  // namespace vhgrasp::eval

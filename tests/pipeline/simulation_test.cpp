@@ -1,0 +1,128 @@
+// pipeline::PerceiveSimulatedScene: sim::SceneSimulator's scene through the pipeline's S1–S3 with simulated
+// touches.
+#include "vhgrasp/pipeline/simulation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "test_util.hpp"
+#include "vhgrasp/core/error.hpp"
+#include "vhgrasp/sim/object_generator.hpp"
+#include "vhgrasp/sim/surface_error.hpp"
+
+namespace vhgrasp::pipeline {
+namespace {
+
+const sim::SimObject& CylinderObject() {
+  static const sim::SimObject object = sim::ObjectLibrary().Prepare(
+      sim::ObjectGenerator().Generate(1, 1, sim::ObjectKind::kCylinder).mesh, "cylinder");
+  return object;
+}
+
+const hand::HandModel& Armar6() {
+  static const hand::HandModel hand =
+      hand::HandModel::Load(std::string(VHGRASP_DATA_DIR) + "/hands/armar6.json");
+  return hand;
+}
+
+/// One scene per thread count, shared by the scene tests (about a second each).
+const SimulatedPerception& CylinderScene(int threads = 0) {
+  static std::map<int, SimulatedPerception> scenes;
+  auto it = scenes.find(threads);
+  if (it == scenes.end()) {
+    Pipeline::Options o;
+    o.exploration.touches = 3;
+    sim::SceneSimulator::Options so;
+    so.camera.threads = threads;
+    RunArgs args;
+    args.threads = threads;
+    it = scenes
+             .emplace(threads, PerceiveSimulatedScene(Pipeline(Armar6(), o), sim::SceneSimulator(so),
+                                                      CylinderObject(), 4, SimulationOptions{}, args))
+             .first;
+  }
+  return it->second;
+}
+
+TEST(SimulatedScene, TouchesGoToTheUnseenSideAndLowerTheErrorThere) {
+  const SimulatedPerception& p = CylinderScene();
+  SCOPED_TRACE(p.Report());
+  const Estimate& e = p.estimate;
+  ASSERT_EQ(e.exploration.contacts.size(), 3u);
+  ASSERT_EQ(p.errors.size(), 4u);
+  ASSERT_EQ(p.touch_outcomes.size(), e.exploration.attempts.size());
+  const Eigen::Isometry3d T_WC = e.scene.T_CW.inverse();
+  const Eigen::Vector3d sensor_W = T_WC.translation();
+  for (std::size_t i = 0; i < e.exploration.attempts.size(); ++i) {
+    const exploration::TouchAttempt& a = e.exploration.attempts[i];
+    // The planner's targets face away from the camera on the estimate...
+    EXPECT_LT((-a.target.approach).dot(sensor_W - a.target.point), 0.0);
+    if (!a.contact) continue;
+    // ...and the touches land where the true surface faces away from it too (the simulator's normal, in C).
+    const sim::TouchOutcome& t = p.touch_outcomes[i];
+    ASSERT_EQ(t.result, sim::TouchResult::kTouched);
+    ASSERT_TRUE(t.contact.normal.has_value());
+    EXPECT_LT(t.contact.normal->dot(-t.contact.point), 0.0);  // the sensor is the origin of C
+  }
+  EXPECT_LT(p.errors[3].unseen_mean_m, 0.8 * p.errors[0].unseen_mean_m);
+  EXPECT_LT(p.errors[3].all_mean_m, p.errors[0].all_mean_m);
+  // The GP was given no normals (a robot does not sense them), the CSV contacts neither.
+  for (const Contact& c : e.exploration.contacts) EXPECT_FALSE(c.normal.has_value());
+  for (const Contact& c : p.contacts_C) EXPECT_FALSE(c.normal.has_value());
+}
+
+TEST(SimulatedScene, TheGroundTruthPutsTheMeshUnderTheObjectPoints) {
+  const SimulatedPerception& p = CylinderScene();
+  const sim::SimulatedScene& s = p.scene;
+  std::vector<Eigen::Index> on_object;
+  for (std::size_t i = 0; i < s.frame.mesh_index.size(); ++i) {
+    if (s.frame.mesh_index[i] == 0) on_object.push_back(static_cast<Eigen::Index>(i));
+  }
+  ASSERT_GT(on_object.size(), 500u);
+  const Eigen::Matrix3Xd points = s.frame.cloud_C.points(Eigen::all, on_object).cast<double>();
+  EXPECT_LT(sim::DistanceToMesh(points, s.truth_C).mean_m, 0.006);  // noise + quantization at ~0.9 m
+  // T_C_object maps the prepared (unplaced) mesh the same way.
+  const Eigen::Isometry3d T = s.T_C_object();
+  const Eigen::Vector3d v0 = T * (s.placed.scale * CylinderObject().mesh.vertices.col(0).cast<double>());
+  EXPECT_LT((v0 - s.truth_C.vertices.col(0).cast<double>()).norm(), 1e-5);
+  // Contacts lie on the true surface; the table plane passes under the object's lowest point.
+  Eigen::Matrix3Xd contacts(3, static_cast<Eigen::Index>(p.contacts_C.size()));
+  for (std::size_t i = 0; i < p.contacts_C.size(); ++i)
+    contacts.col(static_cast<Eigen::Index>(i)) = p.contacts_C[i].point;
+  EXPECT_LT(sim::DistanceToMesh(contacts, s.truth_C).max_m, 1e-4);
+  double lowest = 1e9;
+  for (Eigen::Index i = 0; i < s.truth_C.vertices.cols(); ++i)
+    lowest =
+        std::min(lowest, s.table_C.head<3>().dot(s.truth_C.vertices.col(i).cast<double>()) + s.table_C(3));
+  EXPECT_NEAR(lowest, 0.0, 2e-3);
+}
+
+TEST(SimulatedScene, SameSeedSameSceneBitForBitForAnyThreadCount) {
+  const SimulatedPerception& a = CylinderScene(1);
+  const SimulatedPerception& b = CylinderScene(2);
+  EXPECT_EQ(a.scene.frame.cloud_C.points, b.scene.frame.cloud_C.points);
+  ASSERT_EQ(a.contacts_C.size(), b.contacts_C.size());
+  for (std::size_t i = 0; i < a.contacts_C.size(); ++i)
+    EXPECT_EQ(a.contacts_C[i].point, b.contacts_C[i].point);
+  EXPECT_EQ(a.estimate.exploration.mesh.vertices, b.estimate.exploration.mesh.vertices);
+  EXPECT_EQ(a.scene.T_C_object().matrix(), b.scene.T_C_object().matrix());
+}
+
+TEST(SimulatedScene, RefusesGivenTouchesAndBadOptions) {
+  Pipeline::Options o;
+  const Pipeline pipeline(Armar6(), o);
+  RunArgs args;
+  args.contacts_C.push_back(Contact{});
+  testing::ExpectThrowWith<InvalidArgument>(
+      [&] { PerceiveSimulatedScene(pipeline, sim::SceneSimulator(), CylinderObject(), 1, {}, args); },
+      {"starts with no touches"});
+  SimulationOptions bad;
+  bad.error_samples = -1;
+  testing::ExpectThrowWith<InvalidArgument>(
+      [&] { PerceiveSimulatedScene(pipeline, sim::SceneSimulator(), CylinderObject(), 1, bad); },
+      {"error_samples = -1"});
+}
+
+}  // namespace
+}  // namespace vhgrasp::pipeline
