@@ -1,5 +1,6 @@
 add_library(vhgrasp SHARED
   core/closest_points.cpp
+  core/contact.cpp
   core/convex_hull_2d.cpp
   core/error.cpp
   core/friction.cpp

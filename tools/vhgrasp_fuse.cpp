@@ -175,8 +175,7 @@ int main(int argc, char** argv) {
         << meshed.components << " component(s), watertight " << (watertight ? "yes" : "no") << ", area "
         << area << " m^2, volume " << volume << " m^3\n"
         << "timings (ms)  " << std::fixed << std::setprecision(1);
-      for (const auto& [name, ms] : timings.entries()) o << name << " " << ms << ", ";
-      o << "total " << timings.TotalMs() << "\n";
+      o << timings.Report() << "\n";
       for (std::size_t i = 0; i < targets.size(); ++i) {
         const auto& t = targets[i];
         o << std::setprecision(4) << "touch target  " << i + 1 << ": point (" << t.point.x() << ", "

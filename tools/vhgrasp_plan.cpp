@@ -163,8 +163,7 @@ int main(int argc, char** argv) {
         << " " << a.z() << std::noshowpos << "\n";
     }
     t << "timings (ms) " << std::fixed << std::setprecision(1);
-    for (const auto& [name, ms] : r.timings.entries()) t << name << " " << ms << ", ";
-    t << "total " << r.timings.TotalMs() << "\n";
+    t << r.timings.Report() << "\n";
     for (const auto& n : r.notes) t << "note: " << n << "\n";
     std::cout << t.str();
     return vhgrasp::cli::kSuccess;

@@ -69,11 +69,8 @@ int main(int argc, char** argv) {
     cloud.points = (T_FC.cast<float>() * cloud.points.colwise().homogeneous()).topRows<3>();
     cloud.normals = T_FC.linear().cast<float>() * cloud.normals;
     std::vector<vhgrasp::Contact> contacts;
-    if (!contacts_path.empty()) contacts = vhgrasp::io::ReadContacts(contacts_path);
-    for (auto& c : contacts) {
-      c.point = T_FC * c.point;
-      if (c.normal) c.normal = T_FC.linear() * *c.normal;
-    }
+    if (!contacts_path.empty())
+      contacts = vhgrasp::Transformed(vhgrasp::io::ReadContacts(contacts_path), T_FC);
     const auto reduced = cloud.Select(vhgrasp::perception::FarthestPointSample(cloud.points, reduced_points));
     const vhgrasp::gpis::Model model = [&] {
       try {

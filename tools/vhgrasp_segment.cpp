@@ -57,8 +57,7 @@ void PrintTable(const std::string& path, const vhgrasp::io::CloudReadResult& inp
     o << line;
   }
   o << "timings (ms) " << std::setprecision(1);
-  for (const auto& [name, ms] : s.timings.entries()) o << name << " " << ms << ", ";
-  o << "total " << s.timings.TotalMs() << "\n";
+  o << s.timings.Report() << "\n";
   for (const auto& note : s.notes) o << "note         " << note << "\n";
   std::cout << o.str();
 }

@@ -61,7 +61,8 @@ nlohmann::ordered_json SceneJson(const sim::SimObject& object, const pipeline::S
   j["estimate_error"] = errors;
   vhgrasp::Timings t = s.timings;
   for (const auto& [name, ms] : e.timings.entries()) t.Add(name, ms);
-  for (const auto& [name, ms] : e.exploration.timings.entries()) t.Add("S2_S3_" + name, ms);
+  for (const auto& [name, ms] : e.exploration.timings.entries())
+    t.Add("S2_S3_" + name, ms);  // the explorer's fit, mesh, plan and touch times
   j["timings_ms"] = ToJson(t);
   j["notes"] = e.exploration.notes;
   return j;
@@ -107,8 +108,7 @@ void PrintTable(const sim::SimObject& object, const pipeline::SimulatedPerceptio
   o << "timings (ms) " << std::setprecision(1);
   vhgrasp::Timings t = s.timings;
   for (const auto& [name, ms] : e.timings.entries()) t.Add(name, ms);
-  for (const auto& [name, ms] : t.entries()) o << name << " " << ms << ", ";
-  o << "total " << t.TotalMs() << "\n";
+  o << t.Report() << "\n";
   for (const auto& n : e.exploration.notes) o << "note         " << n << "\n";
   std::cout << o.str();
 }

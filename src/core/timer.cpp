@@ -1,5 +1,7 @@
 #include "vhgrasp/core/timer.hpp"
 
+#include <cstdio>
+
 #include <algorithm>
 #include <numeric>
 
@@ -44,6 +46,17 @@ double ScopedTimer::Stop() {
     stopped_ = true;
   }
   return ms;
+}
+
+std::string Timings::Report() const {
+  std::string out;
+  char buf[64];
+  for (const auto& [name, ms] : entries_) {
+    std::snprintf(buf, sizeof buf, " %.1f, ", ms);
+    out += name + buf;
+  }
+  std::snprintf(buf, sizeof buf, "total %.1f", TotalMs());
+  return out + buf;
 }
 
 }  // namespace vhgrasp

@@ -91,7 +91,8 @@ std::vector<EvalObject> ListObjects(const fs::path& source) {
   std::error_code ec;
   std::vector<EvalObject> out;
   if (fs::is_directory(source, ec)) {
-    for (const fs::path& f : sim::MeshFilesIn(source)) out.push_back({f.stem().string(), f, 0.0});
+    for (const fs::path& f : sim::MeshFilesIn(source))
+      out.push_back({f.stem().string(), f, 0.0, std::nullopt});
     return out;
   }
   if (!fs::exists(source, ec))

@@ -9,16 +9,6 @@
 #include "vhgrasp/meshing/mesh_utils.hpp"
 
 namespace vhgrasp::pipeline {
-namespace {
-
-Contact Transformed(const Eigen::Isometry3d& T, Contact c) {
-  c.point = T * c.point;
-  if (c.normal) c.normal = T.linear() * *c.normal;
-  return c;
-}
-
-}  // namespace
-
 void Pipeline::Options::Validate() const {
   segmenter.Validate();
   exploration.Validate();
@@ -45,12 +35,7 @@ Pipeline::Pipeline(const hand::HandModel& hand, Options options)
   options_.Validate();
 }
 
-std::vector<Contact> Estimate::ContactsInCloudFrame() const {
-  std::vector<Contact> out;
-  out.reserve(contacts_W.size());
-  for (const Contact& c : contacts_W) out.push_back(Transformed(scene.T_CW, c));
-  return out;
-}
+std::vector<Contact> Estimate::ContactsInCloudFrame() const { return Transformed(contacts_W, scene.T_CW); }
 
 Estimate Pipeline::Perceive(const PointCloud& scene_C, const RunArgs& args) const {
   const Options& o = options_;
@@ -71,8 +56,7 @@ Estimate Pipeline::Perceive(const PointCloud& scene_C, const RunArgs& args) cons
   }
   const Eigen::Isometry3d& T_CW = e.scene.T_CW;
   const Eigen::Isometry3d T_WC = T_CW.inverse();
-  std::vector<Contact> earlier_W;
-  for (const Contact& c : args.contacts_C) earlier_W.push_back(Transformed(T_WC, c));
+  const std::vector<Contact> earlier_W = Transformed(args.contacts_C, T_WC);
 
   // The explorer works in W; the touch function in C (what a robot driver or the simulator knows).
   exploration::TouchExplorer::Options explore = o.exploration;
@@ -89,12 +73,11 @@ Estimate Pipeline::Perceive(const PointCloud& scene_C, const RunArgs& args) cons
     target_C.point = T_CW * target_W.point;
     target_C.approach = T_CW.linear() * target_W.approach;
     std::optional<Contact> c = args.touch_C(target_C);
-    if (c) c = Transformed(T_WC, *c);
+    if (c) c = Transformed(*c, T_WC);
     return c;
   };
   stage("S3 GPIS fit");
   {
-    ScopedTimer t(e.timings, "S2_S3");
     try {
       e.exploration =
           exploration::TouchExplorer(explore).Run(e.scene.reduced_W, e.scene.object_W, T_WC.translation(),
@@ -109,6 +92,10 @@ Estimate Pipeline::Perceive(const PointCloud& scene_C, const RunArgs& args) cons
       throw Error(m.str());
     }
   }
+  // S2: planning the touches and making them; S3: the fits and their meshes (the explorer times each).
+  const Timings& x = e.exploration.timings;
+  e.timings.Add("S2", x.Get("plan") + x.Get("touch"));
+  e.timings.Add("S3", x.Get("fit") + x.Get("mesh"));
   e.contacts_W = e.exploration.contacts;
   e.fit = e.exploration.model->report();
   e.notes = e.exploration.notes;

@@ -76,7 +76,7 @@ TEST(Pipeline, PlansRankedFeasibleGraspsAboveTheTable) {
   // The estimated surface is about the cylinder: centroid near (0, 0, 0.07) in W.
   EXPECT_GT(r1.mesh_W.num_faces(), r1.planning_mesh_W.num_faces());
   EXPECT_LE(r1.planning_mesh_W.num_faces(), o.planning_max_faces);
-  for (const char* stage : {"S1", "S2_S3", "S4_mesh", "S4_skeleton", "S4_surface", "S5", "S6", "S7"}) {
+  for (const char* stage : {"S1", "S2", "S3", "S4_mesh", "S4_skeleton", "S4_surface", "S5", "S6", "S7"}) {
     EXPECT_TRUE(r1.timings.Has(stage)) << stage;
   }
   EXPECT_EQ(stages.front(), "S1 segmentation");

@@ -165,7 +165,7 @@ for j in (shown, written):
         assert g["planner"] in ("skeleton", "surface") and len(g["contacts"]) >= 1
     scores = [g["score"] for g in j["grasps"]]
     assert scores == sorted(scores, reverse=True) and [g["rank"] for g in j["grasps"]] == list(range(1, len(scores) + 1))
-    assert set(j["timings_ms"]) >= {"S1", "S3", "S4_mesh", "S5", "S6", "S7"}
+    assert set(j["timings_ms"]) >= {"S1", "S2", "S3", "S4_mesh", "S5", "S6", "S7"}
 assert len(shown["grasps"]) <= 3 and len(written["grasps"]) >= len(shown["grasps"])
 PY
 head -c 4 "$tmp/plan.glb" | grep -q glTF || fail "vhgrasp-plan --export is not a glb"
@@ -276,6 +276,41 @@ expect_code 2 "$bin/vhgrasp-sim" "$tmp/mm.ply"
 grep -q "millimetres" "$tmp/err" || fail "vhgrasp-sim unit message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-sim" "$obj" --touches 30
 expect_code 1 "$bin/vhgrasp-sim" "$obj" --noise kinect
+
+# vhgrasp-eval: a one-trial evaluation, resumed; its files; bad options and inputs.
+mkdir -p "$tmp/eval_objs" && cp "$obj" "$tmp/eval_objs/"
+expect_code 0 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touches 0 --hypotheses 4 \
+  --perturbations 5 --hand parallel_jaw --out "$tmp/eval"
+grep -q "| \*\*all\*\* |" "$tmp/out" || fail "vhgrasp-eval prints the summary: $(head -c 300 "$tmp/out")"
+python3 - "$tmp/eval" <<'PY' || fail "vhgrasp-eval files"
+import csv, json, os, sys
+d = sys.argv[1]
+rows = list(csv.DictReader(open(os.path.join(d, "trials.csv"))))
+assert list(rows[0]) == ["object", "trial", "touches", "method", "success", "p_g", "score", "hypotheses", "after_s5",
+                         "failure_stage", "failure_reason", "good_fraction"], list(rows[0])
+assert [r["method"] for r in rows] == ["baseline", "oracle"], rows
+assert float(rows[1]["p_g"]) >= float(rows[0]["p_g"])
+run = json.load(open(os.path.join(d, "run.json")))
+assert run["format"] == "vhgrasp.eval_run/1" and run["trials_run"] == 1 and run["hand"] == "parallel_jaw"
+assert os.path.getsize(os.path.join(d, "timings.csv")) > 0 and os.path.exists(os.path.join(d, "summary.md"))
+PY
+if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
+  [[ -s "$tmp/eval/fig5.png" && -s "$tmp/eval/table1.png" ]] || fail "vhgrasp-eval figures missing"
+fi
+cp "$tmp/eval/trials.csv" "$tmp/eval_first.csv"
+expect_code 0 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touches 0 --hypotheses 4 \
+  --perturbations 5 --hand parallel_jaw --out "$tmp/eval" --no_plots
+grep -q "0 trials run, 1 resumed" "$tmp/err" || fail "vhgrasp-eval resume: $(cat "$tmp/err")"
+cmp -s "$tmp/eval/trials.csv" "$tmp/eval_first.csv" || fail "vhgrasp-eval: the resumed run changed trials.csv"
+expect_code 2 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touches 0 --seed 9 --out "$tmp/eval"
+grep -q "other options" "$tmp/err" || fail "vhgrasp-eval other-options message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --touches 1,x --out "$tmp/e2"
+expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --methods baseline,psychic --out "$tmp/e2"
+expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --methods dnn --out "$tmp/e2"
+grep -q "no trained network" "$tmp/err" || fail "vhgrasp-eval dnn refusal: $(cat "$tmp/err")"
+expect_code 2 "$bin/vhgrasp-eval" --objects "$tmp/no_such_folder" --out "$tmp/e2"
+expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --split "$data/splits/objects.json" --out "$tmp/e2"
+grep -q "no validation object" "$tmp/err" || fail "vhgrasp-eval split message: $(cat "$tmp/err")"
 
 if [[ $failures == 0 ]]; then echo "cli_test: all checks passed"; exit 0; fi
 echo "cli_test: $failures check(s) failed"

@@ -54,7 +54,7 @@ def main():
             tally[("all", m, t)] = (n, k)
 
     colours = ["#4c72b0", "#dd8452", "#55a868", "#c44e52"]
-    fig, axes = plt.subplots(len(touches), 1, figsize=(max(8, 0.7 * len(labels) * len(methods)), 3.2 * len(touches)),
+    fig, axes = plt.subplots(len(touches), 1, figsize=(min(14, max(8, 0.35 * len(labels) * len(methods) + 2)), 3.6 * len(touches)),
                              squeeze=False)
     width = 0.8 / len(methods)
     for ax, t in zip(axes[:, 0], touches):
@@ -68,8 +68,8 @@ def main():
                 p = k / n
                 xs.append(i + (j - (len(methods) - 1) / 2) * width)
                 ys.append(100 * p)
-                lo.append(100 * (p - a))
-                hi.append(100 * (b - p))
+                lo.append(max(0.0, 100 * (p - a)))
+                hi.append(max(0.0, 100 * (b - p)))
             ax.bar(xs, ys, width, yerr=[lo, hi], capsize=2, label=m, color=colours[j % len(colours)])
         ax.set_xticks(range(len(labels)))
         ax.set_xticklabels(labels, rotation=35, ha="right", fontsize=8)
@@ -83,9 +83,9 @@ def main():
     fig.savefig(os.path.join(out, "fig5.png"), dpi=110)
     plt.close(fig)
 
-    fig, axes = plt.subplots(1, len(methods), figsize=(2.2 + 0.8 * len(touches) * len(methods), 0.4 * len(labels) + 1.6),
-                             squeeze=False)
-    for ax, m in zip(axes[0], methods):
+    fig, axes = plt.subplots(1, len(methods), figsize=(3.0 + (1.2 + 0.6 * len(touches)) * len(methods),
+                                                       0.4 * len(labels) + 1.6), squeeze=False, sharey=True)
+    for index, (ax, m) in enumerate(zip(axes[0], methods)):
         grid = []
         for o in labels:
             row = []
@@ -102,7 +102,8 @@ def main():
         ax.set_xticklabels([str(t) for t in touches])
         ax.set_xlabel("touches")
         ax.set_yticks(range(len(labels)))
-        ax.set_yticklabels(labels, fontsize=7)
+        if index == 0:
+            ax.set_yticklabels(labels, fontsize=7)
         ax.set_title(f"{m}: success [%]", fontsize=9)
     fig.colorbar(im, ax=axes[0].tolist(), shrink=0.8)
     fig.savefig(os.path.join(out, "table1.png"), dpi=110, bbox_inches="tight")

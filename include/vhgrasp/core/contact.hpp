@@ -2,9 +2,10 @@
 /// \file
 /// Contact: a point on an object's surface, touched by a finger or a probe (design §4).
 
-#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace vhgrasp {
 
@@ -15,5 +16,10 @@ struct Contact {
   std::optional<Eigen::Vector3d> normal;            ///< outward unit normal, if known
   std::string link;                                 ///< hand link that made the contact, or empty
 };
+
+/// T · contact: the point moved, the normal (if any) rotated; the link kept.
+Contact Transformed(const Contact& contact, const Eigen::Isometry3d& T);
+/// T · every contact, in order.
+std::vector<Contact> Transformed(const std::vector<Contact>& contacts, const Eigen::Isometry3d& T);
 
 }  // namespace vhgrasp

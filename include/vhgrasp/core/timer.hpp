@@ -17,6 +17,8 @@ class Timings {
   double Get(const std::string& name) const;
   bool Has(const std::string& name) const;
   double TotalMs() const;
+  /// "name ms, name ms, ..., total ms" with one decimal: the tools' timing line.
+  std::string Report() const;
   const std::vector<std::pair<std::string, double>>& entries() const { return entries_; }
 
  private:

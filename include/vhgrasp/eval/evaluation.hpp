@@ -90,7 +90,7 @@ struct TrialTimings {
   std::string object;
   int trial = 0;
   int touches = 0;
-  Timings stages;  ///< place, render, S1, S2_S3, S4_mesh, S4_skeleton, S4_surface, S5, and per method
+  Timings stages;  ///< place, render, S1, S2, S3, S4_mesh, S4_skeleton, S4_surface, S5, and per method
                    ///< "<method>_S6" and "<method>_truth" (P_G labelling)
 };
 

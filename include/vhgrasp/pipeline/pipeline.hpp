@@ -36,7 +36,7 @@ struct Estimate {
   exploration::ExplorationResult exploration;  ///< S2 + S3: touches tried and made, the final model (W)
   std::vector<Contact> contacts_W;             ///< every touch the model saw (given and made), in W
   gpis::FitReport fit;                         ///< S3, the last fit
-  Timings timings;                             ///< S1, S2_S3 so far [ms]
+  Timings timings;  ///< S1, S2 (planning and making the touches), S3 (the fits and their meshes) [ms]
   std::vector<std::string> notes;  ///< warnings (fewer touches than asked, a planner fell back, ...)
   /// The touches in the cloud frame C (normals kept as the model saw them).
   std::vector<Contact> ContactsInCloudFrame() const;
