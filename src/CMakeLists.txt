@@ -32,6 +32,7 @@ add_library(vhgrasp SHARED
   nn/tensor.cpp
   perception/normals.cpp
   quality/force_closure.cpp
+  quality/execution.cpp
   quality/grasp_quality.cpp
   quality/wrench_space.cpp
   perception/segmenter.cpp

@@ -135,8 +135,6 @@ int main(int argc, char** argv) {
     if (o.truth.perturbations < 1 || o.truth.perturbations > 10000)
       throw vhgrasp::InvalidArgument("--perturbations = " + std::to_string(o.truth.perturbations) +
                                      "; must be in [1, 10000]");
-    // The paper's ground truth: position-only perturbations (issue 13 makes this the evaluator's default).
-    o.truth.rotation_range_rad = 0.0;
     const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile(hand_name));
     const eval::Evaluator evaluator(hand, o);
     std::vector<eval::EvalObject> objects;
@@ -193,7 +191,7 @@ int main(int argc, char** argv) {
     run["success_p_g"] = o.success_p_g;
     run["ground_truth"] = {{"perturbations", o.truth.perturbations},
                            {"position_range_m", o.truth.position_range_m},
-                           {"rotation_range_rad", o.truth.rotation_range_rad}};
+                           {"rotation_range_deg", o.truth.rotation_range_deg}};
     run["hypotheses_per_planner"] = o.pipeline.hypotheses;
     run["threads"] = threads;
     nlohmann::ordered_json objs = nlohmann::ordered_json::array();

@@ -76,7 +76,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--min_quality", o.trial.min_quality, "smallest epsilon kept (both planners)")
       ->capture_default_str();
-  app.add_option("--retreat_m", o.trial.retreat_m, "back-off from the first touch before closing [m]")
+  app.add_option("--retreat_m", o.trial.execution.retreat_m,
+                 "back-off from the first touch before closing [m]")
       ->capture_default_str();
   app.add_option("--interval_m", o.skeleton.interval_m, "skeleton planner: spacing of grasp points [m]")
       ->capture_default_str();

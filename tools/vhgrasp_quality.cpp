@@ -1,7 +1,10 @@
 // vhgrasp-quality: ground truth of grasps on a known mesh — closing, contacts, force closure, ε and P_G.
 
+#include <unistd.h>
+
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include "cli_common.hpp"
@@ -39,7 +42,10 @@ int main(int argc, char** argv) {
   app.add_option("--perturbations", o.perturbations, "perturbed grasps for P_G")->capture_default_str();
   app.add_option("--position_range_m", o.position_range_m, "perturbation of the position, per axis [m]")
       ->capture_default_str();
-  app.add_option("--rotation_range_rad", o.rotation_range_rad, "perturbation of the rotation, per axis [rad]")
+  app.add_option(
+         "--rotation_range_deg,--rotation_deg", o.rotation_range_deg,
+         "perturbation of the rotation about the contacts' centroid, per axis [deg]; 0: position only, "
+         "as in the paper")
       ->capture_default_str();
   app.add_option("--seed", o.seed, "seed of the perturbations")->capture_default_str();
   app.add_option("--threads", o.threads, "threads over perturbations; 0: all cores (same result)")
@@ -59,7 +65,10 @@ int main(int argc, char** argv) {
     const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile(hand_name));
     vhgrasp::TriangleMesh mesh = vhgrasp::io::ReadMesh(mesh_path);
     vhgrasp::io::GraspsFile grasps = vhgrasp::io::ReadGrasps(grasps_path);
-    if (top > 0 && grasps.poses.size() > top) grasps.poses.resize(top);
+    if (top > 0 && grasps.poses.size() > top) {
+      grasps.poses.resize(top);
+      grasps.preshapes.resize(top);
+    }
     // Map every pose into the mesh's frame (scaled as the truth says).
     Eigen::Isometry3d T_object_frame = Eigen::Isometry3d::Identity();
     if (!truth_path.empty()) {
@@ -83,8 +92,20 @@ int main(int argc, char** argv) {
     const vhgrasp::hand::CollisionMesh object(mesh);
     const Eigen::Vector3d centre = vhgrasp::meshing::VolumeCentroid(mesh);
     const double lambda = vhgrasp::quality::TorqueScale(mesh, centre);
-    const vhgrasp::quality::GraspEvaluator evaluator(hand, object, centre, lambda, o);
+    // One evaluator per preshape: each grasp closes from its own (design §6 `preshape`; "open" without one).
+    std::map<std::string, vhgrasp::quality::GraspEvaluator> evaluators;
+    for (const std::string& p : grasps.preshapes) {
+      if (evaluators.count(p)) continue;
+      vhgrasp::quality::GraspEvaluator::Options po = o;
+      po.preshape = p;
+      try {
+        evaluators.emplace(p, vhgrasp::quality::GraspEvaluator(hand, object, centre, lambda, po));
+      } catch (const vhgrasp::InvalidArgument& e) {
+        throw vhgrasp::FormatError(grasps_path, "preshape", "'" + p + "': " + e.what());
+      }
+    }
 
+    const bool tty = ::isatty(STDERR_FILENO) != 0;
     vhgrasp::io::SceneExport scene;
     scene.AddMesh("object", mesh, Eigen::Vector4f(0.7F, 0.7F, 0.7F, 1.0F));
     nlohmann::ordered_json out;
@@ -94,11 +115,16 @@ int main(int argc, char** argv) {
     table << "hand " << hand.name() << " (mu " << hand.friction().mu << ", "
           << vhgrasp::ToString(hand.friction().model) << "), object " << mesh_path << " (" << mesh.num_faces()
           << " faces), " << grasps.poses.size() << " grasps\n";
-    table << "  #  contacts  closed  epsilon    P_G     retreated  start_in_collision\n";
+    table
+        << "  #  preshape   contacts  closed  epsilon    P_G    stop        approach_m  start_in_collision\n";
     for (std::size_t i = 0; i < grasps.poses.size(); ++i) {
-      std::cerr << "\rgrasp " << i + 1 << " / " << grasps.poses.size() << std::flush;
+      if (tty) {
+        std::cerr << "\rgrasp " << i + 1 << " / " << grasps.poses.size() << std::flush;
+      } else {
+        std::cerr << "vhgrasp-quality: grasp " << i + 1 << " / " << grasps.poses.size() << "\n";
+      }
       const Eigen::Isometry3d T_object_tcp = T_object_frame * grasps.poses[i];
-      const auto q = evaluator.Evaluate(T_object_tcp);
+      const auto q = evaluators.at(grasps.preshapes[i]).Evaluate(T_object_tcp);
       if (!export_path.empty()) {
         vhgrasp::TriangleMesh closed = hand.GeometryMesh(q.closing.joint_values);
         const Eigen::Isometry3d T_object_base = T_object_tcp * hand.tcp().inverse();
@@ -129,16 +155,20 @@ int main(int argc, char** argv) {
       g["epsilon"] = q.epsilon;
       g["p_g"] = q.p_g;
       g["starts_in_collision"] = q.closing.starts_in_collision;
-      g["retreated"] = q.retreated;
+      g["stop_reason"] = std::string(vhgrasp::quality::ToString(q.stop));
+      g["approach_distance_m"] = q.approach_distance_m;
+      g["preshape"] = grasps.preshapes[i];
       g["mu"] = hand.friction().mu;
       g["contact_model"] = std::string(vhgrasp::ToString(hand.friction().model));
       out["grasps"].push_back(g);
-      table << std::setw(3) << i << std::setw(10) << q.closing.contacts.size() << std::setw(8)
-            << (q.force_closure ? "yes" : "no") << "  " << q.epsilon << "  " << std::setprecision(3) << q.p_g
-            << std::setprecision(4) << std::setw(10) << q.retreated << "  "
-            << (q.closing.starts_in_collision ? "yes" : "no") << "\n";
+      table << std::setw(3) << i << "  " << std::left << std::setw(10) << grasps.preshapes[i] << std::right
+            << std::setw(8) << q.closing.contacts.size() << std::setw(8) << (q.force_closure ? "yes" : "no")
+            << "  " << q.epsilon << "  " << std::setprecision(3) << q.p_g << "  " << std::left
+            << std::setw(11) << vhgrasp::quality::ToString(q.stop) << std::right << std::setprecision(4)
+            << std::setw(8) << q.approach_distance_m << "  " << (q.closing.starts_in_collision ? "yes" : "no")
+            << "\n";
     }
-    std::cerr << "\n";
+    if (tty) std::cerr << "\n";
     std::cout << (json ? out.dump(2) + "\n" : table.str());
     if (!export_path.empty()) {
       scene.WriteGlb(export_path);

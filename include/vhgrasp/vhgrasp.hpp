@@ -40,6 +40,7 @@
 #include "vhgrasp/planning/grasp_trial.hpp"
 #include "vhgrasp/planning/skeleton_planner.hpp"
 #include "vhgrasp/planning/surface_planner.hpp"
+#include "vhgrasp/quality/execution.hpp"
 #include "vhgrasp/quality/force_closure.hpp"
 #include "vhgrasp/quality/grasp_quality.hpp"
 #include "vhgrasp/quality/wrench_space.hpp"

@@ -331,7 +331,7 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
     quality::GraspEvaluator::Options eo = o.truth;
     eo.seed = Rng(seed, 1'000'000ULL + static_cast<std::uint64_t>(i)).NextU64();
     eo.threads = label_threads;
-    eo.closer.preshape = g.preshape;
+    eo.preshape = g.preshape;
     const quality::GraspEvaluator evaluator(hand_, truth, centre, lambda, eo);
     p_g[static_cast<std::size_t>(i)] = evaluator.Evaluate(T_CW * g.pose_W, scene.table_C).p_g;
   };
@@ -577,7 +577,7 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
   config["success_p_g"] = o.success_p_g;
   config["perturbations"] = o.truth.perturbations;
   config["position_range_m"] = o.truth.position_range_m;
-  config["rotation_range_rad"] = o.truth.rotation_range_rad;
+  config["rotation_range_deg"] = o.truth.rotation_range_deg;
   config["hypotheses"] = o.pipeline.hypotheses;
   const fs::path config_path = out_dir / "config.json";
   const std::string config_text = config.dump(2) + "\n";

@@ -32,6 +32,33 @@ double LinkRadius(const Link& link) {
   return r;
 }
 
+/// The object's outward normal at a contact (design §5): the face normal where the nearest object point
+/// lies inside its face; at an edge or a vertex of the mesh, where the face normal is wrong by up to 90°, the
+/// direction from the object point toward the link point (when they are apart).
+Eigen::Vector3d ContactNormal(const CollisionMesh& object, const Eigen::Vector3d& on_object, int face,
+                              const Eigen::Vector3d& on_link) {
+  const Eigen::Vector3d n = object.FaceNormal(face);
+  const TriangleMesh& m = object.mesh();
+  const Eigen::Vector3d a = m.vertices.col(m.faces(0, face)).cast<double>();
+  const Eigen::Vector3d b = m.vertices.col(m.faces(1, face)).cast<double>();
+  const Eigen::Vector3d c = m.vertices.col(m.faces(2, face)).cast<double>();
+  // Barycentric coordinates of the point in its face.
+  const Eigen::Vector3d v0 = b - a, v1 = c - a, v2 = on_object - a;
+  const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1), d20 = v2.dot(v0), d21 = v2.dot(v1);
+  const double den = d00 * d11 - d01 * d01;
+  if (!(den > 0.0)) return n;
+  const double v = (d11 * d20 - d01 * d21) / den;
+  const double w = (d00 * d21 - d01 * d20) / den;
+  const double u = 1.0 - v - w;
+  constexpr double kEdge = 1e-4;  // relative: within 0.01 % of the face's size of an edge
+  if (u > kEdge && v > kEdge && w > kEdge) return n;
+  const Eigen::Vector3d toward = on_link - on_object;
+  const double length = toward.norm();
+  if (length < 1e-7) return n;  // touching exactly: no direction to take
+  const Eigen::Vector3d dir = toward / length;
+  return dir.dot(n) > 0.0 ? dir : n;
+}
+
 }  // namespace
 
 void Closer::Options::Validate() const {
@@ -193,7 +220,7 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
   }
   result.joint_values = q;
 
-  // Contacts of every link within the contact distance.
+  // Contacts of every link within the contact distance, over the real overlap.
   const auto poses = hand_.LinkPoses(q);
   for (std::size_t l = 0; l < links.size(); ++l) {
     if (links[l].shapes.empty()) continue;
@@ -203,18 +230,43 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
     }
     const LinkDistance& d = *exact[l];
     if (d.distance_m > o.contact_distance_m || d.face < 0) continue;
-    if (!links[l].is_pad || links[l].shapes.front().type != Shape::Type::kBox) {
-      result.contacts.push_back({d.point_on_object, object.FaceNormal(d.face), links[l].name});
+    const Contact nearest{d.point_on_object,
+                          ContactNormal(object, d.point_on_object, d.face, d.point_on_link), links[l].name};
+    const Shape& shape = links[l].shapes.front();
+    const Eigen::Isometry3d T = T_object_base * poses[l] * shape.pose;
+    const int n = o.pad_samples;
+    if (shape.type == Shape::Type::kCapsule || shape.type == Shape::Type::kCylinder) {
+      // All of the link within the contact distance counts (design §5): sample its axis; where the surface
+      // at that sample is as close as the link's nearest point (within the contact distance), it touches.
+      // A line contact is reduced to its two ends, a point contact stays one.
+      std::vector<Contact> line;
+      const int samples = 2 * n + 1;
+      for (int i = 0; i < samples; ++i) {
+        const double z = (static_cast<double>(i) / (samples - 1) - 0.5) * shape.length_m;
+        const Eigen::Vector3d axis_point = T * Eigen::Vector3d(0.0, 0.0, z);
+        const LinkDistance s = collision.PointDistance(axis_point);
+        ++result.distance_queries;
+        if (s.face < 0 || s.distance_m - shape.radius_m > d.distance_m + o.contact_distance_m) continue;
+        line.push_back(
+            {s.point_on_object, ContactNormal(object, s.point_on_object, s.face, axis_point), links[l].name});
+      }
+      if (line.size() < 2 || (line.front().point - line.back().point).norm() < o.contact_distance_m) {
+        result.contacts.push_back(nearest);
+      } else {
+        result.contacts.push_back(line.front());
+        result.contacts.push_back(line.back());
+      }
       continue;
     }
-    // A pad: sample each face of its box and keep, on the face with the most, the samples that lie on the
-    // overlap: as close to the object as the pad itself (within the contact distance) and on an object face
-    // opposing it.
-    const Shape& box = links[l].shapes.front();
-    const Eigen::Isometry3d T = T_object_base * poses[l] * box.pose;
+    if (shape.type != Shape::Type::kBox) {
+      result.contacts.push_back(nearest);
+      continue;
+    }
+    // A box (a pad, the palm): sample each face of the box and keep, on the face with the most, the samples
+    // that lie on the overlap: as close to the object as the link itself (within the contact distance) and
+    // on an object face opposing it.
     std::vector<Eigen::Vector2d> uv;
     std::vector<Contact> samples;
-    const int n = o.pad_samples;
     for (int axis = 0; axis < 3; ++axis) {
       for (double sign : {1.0, -1.0}) {
         const Eigen::Vector3d pad_normal = T.linear().col(axis) * sign;  // this face's outward normal
@@ -225,14 +277,18 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
         for (int i = 0; i < n; ++i) {
           for (int k = 0; k < n; ++k) {
             Eigen::Vector3d local = Eigen::Vector3d::Zero();
-            local(axis) = sign * 0.5 * box.size(axis);
-            local(u_axis) = (static_cast<double>(i) / (n - 1) - 0.5) * box.size(u_axis);
-            local(v_axis) = (static_cast<double>(k) / (n - 1) - 0.5) * box.size(v_axis);
+            local(axis) = sign * 0.5 * shape.size(axis);
+            local(u_axis) = (static_cast<double>(i) / (n - 1) - 0.5) * shape.size(u_axis);
+            local(v_axis) = (static_cast<double>(k) / (n - 1) - 0.5) * shape.size(v_axis);
             const LinkDistance s = collision.PointDistance(T * local);
             ++result.distance_queries;
             if (s.distance_m <= d.distance_m + o.contact_distance_m && s.face >= 0 &&
                 object.FaceNormal(s.face).dot(pad_normal) < -0.8) {
-              face_samples.push_back({s.point_on_object, object.FaceNormal(s.face), links[l].name});
+              // A flat face on an edge or a vertex of the mesh pushes along its own normal.
+              face_samples.push_back(
+                  {s.point_on_object,
+                   ContactNormal(object, s.point_on_object, s.face, s.point_on_object - pad_normal),
+                   links[l].name});
               face_uv.emplace_back(local(u_axis), local(v_axis));
             }
           }
@@ -244,7 +300,7 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
       }
     }
     if (samples.size() < 3) {
-      result.contacts.push_back({d.point_on_object, object.FaceNormal(d.face), links[l].name});
+      result.contacts.push_back(nearest);
       continue;
     }
     // The corners of the overlap: the samples on the convex hull of their face coordinates.

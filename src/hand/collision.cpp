@@ -255,15 +255,14 @@ LinkDistance HandCollision::PointDistance(const Eigen::Vector3d& point) const {
 }
 
 LinkDistance CollisionMesh::PointDistance(const Eigen::Vector3d& point) const {
-  // A sphere of 10 µm stands in for the point (FCL has no point shape); its radius is added back.
-  constexpr double kRadius = 1e-5;
-  const fcl::CollisionObjectd& target = *impl_->object;
+  // A point is a capsule of no length: the traversal with the closed-form segment–triangle leaf test. (FCL's
+  // generic distance with a tiny sphere for the point went through GJK, which reported a collision with a
+  // nonsense nearest point for every query on some decimated meshes: a point 7 cm off a 6 × 8 × 12 cm box's
+  // 3000-face mesh read "colliding".)
+  constexpr double kRadius = 1e-9;
   fcl::Transform3d T = fcl::Transform3d::Identity();
   T.translation() = point;
-  const fcl::CollisionObjectd probe(std::make_shared<fcl::Sphered>(kRadius), T);
-  fcl::DistanceRequestd request(true);
-  fcl::DistanceResultd result;
-  fcl::distance(&target, &probe, request, result);
+  const fcl::DistanceResultd result = MeshShapeDistance(*impl_, fcl::Capsuled(kRadius, 0.0), T, 0.0);
   LinkDistance d;
   d.distance_m = std::max(0.0, result.min_distance + kRadius);
   d.colliding = result.min_distance <= 0.0;

@@ -75,6 +75,14 @@ GraspsFile ReadGrasps(const fs::path& path) {
     if (!grasps[i].is_object() || !grasps[i].contains("pose"))
       throw FormatError(path, where + ".pose", "missing");
     file.poses.push_back(Transform(path, grasps[i]["pose"], where + ".pose"));
+    std::string preshape = "open";
+    if (grasps[i].contains("preshape")) {
+      if (!grasps[i]["preshape"].is_string() || grasps[i]["preshape"].get<std::string>().empty())
+        throw FormatError(path, where + ".preshape",
+                          "expected a preshape name, found " + grasps[i]["preshape"].dump());
+      preshape = grasps[i]["preshape"].get<std::string>();
+    }
+    file.preshapes.push_back(preshape);
   }
   return file;
 }

@@ -73,6 +73,7 @@ Estimate Pipeline::Perceive(const PointCloud& scene_C, const RunArgs& args) cons
     target_C.point = T_CW * target_W.point;
     target_C.approach = T_CW.linear() * target_W.approach;
     std::optional<Contact> c = args.touch_C(target_C);
+    stage("S3 GPIS refit");  // the explorer refits after every touch
     if (c) c = Transformed(*c, T_WC);
     return c;
   };

@@ -35,14 +35,7 @@ std::string_view ToString(TrialOutcome outcome) {
 }
 
 void GraspTrial::Options::Validate() const {
-  if (!(retreat_m >= 0.0 && retreat_m <= 0.1)) {
-    throw InvalidArgument("GraspTrial::Options::retreat_m = " + FormatValue(retreat_m) +
-                          "; must be in [0, 0.1]");
-  }
-  if (!(contact_tolerance_m > 0.0 && contact_tolerance_m <= 0.01)) {
-    throw InvalidArgument("GraspTrial::Options::contact_tolerance_m = " + FormatValue(contact_tolerance_m) +
-                          "; must be in (0, 0.01]");
-  }
+  execution.Validate();
   if (!(min_quality >= 0.0)) {
     throw InvalidArgument("GraspTrial::Options::min_quality = " + FormatValue(min_quality) +
                           "; must be >= 0");
@@ -51,14 +44,14 @@ void GraspTrial::Options::Validate() const {
       !(obstacle_plane->allFinite() && std::abs(obstacle_plane->head<3>().norm() - 1.0) < 1e-6)) {
     throw InvalidArgument("GraspTrial::Options::obstacle_plane: expected (n, d) with a unit normal n");
   }
-  closer.Validate();
 }
 
 struct GraspTrial::Impl {
   TriangleMesh mesh;
   hand::CollisionMesh collision_mesh;
-  std::map<std::string, hand::Closer> closers;  ///< one per preshape
-  explicit Impl(const TriangleMesh& m) : mesh(m), collision_mesh(m) {}
+  quality::GraspExecutor executor;
+  Impl(const hand::HandModel& hand, const TriangleMesh& m, const quality::GraspExecutor::Options& o)
+      : mesh(m), collision_mesh(m), executor(hand, collision_mesh, o) {}
 };
 
 namespace {
@@ -75,11 +68,8 @@ GraspTrial::GraspTrial(const hand::HandModel& hand, const TriangleMesh& mesh, Op
     : hand_(hand), options_(std::move(options)) {
   options_.Validate();
   if (mesh.num_faces() == 0) throw InvalidArgument("GraspTrial: the mesh has no faces");
-  auto impl = std::make_unique<Impl>(mesh);
+  auto impl = std::make_unique<Impl>(hand, mesh, options_.execution);
   for (const auto& [name, values] : hand.preshapes()) {
-    hand::Closer::Options c = options_.closer;
-    c.preshape = name;
-    impl->closers.emplace(name, hand::Closer(hand, c));
     const Eigen::Matrix3Xf g = GeometryInTcp(hand, name);
     if (g.cols() > 0) hand_front_m_ = std::max(hand_front_m_, static_cast<double>(g.row(2).maxCoeff()));
   }
@@ -94,11 +84,11 @@ const TriangleMesh& GraspTrial::mesh() const { return impl_->mesh; }
 
 GraspTrial::Result GraspTrial::Run(const Eigen::Vector3d& target, const Eigen::Matrix3d& R,
                                    const std::string& preshape, const std::string& planner) const {
-  const auto closer = impl_->closers.find(preshape);
-  if (closer == impl_->closers.end()) {
+  if (!hand_.preshapes().count(preshape)) {
     throw InvalidArgument("GraspTrial: hand '" + hand_.name() + "' has no preshape '" + preshape + "'");
   }
   const Options& o = options_;
+  const quality::GraspExecutor::Options& x = o.execution;
   const hand::HandCollision collision(hand_, impl_->collision_mesh);
   const Eigen::VectorXd q = hand_.JointValues(hand_.Preshape(preshape));
   const Eigen::Vector3d approach = R.col(2);
@@ -108,100 +98,35 @@ GraspTrial::Result GraspTrial::Run(const Eigen::Vector3d& target, const Eigen::M
     T.translation() = target - back * approach;
     return T;
   };
-  const auto base_at = [&](double back) { return tcp_at(back) * hand_.tcp().inverse(); };
-  // Distance of the whole open hand to the mesh (< 0 or colliding: intersecting).
-  const auto distance = [&](double back) {
-    double d = std::numeric_limits<double>::infinity();
-    const Eigen::Isometry3d base = base_at(back);
-    for (std::size_t l = 0; l < hand_.links().size(); ++l) {
-      const hand::LinkDistance ld = collision.Distance(static_cast<int>(l), base, q);
-      d = std::min(d, ld.colliding ? -1.0 : ld.distance_m);
-    }
-    return d;
-  };
-
   // Start where no hand point can reach the mesh: every hand point lies at most hand_front_m_ ahead of the
-  // TCP, every mesh vertex within `reach` of the target.
+  // TCP, every mesh vertex within `reach` of the target. The TCP may pass the target by the hand's forward
+  // reach (a gripper's jaws slide past an edge until the palm touches), not farther.
   const Eigen::Vector3f t = target.cast<float>();
   const double reach =
       std::sqrt(static_cast<double>((impl_->mesh.vertices.colwise() - t).colwise().squaredNorm().maxCoeff()));
-  double back = reach + hand_front_m_ + 0.01;
-  // The TCP may pass the target by the hand's forward reach (a gripper's jaws slide past an edge until the
-  // palm touches), not farther.
-  const double last = -hand_front_m_;
+  const double back = reach + hand_front_m_ + 0.01;
+  const hand::HandCollision::StepQuery query{x.closer.far_distance_m, x.closer.far_relative_error,
+                                             x.contact_tolerance_m};
   Result result;
-  double free_back = back;
-  double touching = std::numeric_limits<double>::quiet_NaN();
-  // Lower bounds on every link's distance at the current position: a translation by s lowers each by at most
-  // s, so only the link with the smallest bound is queried again (far links cost nothing).
-  const std::size_t links = hand_.links().size();
-  std::vector<double> bound(links, -1.0);  // < 0: unknown
-  std::vector<char> fresh(links, 0);
-  std::vector<double> last_distance(links, std::numeric_limits<double>::quiet_NaN());
-  const hand::HandCollision::StepQuery step_query{o.closer.far_distance_m, o.closer.far_relative_error,
-                                                  o.contact_tolerance_m};
-  for (int iteration = 0; iteration < 1000; ++iteration) {
-    double d = 0.0;
-    for (;;) {
-      std::size_t limiting = 0;
-      for (std::size_t l = 1; l < links; ++l) {
-        if (bound[l] < bound[limiting]) limiting = l;
-      }
-      if (fresh[limiting]) {
-        d = bound[limiting];
-        break;
-      }
-      // As in the closer: a far link needs only a loose lower bound (cheap), a near one an exact distance.
-      const hand::LinkDistance ld = collision.StepDistance(static_cast<int>(limiting), base_at(back), q,
-                                                           step_query, last_distance[limiting]);
-      fresh[limiting] = 1;
-      if (ld.colliding) {
-        d = -1.0;
-        break;
-      }
-      bound[limiting] = ld.distance_m;
-    }
-    if (d < 0.0) {
-      // Stepped into the mesh (distances are exact only up to FCL's accuracy): bisect between the last free
-      // position and here.
-      double inside = back;
-      while (free_back - inside > o.contact_tolerance_m) {
-        const double mid = 0.5 * (free_back + inside);
-        (distance(mid) < 0.0 ? inside : free_back) = mid;
-      }
-      touching = free_back;
-      break;
-    }
-    free_back = back;
-    if (d <= o.contact_tolerance_m) {
-      touching = back;
-      break;
-    }
-    if (back <= last) break;
-    // A translation by d moves every hand point by d: it cannot pass through the mesh.
-    const double next =
-        std::max(last, back - std::max(d - 0.5 * o.contact_tolerance_m, 0.5 * o.contact_tolerance_m));
-    const double step = back - next;
-    back = next;
-    for (std::size_t l = 0; l < links; ++l) {
-      if (bound[l] >= 0.0) bound[l] = std::max(0.0, bound[l] - step);
-      fresh[l] = 0;
-    }
-  }
-  if (std::isnan(touching)) {
+  const std::optional<double> travel = quality::ApproachUntilContact(
+      hand_, collision, q, tcp_at(back), back + hand_front_m_, x.contact_tolerance_m, query);
+  if (!travel) {
     result.outcome = TrialOutcome::kNoContact;
     return result;
   }
-  const Eigen::Isometry3d T_tcp = tcp_at(touching + o.retreat_m);
-  if (o.obstacle_plane && hand::HandBelowPlane(hand_, *o.obstacle_plane, T_tcp * hand_.tcp().inverse(), q)) {
+  // G: where the approach first touches the estimate.
+  const Eigen::Isometry3d G = tcp_at(back - *travel);
+  if (o.obstacle_plane && hand::HandBelowPlane(hand_, *o.obstacle_plane, G * hand_.tcp().inverse(), q)) {
     result.outcome = TrialOutcome::kBelowObstacle;
     return result;
   }
-  hand::ClosingResult closing = closer->second.Close(impl_->collision_mesh, T_tcp);
-  if (closing.starts_in_collision) {
+  const quality::Execution e = impl_->executor.Execute(G, preshape, o.obstacle_plane);
+  if (!e.executed() || e.closing.starts_in_collision) {
     result.outcome = TrialOutcome::kStartsInCollision;
     return result;
   }
+  const hand::ClosingResult& closing = e.closing;
+  const Eigen::Isometry3d& T_tcp = e.T_object_tcp;
   Grasp& g = result.grasp;
   g.pose_W = T_tcp;
   g.hand = hand_.name();

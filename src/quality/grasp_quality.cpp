@@ -1,12 +1,12 @@
 #include "vhgrasp/quality/grasp_quality.hpp"
 
 #include <algorithm>
+#include <numbers>
 #include <vector>
 
 #include "core/parallel.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/random.hpp"
-#include "vhgrasp/hand/collision.hpp"
 
 namespace vhgrasp::quality {
 namespace {
@@ -19,44 +19,50 @@ double ClampedNormal(Rng& rng, double range) {
 }  // namespace
 
 void GraspEvaluator::Options::Validate() const {
-  if (perturbations < 1) {
+  if (perturbations < 1 || perturbations > 10000) {
     throw InvalidArgument("GraspEvaluator::Options::perturbations = " + std::to_string(perturbations) +
-                          "; must be >= 1");
+                          "; must be in [1, 10000]");
   }
-  if (!(position_range_m >= 0.0) || !(rotation_range_rad >= 0.0)) {
-    throw InvalidArgument("GraspEvaluator::Options: position_range_m and rotation_range_rad must be >= 0");
+  if (!(position_range_m >= 0.0 && position_range_m <= 0.1)) {
+    throw InvalidArgument("GraspEvaluator::Options::position_range_m = " + FormatValue(position_range_m) +
+                          "; must be in [0, 0.1]");
   }
-  if (!(max_retreat_m >= 0.0) || !(retreat_step_m > 0.0)) {
-    throw InvalidArgument("GraspEvaluator::Options: max_retreat_m must be >= 0 and retreat_step_m > 0");
+  if (!(rotation_range_deg >= 0.0 && rotation_range_deg <= 90.0)) {
+    throw InvalidArgument("GraspEvaluator::Options::rotation_range_deg = " + FormatValue(rotation_range_deg) +
+                          "; must be in [0, 90]");
   }
-  closer.Validate();
+  if (threads < 0) throw InvalidArgument("GraspEvaluator::Options::threads must be >= 0");
+  execution.Validate();
 }
 
 GraspEvaluator::GraspEvaluator(const hand::HandModel& hand, const hand::CollisionMesh& object,
                                const Eigen::Vector3d& centre, double lambda, Options options)
     : hand_(hand),
-      object_(object),
       centre_(centre),
       lambda_(lambda),
       options_(std::move(options)),
-      closer_(hand, options_.closer) {
+      executor_(hand, object, options_.execution) {
   options_.Validate();
   if (!(lambda > 0.0))
     throw InvalidArgument("GraspEvaluator: lambda = " + FormatValue(lambda) + "; must be > 0");
+  hand.Preshape(options_.preshape);  // throws for a preshape the hand lacks
 }
 
 GraspQuality GraspEvaluator::Evaluate(const Eigen::Isometry3d& T_object_tcp,
-                                      const std::optional<Eigen::Vector4d>& obstacle_plane) const {
+                                      const std::optional<Eigen::Vector4d>& table) const {
   const Options& o = options_;
   GraspQuality q;
-  q.closing = closer_.Close(object_, T_object_tcp, obstacle_plane);
-  if (!q.closing.starts_in_collision && !q.closing.contacts.empty()) {
+  const Execution nominal = executor_.Execute(T_object_tcp, o.preshape, table);
+  q.closing = nominal.closing;
+  q.stop = nominal.stop;
+  q.approach_distance_m = nominal.approach_distance_m;
+  if (nominal.executed() && !q.closing.starts_in_collision && !q.closing.contacts.empty()) {
     const HullQuality hull =
         HullTest(ContactWrenches(q.closing.contacts, centre_, lambda_, hand_.friction()));
     q.force_closure = hull.force_closure;
     q.epsilon = hull.epsilon;
   }
-  // Perturbations about the contacts' centroid (the TCP when there are none).
+  // Rotations about the nominal contacts' centroid (the TCP when there are none).
   Eigen::Vector3d pivot = T_object_tcp.translation();
   if (!q.closing.contacts.empty()) {
     pivot.setZero();
@@ -65,66 +71,32 @@ GraspQuality GraspEvaluator::Evaluate(const Eigen::Isometry3d& T_object_tcp,
   }
   struct Outcome {
     bool closed = false;
-    bool retreated = false;
-    bool failed = false;
+    StopReason stop = StopReason::kStartBlocked;
   };
   std::vector<Outcome> outcomes(static_cast<std::size_t>(o.perturbations));
-  const hand::HandCollision collision(hand_, object_);
-  const Eigen::VectorXd open = hand_.JointValues(hand_.Preshape(o.closer.preshape));
+  const double rotation_range_rad = o.rotation_range_deg * std::numbers::pi / 180.0;
   const auto run = [&](int i) {
     Rng rng(o.seed, static_cast<std::uint64_t>(i));  // per-sample stream: independent of the thread count
     Eigen::Vector3d dp;
     Eigen::Vector3d dr;
     for (int a = 0; a < 3; ++a) dp(a) = ClampedNormal(rng, o.position_range_m);
-    for (int a = 0; a < 3; ++a) dr(a) = ClampedNormal(rng, o.rotation_range_rad);
+    for (int a = 0; a < 3; ++a) dr(a) = ClampedNormal(rng, rotation_range_rad);
     Eigen::Isometry3d move = Eigen::Isometry3d::Identity();
     if (dr.norm() > 0.0) move.linear() = Eigen::AngleAxisd(dr.norm(), dr.normalized()).toRotationMatrix();
     move.translation() = pivot + dp - move.linear() * pivot;
-    Eigen::Isometry3d pose = move * T_object_tcp;
+    const Execution e = executor_.Execute(move * T_object_tcp, o.preshape, table);
     Outcome& out = outcomes[static_cast<std::size_t>(i)];
-    hand::ClosingResult closing = closer_.Close(object_, pose, obstacle_plane);
-    // An execution approaches along the approach direction: back off until the open hand is free, in steps,
-    // then bisect the last step so the hand ends where it first touches (within a quarter millimetre), as an
-    // approach that stops at the first contact force would. Only the open hand is tested while backing off.
-    if (closing.starts_in_collision) {
-      out.retreated = true;
-      const auto backed = [&](double back) {
-        Eigen::Isometry3d retreated = pose;
-        retreated.translation() -= back * pose.linear().col(2);
-        return retreated;
-      };
-      const auto blocked = [&](double back) {
-        const Eigen::Isometry3d base = backed(back) * hand_.tcp().inverse();
-        return collision.InCollision(base, open) ||
-               (obstacle_plane && collision.BelowPlane(*obstacle_plane, base, open));
-      };
-      double inside = 0.0;
-      for (double back = o.retreat_step_m; back <= o.max_retreat_m + 1e-12; back += o.retreat_step_m) {
-        if (!blocked(back)) {
-          double free = back;
-          while (free - inside > 2.5e-4) {
-            const double mid = 0.5 * (inside + free);
-            (blocked(mid) ? inside : free) = mid;
-          }
-          closing = closer_.Close(object_, backed(free), obstacle_plane);
-          break;
-        }
-        inside = back;
-      }
-    }
-    if (closing.starts_in_collision) {
-      out.failed = true;
-      return;
-    }
-    if (closing.contacts.empty()) return;
-    out.closed = LinearProgramTest(ContactWrenches(closing.contacts, centre_, lambda_, hand_.friction()));
+    out.stop = e.stop;
+    if (!e.executed() || e.closing.starts_in_collision || e.closing.contacts.empty()) return;
+    out.closed = LinearProgramTest(ContactWrenches(e.closing.contacts, centre_, lambda_, hand_.friction()));
   };
   detail::ParallelFor(o.perturbations, o.threads, [&](int, long long i) { run(static_cast<int>(i)); });
   q.samples = o.perturbations;
   for (const Outcome& out : outcomes) {
     q.closed += out.closed;
-    q.retreated += out.retreated;
-    q.failed_in_collision += out.failed;
+    q.failed_in_collision += out.stop == StopReason::kStartBlocked;
+    q.stopped_by_table += out.stop == StopReason::kTable;
+    q.overshot += out.stop == StopReason::kOvershoot;
   }
   q.p_g = static_cast<double>(q.closed) / q.samples;
   return q;

@@ -32,7 +32,7 @@ Evaluator::Options Quick() {
   o.pipeline.use_skeleton_planner = false;
   o.pipeline.surface.max_attempts = 120;
   o.truth.perturbations = 6;
-  o.truth.rotation_range_rad = 0.0;
+  o.truth.rotation_range_deg = 0.0;
   o.simulator.camera.camera.width = 320;
   o.simulator.camera.camera.height = 240;
   o.simulator.camera.camera.fx = o.simulator.camera.camera.fy = 262.5;

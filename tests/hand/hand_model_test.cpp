@@ -23,7 +23,7 @@ TEST(HandModel, ShippedHandsLoadAndDescribeThemselves) {
   ASSERT_EQ(armar.actuators().size(), 2u);
   EXPECT_EQ(armar.actuators()[0].joints.size(), 8u);  // one motor, four two-joint fingers
   EXPECT_EQ(armar.friction().model, ContactModel::kPoint);
-  EXPECT_DOUBLE_EQ(armar.friction().mu, 0.35);
+  EXPECT_DOUBLE_EQ(armar.friction().mu, 0.5);
   EXPECT_TRUE(armar.preshapes().count("power"));
   const HandModel jaw = HandModel::Load(kHands / "parallel_jaw.json");
   EXPECT_EQ(jaw.friction().model, ContactModel::kSoftFinger);

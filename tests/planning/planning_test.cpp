@@ -326,7 +326,7 @@ TEST(Planning, BestEpsilonGraspOnACylinderSucceedsOnTheTrueMesh) {
   const hand::CollisionMesh object(truth);
   const Eigen::Vector3d o = meshing::VolumeCentroid(truth);
   quality::GraspEvaluator::Options eo;
-  eo.closer.preshape = kept.front().preshape;
+  eo.preshape = kept.front().preshape;
   const quality::GraspEvaluator evaluator(hand, object, o, quality::TorqueScale(truth, o), eo);
   const quality::GraspQuality q = evaluator.Evaluate(kept.front().pose_W, Eigen::Vector4d(0, 0, 1, 0));
   EXPECT_GE(q.p_g, 0.8) << "best grasp (" << kept.front().planner << ", eps " << kept.front().quality

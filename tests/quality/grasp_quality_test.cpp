@@ -8,6 +8,7 @@
 
 #include "test_meshes.hpp"
 #include "test_util.hpp"
+#include "vhgrasp/core/error.hpp"
 
 namespace vhgrasp::quality {
 namespace {
@@ -35,10 +36,11 @@ TEST(GraspEvaluator, GoodCylinderGraspIsClosedAndItsPgDoesNotDependOnThreads) {
   EXPECT_GT(one.epsilon, 0.0);
   EXPECT_EQ(one.samples, 30);
   EXPECT_EQ(one.closed, two.closed);
-  EXPECT_EQ(one.retreated, two.retreated);
+  EXPECT_EQ(one.stopped_by_table, two.stopped_by_table);
   EXPECT_EQ(one.p_g, two.p_g);
+  EXPECT_EQ(one.stop, StopReason::kObject);
   std::cout << "[ info ] cylinder power grasp: P_G " << one.p_g << " (" << one.closed << "/30, "
-            << one.retreated << " retreated, " << one.failed_in_collision << " failed in collision)\n";
+            << one.overshot << " touched nothing, " << one.failed_in_collision << " failed in collision)\n";
   EXPECT_GT(one.p_g, 0.0);
 }
 
@@ -50,20 +52,100 @@ TEST(GraspEvaluator, GraspInFreeAirHasNoContactsAndZeroPg) {
   EXPECT_TRUE(q.closing.contacts.empty());
   EXPECT_FALSE(q.force_closure);
   EXPECT_EQ(q.p_g, 0.0);
+  EXPECT_EQ(q.stop, StopReason::kOvershoot);
+  EXPECT_EQ(q.overshot, q.samples);
+  // The guarded move went from 5 cm behind G to 2 cm past it.
+  EXPECT_NEAR(q.approach_distance_m, 0.07, 1e-9);
 }
 
-TEST(GraspEvaluator, PalmEnclosedByTheObjectIsNotRetreatedIntoASuccess) {
+TEST(GraspEvaluator, AHandInsideAClosedMeshStartsInCollision) {
   const Scene s;
-  // A 12 cm box enclosing the whole open hand's palm: 3 cm of retreat cannot free it.
-  const TriangleMesh box = testing::BoxMesh(Eigen::Vector3d::Constant(0.12));
-  const hand::CollisionMesh object(box);
+  // The five-finger hand at the centre of a closed 40 cm cube crosses no surface: only the inside test sees
+  // it, and no free start exists within 10 cm.
+  const TriangleMesh cube = testing::BoxMesh(Eigen::Vector3d::Constant(0.40));
+  const hand::CollisionMesh object(cube);
   const GraspQuality q =
-      GraspEvaluator(s.hand, object, Eigen::Vector3d::Zero(), TorqueScale(box, Eigen::Vector3d::Zero()), {})
+      GraspEvaluator(s.hand, object, Eigen::Vector3d::Zero(), TorqueScale(cube, Eigen::Vector3d::Zero()), {})
+          .Evaluate(Eigen::Isometry3d::Identity());
+  EXPECT_TRUE(q.closing.starts_in_collision);
+  EXPECT_EQ(q.stop, StopReason::kStartBlocked);
+  EXPECT_EQ(q.p_g, 0.0);
+  EXPECT_EQ(q.failed_in_collision, q.samples);
+  // The same cube with a face missing is not closed: no inside test, so the hand reads free there.
+  TriangleMesh open = cube;
+  open.faces.conservativeResize(3, open.faces.cols() - 2);
+  const hand::CollisionMesh open_object(open);
+  EXPECT_FALSE(GraspExecutor(s.hand, open_object, {}).inside_test());
+  EXPECT_TRUE(GraspExecutor(s.hand, object, {}).inside_test());
+}
+
+TEST(GraspEvaluator, TheGuardedMoveMakesTheResultInsensitiveToTheStandOff) {
+  const Scene s;
+  // The palm under the cylinder (axis x, bottom at z = 0.0005), approaching up (+z); G anywhere within 2 cm
+  // before or behind the touch: the hand closes at the same place.
+  GraspEvaluator::Options o;
+  o.threads = 2;
+  const GraspEvaluator evaluator(s.hand, s.object, s.centre, s.lambda, o);
+  std::vector<double> p_g;
+  for (double standoff : {-0.01, -0.005, 0.0, 0.005, 0.01}) {
+    Eigen::Isometry3d G = Eigen::Isometry3d::Identity();
+    G.translation().z() = standoff;
+    const GraspQuality q = evaluator.Evaluate(G);
+    EXPECT_EQ(q.stop, StopReason::kObject) << standoff;
+    EXPECT_TRUE(q.force_closure) << standoff;
+    p_g.push_back(q.p_g);
+  }
+  for (double p : p_g) {
+    EXPECT_NEAR(p, p_g[2], 0.1);
+    EXPECT_GE(p, 0.8);  // the ideal side power grasp on a 6 cm cylinder succeeds from any stand-off
+  }
+  EXPECT_GE(p_g[2], 0.9);
+  // With ±5° of rotation about the contacts' centroid as well (the option; the paper perturbs the position).
+  o.rotation_range_deg = 5.0;
+  const GraspQuality rotated =
+      GraspEvaluator(s.hand, s.object, s.centre, s.lambda, o).Evaluate(Eigen::Isometry3d::Identity());
+  std::cout << "[ info ] side power grasp, 6 cm cylinder: P_G " << p_g[0] << " " << p_g[1] << " " << p_g[2]
+            << " " << p_g[3] << " " << p_g[4] << " over stand-offs -1 ... +1 cm; with ±5° rotation "
+            << rotated.p_g << "\n";
+  EXPECT_GE(rotated.p_g, 0.6);
+}
+
+TEST(GraspEvaluator, TheTableStopsTheMoveAndOptionsAreChecked) {
+  const Scene s;
+  // Approaching down (−z) onto the cylinder's top (z = 0.0605) with a plane standing in for a table 1 cm
+  // below it: the open fingers, reaching ahead of the palm, meet the plane before the palm meets the top.
+  Eigen::Isometry3d G = Eigen::Isometry3d::Identity();
+  G.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();  // z down
+  G.translation() = Eigen::Vector3d(0, 0, 0.0615);
+  const Eigen::Vector4d table(0, 0, 1, -0.0505);
+  const GraspQuality q = GraspEvaluator(s.hand, s.object, s.centre, s.lambda, {}).Evaluate(G, table);
+  EXPECT_EQ(q.stop, StopReason::kTable);
+  GraspEvaluator::Options bad;
+  bad.rotation_range_deg = -1.0;
+  testing::ExpectThrowWith<InvalidArgument>(
+      [&] { GraspEvaluator(s.hand, s.object, s.centre, s.lambda, bad); }, {"rotation_range_deg = -1"});
+  bad = {};
+  bad.perturbations = 1000000000;
+  testing::ExpectThrowWith<InvalidArgument>(
+      [&] { GraspEvaluator(s.hand, s.object, s.centre, s.lambda, bad); }, {"perturbations = 1000000000"});
+  bad = {};
+  bad.preshape = "fist";
+  EXPECT_THROW(GraspEvaluator(s.hand, s.object, s.centre, s.lambda, bad), InvalidArgument);
+}
+
+TEST(GraspEvaluator, AStartThatCannotBeFreedWithinTenCentimetresIsAFailure) {
+  const Scene s;
+  // A 6 cm wide, 30 cm long bar through the palm along the approach: backing off 10 cm never frees the open
+  // hand (it crosses the bar's sides all the way).
+  const TriangleMesh bar = testing::BoxMesh(Eigen::Vector3d(0.06, 0.06, 0.30));
+  const hand::CollisionMesh object(bar);
+  const GraspQuality q =
+      GraspEvaluator(s.hand, object, Eigen::Vector3d::Zero(), TorqueScale(bar, Eigen::Vector3d::Zero()), {})
           .Evaluate(Eigen::Isometry3d::Identity());
   EXPECT_TRUE(q.closing.starts_in_collision);
   EXPECT_EQ(q.p_g, 0.0);
   EXPECT_EQ(q.failed_in_collision, q.samples);
-  EXPECT_EQ(q.retreated, q.samples);
+  EXPECT_EQ(q.stop, StopReason::kStartBlocked);
 }
 
 }  // namespace

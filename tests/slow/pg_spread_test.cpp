@@ -13,9 +13,9 @@ namespace vhgrasp::quality {
 namespace {
 
 TEST(GraspEvaluatorStatistics, PgSpreadOverSeedsIsWhatBinomialSamplingPredicts) {
-  // The five-finger power grasp of a 6 cm cylinder resting against the palm, perturbed in position only (±10
-  // mm): P_G is about 0.7, so the sampling spread is measurable. (With the rotations as well it is about
-  // 0.03, and the parallel jaw across the same cylinder scores 1.0: neither tests the statistics.)
+  // The five-finger power grasp of a 6 cm cylinder resting against the palm, perturbed in position by ±8 cm
+  // (σ 2.7 cm): P_G is about 0.6, so the sampling spread is measurable. (At the ground truth's ±1 cm this
+  // grasp scores 1.0 since the guarded approach and the contacts over the overlap: no spread to test.)
   const hand::HandModel hand =
       hand::HandModel::Load(std::filesystem::path(VHGRASP_DATA_DIR) / "hands" / "armar6.json");
   const Eigen::Vector3d centre(0, 0, 0.0305);
@@ -31,7 +31,7 @@ TEST(GraspEvaluatorStatistics, PgSpreadOverSeedsIsWhatBinomialSamplingPredicts) 
     GraspEvaluator::Options o;
     o.perturbations = kN;
     o.seed = static_cast<std::uint64_t>(seed);
-    o.rotation_range_rad = 0.0;
+    o.position_range_m = 0.08;
     const double p = GraspEvaluator(hand, object, centre, lambda, o).Evaluate(tcp).p_g;
     sum += p;
     sum2 += p * p;

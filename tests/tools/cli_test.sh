@@ -126,11 +126,13 @@ python3 - "$tmp/out" <<'PY' || fail "vhgrasp-quality --json keys or values"
 import json, sys
 g = json.load(open(sys.argv[1]))["grasps"]
 assert len(g) == 2
-keys = ["contacts", "contact_count", "force_closure", "epsilon", "p_g", "starts_in_collision", "retreated", "mu",
-        "contact_model"]
+keys = ["contacts", "contact_count", "force_closure", "epsilon", "p_g", "starts_in_collision", "stop_reason",
+        "approach_distance_m", "preshape", "mu", "contact_model"]
 assert list(g[0]) == keys, list(g[0])
 assert g[0]["force_closure"] and g[0]["contact_count"] >= 6 and g[0]["p_g"] >= 0.8 and g[0]["contact_model"] == "soft_finger"
 assert not g[1]["force_closure"] and g[1]["contact_count"] == 0 and g[1]["p_g"] == 0
+assert g[0]["stop_reason"] == "object" and g[1]["stop_reason"] == "overshoot", (g[0]["stop_reason"], g[1]["stop_reason"])
+assert g[0]["preshape"] == "open"
 PY
 cp "$tmp/out" "$tmp/object_frame.json"
 expect_code 0 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/grasps_C.json" --truth "$tmp/truth.json" \

@@ -19,9 +19,11 @@ struct GraspsFile {
   std::string hand;   ///< may be empty
   std::optional<Eigen::Isometry3d> T_CW;
   std::vector<Eigen::Isometry3d> poses;  ///< each grasp's TCP pose in `frame`
+  std::vector<std::string> preshapes;    ///< each grasp's `preshape` ("open" when it has none)
 };
 
-/// Reads a grasps JSON file. Only `frame` and each grasp's `pose` (a 4×4 array of rows) are required.
+/// Reads a grasps JSON file. Only `frame` and each grasp's `pose` (a 4×4 array of rows) are required; a
+/// grasp's `preshape` is read when present.
 /// Throws IoError or FormatError naming the file and the field ("grasps[2].pose: expected a 4×4 rigid
 /// transform").
 GraspsFile ReadGrasps(const std::filesystem::path& path);

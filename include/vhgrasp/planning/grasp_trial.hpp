@@ -16,6 +16,7 @@
 #include "vhgrasp/core/triangle_mesh.hpp"
 #include "vhgrasp/hand/closer.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
+#include "vhgrasp/quality/execution.hpp"
 
 namespace vhgrasp::planning {
 
@@ -40,21 +41,18 @@ using OutcomeCounts = std::map<std::string, int>;
 class GraspTrial {
  public:
   struct Options {
-    /// Back-off from the first touch before closing [m]. Small on purpose: the object does not move in this
-    /// model, so fingers cannot pull it into the palm, and a palm left farther than the closer's contact
-    /// distance never touches. On a 7 × 14 cm cylinder with the five-finger hand, 5 mm kept 5 of 160 skeleton
-    /// hypotheses, 0.5 mm 42 of 96.
-    double retreat_m = 0.0005;
-    /// The first touch is found to within this distance along the approach [m].
-    double contact_tolerance_m = 0.0005;
+    /// Executing a hypothesis: quality::GraspExecutor, the routine the ground truth runs too (free start
+    /// behind the first-touch pose, guarded move, a small back-off, close). Its retreat_m is small on
+    /// purpose: the object does not move in this model, so fingers cannot pull it into the palm, and a palm
+    /// left farther than the closer's contact distance never touches (on a 7 × 14 cm cylinder with the
+    /// five-finger hand, 5 mm kept 5 of 160 skeleton hypotheses, 0.5 mm 42 of 96).
+    quality::GraspExecutor::Options execution;
     /// Grasps with ε (Ferrari–Canny L1, about the mesh's volume centroid) below this are rejected.
     double min_quality = 0.0;
     /// Optional plane (n, d) in the planning frame the open hand must stay above, n·p + d ≥ 0: with the table
-    /// given, hypotheses under or into it are dropped before the (costly) closing. The pipeline sets z = 0 of
-    /// W.
+    /// given, hypotheses under or into it are dropped before the (costly) closing, and it stops the guarded
+    /// move. The pipeline sets z = 0 of W.
     std::optional<Eigen::Vector4d> obstacle_plane;
-    /// Closing: step, contact distance, pad samples (the preshape is chosen per trial).
-    hand::Closer::Options closer;
     void Validate() const;
   };
 
@@ -70,9 +68,9 @@ class GraspTrial {
     Grasp grasp;  ///< filled when closed (outcome kNotForceClosure or later)
   };
 
-  /// Places the TCP on the line through target along R.col(2) (the approach, z of the TCP frame), outside the
-  /// mesh, moves the open hand (preshape) forward by conservative advancement until it is within the
-  /// tolerance of the mesh, backs off retreat_m, closes and scores. R: the TCP axes in the planning frame
+  /// Finds G, the TCP pose on the line through target along R.col(2) (the approach, z of the TCP frame) where
+  /// the open hand (preshape), coming from outside the mesh, first touches it; executes the grasp from G
+  /// (quality::GraspExecutor, as the ground truth does) and scores it. R: the TCP axes in the planning frame
   /// (orthonormal, right-handed). planner names the planner in the grasp.
   Result Run(const Eigen::Vector3d& target, const Eigen::Matrix3d& R, const std::string& preshape,
              const std::string& planner) const;

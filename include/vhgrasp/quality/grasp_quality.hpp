@@ -7,36 +7,43 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <optional>
+#include <string>
 
 #include "vhgrasp/hand/closer.hpp"
+#include "vhgrasp/quality/execution.hpp"
 #include "vhgrasp/quality/force_closure.hpp"
 
 namespace vhgrasp::quality {
 
 struct GraspQuality {
-  hand::ClosingResult closing;  ///< the nominal closing
-  bool force_closure = false;   ///< of the nominal grasp (hull test)
-  double epsilon = 0.0;         ///< of the nominal grasp
-  double p_g = 0.0;             ///< fraction of perturbed grasps in force closure
-  int samples = 0;              ///< perturbed grasps tried
-  int closed = 0;               ///< of which in force closure
-  int retreated = 0;            ///< perturbed grasps that started in collision and were backed off until free
-  int failed_in_collision = 0;  ///< still in collision after the largest retreat (counted as failures)
+  hand::ClosingResult closing;                  ///< the nominal execution's closing
+  StopReason stop = StopReason::kStartBlocked;  ///< why the nominal guarded move stopped
+  double approach_distance_m = 0.0;             ///< how far its TCP travelled from the free start
+  bool force_closure = false;                   ///< of the nominal grasp (hull test)
+  double epsilon = 0.0;                         ///< of the nominal grasp
+  double p_g = 0.0;                             ///< fraction of perturbed grasps in force closure
+  int samples = 0;                              ///< perturbed grasps tried
+  int closed = 0;                               ///< of which in force closure
+  int failed_in_collision = 0;  ///< perturbed grasps with no free start within max_start_m (failures)
+  int stopped_by_table = 0;     ///< perturbed guarded moves the table stopped before the object
+  int overshot = 0;             ///< perturbed guarded moves that touched nothing
 };
 
-/// Evaluates grasps of one hand on one object. Const and thread-safe.
+/// Evaluates grasps of one hand on one object (the ground truth, design §5): each grasp is executed
+/// (GraspExecutor: free start behind G, guarded move, close) and tested for force closure; P_G is the
+/// fraction of `perturbations` executions from G moved by a seeded perturbation of its position (±
+/// position_range_m per axis, clamped normal σ = range/3; the paper perturbs the position only) and, when
+/// rotation_range_deg > 0, of its orientation about the contacts' centroid. Const and thread-safe.
 class GraspEvaluator {
  public:
   struct Options {
-    int perturbations = 30;          ///< N
-    double position_range_m = 0.01;  ///< ± per axis
-    double rotation_range_rad =
-        0.0872664626;             ///< ± 5° per axis (rotation vector), about the contacts' centroid
-    double max_retreat_m = 0.03;  ///< back-off along the approach for a perturbed start in collision
-    double retreat_step_m = 0.002;
+    int perturbations = 30;           ///< N, in [1, 10000]
+    double position_range_m = 0.01;   ///< ± per axis
+    double rotation_range_deg = 0.0;  ///< ± per axis (rotation vector); 0: position only, as in the paper
+    std::string preshape = "open";    ///< the preshape every execution closes from
     std::uint64_t seed = 1;
-    int threads = 0;  ///< 0: all cores; the result does not depend on it
-    hand::Closer::Options closer;
+    int threads = 0;  ///< 0: the CPUs of the affinity mask; the result does not depend on it
+    GraspExecutor::Options execution;
     void Validate() const;
   };
 
@@ -44,17 +51,17 @@ class GraspEvaluator {
   GraspEvaluator(const hand::HandModel& hand, const hand::CollisionMesh& object,
                  const Eigen::Vector3d& centre, double lambda, Options options);
 
-  /// T_object_tcp: the grasp's TCP frame in the object's frame. obstacle_plane as in Closer::Close.
+  /// T_object_tcp: the grasp's TCP frame G in the object's frame. table: (n, d) in the object frame, the
+  /// hand stays above n·p + d = 0; it stops a guarded move like the object does.
   GraspQuality Evaluate(const Eigen::Isometry3d& T_object_tcp,
-                        const std::optional<Eigen::Vector4d>& obstacle_plane = std::nullopt) const;
+                        const std::optional<Eigen::Vector4d>& table = std::nullopt) const;
 
  private:
   const hand::HandModel& hand_;
-  const hand::CollisionMesh& object_;
   Eigen::Vector3d centre_;
   double lambda_;
   Options options_;
-  hand::Closer closer_;
+  GraspExecutor executor_;
 };
 
 }  // namespace vhgrasp::quality
