@@ -124,6 +124,10 @@ GraspExecutor::GraspExecutor(const hand::HandModel& hand, const hand::CollisionM
     closers_.emplace(name, hand::Closer(hand, c));
   }
   inside_test_ = meshing::IsWatertight(object.mesh());
+  if (object.mesh().num_vertices() > 0) {
+    box_lo_ = object.mesh().vertices.rowwise().minCoeff().cast<double>();
+    box_hi_ = object.mesh().vertices.rowwise().maxCoeff().cast<double>();
+  }
 }
 
 bool GraspExecutor::Blocked(const Eigen::Isometry3d& T_object_tcp, const Eigen::VectorXd& q,
@@ -138,6 +142,7 @@ bool GraspExecutor::Blocked(const Eigen::Isometry3d& T_object_tcp, const Eigen::
   Eigen::Vector3d probe = base.translation();
   const auto& base_link = hand_.links().front();
   if (!base_link.shapes.empty()) probe = base * base_link.shapes.front().pose.translation();
+  if ((probe.array() < box_lo_.array()).any() || (probe.array() > box_hi_.array()).any()) return false;
   return meshing::WindingNumber(object_.mesh(), probe) > 0.5;
 }
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The evaluation runs of EVALUATION.md, on the project's validation objects (data/splits/objects.json): the
-# 8 validation YCB scans in ../shared/data/objects and 4 generated objects of validation seed 9001.
+# 8 validation YCB scans in ../shared/data/objects and 2 generated objects of validation seed 9001 (10
+# objects); the touches sweep on the first 6 of them in that order.
 #   tools/eval/run_validation.sh OUT_DIR [BUILD_DIR]
 # Resumable: rerun the same command after an interruption. About 10 min (baseline + oracle, 1 touch, 10 trials)
 # and 23 min (the touches sweep, baseline, 5 trials) on 2 cores.
@@ -11,10 +12,19 @@ bin=${2:-$root/build}/bin
 objects=$root/../shared/data/objects
 [[ -d "$objects" ]] || { echo "run_validation: $objects not found (the shared YCB scans)" >&2; exit 2; }
 mkdir -p "$out"
-"$bin/vhgrasp-objects" --count 4 --seed 9001 --out "$out/gen_val" >/dev/null
+"$bin/vhgrasp-objects" --count 2 --seed 9001 --out "$out/gen_val" >/dev/null
 common=(--objects "$objects" --objects "$out/gen_val/manifest.json" --split "$root/data/splits/objects.json"
         --seed 1 --threads 2)
 /usr/bin/time -f "wall %e s" "$bin/vhgrasp-eval" "${common[@]}" --trials 10 --touches 1 --methods baseline,oracle \
   --out "$out/validation_t1" >"$out/validation_t1.log" 2>&1
-/usr/bin/time -f "wall %e s" "$bin/vhgrasp-eval" "${common[@]}" --trials 5 --touches 0,1,2,3,4,5 --methods baseline \
-  --out "$out/touches_sweep" >"$out/touches_sweep.log" 2>&1
+# The first 6 validation scans, by the split's order, as a manifest (the scans are in metres).
+/usr/bin/python3 - "$root/data/splits/objects.json" "$objects" "$out/sweep_objects.json" <<'PY'
+import json, os, sys
+split, objects, out = sys.argv[1:]
+names = json.load(open(split))["validation"][:6]
+rel = os.path.relpath(objects, os.path.dirname(os.path.abspath(out)))
+json.dump({"format": "vhgrasp.objects/1", "objects": [{"name": n, "file": os.path.join(rel, n + ".obj")} for n in names]},
+          open(out, "w"), indent=2)
+PY
+/usr/bin/time -f "wall %e s" "$bin/vhgrasp-eval" --objects "$out/sweep_objects.json" --seed 1 --threads 2 \
+  --trials 5 --touches 0,1,2,3,4,5 --methods baseline --out "$out/touches_sweep" >"$out/touches_sweep.log" 2>&1
