@@ -240,7 +240,7 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
       // at that sample is as close as the link's nearest point (within the contact distance), it touches.
       // A line contact is reduced to its two ends, a point contact stays one.
       std::vector<Contact> line;
-      const int samples = n + 2;
+      const int samples = 2 * n + 1;
       for (int i = 0; i < samples; ++i) {
         const double z = (static_cast<double>(i) / (samples - 1) - 0.5) * shape.length_m;
         const Eigen::Vector3d axis_point = T * Eigen::Vector3d(0.0, 0.0, z);
@@ -262,28 +262,13 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
       result.contacts.push_back(nearest);
       continue;
     }
-    // A box (a pad, the palm): sample the box face that faces the object (its outward normal most opposed
-    // to the object's normal at the nearest point) and keep the samples that lie on the overlap: as close to
-    // the object as the link itself (within the contact distance) and on an object face opposing it.
+    // A box (a pad, the palm): sample each face of the box and keep, on the face with the most, the samples
+    // that lie on the overlap: as close to the object as the link itself (within the contact distance) and
+    // on an object face opposing it.
     std::vector<Eigen::Vector2d> uv;
     std::vector<Contact> samples;
-    int facing_axis = 0;
-    double facing_sign = 1.0;
-    double facing = -2.0;
     for (int axis = 0; axis < 3; ++axis) {
       for (double sign : {1.0, -1.0}) {
-        const double f = -(T.linear().col(axis) * sign).dot(*nearest.normal);
-        if (f > facing) {
-          facing = f;
-          facing_axis = axis;
-          facing_sign = sign;
-        }
-      }
-    }
-    {
-      {
-        const int axis = facing_axis;
-        const double sign = facing_sign;
         const Eigen::Vector3d pad_normal = T.linear().col(axis) * sign;  // this face's outward normal
         const int u_axis = (axis + 1) % 3;
         const int v_axis = (axis + 2) % 3;
