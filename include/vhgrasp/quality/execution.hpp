@@ -91,7 +91,8 @@ class GraspExecutor {
   Options options_;
   std::map<std::string, hand::Closer> closers_;
   bool inside_test_ = false;
-  Eigen::Vector3d box_lo_ = Eigen::Vector3d::Zero(), box_hi_ = Eigen::Vector3d::Zero();  ///< the mesh's bounds
+  Eigen::Vector3d box_lo_ = Eigen::Vector3d::Zero(),
+                  box_hi_ = Eigen::Vector3d::Zero();  ///< the mesh's bounds
 };
 
 }  // namespace vhgrasp::quality
