@@ -93,16 +93,19 @@ int main(int argc, char** argv) {
     const Eigen::Vector3d centre = vhgrasp::meshing::VolumeCentroid(mesh);
     const double lambda = vhgrasp::quality::TorqueScale(mesh, centre);
     // One evaluator per preshape: each grasp closes from its own (design §6 `preshape`; "open" without one).
+    o.Validate();  // an option error is a usage error (exit 1), not the grasps file's
     std::map<std::string, vhgrasp::quality::GraspEvaluator> evaluators;
-    for (const std::string& p : grasps.preshapes) {
+    for (std::size_t i = 0; i < grasps.preshapes.size(); ++i) {
+      const std::string& p = grasps.preshapes[i];
       if (evaluators.count(p)) continue;
+      try {
+        hand.Preshape(p);
+      } catch (const vhgrasp::InvalidArgument& e) {
+        throw vhgrasp::FormatError(grasps_path, "grasps[" + std::to_string(i) + "].preshape", e.what());
+      }
       vhgrasp::quality::GraspEvaluator::Options po = o;
       po.preshape = p;
-      try {
-        evaluators.emplace(p, vhgrasp::quality::GraspEvaluator(hand, object, centre, lambda, po));
-      } catch (const vhgrasp::InvalidArgument& e) {
-        throw vhgrasp::FormatError(grasps_path, "preshape", "'" + p + "': " + e.what());
-      }
+      evaluators.emplace(p, vhgrasp::quality::GraspEvaluator(hand, object, centre, lambda, po));
     }
 
     const bool tty = ::isatty(STDERR_FILENO) != 0;

@@ -279,6 +279,13 @@ grep -q "millimetres" "$tmp/err" || fail "vhgrasp-sim unit message: $(cat "$tmp/
 expect_code 1 "$bin/vhgrasp-sim" "$obj" --touches 30
 expect_code 1 "$bin/vhgrasp-sim" "$obj" --noise kinect
 
+# vhgrasp-quality: each grasp's preshape is used and checked; the perturbation count is bounded (exit 1).
+echo '{"format": "vhgrasp.grasps/1", "frame": "object", "grasps": [{"pose": [[1,0,0,0],[0,1,0,0],[0,0,1,0.5],[0,0,0,1]], "preshape": "fist"}]}' >"$tmp/fist.json"
+expect_code 2 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/fist.json" --perturbations 3
+grep -q "grasps\[0\].preshape" "$tmp/err" || fail "vhgrasp-quality preshape message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/fist.json" --perturbations 1000000000
+grep -q "perturbations = 1000000000" "$tmp/err" || fail "vhgrasp-quality perturbations message: $(cat "$tmp/err")"
+
 # vhgrasp-eval: a one-trial evaluation, resumed; its files; bad options and inputs.
 mkdir -p "$tmp/eval_objs" && cp "$obj" "$tmp/eval_objs/"
 expect_code 0 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touches 0 --hypotheses 4 \
