@@ -75,9 +75,13 @@ TriangleMesh ReadMesh(const fs::path& path) {
   if (!fs::exists(path, ec)) throw IoError(path, "no such file");
   if (fs::is_directory(path, ec)) throw IoError(path, "is a folder, not a file");
   if (fs::file_size(path, ec) == 0) throw FormatError(path, "", "file is empty");
+  // assimp gets the canonical path: it failed ("File read error") on a valid OBJ named through
+  // "a/b/../../../shared/…" while reading the same file by its plain path.
+  fs::path resolved = fs::weakly_canonical(path, ec);
+  if (ec) resolved = path;
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFile(
-      path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+      resolved.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     throw FormatError(path, "", std::string("assimp cannot read the mesh: ") + importer.GetErrorString());
   }
