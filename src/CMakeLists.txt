@@ -8,7 +8,6 @@ add_library(vhgrasp SHARED
   core/random.cpp
   core/timer.cpp
   core/triangle_mesh.cpp
-  core/voxel_grid.cpp
   hand/closer.cpp
   hand/collision.cpp
   hand/hand_model.cpp

@@ -12,7 +12,6 @@
 #include "vhgrasp/core/random.hpp"
 #include "vhgrasp/core/timer.hpp"
 #include "vhgrasp/core/triangle_mesh.hpp"
-#include "vhgrasp/core/voxel_grid.hpp"
 #include "vhgrasp/exploration/touch_explorer.hpp"
 #include "vhgrasp/exploration/touch_planner.hpp"
 #include "vhgrasp/features/voxel_view.hpp"

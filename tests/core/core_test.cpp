@@ -11,7 +11,6 @@
 #include "vhgrasp/core/random.hpp"
 #include "vhgrasp/core/timer.hpp"
 #include "vhgrasp/core/triangle_mesh.hpp"
-#include "vhgrasp/core/voxel_grid.hpp"
 
 namespace vhgrasp {
 namespace {
@@ -163,26 +162,6 @@ TEST(TriangleMesh, ValidateRejectsFaceIndexOutOfRange) {
   mesh.faces = Eigen::Matrix3Xi(3, 1);
   mesh.faces << 0, 1, 3;
   ExpectThrowWith<InvalidArgument>([&] { mesh.Validate(); }, {"face 0", "vertex 3", "[0, 3)"});
-}
-
-TEST(VoxelGrid, IndexIsChannelDepthHeightWidthAndCentresFollowTheAxes) {
-  // The voxel view of design §2: 32³, s = 0.30/32, TCP at the centre, W ↔ x, H ↔ y, D ↔ z.
-  const double s = 0.30 / 32;
-  Eigen::Isometry3d grasp = Eigen::Isometry3d::Identity();
-  grasp.translation() = Eigen::Vector3d(1, 2, 3);
-  const Eigen::Isometry3d corner = grasp * Eigen::Translation3d(Eigen::Vector3d::Constant(-16 * s));
-  VoxelGrid g = VoxelGrid::Zeros(2, 32, 32, 32, s, corner);
-  EXPECT_EQ(g.data.size(), 2u * 32 * 32 * 32);
-  EXPECT_EQ(g.Index(1, 0, 0, 0), 32u * 32 * 32);
-  EXPECT_EQ(g.Index(0, 1, 0, 0), 32u * 32);
-  EXPECT_EQ(g.Index(0, 0, 1, 0), 32u);
-  EXPECT_EQ(g.Index(0, 0, 0, 1), 1u);
-  // Voxel centre = TCP + (w − 15.5)s x̂ + (h − 15.5)s ŷ + (d − 15.5)s ẑ.
-  const Eigen::Vector3d c = g.VoxelCenter(/*d=*/3, /*h=*/20, /*w=*/31);
-  EXPECT_TRUE(c.isApprox(Eigen::Vector3d(1 + 15.5 * s, 2 + 4.5 * s, 3 - 12.5 * s), 1e-12));
-  g.at(1, 2, 3, 4) = 7.0F;
-  EXPECT_EQ(g.data[g.Index(1, 2, 3, 4)], 7.0F);
-  ExpectThrowWith<InvalidArgument>([] { VoxelGrid::Zeros(1, 0, 1, 1, 0.1); }, {"must be > 0"});
 }
 
 TEST(Errors, MessagesNameTheFileThePlaceAndTheLayer) {

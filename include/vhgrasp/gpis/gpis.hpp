@@ -125,7 +125,8 @@ class Model {
   /// Posterior mean only (cheaper: no variance solve).
   double Mean(const Eigen::Vector3d& x) const;
   /// Batched query, the fast path: blocked products over fixed chunks of points, spread over threads
-  /// (0: hardware concurrency). Results do not depend on the thread count. Pass nullptr for unwanted outputs.
+  /// (0: the CPUs of the process's affinity mask). Results do not depend on the thread count. Pass nullptr
+  /// for unwanted outputs.
   void PredictBatch(const Eigen::Matrix3Xd& points, Eigen::VectorXd* mean, Eigen::Matrix3Xd* gradient,
                     Eigen::VectorXd* variance, int threads = 0) const;
 

@@ -48,7 +48,7 @@ class MarchingCubes {
     long long max_grid_vertices = 20'000'000;
     /// Keep only the largest component (the planners need one closed surface); false keeps every component.
     bool keep_largest_component = true;
-    /// Threads for the GPIS evaluations (0: hardware concurrency).
+    /// Threads for the GPIS evaluations (0: the CPUs of the process's affinity mask).
     int threads = 0;
 
     void Validate() const;

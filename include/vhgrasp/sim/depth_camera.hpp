@@ -59,7 +59,7 @@ class DepthCamera {
     /// Returns whose incidence angle (between the ray and the surface normal) exceeds this are dropped, as
     /// the projected pattern is lost at grazing angles [deg]; ≥ 90 disables.
     double grazing_dropout_deg = 80.0;
-    /// Threads for the ray casting (0: hardware concurrency).
+    /// Threads for the ray casting (0: the CPUs of the process's affinity mask).
     int threads = 0;
 
     void Validate() const;

@@ -56,7 +56,8 @@ class ObjectGenerator {
     double resolution_m = 0.0;
     /// Face budget of each mesh (meshing::Decimate), ≥ 100.
     int max_faces = 6000;
-    /// Threads for Generate(count, ...) (0: hardware concurrency). Results do not depend on it.
+    /// Threads for Generate(count, ...) (0: the CPUs of the process's affinity mask). Results do not depend
+    /// on it.
     int threads = 0;
 
     void Validate() const;
