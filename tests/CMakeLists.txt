@@ -62,7 +62,7 @@ endif()
 if(VHGRASP_BUILD_TOOLS)
   add_test(NAME tools.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_test.sh ${PROJECT_BINARY_DIR}/bin
                                   ${PROJECT_SOURCE_DIR}/data)
-  set_tests_properties(tools.cli PROPERTIES LABELS "tools" TIMEOUT 300)
+  set_tests_properties(tools.cli PROPERTIES LABELS "tools" TIMEOUT 900)  # the sanitizer build runs it 3-5x slower
 endif()
 
 # Slow statistical tests, labelled "slow" (left out of the sanitizer run; see .ci/run).
