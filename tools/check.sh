@@ -11,7 +11,11 @@ jobs=${VHGRASP_JOBS:-$(nproc)}
 
 if [[ "${1:-}" == "--sanitize" ]]; then
   build=build-asan
-  cmake -S . -B "$build" -DVHGRASP_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVHGRASP_BUILD_BENCHMARKS=OFF >/dev/null
+  # -O1 -g1 (line tables: stack traces keep functions, files and lines) rather than RelWithDebInfo's -O2 -g:
+  # the sanitized compile of a PCL-heavy file takes 78 s instead of 203 s here (src/perception/segmenter.cpp,
+  # 2026-12-17), and the sanitized build was most of CI's 75 minutes.
+  cmake -S . -B "$build" -DVHGRASP_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DVHGRASP_BUILD_BENCHMARKS=OFF >/dev/null
   cmake --build "$build" -j "$jobs"
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
