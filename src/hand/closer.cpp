@@ -190,9 +190,15 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
             collision.StepDistance(static_cast<int>(limiting), T_object_base, q, step_query,
                                    last_distance[limiting], &result.distance_queries);
         if (d.exact) exact[limiting] = d;
-        bound[limiting] = d.distance_m;
+        // The table is an obstacle as the object is (a finger that reaches it stops there), but its
+        // touches are not contacts on the object.
+        const double to_table = obstacle_plane
+                                    ? LinkPlaneDistance(links[limiting], *obstacle_plane,
+                                                        T_object_base * hand_.LinkPoses(q)[limiting])
+                                    : std::numeric_limits<double>::infinity();
+        bound[limiting] = std::min(d.distance_m, to_table);
         fresh[limiting] = 1;
-        if (d.distance_m <= o.contact_distance_m) {
+        if (bound[limiting] <= o.contact_distance_m) {
           // This link touches: it stops the joints up to it; joints distal to it keep closing.
           for (int j : chains[limiting]) frozen[static_cast<std::size_t>(j)] = 1;
           touched = true;

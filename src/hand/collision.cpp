@@ -4,7 +4,6 @@
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/cylinder.h>
-#include <fcl/geometry/shape/halfspace.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/math/bv/OBBRSS.h>
 #include <fcl/narrowphase/collision.h>
@@ -13,6 +12,8 @@
 #include <fcl/narrowphase/detail/traversal/distance/mesh_shape_distance_traversal_node.h>
 #include <fcl/narrowphase/distance.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 #include <type_traits>
@@ -277,18 +278,41 @@ bool HandCollision::BelowPlane(const Eigen::Vector4d& plane, const Eigen::Isomet
   return HandBelowPlane(hand_, plane, T_object_base, joint_values);
 }
 
+double LinkPlaneDistance(const Link& link, const Eigen::Vector4d& plane,
+                         const Eigen::Isometry3d& T_frame_link) {
+  const Eigen::Vector3d n = plane.head<3>();
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const Shape& s : link.shapes) {
+    const Eigen::Isometry3d T = T_frame_link * s.pose;
+    const Eigen::Vector3d c = T.translation();
+    const Eigen::Vector3d n_shape = T.linear().transpose() * n;  // the normal in the shape's axes
+    const double centre = n.dot(c) + plane[3];
+    double d = centre;
+    switch (s.type) {
+      case Shape::Type::kBox:
+        d -= 0.5 * (n_shape.cwiseAbs().dot(s.size));
+        break;
+      case Shape::Type::kSphere:
+        d -= s.radius_m;
+        break;
+      case Shape::Type::kCapsule:  // axis z, caps centred at ±length/2
+        d -= 0.5 * s.length_m * std::abs(n_shape.z()) + s.radius_m;
+        break;
+      case Shape::Type::kCylinder:  // axis z, flat ends at ±length/2
+        d -= 0.5 * s.length_m * std::abs(n_shape.z()) +
+             s.radius_m * std::sqrt(std::max(0.0, 1.0 - n_shape.z() * n_shape.z()));
+        break;
+    }
+    lowest = std::min(lowest, d);
+  }
+  return lowest;
+}
+
 bool HandBelowPlane(const HandModel& hand, const Eigen::Vector4d& plane,
                     const Eigen::Isometry3d& T_frame_base, const Eigen::VectorXd& joint_values) {
-  // FCL's halfspace n·p ≤ d is the solid below the plane n·p + plane[3] = 0.
-  const fcl::CollisionObjectd below(std::make_shared<fcl::Halfspaced>(plane.head<3>(), -plane[3]),
-                                    fcl::Transform3d::Identity());
+  const auto poses = hand.LinkPoses(joint_values);
   for (std::size_t l = 0; l < hand.links().size(); ++l) {
-    for (const auto& o : LinkObjects(hand, static_cast<int>(l), T_frame_base, joint_values)) {
-      fcl::CollisionRequestd request;
-      request.gjk_solver_type = fcl::GST_INDEP;
-      fcl::CollisionResultd result;
-      if (fcl::collide(&o, &below, request, result) > 0) return true;
-    }
+    if (LinkPlaneDistance(hand.links()[l], plane, T_frame_base * poses[l]) < 0.0) return true;
   }
   return false;
 }

@@ -101,6 +101,43 @@ TEST(HandCollision, CapsuleDistancesMatchSampledAxisAndBoundsHoldWithinTheirFact
   EXPECT_THROW(collision.Distance(1, Eigen::Isometry3d::Identity(), q, -0.1), InvalidArgument);
 }
 
+TEST(HandCollision, PlaneDistanceIsTheLowestPointOfTheTessellatedHand) {
+  // Oracle: the lowest vertex of the hand's tessellated geometry (HandModel::GeometryMesh, 96 segments: its
+  // vertices lie on the shapes, at most ~2e-5 m above the true lowest point) over random poses, joint values
+  // and plane normals, for both hands (boxes, capsules).
+  for (const char* name : {"armar6.json", "parallel_jaw.json"}) {
+    const HandModel hand = HandModel::Load(std::filesystem::path(VHGRASP_DATA_DIR) / "hands" / name);
+    Rng rng(11, 0);
+    for (int trial = 0; trial < 30; ++trial) {
+      Eigen::VectorXd q(static_cast<Eigen::Index>(hand.joints().size()));
+      for (std::size_t j = 0; j < hand.joints().size(); ++j)
+        q(static_cast<Eigen::Index>(j)) = rng.Uniform(hand.joints()[j].lower, hand.joints()[j].upper);
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.linear() = Eigen::Quaterniond(rng.Normal(), rng.Normal(), rng.Normal(), rng.Normal())
+                       .normalized()
+                       .toRotationMatrix();
+      T.translation() =
+          Eigen::Vector3d(rng.Uniform(-0.1, 0.1), rng.Uniform(-0.1, 0.1), rng.Uniform(-0.1, 0.1));
+      const Eigen::Vector3d n =
+          Eigen::Vector3d(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1)).normalized();
+      const Eigen::Vector4d plane(n.x(), n.y(), n.z(), rng.Uniform(-0.05, 0.05));
+      const TriangleMesh g = hand.GeometryMesh(q, 96);
+      double oracle = std::numeric_limits<double>::infinity();
+      for (Eigen::Index v = 0; v < g.num_vertices(); ++v)
+        oracle = std::min(oracle, n.dot(T * g.vertices.col(v).cast<double>()) + plane[3]);
+      const auto poses = hand.LinkPoses(q);
+      double lowest = std::numeric_limits<double>::infinity();
+      for (std::size_t l = 0; l < hand.links().size(); ++l)
+        lowest = std::min(lowest, LinkPlaneDistance(hand.links()[l], plane, T * poses[l]));
+      EXPECT_LE(lowest, oracle + 1e-6) << name << " trial " << trial;
+      EXPECT_GE(lowest, oracle - 5e-5) << name << " trial " << trial;
+      // HandBelowPlane agrees on either side of the lowest point.
+      EXPECT_TRUE(HandBelowPlane(hand, plane - Eigen::Vector4d(0, 0, 0, lowest + 1e-6), T, q));
+      EXPECT_FALSE(HandBelowPlane(hand, plane - Eigen::Vector4d(0, 0, 0, lowest - 1e-6), T, q));
+    }
+  }
+}
+
 TEST(CollisionMesh, PointDistanceMatchesBruteForceOnADecimatedMarchingCubesMesh) {
   // The 3000-face decimated mesh of a rounded 6 × 8 × 12 cm box: FCL's GJK with a tiny sphere for the point
   // had read "colliding" with a nonsense nearest point for every query on it. The oracle: the closest point

@@ -81,7 +81,7 @@ class HandCollision {
                             double& last_distance_m, int* queries = nullptr) const;
   /// Distance from a point (object frame) to the object, with the nearest object point and face.
   LinkDistance PointDistance(const Eigen::Vector3d& point) const;
-  /// Whether any link reaches below the plane n·p + d ≤ 0 (n unit, in the object frame), e.g. the table.
+  /// Whether any link reaches below the plane n·p + d < 0 (n unit, in the object frame), e.g. the table.
   bool BelowPlane(const Eigen::Vector4d& plane, const Eigen::Isometry3d& T_object_base,
                   const Eigen::VectorXd& joint_values) const;
 
@@ -90,7 +90,13 @@ class HandCollision {
   const CollisionMesh& object_;
 };
 
-/// Whether any link of the hand at T_frame_base with these joint values reaches below the plane n·p + d ≤ 0
+/// Signed distance of one link's geometry (T_frame_link: the link frame) from the plane n·p + d = 0 (n unit,
+/// in the same frame): the smallest n·p + d over its shapes, closed form per primitive; < 0 where the link
+/// reaches below it. A link without shapes is infinitely far.
+double LinkPlaneDistance(const Link& link, const Eigen::Vector4d& plane,
+                         const Eigen::Isometry3d& T_frame_link);
+
+/// Whether any link of the hand at T_frame_base with these joint values reaches below the plane n·p + d < 0
 /// (n unit, in the same frame), e.g. the table. Needs no object. Thread-safe.
 bool HandBelowPlane(const HandModel& hand, const Eigen::Vector4d& plane,
                     const Eigen::Isometry3d& T_frame_base, const Eigen::VectorXd& joint_values);
