@@ -70,10 +70,22 @@ int main(int argc, char** argv) {
   app.add_option("--planners", planners, "S4 planners, comma-separated: skeleton, surface")
       ->capture_default_str();
   app.add_option("--hypotheses", o.hypotheses, "grasps wanted from each planner")->capture_default_str();
-  app.add_option("--max_attempts", o.surface.max_attempts, "surface planner: hypotheses tried at most")
+  app.add_option("--max_attempts", o.surface.max_attempts,
+                 "surface planner: hypotheses drawn at most (those dropped before closing included)")
       ->capture_default_str();
-  app.add_option("--roll_samples", o.surface.roll_samples, "surface planner: rolls per surface point")
+  app.add_option("--max_closings", o.surface.max_closings,
+                 "surface planner: hypotheses closed at most (the cost of planning)")
       ->capture_default_str();
+  app.add_option("--roll_samples", o.surface.roll_samples,
+                 "surface planner: rolls per surface point, each with the next preshape")
+      ->capture_default_str();
+  app.add_option("--top_fraction", o.surface.top_fraction,
+                 "surface planner: share of its hypotheses made top-down at the footprint's midline (planner "
+                 "'top'); 0: none")
+      ->capture_default_str();
+  app.add_option("--preshapes", o.surface.preshapes,
+                 "surface planner: preshapes tried (names in the hand file); default: every preshape")
+      ->delimiter(',');
   app.add_option("--min_quality", o.trial.min_quality, "smallest epsilon kept (both planners)")
       ->capture_default_str();
   app.add_option("--retreat_m", o.trial.execution.retreat_m,

@@ -190,15 +190,9 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
             collision.StepDistance(static_cast<int>(limiting), T_object_base, q, step_query,
                                    last_distance[limiting], &result.distance_queries);
         if (d.exact) exact[limiting] = d;
-        // The table is an obstacle as the object is (a finger that reaches it stops there), but its
-        // touches are not contacts on the object.
-        const double to_table = obstacle_plane
-                                    ? LinkPlaneDistance(links[limiting], *obstacle_plane,
-                                                        T_object_base * hand_.LinkPoses(q)[limiting])
-                                    : std::numeric_limits<double>::infinity();
-        bound[limiting] = std::min(d.distance_m, to_table);
+        bound[limiting] = d.distance_m;
         fresh[limiting] = 1;
-        if (bound[limiting] <= o.contact_distance_m) {
+        if (d.distance_m <= o.contact_distance_m) {
           // This link touches: it stops the joints up to it; joints distal to it keep closing.
           for (int j : chains[limiting]) frozen[static_cast<std::size_t>(j)] = 1;
           touched = true;
@@ -209,13 +203,59 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
       // Conservative advancement, stopping just inside the contact distance.
       const double step = std::min({(bound[limiting] - 0.5 * o.contact_distance_m) / speed[limiting],
                                     o.max_step_rad / max_ratio, actuator.closed - v});
-      const double dv = std::max(step, 1e-7);
-      v += dv;
-      for (const auto& [j, r] : actuator.joints) {
-        const auto ju = static_cast<std::size_t>(j);
-        if (frozen[ju]) continue;
-        q(j) = std::clamp(r * v, joints[ju].lower, joints[ju].upper);
+      double dv = std::max(step, 1e-7);
+      const auto advanced = [&](double by) {
+        Eigen::VectorXd next = q;
+        for (const auto& [j, r] : actuator.joints) {
+          const auto ju = static_cast<std::size_t>(j);
+          if (!frozen[ju]) next(j) = std::clamp(r * (v + by), joints[ju].lower, joints[ju].upper);
+        }
+        return next;
+      };
+      Eigen::VectorXd next = advanced(dv);
+      if (obstacle_plane) {
+        // The table is an obstacle too, but not the object: a link may slide along it (a jaw, a fingertip
+        // moving parallel to it) and stops only where the motion would take it below; its touch is no
+        // contact. The step is cut back by bisection to where every link is still above the plane (the
+        // distance is closed form, so this costs no collision queries).
+        const auto lowest_link = [&](const Eigen::VectorXd& qq, double& lowest) {
+          const auto poses = hand_.LinkPoses(qq);
+          std::size_t worst = 0;
+          lowest = std::numeric_limits<double>::infinity();
+          for (std::size_t l = 0; l < links.size(); ++l) {
+            const double h = LinkPlaneDistance(links[l], *obstacle_plane, T_object_base * poses[l]);
+            if (h < lowest) {
+              lowest = h;
+              worst = l;
+            }
+          }
+          return worst;
+        };
+        double lowest = 0.0;
+        std::size_t worst = lowest_link(next, lowest);
+        if (lowest < 0.0) {
+          double lo = 0.0, hi = dv;
+          for (int k = 0; k < 30 && hi - lo > 1e-7; ++k) {
+            const double mid = 0.5 * (lo + hi);
+            const std::size_t w = lowest_link(advanced(mid), lowest);
+            if (lowest < 0.0) {
+              hi = mid;
+              worst = w;
+            } else {
+              lo = mid;
+            }
+          }
+          if (lo <= 1e-6) {
+            // Against the table: the joints up to this link stop, distal ones keep closing.
+            for (int j : chains[worst]) frozen[static_cast<std::size_t>(j)] = 1;
+            continue;
+          }
+          dv = lo;
+          next = advanced(dv);
+        }
       }
+      v += dv;
+      q = next;
       for (std::size_t l = 0; l < links.size(); ++l) {
         if (speed[l] == 0.0) continue;
         bound[l] = bound[l] < 0.0 ? -1.0 : std::max(0.0, bound[l] - speed[l] * dv);

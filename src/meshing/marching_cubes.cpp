@@ -210,6 +210,9 @@ void MarchingCubes::Options::Validate() const {
   if (!(margin_m >= 0.0) || !std::isfinite(margin_m)) {
     throw InvalidArgument("MarchingCubes::Options::margin_m = " + FormatValue(margin_m) + "; must be >= 0");
   }
+  if (solid_above && !(solid_above->allFinite() && std::abs(solid_above->head<3>().norm() - 1.0) < 1e-6)) {
+    throw InvalidArgument("MarchingCubes::Options::solid_above: expected (n, d) with a unit normal n");
+  }
   if (max_grid_vertices < 8 || max_grid_vertices > (1LL << 31)) {
     throw InvalidArgument("MarchingCubes::Options::max_grid_vertices = " + std::to_string(max_grid_vertices) +
                           "; must be in [8, 2^31]");
@@ -222,8 +225,19 @@ MarchingCubes::MarchingCubes(Options options) : options_(std::move(options)) { o
 namespace {
 
 /// The meshing itself; reached_border tells whether the surface met the box's border (the mesh is then open).
-MeshingResult Mesh(const MarchingCubes::Options& o, const BatchField& field, const Eigen::AlignedBox3d& box,
-                   const Eigen::Matrix3Xd& seeds, bool& reached_border) {
+MeshingResult Mesh(const MarchingCubes::Options& o, const BatchField& unclipped,
+                   const Eigen::AlignedBox3d& box, const Eigen::Matrix3Xd& seeds, bool& reached_border) {
+  // The zero level of the minimum is exact whatever the slope; 50 m⁻¹ is about a GPIS's own slope at its
+  // surface, so that edges crossing the crease interpolate sensibly.
+  constexpr double kPlaneSlope = 50.0;
+  const BatchField field =
+      !o.solid_above ? unclipped : [&](const Eigen::Matrix3Xd& points, Eigen::VectorXd& values) {
+        unclipped(points, values);
+        const Eigen::Vector4d& plane = *o.solid_above;
+        for (Eigen::Index i = 0; i < points.cols(); ++i) {
+          values(i) = std::min(values(i), kPlaneSlope * (plane.head<3>().dot(points.col(i)) + plane[3]));
+        }
+      };
   MeshingResult result;
   result.box = box;
   Grid grid;

@@ -116,6 +116,7 @@ PlanResult Pipeline::Candidates(Estimate estimate, const RunArgs& args) const {
     ScopedTimer t(r.timings, "S4_mesh");
     meshing::MarchingCubes::Options mc = o.meshing;
     mc.threads = args.threads;
+    if (o.cut_at_table && !mc.solid_above) mc.solid_above = Eigen::Vector4d(0.0, 0.0, 1.0, 0.0);
     r.mesh_W = meshing::MarchingCubes(mc).Run(model).mesh;
     r.planning_mesh_W = meshing::Decimate(r.mesh_W, o.planning_max_faces);
   }
@@ -148,6 +149,7 @@ PlanResult Pipeline::Candidates(Estimate estimate, const RunArgs& args) const {
     so.hypotheses = o.hypotheses;
     so.threads = args.threads;
     so.seed = args.seed;
+    if (!so.reach) so.reach = o.filter;  // sample only approaches S5 keeps
     r.surface = planning::SurfacePlanner(hand_, so).Plan(trial);
     grasps.insert(grasps.end(), r.surface.grasps.begin(), r.surface.grasps.end());
   }
@@ -184,7 +186,8 @@ std::string PlanResult::NoGraspExplanation() const {
   o << "no feasible grasp: S4 kept " << planned << " hypotheses (surface: " << surface.Report()
     << "; skeleton: " << skeleton.Report() << ")";
   if (planned == 0) {
-    o << ". Loosen S4: more attempts (--max_attempts), a lower --min_quality, or another --hand";
+    o << ". Loosen S4: a larger budget (--max_closings, --max_attempts), a lower --min_quality, or another "
+         "--hand";
   } else {
     o << "; " << filter.Report()
       << ". Loosen S5: --reach_cone_deg (180 disables the cone), --max_approach_elevation_deg, "

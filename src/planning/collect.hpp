@@ -9,30 +9,45 @@
 
 namespace vhgrasp::planning::detail {
 
+/// Whether a hypothesis with this outcome had its fingers closed (the costly step of a trial).
+inline bool Closed(TrialOutcome outcome) {
+  return outcome != TrialOutcome::kNoContact && outcome != TrialOutcome::kStartsInCollision &&
+         outcome != TrialOutcome::kBelowObstacle;
+}
+
 /// Runs make(i) for i in [0, count) in blocks of a fixed size, in parallel within a block, and keeps accepted
-/// grasps that are distinct from those kept before, in index order, until `wanted` are kept (0: no limit).
-/// Every outcome is counted in result.outcomes and result.attempts.
+/// grasps that are distinct from those kept before, in index order, until `wanted` are kept (0: no limit) or
+/// max_closed hypotheses were closed (0: no limit). Every outcome is counted in result.outcomes,
+/// result.attempts and result.closed, the kept grasps in result.kept_by_preshape.
 inline void CollectInOrder(int count, int wanted, int threads, double min_separation_m,
                            double min_separation_rad, const std::function<GraspTrial::Result(int)>& make,
-                           PlannerResult& result) {
+                           PlannerResult& result, int max_closed = 0) {
   constexpr int kBlock = 16;  // fixed: the kept set must not depend on the thread count
   std::vector<GraspTrial::Result> block;
+  const auto done = [&] {
+    return (wanted > 0 && static_cast<int>(result.grasps.size()) >= wanted) ||
+           (max_closed > 0 && result.closed >= max_closed);
+  };
   for (int begin = 0; begin < count; begin += kBlock) {
-    if (wanted > 0 && static_cast<int>(result.grasps.size()) >= wanted) break;
+    if (done()) break;
     const int n = std::min(kBlock, count - begin);
     block.assign(static_cast<std::size_t>(n), GraspTrial::Result{});
     vhgrasp::detail::ParallelFor(n, threads, [&](int, long long k) {
       block[static_cast<std::size_t>(k)] = make(begin + static_cast<int>(k));
     });
     for (GraspTrial::Result& r : block) {
-      if (wanted > 0 && static_cast<int>(result.grasps.size()) >= wanted) break;
+      if (done()) break;
       ++result.attempts;
+      if (Closed(r.outcome)) ++result.closed;
       if (r.outcome == TrialOutcome::kAccepted &&
           !IsDistinct(r.grasp, result.grasps, min_separation_m, min_separation_rad)) {
         r.outcome = TrialOutcome::kDuplicate;
       }
       ++result.outcomes[std::string(ToString(r.outcome))];
-      if (r.outcome == TrialOutcome::kAccepted) result.grasps.push_back(std::move(r.grasp));
+      if (r.outcome == TrialOutcome::kAccepted) {
+        ++result.kept_by_preshape[r.grasp.preshape];
+        result.grasps.push_back(std::move(r.grasp));
+      }
     }
   }
 }

@@ -42,6 +42,12 @@ void GeometricFilter::Options::Validate() const {
   }
 }
 
+bool GeometricFilter::Options::Reachable(const Eigen::Vector3d& a) const {
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  if (a.z() > std::sin(max_approach_elevation_deg * kDeg)) return false;
+  return reach_cone_deg >= 180.0 || a.dot(reach_axis_W.normalized()) >= std::cos(reach_cone_deg * kDeg);
+}
+
 GeometricFilter::GeometricFilter(const hand::HandModel& hand, Options options)
     : hand_(hand), options_(std::move(options)) {
   options_.Validate();
@@ -61,7 +67,6 @@ Eigen::VectorXd GraspJointValues(const hand::HandModel& hand, const Grasp& grasp
 FilterResult GeometricFilter::Run(const std::vector<Grasp>& grasps) const {
   const Options& o = options_;
   constexpr double kDeg = std::numbers::pi / 180.0;
-  const Eigen::Vector3d axis = o.reach_axis_W.normalized();
   const Eigen::Vector4d table(0.0, 0.0, 1.0, -o.table_clearance_m);
   FilterResult result;
   for (const Grasp& g : grasps) {
@@ -70,7 +75,7 @@ FilterResult GeometricFilter::Run(const std::vector<Grasp>& grasps) const {
       ++result.from_below;
       continue;
     }
-    if (o.reach_cone_deg < 180.0 && a.dot(axis) < std::cos(o.reach_cone_deg * kDeg)) {
+    if (!o.Reachable(a)) {
       ++result.outside_reach;
       continue;
     }

@@ -105,16 +105,46 @@ GraspTrial::Result GraspTrial::Run(const Eigen::Vector3d& target, const Eigen::M
   const double reach =
       std::sqrt(static_cast<double>((impl_->mesh.vertices.colwise() - t).colwise().squaredNorm().maxCoeff()));
   const double back = reach + hand_front_m_ + 0.01;
+  // An approach that does not descend toward the obstacle (the table) cannot touch anywhere higher than the
+  // hand's forward reach past the target: when the open hand is below the obstacle even there, so it is at
+  // G, and the approach is not worth making.
+  if (o.obstacle_plane && o.obstacle_plane->head<3>().dot(approach) >= 0.0 &&
+      hand::HandBelowPlane(hand_, *o.obstacle_plane, tcp_at(-hand_front_m_) * hand_.tcp().inverse(), q)) {
+    Result early;
+    early.outcome = TrialOutcome::kBelowObstacle;
+    return early;
+  }
   const hand::HandCollision::StepQuery query{x.closer.far_distance_m, x.closer.far_relative_error,
                                              x.contact_tolerance_m};
   Result result;
-  const std::optional<double> travel = quality::ApproachUntilContact(
+  std::optional<double> travel = quality::ApproachUntilContact(
       hand_, collision, q, tcp_at(back), back + hand_front_m_, x.contact_tolerance_m, query);
+  if (o.obstacle_plane && o.obstacle_plane->head<3>().dot(approach) < 0.0) {
+    // A descending approach stops at the table when the open hand reaches it before the estimate (a
+    // gripper's jaws longer than the object is high), as the execution's guarded move does; the hand only
+    // gets lower along it, so bisection finds the touch.
+    const auto below = [&](double t) {
+      return hand::HandBelowPlane(hand_, *o.obstacle_plane, tcp_at(back - t) * hand_.tcp().inverse(), q);
+    };
+    const double end = travel ? *travel : back + hand_front_m_;
+    if (below(end)) {
+      if (below(0.0)) {
+        result.outcome = TrialOutcome::kBelowObstacle;
+        return result;
+      }
+      double lo = 0.0, hi = end;
+      while (hi - lo > x.contact_tolerance_m) {
+        const double mid = 0.5 * (lo + hi);
+        (below(mid) ? hi : lo) = mid;
+      }
+      travel = lo;
+    }
+  }
   if (!travel) {
     result.outcome = TrialOutcome::kNoContact;
     return result;
   }
-  // G: where the approach first touches the estimate.
+  // G: where the approach first touches the estimate (or the table).
   const Eigen::Isometry3d G = tcp_at(back - *travel);
   if (o.obstacle_plane && hand::HandBelowPlane(hand_, *o.obstacle_plane, G * hand_.tcp().inverse(), q)) {
     result.outcome = TrialOutcome::kBelowObstacle;

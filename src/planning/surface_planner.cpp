@@ -1,7 +1,9 @@
 #include "vhgrasp/planning/surface_planner.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -13,7 +15,7 @@ namespace vhgrasp::planning {
 
 std::string PlannerResult::Report() const {
   std::ostringstream o;
-  o << grasps.size() << " grasps kept of " << attempts << " hypotheses";
+  o << grasps.size() << " grasps kept of " << attempts << " hypotheses, " << closed << " closed";
   if (!outcomes.empty()) {
     o << " (";
     bool first = true;
@@ -23,34 +25,94 @@ std::string PlannerResult::Report() const {
     }
     o << ")";
   }
+  if (!kept_by_preshape.empty()) {
+    o << "; kept per preshape:";
+    for (const auto& [name, n] : kept_by_preshape) o << " " << name << " " << n;
+  }
   if (timings.Has("total")) o << " in " << std::lround(timings.Get("total")) << " ms";
   for (const auto& n : notes) o << "; " << n;
   return o.str();
 }
 
 void SurfacePlanner::Options::Validate() const {
-  if (hypotheses < 1) {
-    throw InvalidArgument("SurfacePlanner::Options::hypotheses = " + std::to_string(hypotheses) +
-                          "; must be >= 1");
+  const auto at_least_one = [](const char* name, int value) {
+    if (value < 1) {
+      throw InvalidArgument(std::string("SurfacePlanner::Options::") + name + " = " + std::to_string(value) +
+                            "; must be >= 1");
+    }
+  };
+  at_least_one("hypotheses", hypotheses);
+  at_least_one("max_attempts", max_attempts);
+  at_least_one("max_closings", max_closings);
+  at_least_one("roll_samples", roll_samples);
+  if (!(top_fraction >= 0.0 && top_fraction <= 1.0)) {
+    throw InvalidArgument("SurfacePlanner::Options::top_fraction = " + FormatValue(top_fraction) +
+                          "; must be in [0, 1]");
   }
-  if (max_attempts < 1) {
-    throw InvalidArgument("SurfacePlanner::Options::max_attempts = " + std::to_string(max_attempts) +
-                          "; must be >= 1");
-  }
-  if (roll_samples < 1) {
-    throw InvalidArgument("SurfacePlanner::Options::roll_samples = " + std::to_string(roll_samples) +
-                          "; must be >= 1");
+  if (!(top_tilt_max_deg >= 0.0 && top_tilt_max_deg <= 60.0)) {
+    throw InvalidArgument("SurfacePlanner::Options::top_tilt_max_deg = " + FormatValue(top_tilt_max_deg) +
+                          "; must be in [0, 60]");
   }
   if (!(min_separation_m >= 0.0) || !(min_separation_rad >= 0.0)) {
     throw InvalidArgument("SurfacePlanner::Options: min_separation_m and min_separation_rad must be >= 0");
   }
+  if (reach) reach->Validate();
   trial.Validate();
 }
+
+namespace {
+
+/// The estimate's footprint on the table: the xy centre and principal axes of its vertices above z = 0, the
+/// extents along them, and the height halfway up.
+struct Footprint {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  Eigen::Vector2d major = Eigen::Vector2d::UnitX();
+  Eigen::Vector2d minor = Eigen::Vector2d::UnitY();
+  Eigen::Vector2d lo = Eigen::Vector2d::Zero();  ///< extents along (major, minor) from the centre
+  Eigen::Vector2d hi = Eigen::Vector2d::Zero();
+  double mid_z = 0.0;
+};
+
+Footprint FootprintOf(const TriangleMesh& mesh) {
+  Footprint f;
+  std::vector<Eigen::Vector3d> points;
+  double top = 0.0;
+  for (Eigen::Index v = 0; v < mesh.num_vertices(); ++v) {
+    const Eigen::Vector3d p = mesh.vertices.col(v).cast<double>();
+    if (p.z() < 0.0) continue;
+    points.push_back(p);
+    top = std::max(top, p.z());
+  }
+  if (points.empty()) return f;
+  for (const auto& p : points) f.centre += p.head<2>();
+  f.centre /= static_cast<double>(points.size());
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const auto& p : points) cov += (p.head<2>() - f.centre) * (p.head<2>() - f.centre).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+  f.major = eig.eigenvectors().col(1).normalized();
+  f.minor = Eigen::Vector2d(-f.major.y(), f.major.x());
+  f.lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  f.hi = -f.lo;
+  for (const auto& p : points) {
+    const Eigen::Vector2d d = p.head<2>() - f.centre;
+    const Eigen::Vector2d uv(d.dot(f.major), d.dot(f.minor));
+    f.lo = f.lo.cwiseMin(uv);
+    f.hi = f.hi.cwiseMax(uv);
+  }
+  f.mid_z = 0.5 * top;
+  return f;
+}
+
+}  // namespace
 
 SurfacePlanner::SurfacePlanner(const hand::HandModel& hand, Options options)
     : hand_(hand), options_(std::move(options)) {
   options_.Validate();
-  hand_.Preshape(options_.preshape);  // throws for an unknown preshape
+  preshapes_ = options_.preshapes;
+  if (preshapes_.empty()) {
+    for (const auto& [name, values] : hand_.preshapes()) preshapes_.push_back(name);
+  }
+  for (const std::string& name : preshapes_) hand_.Preshape(name);  // throws for an unknown preshape
 }
 
 PlannerResult SurfacePlanner::Plan(const TriangleMesh& mesh) const {
@@ -63,25 +125,61 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial) const {
   PlannerResult result;
   ScopedTimer total(result.timings, "total");
   const TriangleMesh& mesh = trial.mesh();
-  // Cumulative face areas for area-weighted sampling.
+  // Cumulative face areas for area-weighted sampling, over the faces whose approach S5 keeps.
   std::vector<double> cumulative(static_cast<std::size_t>(mesh.num_faces()));
   double sum = 0.0;
+  double all = 0.0;
   for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
     const Eigen::Vector3d a = mesh.vertices.col(mesh.faces(0, f)).cast<double>();
     const Eigen::Vector3d b = mesh.vertices.col(mesh.faces(1, f)).cast<double>();
     const Eigen::Vector3d c = mesh.vertices.col(mesh.faces(2, f)).cast<double>();
-    sum += 0.5 * (b - a).cross(c - a).norm();
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    const double area = 0.5 * n.norm();
+    all += area;
+    if (area > 0.0 && (!o.reach || o.reach->Reachable(-n / n.norm()))) sum += area;
     cumulative[static_cast<std::size_t>(f)] = sum;
   }
-  if (!(sum > 0.0)) throw InvalidArgument("SurfacePlanner: the mesh has zero area");
-
+  if (!(all > 0.0)) throw InvalidArgument("SurfacePlanner: the mesh has zero area");
+  if (!(sum > 0.0)) {
+    result.notes.push_back("no face of the estimate can be approached within S5's reach limits");
+    total.Stop();
+    return result;
+  }
+  // The footprint on the table for top-down hypotheses: centre and principal axes of the estimate's vertices
+  // above the table, projected on xy; they need a reachable straight-down approach.
+  const Footprint footprint = FootprintOf(mesh);
+  const bool top_reachable = !o.reach || o.reach->Reachable(-Eigen::Vector3d::UnitZ());
+  const double top_fraction = top_reachable ? o.top_fraction : 0.0;
+  const int variants = o.roll_samples;
+  const auto npre = static_cast<std::uint64_t>(preshapes_.size());
   const auto make = [&](int attempt) {
-    // One random stream per surface point: point, normal and the first roll; its rolls follow evenly.
-    const int point = attempt / o.roll_samples;
-    const int roll_index = attempt % o.roll_samples;
+    // One random stream per surface point: point, normal, the first roll and the first preshape; its other
+    // rolls follow evenly, each with the next preshape.
+    const int point = attempt / variants;
+    const int k = attempt % variants;
     Rng rng(o.seed, static_cast<std::uint64_t>(point));
+    if (rng.Uniform() < top_fraction) {
+      const double s = rng.Uniform(footprint.lo.x(), footprint.hi.x());
+      const double t = 0.2 * rng.Uniform(footprint.lo.y(), footprint.hi.y());
+      const double tilt = rng.Uniform(0.0, o.top_tilt_max_deg) * std::numbers::pi / 180.0;
+      const double azimuth = rng.Uniform(0.0, 2.0 * std::numbers::pi);
+      const auto first = static_cast<std::uint64_t>(rng.UniformInt(0, static_cast<std::int64_t>(npre) - 1));
+      const Eigen::Vector2d xy = footprint.centre + s * footprint.major + t * footprint.minor;
+      const Eigen::Vector3d target(xy.x(), xy.y(), footprint.mid_z);
+      const Eigen::Vector3d z = Eigen::Vector3d(std::sin(tilt) * std::cos(azimuth),
+                                                std::sin(tilt) * std::sin(azimuth), -std::cos(tilt));
+      // The first roll closes across the footprint (the fingers' y along its minor axis), the others follow.
+      const Eigen::Vector3d minor(footprint.minor.x(), footprint.minor.y(), 0.0);
+      const Eigen::Vector3d y0 = (minor - minor.dot(z) * z).normalized();
+      const double roll = 2.0 * std::numbers::pi * k / variants;
+      Eigen::Matrix3d R;
+      R.col(2) = z;
+      R.col(1) = std::cos(roll) * y0 + std::sin(roll) * z.cross(y0);
+      R.col(0) = R.col(1).cross(z);
+      return trial.Run(target, R, preshapes_[(first + static_cast<std::uint64_t>(k)) % npre], "top");
+    }
     const double pick = rng.Uniform() * sum;
-    const auto it = std::lower_bound(cumulative.begin(), cumulative.end(), pick);
+    const auto it = std::upper_bound(cumulative.begin(), cumulative.end(), pick);
     const Eigen::Index f = std::min<Eigen::Index>(it - cumulative.begin(), mesh.num_faces() - 1);
     double u = rng.Uniform();
     double v = rng.Uniform();
@@ -90,6 +188,7 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial) const {
       v = 1.0 - v;
     }
     const double roll0 = rng.Uniform(0.0, 2.0 * std::numbers::pi);
+    const auto preshape0 = static_cast<std::uint64_t>(rng.UniformInt(0, static_cast<std::int64_t>(npre) - 1));
     const Eigen::Vector3d a = mesh.vertices.col(mesh.faces(0, f)).cast<double>();
     const Eigen::Vector3d b = mesh.vertices.col(mesh.faces(1, f)).cast<double>();
     const Eigen::Vector3d c = mesh.vertices.col(mesh.faces(2, f)).cast<double>();
@@ -99,18 +198,22 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial) const {
     const Eigen::Vector3d helper =
         std::abs(z.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
     const Eigen::Vector3d x0 = helper.cross(z).normalized();
-    const double roll = roll0 + 2.0 * std::numbers::pi * roll_index / o.roll_samples;
+    const double roll = roll0 + 2.0 * std::numbers::pi * k / variants;
     Eigen::Matrix3d R;
     R.col(0) = std::cos(roll) * x0 + std::sin(roll) * z.cross(x0);
     R.col(2) = z;
     R.col(1) = z.cross(R.col(0));
-    return trial.Run(p, R, o.preshape, "surface");
+    const std::string& preshape = preshapes_[(preshape0 + static_cast<std::uint64_t>(k)) % npre];
+    return trial.Run(p, R, preshape, "surface");
   };
   detail::CollectInOrder(o.max_attempts, o.hypotheses, o.threads, o.min_separation_m, o.min_separation_rad,
-                         make, result);
+                         make, result, o.max_closings);
   if (static_cast<int>(result.grasps.size()) < o.hypotheses) {
-    result.notes.push_back("attempt budget (max_attempts " + std::to_string(o.max_attempts) +
-                           ") spent before " + std::to_string(o.hypotheses) + " grasps were found");
+    result.notes.push_back(result.closed >= o.max_closings
+                               ? "closing budget (max_closings " + std::to_string(o.max_closings) +
+                                     ") spent before " + std::to_string(o.hypotheses) + " grasps were found"
+                               : "attempt budget (max_attempts " + std::to_string(o.max_attempts) +
+                                     ") spent before " + std::to_string(o.hypotheses) + " grasps were found");
   }
   total.Stop();
   return result;

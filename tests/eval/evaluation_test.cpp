@@ -30,7 +30,7 @@ Evaluator::Options Quick() {
   o.touches = {0};
   o.pipeline.hypotheses = 6;
   o.pipeline.use_skeleton_planner = false;
-  o.pipeline.surface.max_attempts = 120;
+  o.pipeline.surface.max_closings = 120;
   o.truth.perturbations = 6;
   o.truth.rotation_range_deg = 0.0;
   o.simulator.camera.camera.width = 320;

@@ -102,13 +102,14 @@ TEST(Pipeline, PlansRankedFeasibleGraspsAboveTheTable) {
 TEST(Pipeline, SaysWhichStageDroppedEverythingAndWhatToLoosen) {
   const auto hand = Hand("parallel_jaw");
   Pipeline::Options o = Small();
-  o.surface.max_attempts = 40;
+  o.surface.max_closings = 40;
   o.trial.min_quality = 10.0;  // no grasp has ε = 10
   const PlanResult r = Pipeline(hand, o).Run(Scene());
   EXPECT_TRUE(r.grasps.empty());
   const std::string why = r.NoGraspExplanation();
   EXPECT_NE(why.find("no feasible grasp: S4 kept 0 hypotheses"), std::string::npos) << why;
-  EXPECT_NE(why.find("grasps kept of 40 hypotheses"), std::string::npos) << why;
+  EXPECT_NE(why.find(" hypotheses, 40 closed"), std::string::npos) << why;
+  EXPECT_NE(why.find("closing budget (max_closings 40) spent"), std::string::npos) << why;
   EXPECT_NE(why.find("--min_quality"), std::string::npos) << why;
 }
 

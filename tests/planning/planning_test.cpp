@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "test_meshes.hpp"
@@ -102,7 +103,7 @@ TEST(SurfacePlanner, FindsDistinctForceClosureGraspsOnABoxACylinderAndAMug) {
       const std::string name = hand_name + " on the " + shape;
       const PlannerResult r = planner.Plan(mesh);
       EXPECT_EQ(r.grasps.size(), 4U) << name << ": " << r.Report();
-      for (const Grasp& g : r.grasps) EXPECT_EQ(g.planner, "surface");
+      for (const Grasp& g : r.grasps) EXPECT_TRUE(g.planner == "surface" || g.planner == "top") << g.planner;
       ExpectReclosedInForceClosure(hand, mesh, r.grasps, name);
     }
   }
@@ -331,6 +332,88 @@ TEST(Planning, BestEpsilonGraspOnACylinderSucceedsOnTheTrueMesh) {
   const quality::GraspQuality q = evaluator.Evaluate(kept.front().pose_W, Eigen::Vector4d(0, 0, 1, 0));
   EXPECT_GE(q.p_g, 0.8) << "best grasp (" << kept.front().planner << ", eps " << kept.front().quality
                         << ", approach " << kept.front().approach_W().transpose() << "): P_G " << q.p_g;
+}
+
+/// Lowest point above the table z = 0 of the hand's tessellated geometry (HandModel::GeometryMesh), at a TCP
+/// pose with joint values q: an oracle independent of the closed-form plane distances the planners use.
+double LowestPoint(const hand::HandModel& hand, const Eigen::Isometry3d& tcp_W, const Eigen::VectorXd& q) {
+  const TriangleMesh g = hand.GeometryMesh(q, 32);
+  const Eigen::Isometry3d base = tcp_W * hand.tcp().inverse();
+  double lowest = std::numeric_limits<double>::infinity();
+  for (Eigen::Index v = 0; v < g.num_vertices(); ++v)
+    lowest = std::min(lowest, (base * g.vertices.col(v).cast<double>()).z());
+  return lowest;
+}
+
+TEST(TableTop, SmallLowAndTallObjectsGetGraspsWhoseHandStaysAboveTheTable) {
+  // Each object alone on the table z = 0, planned with S5's limits while sampling and the table as obstacle,
+  // as the pipeline does; both hands.
+  struct Object {
+    std::string name;
+    TriangleMesh mesh;
+  };
+  const std::vector<Object> objects = {
+      {"5.6 cm ball",
+       MeshOf([](const Eigen::Vector3d& p) { return 0.028 - (p - Eigen::Vector3d(0, 0, 0.028)).norm(); },
+              Eigen::AlignedBox3d(Eigen::Vector3d(-0.04, -0.04, -0.01), Eigen::Vector3d(0.04, 0.04, 0.07)),
+              Seed(0.028, 0, 0.028), 0.004)},
+      {"3 x 9 x 10 cm box lying flat",
+       MeshOf(testing::RoundedBox(Eigen::Vector3d(0.09, 0.10, 0.03), 0.003, {0, 0, 0.015}),
+              Eigen::AlignedBox3d(Eigen::Vector3d(-0.06, -0.06, -0.01), Eigen::Vector3d(0.06, 0.06, 0.04)),
+              Seed(0.045, 0, 0.015), 0.004)},
+      {"24 cm bottle", meshing::Decimate(MeshOf(testing::UprightCylinder(0.035, 0.24),
+                                                Eigen::AlignedBox3d(Eigen::Vector3d(-0.05, -0.05, -0.01),
+                                                                    Eigen::Vector3d(0.05, 0.05, 0.26)),
+                                                Seed(0.035, 0, 0.12), 0.005),
+                                         3000)},
+  };
+  for (const std::string hand_name : {"armar6", "parallel_jaw"}) {
+    const auto hand = Hand(hand_name);
+    SurfacePlanner::Options o;
+    o.hypotheses = 10;
+    o.reach = GeometricFilter::Options{};
+    o.trial.obstacle_plane = Eigen::Vector4d(0, 0, 1, 0);
+    o.threads = 2;
+    for (const Object& object : objects) {
+      const std::string what = hand_name + " on the " + object.name;
+      const PlannerResult r = SurfacePlanner(hand, o).Plan(object.mesh);
+      const FilterResult kept = GeometricFilter(hand, {}).Run(r.grasps);
+      // The jaw opens 8 cm: a box lying flat is wider than that both ways and too low for a side grasp.
+      const bool possible = !(hand_name == "parallel_jaw" && object.name.find("box") != std::string::npos);
+      if (possible) EXPECT_GE(kept.kept.size(), 10U) << what << ": " << r.Report() << "; " << kept.Report();
+      EXPECT_EQ(kept.kept.size(), r.grasps.size()) << what << ": S5 dropped " << kept.Report();
+      for (const Grasp& g : r.grasps) {
+        EXPECT_GE(LowestPoint(hand, g.pose_W, GraspJointValues(hand, g)), -1e-4) << what << ": closed hand";
+        const Eigen::VectorXd open = hand.JointValues(hand.Preshape(g.preshape));
+        for (double back = 0.0; back <= 0.05; back += 0.01) {
+          Eigen::Isometry3d T = g.pose_W;
+          T.translation() -= back * g.approach_W();
+          EXPECT_GE(LowestPoint(hand, T, open), -1e-4) << what << ": open hand " << back << " m behind";
+        }
+      }
+    }
+  }
+}
+
+TEST(TableTop, SamplingWithTheReachConeGivesTheSameCandidatesForAnyThreadCount) {
+  const auto hand = Hand("armar6");
+  SurfacePlanner::Options o;
+  o.hypotheses = 6;
+  o.reach = GeometricFilter::Options{};
+  o.trial.obstacle_plane = Eigen::Vector4d(0, 0, 1, 0);
+  o.threads = 1;
+  const PlannerResult one = SurfacePlanner(hand, o).Plan(Box());
+  o.threads = 2;
+  const PlannerResult two = SurfacePlanner(hand, o).Plan(Box());
+  ASSERT_EQ(one.grasps.size(), 6U) << one.Report();
+  ASSERT_EQ(one.grasps.size(), two.grasps.size());
+  EXPECT_EQ(one.attempts, two.attempts);
+  EXPECT_EQ(one.outcomes, two.outcomes);
+  for (std::size_t i = 0; i < one.grasps.size(); ++i) {
+    EXPECT_TRUE(one.grasps[i].pose_W.isApprox(two.grasps[i].pose_W, 0.0));
+    EXPECT_EQ(one.grasps[i].preshape, two.grasps[i].preshape);
+    EXPECT_TRUE(o.reach->Reachable(one.grasps[i].approach_W())) << one.grasps[i].approach_W().transpose();
+  }
 }
 
 }  // namespace

@@ -55,8 +55,9 @@ class Closer {
   explicit Closer(const HandModel& hand);
 
   /// T_object_tcp: the TCP frame in the object's frame. obstacle_plane: (n, d) in the object frame, the hand
-  /// must stay above n·p + d = 0 (a table): a start below it is starts_in_collision, and a link that reaches
-  /// it while closing stops there as at the object (the joints up to it stop), without a contact.
+  /// must stay above n·p + d = 0 (a table): a start below it is starts_in_collision; while closing a link
+  /// may slide along it, and where the motion would take a link below it, the joints up to that link stop
+  /// (as at the object, distal joints keep closing). A touch of the table is not a contact.
   ClosingResult Close(const CollisionMesh& object, const Eigen::Isometry3d& T_object_tcp,
                       const std::optional<Eigen::Vector4d>& obstacle_plane = std::nullopt) const;
 

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "vhgrasp/core/timer.hpp"
@@ -48,6 +49,10 @@ class MarchingCubes {
     long long max_grid_vertices = 20'000'000;
     /// Keep only the largest component (the planners need one closed surface); false keeps every component.
     bool keep_largest_component = true;
+    /// Only what lies above this plane (n, d), n·p + d > 0 with n unit, in the field's frame, is solid: the
+    /// field becomes min(f, 50 m⁻¹ · (n·p + d)), so the surface is cut there and closed by a flat cap. The
+    /// pipeline gives the table (nothing of the object is below it; a one-view GPIS extends under it).
+    std::optional<Eigen::Vector4d> solid_above;
     /// Threads for the GPIS evaluations (0: the CPUs of the process's affinity mask).
     int threads = 0;
 

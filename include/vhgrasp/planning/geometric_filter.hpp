@@ -44,6 +44,8 @@ class GeometricFilter {
     Eigen::Vector3d reach_axis_W = Eigen::Vector3d(1.0, 0.0, -1.0);
     double reach_cone_deg = 100.0;
     void Validate() const;
+    /// Whether an approach direction (unit, in W) passes limits (1) and (2): not from below, inside the cone.
+    bool Reachable(const Eigen::Vector3d& approach_W) const;
   };
 
   GeometricFilter(const hand::HandModel& hand, Options options);

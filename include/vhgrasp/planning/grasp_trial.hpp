@@ -69,7 +69,8 @@ class GraspTrial {
   };
 
   /// Finds G, the TCP pose on the line through target along R.col(2) (the approach, z of the TCP frame) where
-  /// the open hand (preshape), coming from outside the mesh, first touches it; executes the grasp from G
+  /// the open hand (preshape), coming from outside the mesh, first touches it (or the obstacle plane, when a
+  /// descending approach reaches that first); executes the grasp from G
   /// (quality::GraspExecutor, as the ground truth does) and scores it. R: the TCP axes in the planning frame
   /// (orthonormal, right-handed). planner names the planner in the grasp.
   Result Run(const Eigen::Vector3d& target, const Eigen::Matrix3d& R, const std::string& preshape,

@@ -4,6 +4,8 @@
 /// (design §5 "Surface planner").
 
 #include <cstdint>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,6 +13,7 @@
 #include "vhgrasp/core/timer.hpp"
 #include "vhgrasp/core/triangle_mesh.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
+#include "vhgrasp/planning/geometric_filter.hpp"
 #include "vhgrasp/planning/grasp_trial.hpp"
 
 namespace vhgrasp::planning {
@@ -19,28 +22,46 @@ namespace vhgrasp::planning {
 struct PlannerResult {
   std::vector<Grasp> grasps;  ///< accepted, distinct, in the order they were found (planning frame)
   int attempts = 0;           ///< hypotheses tried
+  int closed = 0;             ///< of those, the ones whose fingers were closed (the costly step)
   OutcomeCounts outcomes;     ///< per TrialOutcome name
+  std::map<std::string, int> kept_by_preshape;  ///< grasps kept, per preshape
   Timings timings;
   std::vector<std::string> notes;
   std::string Report() const;  ///< one paragraph
 };
 
-/// Random surface points of the estimated mesh (area-weighted), approach = −(face normal), random roll about
-/// the approach; each hypothesis goes through GraspTrial (approach until contact, back off, close, ε) and is
-/// kept when in force closure with ε ≥ min_quality and distinct from those kept before. Hypotheses are drawn
-/// from per-point random streams and evaluated in fixed blocks, so the result does not depend on the thread
-/// count. Const and thread-safe.
+/// Random surface points of the estimated mesh (area-weighted), approach = −(face normal), several rolls
+/// about the approach and the hand's preshapes in turn; each hypothesis goes through GraspTrial (approach
+/// until contact, execute, ε) and is kept when in force closure with ε ≥ min_quality and distinct from those
+/// kept before. With S5's limits given (Options::reach), only faces whose approach S5 keeps (not from below,
+/// inside the reach cone) are sampled, and with the trial's obstacle plane (the table) a hypothesis whose
+/// open hand is in the table is dropped before the approach, so the closing budget goes to hypotheses a
+/// table-top robot can execute. Hypotheses are drawn from per-point random streams and evaluated in fixed
+/// blocks, so the result does not depend on the thread count. Const and thread-safe.
 class SurfacePlanner {
  public:
   struct Options {
     /// Grasps wanted; planning stops when this many are kept.
     int hypotheses = 50;
-    /// Largest number of hypotheses tried (the attempt budget).
-    int max_attempts = 600;
-    /// Rolls tried at each surface point, evenly spaced from a random start.
-    int roll_samples = 2;
-    /// Preshape the hand approaches and closes from (a name in the hand file).
-    std::string preshape = "open";
+    /// Largest number of hypotheses drawn (cheap ones dropped before closing included).
+    int max_attempts = 6000;
+    /// Largest number of hypotheses closed (the closing budget: the cost of planning).
+    int max_closings = 600;
+    /// Rolls tried at each surface point, evenly spaced from a random start (the hand is not symmetric
+    /// about its approach: a roll of 90° may clear the table where another does not).
+    int roll_samples = 4;
+    /// Preshapes tried (names in the hand file), one per roll in turn from a random first; empty: every
+    /// preshape of the hand. The report counts the grasps kept per preshape.
+    std::vector<std::string> preshapes;
+    /// Share of the surface points given to top-down hypotheses instead (planner "top"): aimed at the
+    /// estimate's footprint midline (a random station along its major axis, near its minor centre), the
+    /// approach down tilted by at most top_tilt_max_deg, the rolls starting with the fingers closing across
+    /// the footprint. Low objects (a can lying flat, a sponge) have no side grasp that clears the table;
+    /// these find their top grasps far more often than random surface points do. 0: none.
+    double top_fraction = 0.5;
+    double top_tilt_max_deg = 20.0;
+    /// S5's approach limits applied while sampling (the pipeline gives its filter's); none: every face.
+    std::optional<GeometricFilter::Options> reach;
     /// Two grasps closer than both of these are the same hypothesis [m], [rad].
     double min_separation_m = 0.005;
     double min_separation_rad = 0.1745;
@@ -55,7 +76,7 @@ class SurfacePlanner {
   const Options& options() const { return options_; }
 
   /// Plans on mesh (closed, outward-facing, in the planning frame W). Throws InvalidArgument for a mesh
-  /// without faces or a preshape the hand lacks.
+  /// without faces; the constructor throws for a preshape the hand lacks.
   PlannerResult Plan(const TriangleMesh& mesh) const;
   /// The same with a trial prepared for the mesh (shared with other planners).
   PlannerResult Plan(const GraspTrial& trial) const;
@@ -63,6 +84,7 @@ class SurfacePlanner {
  private:
   const hand::HandModel& hand_;
   Options options_;
+  std::vector<std::string> preshapes_;  ///< options_.preshapes, or every preshape of the hand
 };
 
 }  // namespace vhgrasp::planning
