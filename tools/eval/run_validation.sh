@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The evaluation runs of EVALUATION.md, on the project's validation objects (data/splits/objects.json): the
 # 8 validation YCB scans in ../shared/data/objects and 2 generated objects of validation seed 9001 (10
-# objects); the touches sweep on the first 6 of them in that order.
+# objects), with the five-finger hand and with the parallel jaw; the touches sweep on the first 6 of them in that
+# order.
 #   tools/eval/run_validation.sh OUT_DIR [BUILD_DIR]
-# Resumable: rerun the same command after an interruption. About 10 min (baseline + oracle, 1 touch, 10 trials)
-# and 23 min (the touches sweep, baseline, 5 trials) on 2 cores.
+# Resumable: rerun the same command after an interruption. On 2 cores about 17 min per hand (baseline + oracle,
+# 1 touch, 10 trials) and 23 min (the touches sweep, baseline, 5 trials).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 out=${1:?usage: run_validation.sh OUT_DIR [BUILD_DIR]}
@@ -17,6 +18,9 @@ common=(--objects "$objects" --objects "$out/gen_val/manifest.json" --split "$ro
         --seed 1 --threads 2)
 /usr/bin/time -f "wall %e s" "$bin/vhgrasp-eval" "${common[@]}" --trials 10 --touches 1 --methods baseline,oracle \
   --out "$out/validation_t1" >"$out/validation_t1.log" 2>&1
+# The same with the parallel jaw.
+/usr/bin/time -f "wall %e s" "$bin/vhgrasp-eval" "${common[@]}" --trials 10 --touches 1 --methods baseline,oracle \
+  --hand parallel_jaw --out "$out/validation_t1_parallel_jaw" >"$out/validation_t1_parallel_jaw.log" 2>&1
 # The first 6 validation scans, by the split's order, as a manifest (the scans are in metres).
 /usr/bin/python3 - "$root/data/splits/objects.json" "$objects" "$out/sweep_objects.json" <<'PY'
 import json, os, sys
