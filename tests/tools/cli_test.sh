@@ -180,6 +180,12 @@ grep -q "S4_surface" "$tmp/out" || fail "vhgrasp-plan timings"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --method dnn
 grep -q "no trained network" "$tmp/err" || fail "dnn refusal message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --planners sideways
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --max_closings 0
+grep -q "max_closings = 0; must be >= 1" "$tmp/err" || fail "max_closings message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --top_fraction 2
+grep -q "top_fraction = 2; must be in \[0, 1\]" "$tmp/err" || fail "top_fraction message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --preshapes fist
+grep -q "no preshape 'fist' (known: open, power, precision)" "$tmp/err" || fail "preshapes message: $(cat "$tmp/err")"
 expect_code 4 "$bin/vhgrasp-plan" "$scene" --hypotheses 2 --max_attempts 20 --min_quality 10
 grep -q "no feasible grasp: S4 kept 0" "$tmp/err" || fail "no-grasp message: $(cat "$tmp/err")"
 expect_code 3 "$bin/vhgrasp-plan" "$tmp/synth.pcd" --crop_box_C -0.1 -0.1 0 0.1 0.1 0.5
