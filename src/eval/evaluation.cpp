@@ -260,6 +260,7 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
   r.timings.trial = trial;
   r.timings.touches = touches;
   const std::uint64_t seed = SceneSeed(object.name, trial);
+  std::map<std::string, int> by_planner;  // candidates after S5 per planner
   const auto rows_with = [&](const std::string& stage, const std::string& reason, int hypotheses,
                              int after_s5) {
     r.rows.clear();
@@ -271,6 +272,9 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
       row.method = std::string(ToString(m));
       row.hypotheses = hypotheses;
       row.after_s5 = after_s5;
+      row.after_s5_skeleton = by_planner["skeleton"];
+      row.after_s5_surface = by_planner["surface"];
+      row.after_s5_top = by_planner["top"];
       row.failure_stage = stage;
       row.failure_reason = OneLine(reason);
       r.rows.push_back(row);
@@ -316,6 +320,7 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
     }
     return r;
   }
+  for (const Grasp& g : candidates) ++by_planner[g.planner];
   rows_with("", "", hypotheses, n);
 
   // The ground truth, in C: the true mesh, its volume centroid, the true table.
@@ -386,7 +391,8 @@ namespace {
 
 const char* const kTrialsHeader =
     "object,trial,touches,method,success,p_g,score,hypotheses,after_s5,failure_stage,failure_reason,"
-    "good_fraction";
+    "good_fraction,after_s5_skeleton,after_s5_surface,after_s5_top";
+constexpr std::size_t kTrialsFields = 15;
 const char* const kTimingsHeader = "object,trial,touches,stage,ms";
 
 std::string CsvField(const std::string& s) {
@@ -411,7 +417,8 @@ std::string FormatRow(const TrialRow& r) {
   o << CsvField(r.object) << ',' << r.trial << ',' << r.touches << ',' << r.method << ','
     << (r.success ? 1 : 0) << ',' << Number(r.p_g) << ',' << Number(r.score) << ',' << r.hypotheses << ','
     << r.after_s5 << ',' << r.failure_stage << ',' << CsvField(r.failure_reason) << ','
-    << Number(r.good_fraction) << '\n';
+    << Number(r.good_fraction) << ',' << r.after_s5_skeleton << ',' << r.after_s5_surface << ','
+    << r.after_s5_top << '\n';
   return o.str();
 }
 
@@ -496,9 +503,10 @@ int ParseInt(const fs::path& path, std::size_t line, const char* column, const s
 
 TrialRow ParseRow(const fs::path& path, std::size_t line_no, const std::string& line) {
   const auto f = SplitCsv(line);
-  if (!f || f->size() != 12)
+  if (!f || f->size() != kTrialsFields)
     throw FormatError(path, "line " + std::to_string(line_no),
-                      "expected 12 comma-separated fields (" + std::string(kTrialsHeader) + ")");
+                      "expected " + std::to_string(kTrialsFields) + " comma-separated fields (" +
+                          std::string(kTrialsHeader) + ")");
   const std::vector<std::string>& v = *f;
   TrialRow r;
   r.object = v[0];
@@ -516,6 +524,9 @@ TrialRow ParseRow(const fs::path& path, std::size_t line_no, const std::string& 
   r.failure_stage = v[9];
   r.failure_reason = v[10];
   r.good_fraction = ParseDouble(path, line_no, "good_fraction", v[11]);
+  r.after_s5_skeleton = ParseInt(path, line_no, "after_s5_skeleton", v[12]);
+  r.after_s5_surface = ParseInt(path, line_no, "after_s5_surface", v[13]);
+  r.after_s5_top = ParseInt(path, line_no, "after_s5_top", v[14]);
   return r;
 }
 
@@ -825,6 +836,31 @@ std::string Summarize(const std::vector<TrialRow>& rows, const std::vector<std::
       }
     }
     o << "\n";
+  }
+  // Where the candidates come from (each scene once: the first method's rows).
+  {
+    long long scenes = 0, any = 0, twenty = 0;
+    std::map<std::string, std::pair<long long, long long>> planner;  // scenes contributing, candidates
+    for (const TrialRow& r : rows) {
+      if (r.method != method_order.front()) continue;
+      ++scenes;
+      any += r.after_s5 >= 1 ? 1 : 0;
+      twenty += r.after_s5 >= 20 ? 1 : 0;
+      for (const auto& [name, n] : {std::pair<std::string, int>{"skeleton", r.after_s5_skeleton},
+                                    {"surface", r.after_s5_surface},
+                                    {"top", r.after_s5_top}}) {
+        planner[name].first += n > 0 ? 1 : 0;
+        planner[name].second += n;
+      }
+    }
+    if (scenes > 0) {
+      o << "\n## Candidates after S5 (every touch count)\n\n"
+        << any << " of " << scenes << " scenes have at least one candidate, " << twenty
+        << " at least 20.\n\n| planner | scenes it "
+        << "contributed to | candidates |\n|---|---|---|\n";
+      for (const auto& [name, counts] : planner)
+        o << "| " << name << " | " << counts.first << " | " << counts.second << " |\n";
+    }
   }
   o << "\n## Where scenes failed (rows of each method, all touch counts)\n\n| method | stage | rows "
        "|\n|---|---|---|\n";

@@ -133,6 +133,7 @@ PlanResult Pipeline::Candidates(Estimate estimate, const RunArgs& args) const {
     planning::SkeletonPlanner::Options so = o.skeleton;
     so.hypotheses = o.hypotheses;
     so.threads = args.threads;
+    if (!so.reach) so.reach = o.filter;  // try only approaches S5 keeps
     try {
       r.skeleton = planning::SkeletonPlanner(hand_, so).Plan(trial);
       grasps.insert(grasps.end(), r.skeleton.grasps.begin(), r.skeleton.grasps.end());

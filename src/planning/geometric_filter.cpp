@@ -12,8 +12,10 @@ namespace vhgrasp::planning {
 std::string FilterResult::Report() const {
   std::ostringstream o;
   o << "S5 kept " << kept.size() << " of " << kept.size() + static_cast<std::size_t>(dropped())
-    << " grasps (dropped " << table_collisions << " hitting the table, " << from_below
-    << " approaching from below, " << outside_reach << " outside the reach cone)";
+    << " grasps (";
+  for (const auto& [planner, n] : kept_by_planner) o << planner << " " << n << ", ";
+  o << "dropped " << table_collisions << " hitting the table, " << from_below << " approaching from below, "
+    << outside_reach << " outside the reach cone)";
   return o.str();
 }
 
@@ -91,6 +93,7 @@ FilterResult GeometricFilter::Run(const std::vector<Grasp>& grasps) const {
       ++result.table_collisions;
       continue;
     }
+    ++result.kept_by_planner[g.planner];
     result.kept.push_back(g);
   }
   return result;

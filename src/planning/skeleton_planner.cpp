@@ -99,6 +99,7 @@ void SkeletonPlanner::Options::Validate() const {
     throw InvalidArgument("SkeletonPlanner::Options::hypotheses = " + std::to_string(hypotheses) +
                           "; must be >= 0 (0: all)");
   }
+  if (reach) reach->Validate();
   trial.Validate();
 }
 
@@ -242,24 +243,33 @@ PlannerResult SkeletonPlanner::Plan(const GraspTrial& trial, const meshing::Skel
       const Eigen::Vector3d centre = p + mean.x() * b1 + mean.y() * b2;
       const Eigen::Vector3d e1 = major2.x() * b1 + major2.y() * b2;
       const Eigen::Vector3d e2 = minor2.x() * b1 + minor2.y() * b2;
-      std::vector<Eigen::Vector3d> approaches;
+      std::vector<std::pair<Eigen::Vector3d, std::string>> approaches;
       if (ratio < o.round_ratio) {
         for (int k2 = 0; k2 < o.round_directions; ++k2) {
           const double th = 2.0 * std::numbers::pi * k2 / o.round_directions;
-          approaches.push_back(-(std::cos(th) * e1 + std::sin(th) * e2));
+          approaches.emplace_back(-(std::cos(th) * e1 + std::sin(th) * e2), preshape);
         }
       } else {
-        approaches.push_back(e1);
-        approaches.push_back(-e1);
+        approaches.emplace_back(e1, preshape);
+        approaches.emplace_back(-e1, preshape);
+        // Across the major extent too, when the hand spans it: a part lying on the table has its minor axis
+        // up, and approaching along it (from above) is often the only approach that clears the table.
+        const double width = hi1 - lo1;
+        if (width < o.power_max_m) {
+          const std::string across = width < o.precision_max_m ? precision : power;
+          approaches.emplace_back(e2, across);
+          approaches.emplace_back(-e2, across);
+        }
       }
-      for (const Eigen::Vector3d& z : approaches) {
+      for (const auto& [z, shape] : approaches) {
+        if (o.reach && !o.reach->Reachable(z)) continue;  // S5 would drop it
         for (const double sign : {1.0, -1.0}) {
           Candidate c;
           c.target = centre;
           c.R.col(2) = z;
           c.R.col(1) = sign * z.cross(t).normalized();
           c.R.col(0) = c.R.col(1).cross(z);
-          c.preshape = preshape;
+          c.preshape = shape;
           candidates.push_back(std::move(c));
         }
       }

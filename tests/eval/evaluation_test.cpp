@@ -63,6 +63,8 @@ TEST(Evaluation, MethodsRankTheSameCandidatesAndTheOracleIsTheCeiling) {
     // Paired: one scene, one plan.
     EXPECT_EQ(b.hypotheses, o.hypotheses);
     EXPECT_EQ(b.after_s5, o.after_s5);
+    EXPECT_EQ(b.after_s5_skeleton + b.after_s5_surface + b.after_s5_top, b.after_s5);  // every planner named
+    EXPECT_EQ(b.after_s5_top, o.after_s5_top);
     EXPECT_EQ(b.failure_stage, o.failure_stage);
     EXPECT_GE(o.p_g, b.p_g);  // the oracle labels every candidate, the baseline's pick among them
     EXPECT_EQ(o.score, o.p_g);

@@ -72,12 +72,16 @@ struct TrialRow {
   std::string object;
   int trial = 0;
   int touches = 0;
-  std::string method;          ///< the --methods token
-  bool success = false;        ///< p_g ≥ the success threshold
-  double p_g = 0.0;            ///< of the method's top grasp on the true mesh (0 when the scene failed)
-  double score = 0.0;          ///< the method's score of its top grasp (the oracle's: its P_G)
-  int hypotheses = 0;          ///< grasps the planners kept (S4)
-  int after_s5 = 0;            ///< candidates S5 kept: what every method ranked
+  std::string method;    ///< the --methods token
+  bool success = false;  ///< p_g ≥ the success threshold
+  double p_g = 0.0;      ///< of the method's top grasp on the true mesh (0 when the scene failed)
+  double score = 0.0;    ///< the method's score of its top grasp (the oracle's: its P_G)
+  int hypotheses = 0;    ///< grasps the planners kept (S4)
+  int after_s5 = 0;      ///< candidates S5 kept: what every method ranked
+  /// Of those, by the planner that made them (skeleton; surface with its top-down hypotheses apart).
+  int after_s5_skeleton = 0;
+  int after_s5_surface = 0;
+  int after_s5_top = 0;
   std::string failure_stage;   ///< empty, or the stage that left no grasp: "S1", "S3", "S4", "S5"
   std::string failure_reason;  ///< one line
   /// Oracle rows: the fraction of candidates with P_G ≥ the threshold; NaN (an empty cell) otherwise.

@@ -4,6 +4,7 @@
 /// under the table or from outside the arm's reach (design §1).
 
 #include <Eigen/Core>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -13,7 +14,8 @@
 namespace vhgrasp::planning {
 
 struct FilterResult {
-  std::vector<Grasp> kept;  ///< in input order
+  std::vector<Grasp> kept;                     ///< in input order
+  std::map<std::string, int> kept_by_planner;  ///< kept grasps per Grasp::planner
   int table_collisions =
       0;               ///< the hand (closed at the pose, or open along the approach) reaches into the table
   int from_below = 0;  ///< the approach points up by more than max_approach_elevation_deg

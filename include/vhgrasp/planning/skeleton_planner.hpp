@@ -3,10 +3,12 @@
 /// S4 skeleton planner (Vahrenkamp et al., "Planning High-Quality Grasps using Mean Curvature Object
 /// Skeletons", RA-L 2018; design §5 "Skeleton planner").
 
+#include <optional>
 #include <string>
 
 #include "vhgrasp/hand/hand_model.hpp"
 #include "vhgrasp/meshing/skeleton.hpp"
+#include "vhgrasp/planning/geometric_filter.hpp"
 #include "vhgrasp/planning/grasp_trial.hpp"
 #include "vhgrasp/planning/surface_planner.hpp"
 
@@ -19,9 +21,10 @@ namespace vhgrasp::planning {
 /// PCA of the projections gives the cross-section's extents. Thickness (the smaller extent) below
 /// precision_max_m gives a precision grasp, below power_max_m a power grasp, else none. A round cross-section
 /// (extent ratio < round_ratio) is approached from round_directions directions in the plane, an elongated one
-/// along ± its major axis; each approach with two rolls (the closing direction across the chain, and its
-/// reverse). Every hypothesis goes through GraspTrial aimed at the skeleton point. Deterministic; the result
-/// does not depend on the thread count. Const and thread-safe.
+/// along ± its major axis (and along ± its minor axis when the hand spans the major extent); each approach
+/// with two rolls (the closing direction across the chain, and its reverse). Every hypothesis goes through
+/// GraspTrial aimed at the skeleton point. Deterministic; the result does not depend on the thread count.
+/// Const and thread-safe.
 class SkeletonPlanner {
  public:
   struct Options {
@@ -43,6 +46,9 @@ class SkeletonPlanner {
     /// Preshapes for the two grasp types; a name the hand lacks falls back to "open" (noted in the result).
     std::string precision_preshape = "precision";
     std::string power_preshape = "power";
+    /// S5's approach limits applied while planning (the pipeline gives its filter's): approaches S5 would
+    /// drop are not tried. None: every approach.
+    std::optional<GeometricFilter::Options> reach;
     /// Grasps wanted (0: every accepted hypothesis).
     int hypotheses = 50;
     double min_separation_m = 0.005;
