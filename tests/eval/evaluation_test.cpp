@@ -170,6 +170,9 @@ TEST(Evaluation, WilsonIntervalsAndTheSummaryTables) {
       r.method = m;
       r.success = std::string(m) == "oracle" || t == 0;
       r.p_g = r.success ? 0.9 : 0.1;
+      r.after_s5_surface = t == 3 ? 0 : 10 + t;  // trials 0-2: 10, 11, 12 surface candidates
+      r.after_s5_top = t;                         // 0, 1, 2, 3
+      r.after_s5 = r.after_s5_surface + r.after_s5_top;
       rows.push_back(r);
     }
   }
@@ -182,6 +185,11 @@ TEST(Evaluation, WilsonIntervalsAndTheSummaryTables) {
   EXPECT_NE(s.find("Failures, baseline : oracle = 1 : 0."), std::string::npos) << s;
   EXPECT_NE(s.find("| oracle | S5 | 1 |"), std::string::npos) << s;
   EXPECT_NE(s.find("success % by touches"), std::string::npos) << s;
+  // Candidates (the first method's rows): after S5 10, 12, 14, 3; planners counted per scene.
+  EXPECT_NE(s.find("4 of 4 scenes have at least one candidate, 0 at least 20."), std::string::npos) << s;
+  EXPECT_NE(s.find("| surface | 3 | 33 |"), std::string::npos) << s;
+  EXPECT_NE(s.find("| top | 3 | 6 |"), std::string::npos) << s;
+  EXPECT_NE(s.find("| skeleton | 0 | 0 |"), std::string::npos) << s;
 }
 
 TEST(Evaluation, ObjectSourcesAndTheSplitAreCheckedAndNamed) {
