@@ -123,22 +123,14 @@ GraspTrial::Result GraspTrial::Run(const Eigen::Vector3d& target, const Eigen::M
     // A descending approach stops at the table when the open hand reaches it before the estimate (a
     // gripper's jaws longer than the object is high), as the execution's guarded move does; the hand only
     // gets lower along it, so bisection finds the touch.
-    const auto below = [&](double t) {
-      return hand::HandBelowPlane(hand_, *o.obstacle_plane, tcp_at(back - t) * hand_.tcp().inverse(), q);
-    };
     const double end = travel ? *travel : back + hand_front_m_;
-    if (below(end)) {
-      if (below(0.0)) {
-        result.outcome = TrialOutcome::kBelowObstacle;
-        return result;
-      }
-      double lo = 0.0, hi = end;
-      while (hi - lo > x.contact_tolerance_m) {
-        const double mid = 0.5 * (lo + hi);
-        (below(mid) ? hi : lo) = mid;
-      }
-      travel = lo;
+    const std::optional<double> to_table =
+        quality::TravelUntilPlane(hand_, *o.obstacle_plane, tcp_at(back), q, end, x.contact_tolerance_m);
+    if (!to_table) {
+      result.outcome = TrialOutcome::kBelowObstacle;
+      return result;
     }
+    if (*to_table < end) travel = to_table;
   }
   if (!travel) {
     result.outcome = TrialOutcome::kNoContact;

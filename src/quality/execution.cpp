@@ -146,6 +146,25 @@ bool GraspExecutor::Blocked(const Eigen::Isometry3d& T_object_tcp, const Eigen::
   return meshing::WindingNumber(object_.mesh(), probe) > 0.5;
 }
 
+std::optional<double> TravelUntilPlane(const hand::HandModel& hand, const Eigen::Vector4d& table,
+                                       const Eigen::Isometry3d& T_object_tcp, const Eigen::VectorXd& q,
+                                       double max_travel_m, double tolerance_m) {
+  const Eigen::Vector3d approach = T_object_tcp.linear().col(2);
+  const auto below = [&](double t) {
+    Eigen::Isometry3d T = T_object_tcp;
+    T.translation() += t * approach;
+    return hand::HandBelowPlane(hand, table, T * hand.tcp().inverse(), q);
+  };
+  if (below(0.0)) return std::nullopt;
+  if (!below(max_travel_m)) return max_travel_m;
+  double lo = 0.0, hi = max_travel_m;
+  while (hi - lo > tolerance_m) {
+    const double mid = 0.5 * (lo + hi);
+    (below(mid) ? hi : lo) = mid;
+  }
+  return lo;
+}
+
 Execution GraspExecutor::Execute(const Eigen::Isometry3d& G, const std::string& preshape,
                                  const std::optional<Eigen::Vector4d>& table) const {
   const auto closer = closers_.find(preshape);
@@ -185,18 +204,11 @@ Execution GraspExecutor::Execute(const Eigen::Isometry3d& G, const std::string& 
     e.stop = StopReason::kObject;
   }
   if (table) {
-    // The table stops the move where the open hand first reaches it (the hand only gets lower along a move
-    // that approaches the table, so bisection finds it).
-    const auto below = [&](double t) {
-      return hand::HandBelowPlane(hand_, *table, behind(back - t) * hand_.tcp().inverse(), q);
-    };
-    if (below(travel)) {
-      double lo = 0.0, hi = travel;
-      while (hi - lo > o.contact_tolerance_m) {
-        const double mid = 0.5 * (lo + hi);
-        (below(mid) ? hi : lo) = mid;
-      }
-      travel = lo;
+    // The table stops the move where the open hand first reaches it.
+    const std::optional<double> to_table =
+        TravelUntilPlane(hand_, *table, behind(back), q, travel, o.contact_tolerance_m);
+    if (to_table && *to_table < travel) {
+      travel = *to_table;
       e.stop = StopReason::kTable;
     }
   }

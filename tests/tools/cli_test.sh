@@ -164,7 +164,7 @@ for j in (shown, written):
             "joints", "contacts"]
     for g in j["grasps"] + j["grasps_W"]:
         assert list(g) == keys, list(g)
-        assert g["planner"] in ("skeleton", "surface") and len(g["contacts"]) >= 1
+        assert g["planner"] in ("skeleton", "surface", "top") and len(g["contacts"]) >= 1
     scores = [g["score"] for g in j["grasps"]]
     assert scores == sorted(scores, reverse=True) and [g["rank"] for g in j["grasps"]] == list(range(1, len(scores) + 1))
     assert set(j["timings_ms"]) >= {"S1", "S2", "S3", "S4_mesh", "S5", "S6", "S7"}
@@ -272,7 +272,7 @@ expect_code 0 "$bin/vhgrasp-sim" "$obj" --touches 2 --seed 3 --out "$tmp/sim2.pc
 cmp -s "$tmp/sim.pcd" "$tmp/sim2.pcd" || fail "vhgrasp-sim: same seed, different cloud"
 expect_code 0 "$bin/vhgrasp-plan" "$tmp/sim.pcd" --contacts "$tmp/sim.csv" --out "$tmp/sim_plan.json" --top 3
 expect_code 0 "$bin/vhgrasp-quality" "$obj" --grasps "$tmp/sim_plan.json" --truth "$tmp/sim_truth.json" \
-  --perturbations 5 --json
+  --perturbations 5 --json --top 3
 python3 - "$tmp/out" <<'PY' || fail "vhgrasp-quality on a simulated scene's truth"
 import json, sys
 g = json.load(open(sys.argv[1]))["grasps"]

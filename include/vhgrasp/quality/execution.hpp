@@ -37,6 +37,13 @@ std::optional<double> ApproachUntilContact(const hand::HandModel& hand, const ha
                                            double max_travel_m, double tolerance_m,
                                            const hand::HandCollision::StepQuery& query);
 
+/// A move of the open hand (joint values q) along the approach from T_object_tcp that reaches the table
+/// (n, d), n·p + d ≥ 0 above it, gets only lower: the travel in [0, max_travel_m] at which it first reaches
+/// it (bisection to tolerance_m), max_travel_m when it never does, and nothing when it starts below it.
+std::optional<double> TravelUntilPlane(const hand::HandModel& hand, const Eigen::Vector4d& table,
+                                       const Eigen::Isometry3d& T_object_tcp, const Eigen::VectorXd& q,
+                                       double max_travel_m, double tolerance_m);
+
 struct Execution {
   StopReason stop = StopReason::kStartBlocked;
   double start_back_m = 0.0;         ///< how far behind G the guarded move started
