@@ -171,7 +171,7 @@ TEST(Evaluation, WilsonIntervalsAndTheSummaryTables) {
       r.success = std::string(m) == "oracle" || t == 0;
       r.p_g = r.success ? 0.9 : 0.1;
       r.after_s5_surface = t == 3 ? 0 : 10 + t;  // trials 0-2: 10, 11, 12 surface candidates
-      r.after_s5_top = t;                         // 0, 1, 2, 3
+      r.after_s5_top = t;                        // 0, 1, 2, 3
       r.after_s5 = r.after_s5_surface + r.after_s5_top;
       rows.push_back(r);
     }
