@@ -80,10 +80,33 @@ TriangleMesh ReadMesh(const fs::path& path) {
   fs::path resolved = fs::weakly_canonical(path, ec);
   if (ec) resolved = path;
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(
-      resolved.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  // Read, check the face indices, post-process after: assimp's post-processing crashed (SIGSEGV) on malformed
+  // binary PLY files (truncated, face indices past the vertices) that its loader had accepted. (assimp's own
+  // aiProcess_ValidateDataStructure also refuses valid inputs we read, e.g. a points-only OBJ.)
+  const aiScene* scene = importer.ReadFile(resolved.string(), 0);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     throw FormatError(path, "", std::string("assimp cannot read the mesh: ") + importer.GetErrorString());
+  }
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh& mesh = *scene->mMeshes[m];
+    if (mesh.mNumVertices > 0 && mesh.mVertices == nullptr) {
+      throw FormatError(path, "mesh " + std::to_string(m), "vertices declared but missing");
+    }
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const aiFace& face = mesh.mFaces[f];
+      for (unsigned k = 0; k < face.mNumIndices; ++k) {
+        if (face.mIndices == nullptr || face.mIndices[k] >= mesh.mNumVertices) {
+          throw FormatError(path, "mesh " + std::to_string(m) + ", face " + std::to_string(f),
+                            "vertex index " + (face.mIndices ? std::to_string(face.mIndices[k]) : "missing") +
+                                " beyond the " + std::to_string(mesh.mNumVertices) + " vertices");
+        }
+      }
+    }
+  }
+  scene = importer.ApplyPostProcessing(aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                       aiProcess_SortByPType);
+  if (scene == nullptr || scene->mRootNode == nullptr) {
+    throw FormatError(path, "", std::string("assimp cannot process the mesh: ") + importer.GetErrorString());
   }
   std::vector<Eigen::Vector3f> vertices;
   std::vector<Eigen::Vector3i> faces;

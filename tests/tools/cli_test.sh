@@ -279,6 +279,31 @@ g = json.load(open(sys.argv[1]))["grasps"]
 assert 1 <= len(g) <= 3 and all(0.0 <= x["p_g"] <= 1.0 for x in g)
 PY
 expect_code 2 "$bin/vhgrasp-sim" "$tmp/missing.obj"
+# Malformed binary PLY meshes (truncated, vertex or face counts that disagree with the data, a face list length of
+# 255, a face index past the vertices) are an input error naming the file, never a crash in assimp.
+python3 - "$data/objects/box_003.ply" "$tmp" <<'PY' || fail "making malformed PLY files"
+import re, struct, sys
+d = open(sys.argv[1], "rb").read()
+end = d.index(b"end_header\n") + len(b"end_header\n")
+head, body = d[:end].decode(), d[end:]
+nv = int(re.search(r"element vertex (\d+)", head).group(1))
+nf = int(re.search(r"element face (\d+)", head).group(1))
+assert "property float z" in head and "property list uchar int vertex_indices" in head
+first_face = nv * 12
+out = lambda name, h, b: open(f"{sys.argv[2]}/{name}.ply", "wb").write(h.encode() + bytes(b))
+out("bad_truncated", head, body[: len(body) // 2])
+out("bad_vertices", head.replace(f"element vertex {nv}", f"element vertex {nv // 2}"), body)
+out("bad_faces", head.replace(f"element face {nf}", f"element face {nf + 100}"), body)
+b = bytearray(body); b[first_face] = 255
+out("bad_list", head, b)
+b = bytearray(body); b[first_face + 1 : first_face + 5] = struct.pack("<i", 999999)
+out("bad_index", head, b)
+PY
+for bad in bad_truncated bad_vertices bad_faces bad_list bad_index; do
+  expect_code 2 "$bin/vhgrasp-sim" "$tmp/$bad.ply"
+  grep -q "$bad.ply" "$tmp/err" || fail "vhgrasp-sim $bad message: $(cat "$tmp/err")"
+  expect_code 2 "$bin/vhgrasp-quality" "$tmp/$bad.ply" --grasps "$tmp/grasps.json" --hand parallel_jaw
+done
 printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n120 0 0\n0 90 0\n3 0 1 2\n' > "$tmp/mm.ply"
 expect_code 2 "$bin/vhgrasp-sim" "$tmp/mm.ply"
 grep -q "millimetres" "$tmp/err" || fail "vhgrasp-sim unit message: $(cat "$tmp/err")"
