@@ -12,6 +12,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -139,7 +140,7 @@ void ValidatePcd(const fs::path& path) {
     }
   }
   std::size_t point_bytes = 0;
-  std::vector<std::string> value_names;
+  std::vector<long long> counts;  // values per field
   for (std::size_t k = 0; k < fields.size(); ++k) {
     const auto size = ParseCount(header["SIZE"][k]);
     const auto count = ParseCount(header["COUNT"][k]);
@@ -157,8 +158,16 @@ void ValidatePcd(const fs::path& path) {
           path, where("COUNT"),
           "field " + fields[k] + ": expected a count >= 1, found " + Quoted(header["COUNT"][k]));
     }
+    // Every value takes at least one byte of the file (LZF, binary_compressed's codec, compresses by at most
+    // ~100×): a larger count is refused before anything is sized by it.
+    if (static_cast<std::uintmax_t>(*count) > 100 * file_size) {
+      throw FormatError(path, where("COUNT"),
+                        "field " + fields[k] + ": a count of " + header["COUNT"][k] +
+                            " values per point, more than " + "a file of " + std::to_string(file_size) +
+                            " bytes can hold");
+    }
     point_bytes += static_cast<std::size_t>(*size * *count);
-    for (long long c = 0; c < *count; ++c) value_names.push_back(fields[k]);
+    counts.push_back(*count);
   }
   for (const char* axis : {"x", "y", "z"}) {
     if (std::find(fields.begin(), fields.end(), axis) == fields.end()) {
@@ -202,6 +211,17 @@ void ValidatePcd(const fs::path& path) {
   const auto available = static_cast<std::uintmax_t>(data_start < 0 ? 0 : file_size - data_start);
   const auto needed = static_cast<std::uintmax_t>(points) * point_bytes;
   if (encoding == "ascii") {
+    // An ascii value takes at least two bytes ("0 "): refuse a point the whole file cannot hold before naming
+    // its values (short rows are CheckAsciiRows' to report).
+    const auto values = static_cast<std::uintmax_t>(std::accumulate(counts.begin(), counts.end(), 0LL));
+    if (values > available / 2 + 1) {
+      throw FormatError(path, "byte " + std::to_string(data_start),
+                        "ascii data: a point of " + std::to_string(values) + " values needs more than the " +
+                            std::to_string(available) + " bytes left");
+    }
+    std::vector<std::string> value_names;
+    for (std::size_t k = 0; k < fields.size(); ++k)
+      value_names.insert(value_names.end(), counts[k], fields[k]);
     CheckAsciiRows(path, in, static_cast<std::size_t>(points), line_number + 1, value_names);
   } else if (encoding == "binary") {
     if (available < needed) {

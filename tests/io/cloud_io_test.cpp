@@ -112,6 +112,17 @@ TEST(CloudIo, AsciiWithTooFewLinesIsTruncated) {
                                {"truncated", "expected 3 points, found 1"});
 }
 
+TEST(CloudIo, ACountTheFileCannotHoldIsRefusedBeforeAnythingIsSizedByIt) {
+  // COUNT 1e9 once grew the reader to 8.4 GB (a name per value) before any size check.
+  TempDir dir;
+  const std::string head = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n";
+  WriteText(dir / "c.pcd", head + "COUNT 1 1 1000000000\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n0 0 0\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "c.pcd"); },
+                               {"c.pcd", "line 5 (COUNT)", "field z", "1000000000", "can hold"});
+  WriteText(dir / "d.pcd", head + "COUNT 1 1 1000\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n0 0 0\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "d.pcd"); }, {"d.pcd", "a point of 1002 values"});
+}
+
 TEST(CloudIo, TruncatedBinaryDataNamesTheBytes) {
   TempDir dir;
   WriteCloud(dir / "b.pcd", SampleCloud(false, false), PcdEncoding::kBinary);
