@@ -48,17 +48,20 @@ std::vector<int> Iota(Eigen::Index n) {
 /// The first of the given points in every cubic voxel of side leaf: thins a cloud to a bounded density while
 /// keeping real points (and their attributes), deterministically.
 std::vector<int> OnePerVoxel(const Eigen::Matrix3Xf& points, const std::vector<int>& indices, double leaf) {
+  // 64-bit voxel keys: with 32-bit ones a leaf of 1e-13 m overflowed the cast and merged distinct voxels (7
+  // points kept of 2913); Options::Validate keeps the leaf ≥ 1 µm, so keys stay far inside 64 bits.
+  using Key = Eigen::Matrix<long long, 3, 1>;
   struct KeyHash {
-    std::size_t operator()(const Eigen::Vector3i& k) const {
+    std::size_t operator()(const Key& k) const {
       return (static_cast<std::size_t>(k.x()) * 73856093U) ^ (static_cast<std::size_t>(k.y()) * 19349663U) ^
              (static_cast<std::size_t>(k.z()) * 83492791U);
     }
   };
-  std::unordered_set<Eigen::Vector3i, KeyHash> seen;
+  std::unordered_set<Key, KeyHash> seen;
   seen.reserve(indices.size());
   std::vector<int> kept;
   for (int i : indices) {
-    const Eigen::Vector3i key = (points.col(i).cast<double>() / leaf).array().floor().cast<int>();
+    const Key key = (points.col(i).cast<double>() / leaf).array().floor().cast<long long>();
     if (seen.insert(key).second) kept.push_back(i);
   }
   return kept;
@@ -194,9 +197,9 @@ void Segmenter::Options::Validate() const {
   positive("outlier_neighbors", outlier_neighbors);
   positive("outlier_stddev", outlier_stddev);
   positive("reduced_points", reduced_points);
-  if (!(object_leaf_m >= 0.0)) {
+  if (!(object_leaf_m == 0.0 || (object_leaf_m >= 1e-6 && std::isfinite(object_leaf_m)))) {
     throw InvalidArgument("Segmenter::Options::object_leaf_m = " + FormatValue(object_leaf_m) +
-                          "; must be >= 0 (0 keeps every point)");
+                          "; must be 0 (keeps every point) or at least 1e-6 m");
   }
   if (!(min_plane_fraction > 0.0 && min_plane_fraction <= 1.0)) {
     throw InvalidArgument("Segmenter::Options::min_plane_fraction = " + FormatValue(min_plane_fraction) +

@@ -180,6 +180,9 @@ grep -q "S4_surface" "$tmp/out" || fail "vhgrasp-plan timings"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --method dnn
 grep -q "no trained network" "$tmp/err" || fail "dnn refusal message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --planners sideways
+expect_code 1 "$bin/vhgrasp-segment" "$scene" --object_leaf_m 1e-13
+grep -q "object_leaf_m = 1e-13; must be 0 (keeps every point) or at least 1e-6 m" "$tmp/err" ||
+  fail "object_leaf_m message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --max_closings 0
 grep -q "max_closings = 0; must be >= 1" "$tmp/err" || fail "max_closings message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --top_fraction 2

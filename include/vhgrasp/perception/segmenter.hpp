@@ -111,7 +111,7 @@ class Segmenter {
     /// The object's full-resolution points are thinned to one per cube of this side before outlier removal,
     /// smoothing and normals [m]: a close object otherwise brings tens of thousands of points, 1–2 mm apart,
     /// that add time and no information at the GPIS's and the 9.4 mm voxel view's scales. 0 keeps every
-    /// point.
+    /// point; otherwise at least 1e-6 m.
     double object_leaf_m = 0.002;
     /// Statistical outlier removal: neighbours and standard-deviation multiplier.
     int outlier_neighbors = 20;
