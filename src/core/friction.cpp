@@ -26,8 +26,9 @@ ContactModel ParseContactModel(std::string_view text) {
 void FrictionModel::Validate() const {
   if (!(mu > 0.0) || !std::isfinite(mu))
     throw InvalidArgument("FrictionModel::mu = " + FormatValue(mu) + "; must be > 0");
-  if (cone_edges < 3) {
-    throw InvalidArgument("FrictionModel::cone_edges = " + std::to_string(cone_edges) + "; must be >= 3");
+  if (cone_edges < 3 || cone_edges > kMaxConeEdges) {
+    throw InvalidArgument("FrictionModel::cone_edges = " + std::to_string(cone_edges) + "; must be in [3, " +
+                          std::to_string(kMaxConeEdges) + "]");
   }
   if (!(torsion_m >= 0.0) || !std::isfinite(torsion_m)) {
     throw InvalidArgument("FrictionModel::torsion_m = " + FormatValue(torsion_m) + "; must be >= 0");

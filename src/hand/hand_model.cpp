@@ -274,7 +274,13 @@ HandModel HandModel::Parse(const std::string& text, const std::string& source) {
   if (friction.contains("torsion_m"))
     h.friction_.torsion_m = r.Number(friction["torsion_m"], "friction.torsion_m");
   if (friction.contains("cone_edges")) {
-    h.friction_.cone_edges = static_cast<int>(r.Number(friction["cone_edges"], "friction.cone_edges"));
+    const double edges = r.Number(friction["cone_edges"], "friction.cone_edges");
+    if (!(edges >= 3 && edges <= FrictionModel::kMaxConeEdges && edges == std::floor(edges))) {
+      r.Fail("friction.cone_edges", "expected an integer in [3, " +
+                                        std::to_string(FrictionModel::kMaxConeEdges) + "], found " +
+                                        FormatValue(edges));
+    }
+    h.friction_.cone_edges = static_cast<int>(edges);
   }
   try {
     h.friction_.Validate();

@@ -115,6 +115,16 @@ TEST(HandModel, BadFilesNameTheFileAndTheField) {
   ExpectThrowWith<FormatError>(
       [] { HandModel::Parse(Minimal("", R"({"mu": 0.3, "contact_model": "hard"})"), "t.json"); },
       {"friction.contact_model", "'hard'"});
+  // A cone of 100 000 edges once took 1.1 GB and 1e9 overflowed the int: both are refused by name.
+  for (const char* edges : {"100000", "1e9", "2", "8.5"}) {
+    ExpectThrowWith<FormatError>(
+        [&] {
+          HandModel::Parse(Minimal("", std::string(R"({"mu": 0.3, "cone_edges": )") + edges + "}"), "t.json");
+        },
+        {"friction.cone_edges", "an integer in [3, 64]"});
+  }
+  EXPECT_EQ(HandModel::Parse(Minimal("", R"({"mu": 0.3, "cone_edges": 64})"), "t.json").friction().cone_edges,
+            64);
   ExpectThrowWith<FormatError>([] { HandModel::Parse(Minimal("[]"), "t.json"); },
                                {"links[1]", "attached by no joint"});
   ExpectThrowWith<IoError>([] { HandModel::Load("/nonexistent/hand.json"); }, {"no such file"});
