@@ -10,11 +10,13 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 out=${1:?usage: run_validation.sh OUT_DIR [BUILD_DIR]}
 bin=${2:-$root/build}/bin
-objects=$root/../shared/data/objects
+# Paths relative to the current folder, so that run.json records no machine's absolute paths.
+objects=$(realpath -m --relative-to=. "$root/../shared/data/objects")
+split=$(realpath -m --relative-to=. "$root/data/splits/objects.json")
 [[ -d "$objects" ]] || { echo "run_validation: $objects not found (the shared YCB scans)" >&2; exit 2; }
 mkdir -p "$out"
 "$bin/vhgrasp-objects" --count 2 --seed 9001 --out "$out/gen_val" >/dev/null
-common=(--objects "$objects" --objects "$out/gen_val/manifest.json" --split "$root/data/splits/objects.json"
+common=(--objects "$objects" --objects "$out/gen_val/manifest.json" --split "$split"
         --seed 1 --threads 2)
 /usr/bin/time -f "wall %e s" "$bin/vhgrasp-eval" "${common[@]}" --trials 10 --touches 1 --methods baseline,oracle \
   --out "$out/validation_t1" >"$out/validation_t1.log" 2>&1
