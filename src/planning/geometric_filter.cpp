@@ -44,10 +44,13 @@ void GeometricFilter::Options::Validate() const {
   }
 }
 
-bool GeometricFilter::Options::Reachable(const Eigen::Vector3d& a) const {
-  constexpr double kDeg = std::numbers::pi / 180.0;
-  if (a.z() > std::sin(max_approach_elevation_deg * kDeg)) return false;
-  return reach_cone_deg >= 180.0 || a.dot(reach_axis_W.normalized()) >= std::cos(reach_cone_deg * kDeg);
+bool GeometricFilter::Options::FromBelow(const Eigen::Vector3d& a) const {
+  return a.z() > std::sin(max_approach_elevation_deg * std::numbers::pi / 180.0);
+}
+
+bool GeometricFilter::Options::InsideReachCone(const Eigen::Vector3d& a) const {
+  return reach_cone_deg >= 180.0 ||
+         a.dot(reach_axis_W.normalized()) >= std::cos(reach_cone_deg * std::numbers::pi / 180.0);
 }
 
 GeometricFilter::GeometricFilter(const hand::HandModel& hand, Options options)
@@ -68,16 +71,15 @@ Eigen::VectorXd GraspJointValues(const hand::HandModel& hand, const Grasp& grasp
 
 FilterResult GeometricFilter::Run(const std::vector<Grasp>& grasps) const {
   const Options& o = options_;
-  constexpr double kDeg = std::numbers::pi / 180.0;
   const Eigen::Vector4d table(0.0, 0.0, 1.0, -o.table_clearance_m);
   FilterResult result;
   for (const Grasp& g : grasps) {
     const Eigen::Vector3d a = g.approach_W();
-    if (a.z() > std::sin(o.max_approach_elevation_deg * kDeg)) {
+    if (o.FromBelow(a)) {
       ++result.from_below;
       continue;
     }
-    if (!o.Reachable(a)) {
+    if (!o.InsideReachCone(a)) {
       ++result.outside_reach;
       continue;
     }

@@ -108,7 +108,8 @@ GraspTrial::Result GraspTrial::Run(const Eigen::Vector3d& target, const Eigen::M
   // An approach that does not descend toward the obstacle (the table) cannot touch anywhere higher than the
   // hand's forward reach past the target: when the open hand is below the obstacle even there, so it is at
   // G, and the approach is not worth making.
-  if (o.obstacle_plane && o.obstacle_plane->head<3>().dot(approach) >= 0.0 &&
+  const bool descends = o.obstacle_plane && o.obstacle_plane->head<3>().dot(approach) < 0.0;
+  if (o.obstacle_plane && !descends &&
       hand::HandBelowPlane(hand_, *o.obstacle_plane, tcp_at(-hand_front_m_) * hand_.tcp().inverse(), q)) {
     Result early;
     early.outcome = TrialOutcome::kBelowObstacle;
@@ -119,7 +120,7 @@ GraspTrial::Result GraspTrial::Run(const Eigen::Vector3d& target, const Eigen::M
   Result result;
   std::optional<double> travel = quality::ApproachUntilContact(
       hand_, collision, q, tcp_at(back), back + hand_front_m_, x.contact_tolerance_m, query);
-  if (o.obstacle_plane && o.obstacle_plane->head<3>().dot(approach) < 0.0) {
+  if (descends) {
     // A descending approach stops at the table when the open hand reaches it before the estimate (a
     // gripper's jaws longer than the object is high), as the execution's guarded move does; the hand only
     // gets lower along it, so bisection finds the touch.
@@ -136,9 +137,11 @@ GraspTrial::Result GraspTrial::Run(const Eigen::Vector3d& target, const Eigen::M
     result.outcome = TrialOutcome::kNoContact;
     return result;
   }
-  // G: where the approach first touches the estimate (or the table).
+  // G: where the approach first touches the estimate (or the table). A descending approach was checked
+  // against the table above; one that does not may still end below it.
   const Eigen::Isometry3d G = tcp_at(back - *travel);
-  if (o.obstacle_plane && hand::HandBelowPlane(hand_, *o.obstacle_plane, G * hand_.tcp().inverse(), q)) {
+  if (o.obstacle_plane && !descends &&
+      hand::HandBelowPlane(hand_, *o.obstacle_plane, G * hand_.tcp().inverse(), q)) {
     result.outcome = TrialOutcome::kBelowObstacle;
     return result;
   }

@@ -46,8 +46,14 @@ class GeometricFilter {
     Eigen::Vector3d reach_axis_W = Eigen::Vector3d(1.0, 0.0, -1.0);
     double reach_cone_deg = 100.0;
     void Validate() const;
-    /// Whether an approach direction (unit, in W) passes limits (1) and (2): not from below, inside the cone.
-    bool Reachable(const Eigen::Vector3d& approach_W) const;
+    /// Limit (1): the approach (unit, in W) points up by more than max_approach_elevation_deg.
+    bool FromBelow(const Eigen::Vector3d& approach_W) const;
+    /// Limit (2): the approach lies inside the reach cone.
+    bool InsideReachCone(const Eigen::Vector3d& approach_W) const;
+    /// Both: not from below and inside the cone (what the planners sample from).
+    bool Reachable(const Eigen::Vector3d& approach_W) const {
+      return !FromBelow(approach_W) && InsideReachCone(approach_W);
+    }
   };
 
   GeometricFilter(const hand::HandModel& hand, Options options);
