@@ -34,6 +34,9 @@ add_library(vhgrasp SHARED
   quality/execution.cpp
   quality/grasp_quality.cpp
   quality/wrench_space.cpp
+  perception/lccp.cpp
+  perception/sampling.cpp
+  perception/segmentation_score.cpp
   perception/segmenter.cpp
   pipeline/pipeline.cpp
   pipeline/simulation.cpp

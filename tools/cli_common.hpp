@@ -11,6 +11,7 @@
 
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/timer.hpp"
+#include "vhgrasp/perception/segmenter.hpp"
 
 namespace vhgrasp::cli {
 
@@ -105,5 +106,108 @@ inline CLI::Option* AddVector3(CLI::App& app, const std::string& name, std::opti
       ->expected(3)
       ->type_name("X Y Z");
 }
+
+/// The S1 options of every tool that runs the segmenter (vhgrasp-segment, vhgrasp-plan): one list, registered
+/// on the app in the constructor; Apply() after parsing converts the text- and list-valued ones. Must outlive
+/// the parse.
+class SegmenterOptions {
+ public:
+  SegmenterOptions(CLI::App& app, perception::Segmenter::Options& o)
+      : o_(o),
+        choice_(perception::ToString(o.cluster_choice)),
+        segmentation_(perception::ToString(o.segmentation)) {
+    app.add_option(
+        "--cluster,--cluster_index", o.cluster_index,
+        "S1: take this cluster (0-based, as vhgrasp-segment lists them, largest first) instead of the "
+        "default choice");
+    app.add_option("--cluster_choice", choice_,
+                   "S1: default choice of the object: largest, or nearest (to "
+                   "--nearest_to_C)")
+        ->capture_default_str();
+    AddVector3(app, "--nearest_to_C", nearest_, "S1: point in C [m] for --cluster_choice nearest");
+    AddVector3(app, "--up_C", o.up_C,
+               "S1: up direction in C (default: 0 -1 0, up for a head camera's optical frame)");
+    app.add_option("--crop_box_C", crop_,
+                   "S1: crop box in C before anything else [m]: xmin ymin zmin xmax ymax zmax")
+        ->expected(6);
+    app.add_option(
+           "--segmentation", segmentation_,
+           "S1: how the points above the table are split into objects: euclidean (connected components) or "
+           "lccp (supervoxels + locally convex connected patches: touching objects come apart)")
+        ->capture_default_str();
+    app.add_option("--max_range_m", o.max_range_m, "S1: drop points farther from the sensor [m]")
+        ->capture_default_str();
+    app.add_option("--voxel_leaf_m", o.voxel_leaf_m, "S1: voxel size for planes and clustering [m]")
+        ->capture_default_str();
+    app.add_option("--plane_distance_m", o.plane_distance_m, "S1: RANSAC plane inlier distance [m]")
+        ->capture_default_str();
+    app.add_option("--plane_max_iterations", o.plane_max_iterations, "S1: RANSAC iterations per plane")
+        ->capture_default_str();
+    app.add_option("--max_planes", o.max_planes, "S1: planes extracted before choosing the table")
+        ->capture_default_str();
+    app.add_option("--min_plane_fraction", o.min_plane_fraction,
+                   "S1: smallest plane, as a fraction of the points")
+        ->capture_default_str();
+    app.add_option("--max_tilt_deg", o.max_tilt_deg, "S1: largest table tilt from up [deg]")
+        ->capture_default_str();
+    app.add_option(
+           "--parallel_tolerance_deg", o.parallel_tolerance_deg,
+           "S1: planes this close in tilt are parallel; the support nearest the sensor is the table [deg]")
+        ->capture_default_str();
+    app.add_option(
+           "--support_fraction", o.support_fraction,
+           "S1: a plane less than --max_height_m above a lower one, over its footprint, is the top of an "
+           "object on it (not the table) when it and what stands on it are fewer than this fraction of "
+           "the points above the lower plane")
+        ->capture_default_str();
+    app.add_option("--max_height_m", o.max_height_m, "S1: highest object point above the table [m]")
+        ->capture_default_str();
+    app.add_option("--cluster_tolerance_m", o.cluster_tolerance_m, "S1: Euclidean clustering distance [m]")
+        ->capture_default_str();
+    app.add_option("--min_cluster_points", o.min_cluster_points,
+                   "S1: smallest cluster, in downsampled points")
+        ->capture_default_str();
+    app.add_option("--lccp_seed_resolution_m", o.lccp_seed_resolution_m,
+                   "S1, lccp: supervoxel seed spacing [m]")
+        ->capture_default_str();
+    app.add_option("--lccp_concavity_tolerance_deg", o.lccp_concavity_tolerance_deg,
+                   "S1, lccp: junctions concave by less than this still join patches [deg]")
+        ->capture_default_str();
+    app.add_option("--object_leaf_m", o.object_leaf_m,
+                   "S1: keep one object point per cube of this side before smoothing [m]; 0 keeps all")
+        ->capture_default_str();
+    app.add_option("--outlier_neighbors", o.outlier_neighbors, "S1: statistical outlier removal: neighbours")
+        ->capture_default_str();
+    app.add_option("--outlier_stddev", o.outlier_stddev,
+                   "S1: statistical outlier removal: standard deviations")
+        ->capture_default_str();
+    app.add_option("--smoothing_radius_m", o.smoothing_radius_m,
+                   "S1: moving-least-squares radius for smoothing the object [m]; 0: none")
+        ->capture_default_str();
+    app.add_option("--normal_neighbors", o.normal_neighbors, "S1: neighbours for PCA normal estimation")
+        ->capture_default_str();
+    app.add_option("--reduced_points", o.reduced_points, "S1: visual observations kept for the GPIS")
+        ->capture_default_str();
+  }
+
+  /// Converts --cluster_choice, --segmentation, --nearest_to_C and --crop_box_C into the options; throws
+  /// InvalidArgument for an unknown name.
+  void Apply() const {
+    o_.cluster_choice = perception::ParseClusterChoice(choice_);
+    o_.segmentation = perception::ParseSegmentation(segmentation_);
+    if (nearest_) o_.nearest_to_C = *nearest_;
+    if (!crop_.empty()) {
+      o_.crop_box_C = Eigen::AlignedBox3d(Eigen::Vector3d(crop_[0], crop_[1], crop_[2]),
+                                          Eigen::Vector3d(crop_[3], crop_[4], crop_[5]));
+    }
+  }
+
+ private:
+  perception::Segmenter::Options& o_;
+  std::string choice_;
+  std::string segmentation_;
+  std::optional<Eigen::Vector3d> nearest_;
+  std::vector<double> crop_;
+};
 
 }  // namespace vhgrasp::cli

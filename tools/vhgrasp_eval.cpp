@@ -113,6 +113,9 @@ int main(int argc, char** argv) {
   app.add_option("--hypotheses", o.pipeline.hypotheses, "S4: grasps wanted from each planner")
       ->capture_default_str();
   app.add_option("--success_p_g", o.success_p_g, "success threshold on P_G")->capture_default_str();
+  std::string segmentation(vhgrasp::perception::ToString(o.pipeline.segmenter.segmentation));
+  app.add_option("--segmentation", segmentation, "S1: euclidean or lccp (see vhgrasp-segment --help)")
+      ->capture_default_str();
   app.add_flag("--quiet", quiet, "no progress on stderr");
   app.add_flag("--no_plots", no_plots, "do not draw fig5.png and table1.png");
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
@@ -120,6 +123,7 @@ int main(int argc, char** argv) {
   return vhgrasp::cli::Guard("vhgrasp-eval", vhgrasp::cli::kBadInput, [&] {
     const auto wall0 = std::chrono::steady_clock::now();
     o.touches = ParseIntList("--touches", touches_text);
+    o.pipeline.segmenter.segmentation = vhgrasp::perception::ParseSegmentation(segmentation);
     o.methods.clear();
     std::vector<std::string> method_tokens;
     {

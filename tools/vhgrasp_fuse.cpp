@@ -13,7 +13,7 @@
 #include "vhgrasp/meshing/marching_cubes.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/perception/normals.hpp"
-#include "vhgrasp/perception/segmenter.hpp"
+#include "vhgrasp/perception/sampling.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{

@@ -60,10 +60,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed", args.seed, "seed of the surface planner's samples")->capture_default_str();
   app.add_option("--threads", args.threads, "threads for every stage; 0: all cores (same result)")
       ->capture_default_str();
-  app.add_option("--cluster,--cluster_index", o.segmenter.cluster_index,
-                 "take this cluster (0-based, largest first, as vhgrasp-segment lists them)");
-  std::vector<double> crop;
-  app.add_option("--crop_box_C", crop, "S1 crop box in C [m]: xmin ymin zmin xmax ymax zmax")->expected(6);
+  const vhgrasp::cli::SegmenterOptions s1(app, o.segmenter);
   app.add_option("--method", method,
                  "S6 scoring: baseline (the planner's epsilon) or dnn (needs a trained model)")
       ->capture_default_str();
@@ -97,8 +94,6 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--resolution_m", o.meshing.resolution_m, "marching-cubes grid spacing [m]")
       ->capture_default_str();
-  app.add_option("--reduced_points", o.segmenter.reduced_points, "visual observations for the GPIS")
-      ->capture_default_str();
   app.add_option("--reach_cone_deg", o.filter.reach_cone_deg,
                  "S5: approach within this angle of the reach axis (W: forward and 45 deg down); 180: off")
       ->capture_default_str();
@@ -112,10 +107,7 @@ int main(int argc, char** argv) {
 
   return vhgrasp::cli::Guard("vhgrasp-plan", vhgrasp::cli::kNoObject, [&] {
     o.method = vhgrasp::scoring::ParseMethod(method);
-    if (!crop.empty()) {
-      o.segmenter.crop_box_C = Eigen::AlignedBox3d(Eigen::Vector3d(crop[0], crop[1], crop[2]),
-                                                   Eigen::Vector3d(crop[3], crop[4], crop[5]));
-    }
+    s1.Apply();
     o.use_skeleton_planner = planners.find("skeleton") != std::string::npos;
     o.use_surface_planner = planners.find("surface") != std::string::npos;
     for (std::string_view rest = planners; !rest.empty();) {

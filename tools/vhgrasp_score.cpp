@@ -15,7 +15,7 @@
 #include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/nn/network.hpp"
 #include "vhgrasp/perception/normals.hpp"
-#include "vhgrasp/perception/segmenter.hpp"
+#include "vhgrasp/perception/sampling.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{

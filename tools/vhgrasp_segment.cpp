@@ -3,10 +3,12 @@
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "cli_common.hpp"
 #include "vhgrasp/io/cloud_io.hpp"
+#include "vhgrasp/perception/segmentation_score.hpp"
 #include "vhgrasp/perception/segmenter.hpp"
 
 namespace {
@@ -22,6 +24,18 @@ nlohmann::ordered_json SceneJson(const vhgrasp::perception::SegmentedScene& s) {
                  {"bbox_min", ToJson(s.bbox_min_W)},
                  {"bbox_max", ToJson(s.bbox_max_W)},
                  {"extent", ToJson(s.extent_W())}};
+  j["planes"] = nlohmann::ordered_json::array();
+  for (std::size_t k = 0; k < s.planes.size(); ++k) {
+    const auto& p = s.planes[k];
+    j["planes"].push_back({{"normal", ToJson(Eigen::Vector3d(p.coefficients.head<3>()))},
+                           {"d", p.coefficients[3]},
+                           {"inliers", p.inliers},
+                           {"tilt_deg", p.tilt_deg},
+                           {"sensor_height_m", p.sensor_height_m},
+                           {"points_above", p.points_above},
+                           {"rests_on", p.rests_on},
+                           {"table", static_cast<int>(k) == s.chosen_plane}});
+  }
   j["clusters"] = nlohmann::ordered_json::array();
   for (const auto& c : s.clusters) {
     j["clusters"].push_back(
@@ -62,6 +76,47 @@ void PrintTable(const std::string& path, const vhgrasp::io::CloudReadResult& inp
   std::cout << o.str();
 }
 
+nlohmann::ordered_json ScoreJson(const vhgrasp::perception::SegmentationScore& score,
+                                 const vhgrasp::perception::SegmentationScoreOptions& o) {
+  nlohmann::ordered_json j;
+  j["label_group"] = o.label_group;
+  j["min_points"] = o.min_points;
+  j["min_iou"] = o.min_iou;
+  j["objects_scored"] = score.objects.size();
+  j["recalled"] = score.Recalled();
+  j["split"] = score.Split();
+  j["merged"] = score.Merged();
+  j["objects"] = nlohmann::ordered_json::array();
+  for (const auto& s : score.objects) {
+    j["objects"].push_back({{"object", s.object},
+                            {"points", s.points},
+                            {"best_cluster", s.best_cluster},
+                            {"iou", s.iou},
+                            {"recalled", s.recalled},
+                            {"split", s.split},
+                            {"merged", s.merged}});
+  }
+  return j;
+}
+
+void PrintScore(const vhgrasp::perception::SegmentationScore& score,
+                const vhgrasp::perception::SegmentationScoreOptions& o) {
+  std::ostringstream t;
+  t << "labels       object   points  best_cluster   IoU    recalled split merged  (object = label / "
+    << o.label_group << ")\n";
+  for (const auto& s : score.objects) {
+    char line[160];
+    std::snprintf(line, sizeof line, "             %6u %8zu  %12d  %5.3f  %-8s %-5s %-5s\n", s.object,
+                  s.points, s.best_cluster, s.iou, s.recalled ? "yes" : "no", s.split ? "yes" : "no",
+                  s.merged ? "yes" : "no");
+    t << line;
+  }
+  t << "recall       " << score.Recalled() << " of " << score.objects.size()
+    << " objects of >= " << o.min_points << " points (IoU >= " << o.min_iou << "); " << score.Split()
+    << " split, " << score.Merged() << " merged\n";
+  std::cout << t.str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -77,80 +132,51 @@ int main(int argc, char** argv) {
   std::string encoding = "binary";
   bool json = false;
   vhgrasp::perception::Segmenter::Options o;
-  std::optional<Eigen::Vector3d> nearest;
-  std::vector<double> crop;
-  std::string choice = "largest";
+  vhgrasp::perception::SegmentationScoreOptions score;
   app.add_option("SCENE", scene_path, "scene cloud (.pcd or .ply)")->required();
   app.add_option("--out", out_path,
                  "write the object's points with outward normals, in C, to this .pcd or .ply");
   app.add_option("--encoding", encoding, "PCD encoding of --out: ascii, binary, binary_compressed")
       ->capture_default_str();
   app.add_flag("--json", json, "print the result as one JSON object instead of a table");
-  app.add_option("--cluster,--cluster_index", o.cluster_index,
-                 "take this cluster (0-based, as listed, largest first) instead of the default choice");
-  app.add_option("--cluster_choice", choice,
-                 "default choice of the object: largest, or nearest (to --nearest_to_C)")
+  const vhgrasp::cli::SegmenterOptions s1(app, o);
+  bool labels = false;
+  app.add_flag(
+      "--labels", labels,
+      "score the clusters against the cloud's integer field 'label' (a ground-truth segmentation, as "
+      "in mOSD): per object of >= --label_min_points points, the best cluster's intersection over "
+      "union, recalled when >= --label_min_iou, split, merged");
+  app.add_option("--label_group", score.label_group,
+                 "object id = label / this; id 0 is background (mOSD: 10, so 1-9 are the table and 20-29 the "
+                 "first object)")
       ->capture_default_str();
-  vhgrasp::cli::AddVector3(app, "--nearest_to_C", nearest, "point in C [m] for --cluster_choice nearest");
-  vhgrasp::cli::AddVector3(app, "--up_C", o.up_C,
-                           "up direction in C (default: 0 -1 0, up for a head camera's optical frame)");
-  app.add_option("--crop_box_C", crop,
-                 "crop box in C before anything else [m]: xmin ymin zmin xmax ymax zmax")
-      ->expected(6);
-  app.add_option("--max_range_m", o.max_range_m, "drop points farther from the sensor [m]")
+  app.add_option("--label_min_points", score.min_points, "objects with fewer labelled points are not scored")
       ->capture_default_str();
-  app.add_option("--voxel_leaf_m", o.voxel_leaf_m, "voxel size for planes and clustering [m]")
-      ->capture_default_str();
-  app.add_option("--plane_distance_m", o.plane_distance_m, "RANSAC plane inlier distance [m]")
-      ->capture_default_str();
-  app.add_option("--plane_max_iterations", o.plane_max_iterations, "RANSAC iterations per plane")
-      ->capture_default_str();
-  app.add_option("--max_planes", o.max_planes, "planes extracted before choosing the table")
-      ->capture_default_str();
-  app.add_option("--min_plane_fraction", o.min_plane_fraction, "smallest plane, as a fraction of the points")
-      ->capture_default_str();
-  app.add_option("--max_tilt_deg", o.max_tilt_deg, "largest table tilt from up [deg]")->capture_default_str();
-  app.add_option("--parallel_tolerance_deg", o.parallel_tolerance_deg,
-                 "planes this close in tilt are parallel; the one nearest the sensor is the table [deg]")
-      ->capture_default_str();
-  app.add_option("--max_height_m", o.max_height_m, "highest object point above the table [m]")
-      ->capture_default_str();
-  app.add_option("--cluster_tolerance_m", o.cluster_tolerance_m, "Euclidean clustering distance [m]")
-      ->capture_default_str();
-  app.add_option("--min_cluster_points", o.min_cluster_points, "smallest cluster, in downsampled points")
-      ->capture_default_str();
-  app.add_option("--object_leaf_m", o.object_leaf_m,
-                 "keep one object point per cube of this side before smoothing [m]; 0 keeps all")
-      ->capture_default_str();
-  app.add_option("--outlier_neighbors", o.outlier_neighbors, "statistical outlier removal: neighbours")
-      ->capture_default_str();
-  app.add_option("--outlier_stddev", o.outlier_stddev, "statistical outlier removal: standard deviations")
-      ->capture_default_str();
-  app.add_option("--smoothing_radius_m", o.smoothing_radius_m,
-                 "moving-least-squares radius for smoothing the object [m]; 0: none")
-      ->capture_default_str();
-  app.add_option("--normal_neighbors", o.normal_neighbors, "neighbours for PCA normal estimation")
-      ->capture_default_str();
-  app.add_option("--reduced_points", o.reduced_points, "observations kept for the GPIS")
+  app.add_option("--label_min_iou", score.min_iou, "IoU at which an object counts as recalled")
       ->capture_default_str();
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-segment", vhgrasp::cli::kNoObject, [&] {
-    o.cluster_choice = vhgrasp::perception::ParseClusterChoice(choice);
-    if (nearest) o.nearest_to_C = *nearest;
-    if (!crop.empty()) {
-      o.crop_box_C = Eigen::AlignedBox3d(Eigen::Vector3d(crop[0], crop[1], crop[2]),
-                                         Eigen::Vector3d(crop[3], crop[4], crop[5]));
-    }
+    s1.Apply();
+    o.label_points = labels;
+    score.Validate();
     const auto pcd_encoding = vhgrasp::io::ParsePcdEncoding(encoding);
     const vhgrasp::perception::Segmenter segmenter(o);
     const auto input = vhgrasp::io::ReadCloud(scene_path);
+    if (labels && input.labels.empty()) {
+      throw vhgrasp::FormatError(scene_path, "fields", "--labels: the cloud has no integer field 'label'");
+    }
     const auto scene = segmenter.Run(input.cloud);
+    std::optional<vhgrasp::perception::SegmentationScore> scored;
+    if (labels) scored = vhgrasp::perception::ScoreSegmentation(input.labels, scene.cluster_of_point, score);
     if (!out_path.empty()) vhgrasp::io::WriteCloud(out_path, scene.ObjectInCloudFrame(), pcd_encoding);
     if (json) {
-      std::cout << SceneJson(scene).dump(2) << "\n";
+      auto j = SceneJson(scene);
+      if (scored) j["labels"] = ScoreJson(*scored, score);
+      std::cout << j.dump(2) << "\n";
     } else {
       PrintTable(scene_path, input, scene);
+      if (scored) PrintScore(*scored, score);
     }
     if (!out_path.empty())
       std::cerr << "wrote " << out_path << " (" << scene.object_W.size() << " points, frame C)\n";

@@ -590,6 +590,7 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
   config["position_range_m"] = o.truth.position_range_m;
   config["rotation_range_deg"] = o.truth.rotation_range_deg;
   config["hypotheses"] = o.pipeline.hypotheses;
+  config["segmentation"] = std::string(perception::ToString(o.pipeline.segmenter.segmentation));
   const fs::path config_path = out_dir / "config.json";
   const std::string config_text = config.dump(2) + "\n";
   if (fs::exists(config_path, ec)) {

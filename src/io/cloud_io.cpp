@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <string>
@@ -368,6 +369,35 @@ float FieldValue(const pcl::PCLPointCloud2& blob, const pcl::PCLPointField& fiel
   return v;
 }
 
+/// An integer field's value (signed or unsigned, 1 to 8 bytes), widened.
+std::int64_t IntegerFieldValue(const pcl::PCLPointCloud2& blob, const pcl::PCLPointField& field,
+                               std::size_t point) {
+  const std::uint8_t* at = blob.data.data() + point * blob.point_step + field.offset;
+  const auto read = [at]<typename T>(T) {
+    T v{};
+    std::memcpy(&v, at, sizeof v);
+    return static_cast<std::int64_t>(v);
+  };
+  switch (field.datatype) {
+    case pcl::PCLPointField::INT8:
+      return read(std::int8_t{});
+    case pcl::PCLPointField::UINT8:
+      return read(std::uint8_t{});
+    case pcl::PCLPointField::INT16:
+      return read(std::int16_t{});
+    case pcl::PCLPointField::UINT16:
+      return read(std::uint16_t{});
+    case pcl::PCLPointField::INT32:
+      return read(std::int32_t{});
+    case pcl::PCLPointField::UINT32:
+      return read(std::uint32_t{});
+    case pcl::PCLPointField::INT64:
+      return read(std::int64_t{});
+    default:  // UINT64: values beyond int64 are not labels anyone writes
+      return read(std::uint64_t{});
+  }
+}
+
 CloudReadResult Convert(const fs::path& path, const pcl::PCLPointCloud2& blob, const Eigen::Vector4f& origin,
                         const Eigen::Quaternionf& orientation) {
   const auto floating = [&](const char* name) -> const pcl::PCLPointField* {
@@ -385,6 +415,17 @@ CloudReadResult Convert(const fs::path& path, const pcl::PCLPointCloud2& blob, c
   const bool normals = nrm[0] && nrm[1] && nrm[2];
   const pcl::PCLPointField* rgb = FindField(blob, "rgb") ? FindField(blob, "rgb") : FindField(blob, "rgba");
   if (rgb != nullptr && pcl::getFieldSize(rgb->datatype) != 4) rgb = nullptr;  // not PCL's packed colour
+  const pcl::PCLPointField* label = FindField(blob, "label");
+  if (label != nullptr) {
+    const auto t = label->datatype;
+    if (t == pcl::PCLPointField::FLOAT32 || t == pcl::PCLPointField::FLOAT64) {
+      throw FormatError(path, "field label", "expected an integer field, found a floating-point one");
+    }
+    if (label->count != 1) {
+      throw FormatError(path, "field label",
+                        "expected one value per point, found COUNT " + std::to_string(label->count));
+    }
+  }
 
   const std::size_t count = static_cast<std::size_t>(blob.width) * blob.height;
   CloudReadResult result;
@@ -395,6 +436,7 @@ CloudReadResult Convert(const fs::path& path, const pcl::PCLPointCloud2& blob, c
   cloud.points.resize(3, static_cast<Eigen::Index>(count));
   if (normals) cloud.normals.resize(3, static_cast<Eigen::Index>(count));
   if (rgb) cloud.colors.resize(3, static_cast<Eigen::Index>(count));
+  if (label) result.labels.reserve(count);
   Eigen::Index kept = 0;
   for (std::size_t i = 0; i < count; ++i) {
     Eigen::Vector3f p;
@@ -411,6 +453,14 @@ CloudReadResult Convert(const fs::path& path, const pcl::PCLPointCloud2& blob, c
       std::memcpy(&packed, blob.data.data() + i * blob.point_step + rgb->offset, 4);
       cloud.colors.col(kept) << static_cast<std::uint8_t>(packed >> 16),
           static_cast<std::uint8_t>(packed >> 8), static_cast<std::uint8_t>(packed);
+    }
+    if (label) {
+      const std::int64_t value = IntegerFieldValue(blob, *label, i);
+      if (value < 0 || value > std::numeric_limits<std::uint32_t>::max()) {
+        throw FormatError(path, "point " + std::to_string(i) + ", field label",
+                          "expected a label in [0, 4294967295], found " + std::to_string(value));
+      }
+      result.labels.push_back(static_cast<std::uint32_t>(value));
     }
     ++kept;
   }

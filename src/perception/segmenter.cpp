@@ -22,12 +22,15 @@
 #include <map>
 #include <numbers>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <unordered_set>
 
+#include "lccp.hpp"
 #include "vhgrasp/core/convex_hull_2d.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/perception/normals.hpp"
+#include "vhgrasp/perception/sampling.hpp"
 
 namespace vhgrasp::perception {
 namespace {
@@ -172,6 +175,22 @@ std::string_view ToString(ClusterChoice choice) {
   return "unknown";
 }
 
+std::string_view ToString(Segmentation segmentation) {
+  switch (segmentation) {
+    case Segmentation::kEuclidean:
+      return "euclidean";
+    case Segmentation::kLccp:
+      return "lccp";
+  }
+  return "unknown";
+}
+
+Segmentation ParseSegmentation(std::string_view text) {
+  if (text == "euclidean") return Segmentation::kEuclidean;
+  if (text == "lccp") return Segmentation::kLccp;
+  throw InvalidArgument("segmentation '" + std::string(text) + "': expected 'euclidean' or 'lccp'");
+}
+
 ClusterChoice ParseClusterChoice(std::string_view text) {
   if (text == "largest") return ClusterChoice::kLargest;
   if (text == "nearest") return ClusterChoice::kNearest;
@@ -205,6 +224,15 @@ void Segmenter::Options::Validate() const {
     throw InvalidArgument("Segmenter::Options::min_plane_fraction = " + FormatValue(min_plane_fraction) +
                           "; must be in (0, 1]");
   }
+  if (!(support_fraction > 0.0 && support_fraction <= 1.0)) {
+    throw InvalidArgument("Segmenter::Options::support_fraction = " + FormatValue(support_fraction) +
+                          "; must be in (0, 1]");
+  }
+  positive("lccp_seed_resolution_m", lccp_seed_resolution_m);
+  if (!(lccp_concavity_tolerance_deg >= 0.0 && lccp_concavity_tolerance_deg < 90.0)) {
+    throw InvalidArgument("Segmenter::Options::lccp_concavity_tolerance_deg = " +
+                          FormatValue(lccp_concavity_tolerance_deg) + "; must be in [0, 90)");
+  }
   if (!(parallel_tolerance_deg >= 0.0)) {
     throw InvalidArgument("Segmenter::Options::parallel_tolerance_deg = " +
                           FormatValue(parallel_tolerance_deg) + "; must be >= 0");
@@ -221,6 +249,10 @@ void Segmenter::Options::Validate() const {
     throw InvalidArgument("Segmenter::Options::max_height_m = " + FormatValue(max_height_m) +
                           "; must be > plane_distance_m (" + FormatValue(plane_distance_m) + ")");
   }
+  if (up_C && !up_C->allFinite()) {
+    throw InvalidArgument("Segmenter::Options::up_C = (" + FormatValue(up_C->x()) + ", " +
+                          FormatValue(up_C->y()) + ", " + FormatValue(up_C->z()) + "); must be finite");
+  }
   if (up_C && !(up_C->norm() > 1e-9))
     throw InvalidArgument("Segmenter::Options::up_C is zero; must be a direction");
   if (crop_box_C && crop_box_C->isEmpty()) throw InvalidArgument("Segmenter::Options::crop_box_C is empty");
@@ -230,250 +262,310 @@ Segmenter::Segmenter() : Segmenter(Options{}) {}
 
 Segmenter::Segmenter(Options options) : options_(std::move(options)) { options_.Validate(); }
 
-std::vector<int> FarthestPointSample(const Eigen::Matrix3Xf& points, int count) {
-  const auto n = points.cols();
-  std::vector<int> chosen;
-  if (n == 0 || count <= 0) return chosen;
-  const Eigen::Vector3f centroid = points.rowwise().mean();
-  Eigen::Index first = 0;
-  (points.colwise() - centroid).colwise().squaredNorm().maxCoeff(&first);
-  Eigen::VectorXf nearest = Eigen::VectorXf::Constant(n, std::numeric_limits<float>::infinity());
-  Eigen::Index next = first;
-  const auto wanted = std::min<Eigen::Index>(count, n);
-  while (static_cast<Eigen::Index>(chosen.size()) < wanted) {
-    chosen.push_back(static_cast<int>(next));
-    nearest = nearest.cwiseMin((points.colwise() - points.col(next)).colwise().squaredNorm().transpose());
-    nearest.maxCoeff(&next);
-  }
-  return chosen;
+namespace {
+
+/// What the steps of Segmenter::Run hand to each other.
+struct Work {
+  const PointCloud& scene_C;
+  const Segmenter::Options& o;
+  Eigen::Vector3f sensor;
+  Eigen::Vector3d up;
+  SegmentedScene& out;
+  std::vector<int> kept;                                 ///< finite, cropped, in range: indices into scene_C
+  Cloud::Ptr ds;                                         ///< the downsampled copy
+  std::vector<pcl::PointIndices> plane_inliers;          ///< per plane, indices into ds
+  std::vector<std::vector<Eigen::Vector2d>> footprints;  ///< per plane, in its (u, v) coordinates
+  std::vector<pcl::PointIndices> above;                  ///< per plane, ds points above it over its footprint
+  std::vector<pcl::PointIndices> clusters;               ///< ds indices, largest first
+  PointCloud object_C;
+};
+
+/// An orthonormal basis (u, v) of the plane with normal n.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> PlaneBasis(const Eigen::Vector3d& n) {
+  const Eigen::Vector3d u = n.unitOrthogonal();
+  return {u, n.cross(u)};
 }
 
-SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
-  const Options& o = options_;
-  scene_C.Validate();
-  if (scene_C.empty()) throw InvalidArgument("Segmenter::Run: the scene cloud is empty");
-  SegmentedScene out;
-  out.sensor_origin_C = scene_C.sensor_origin;
-  out.sensor_orientation_C = scene_C.sensor_orientation;
-  const Eigen::Vector3f sensor = scene_C.sensor_origin;
-  const Eigen::Vector3d up = (o.up_C ? *o.up_C : Eigen::Vector3d(0, -1, 0)).normalized();
-
-  // 1. Finite points, crop box, range.
-  std::vector<int> kept;
-  {
-    ScopedTimer timer(out.timings, "filter");
-    kept.reserve(static_cast<std::size_t>(scene_C.size()));
-    const float max_range2 = static_cast<float>(o.max_range_m * o.max_range_m);
-    std::size_t finite = 0;
-    for (Eigen::Index i = 0; i < scene_C.size(); ++i) {
-      const Eigen::Vector3f p = scene_C.points.col(i);
-      if (!p.allFinite()) continue;
-      ++finite;
-      if (o.crop_box_C && !o.crop_box_C->contains(p.cast<double>())) continue;
-      if ((p - sensor).squaredNorm() > max_range2) continue;
-      kept.push_back(static_cast<int>(i));
-    }
-    out.counts.emplace_back("input", static_cast<std::size_t>(scene_C.size()));
-    out.counts.emplace_back("finite", finite);
-    out.counts.emplace_back("cropped", kept.size());
+/// 1. Finite points, crop box, range.
+void FilterPoints(Work& w) {
+  ScopedTimer timer(w.out.timings, "filter");
+  const auto& o = w.o;
+  w.kept.reserve(static_cast<std::size_t>(w.scene_C.size()));
+  const float max_range2 = static_cast<float>(o.max_range_m * o.max_range_m);
+  std::size_t finite = 0;
+  for (Eigen::Index i = 0; i < w.scene_C.size(); ++i) {
+    const Eigen::Vector3f p = w.scene_C.points.col(i);
+    if (!p.allFinite()) continue;
+    ++finite;
+    if (o.crop_box_C && !o.crop_box_C->contains(p.cast<double>())) continue;
+    if ((p - w.sensor).squaredNorm() > max_range2) continue;
+    w.kept.push_back(static_cast<int>(i));
   }
-  if (kept.empty()) {
+  w.out.counts.emplace_back("input", static_cast<std::size_t>(w.scene_C.size()));
+  w.out.counts.emplace_back("finite", finite);
+  w.out.counts.emplace_back("cropped", w.kept.size());
+  if (w.kept.empty()) {
     throw NotFoundError("S1", "no point left after dropping non-finite points and cropping (" +
-                                  std::to_string(scene_C.size()) + " points in, range limit " +
+                                  std::to_string(w.scene_C.size()) + " points in, range limit " +
                                   Fixed(o.max_range_m, 2) + " m" + (o.crop_box_C ? ", crop box set" : "") +
                                   ")");
   }
+}
 
-  // 2. Downsampled copy for planes and clusters.
-  Cloud::Ptr ds;
-  {
-    ScopedTimer timer(out.timings, "downsample");
-    double leaf = 0.0;
-    ds = Downsample(ToPcl(scene_C.points, kept), o.voxel_leaf_m, leaf);
-    if (leaf != o.voxel_leaf_m) {
-      out.notes.push_back("voxel leaf enlarged to " + Fixed(leaf * 1000, 1) +
+/// 2. The downsampled copy for planes and clusters.
+void DownsampleScene(Work& w) {
+  ScopedTimer timer(w.out.timings, "downsample");
+  double leaf = 0.0;
+  w.ds = Downsample(ToPcl(w.scene_C.points, w.kept), w.o.voxel_leaf_m, leaf);
+  if (leaf != w.o.voxel_leaf_m) {
+    w.out.notes.push_back("voxel leaf enlarged to " + Fixed(leaf * 1000, 1) +
                           " mm: the cloud spans too much space");
-    }
-    out.counts.emplace_back("downsampled", ds->size());
   }
+  w.out.counts.emplace_back("downsampled", w.ds->size());
+}
 
-  // 3. Planes, largest first.
-  std::vector<pcl::PointIndices> plane_inliers;
-  {
-    ScopedTimer timer(out.timings, "planes");
-    pcl::SACSegmentation<pcl::PointXYZ> sac;
-    sac.setOptimizeCoefficients(true);
-    sac.setModelType(pcl::SACMODEL_PLANE);
-    sac.setMethodType(pcl::SAC_RANSAC);
-    sac.setDistanceThreshold(o.plane_distance_m);
-    sac.setMaxIterations(o.plane_max_iterations);
-    const auto min_inliers = static_cast<std::size_t>(
-        std::max(3.0, std::ceil(o.min_plane_fraction * static_cast<double>(ds->size()))));
-    // Indices of ds not yet assigned to a plane.
-    auto remaining = std::make_shared<pcl::Indices>(ds->size());
-    for (std::size_t i = 0; i < ds->size(); ++i) (*remaining)[i] = static_cast<pcl::index_t>(i);
-    for (int k = 0; k < o.max_planes && remaining->size() >= min_inliers; ++k) {
-      // RANSAC hypotheses are scored on an evenly strided subset (cost ∝ points × iterations); the inliers
-      // are then taken from every remaining point.
-      const std::size_t stride = (remaining->size() + kPlaneSamplePoints - 1) / kPlaneSamplePoints;
-      auto subset = std::make_shared<pcl::Indices>();
-      for (std::size_t i = 0; i < remaining->size(); i += stride) subset->push_back((*remaining)[i]);
-      sac.setInputCloud(ds);
-      sac.setIndices(subset);
-      pcl::PointIndices sampled_inliers;
-      pcl::ModelCoefficients coefficients;
-      sac.segment(sampled_inliers, coefficients);
-      if (coefficients.values.size() != 4) break;
-      PlaneCandidate plane;
-      plane.coefficients << coefficients.values[0], coefficients.values[1], coefficients.values[2],
-          coefficients.values[3];
-      plane.coefficients /= plane.coefficients.head<3>().norm();
-      pcl::PointIndices inliers;
-      for (auto i : *remaining) {
-        if (std::abs(SignedDistance(plane.coefficients, (*ds)[i].getVector3fMap())) <= o.plane_distance_m) {
-          inliers.indices.push_back(i);
-        }
+/// 3. RANSAC planes, largest first.
+void ExtractPlanes(Work& w) {
+  ScopedTimer timer(w.out.timings, "planes");
+  const auto& o = w.o;
+  const Cloud::Ptr& ds = w.ds;
+  pcl::SACSegmentation<pcl::PointXYZ> sac;
+  sac.setOptimizeCoefficients(true);
+  sac.setModelType(pcl::SACMODEL_PLANE);
+  sac.setMethodType(pcl::SAC_RANSAC);
+  sac.setDistanceThreshold(o.plane_distance_m);
+  sac.setMaxIterations(o.plane_max_iterations);
+  const auto min_inliers = static_cast<std::size_t>(
+      std::max(3.0, std::ceil(o.min_plane_fraction * static_cast<double>(ds->size()))));
+  // Indices of ds not yet assigned to a plane.
+  auto remaining = std::make_shared<pcl::Indices>(ds->size());
+  for (std::size_t i = 0; i < ds->size(); ++i) (*remaining)[i] = static_cast<pcl::index_t>(i);
+  for (int k = 0; k < o.max_planes && remaining->size() >= min_inliers; ++k) {
+    // RANSAC hypotheses are scored on an evenly strided subset (cost ∝ points × iterations); the inliers
+    // are then taken from every remaining point.
+    const std::size_t stride = (remaining->size() + kPlaneSamplePoints - 1) / kPlaneSamplePoints;
+    auto subset = std::make_shared<pcl::Indices>();
+    for (std::size_t i = 0; i < remaining->size(); i += stride) subset->push_back((*remaining)[i]);
+    sac.setInputCloud(ds);
+    sac.setIndices(subset);
+    pcl::PointIndices sampled_inliers;
+    pcl::ModelCoefficients coefficients;
+    sac.segment(sampled_inliers, coefficients);
+    if (coefficients.values.size() != 4) break;
+    PlaneCandidate plane;
+    plane.coefficients << coefficients.values[0], coefficients.values[1], coefficients.values[2],
+        coefficients.values[3];
+    plane.coefficients /= plane.coefficients.head<3>().norm();
+    pcl::PointIndices inliers;
+    for (auto i : *remaining) {
+      if (std::abs(SignedDistance(plane.coefficients, (*ds)[i].getVector3fMap())) <= o.plane_distance_m) {
+        inliers.indices.push_back(i);
       }
-      if (inliers.indices.size() < min_inliers) break;
-      if (SignedDistance(plane.coefficients, sensor) < 0.0) plane.coefficients = -plane.coefficients;
-      plane.inliers = inliers.indices.size();
-      plane.tilt_deg = std::acos(std::clamp(plane.coefficients.head<3>().dot(up), -1.0, 1.0)) * kRadToDeg;
-      plane.sensor_height_m = SignedDistance(plane.coefficients, sensor);
-      out.planes.push_back(plane);
-      std::vector<char> is_inlier(ds->size(), 0);
-      for (auto i : inliers.indices) is_inlier[static_cast<std::size_t>(i)] = 1;
-      auto rest = std::make_shared<pcl::Indices>();
-      for (auto i : *remaining) {
-        if (!is_inlier[static_cast<std::size_t>(i)]) rest->push_back(i);
-      }
-      remaining = rest;
-      plane_inliers.push_back(std::move(inliers));
     }
+    if (inliers.indices.size() < min_inliers) break;
+    if (SignedDistance(plane.coefficients, w.sensor) < 0.0) plane.coefficients = -plane.coefficients;
+    plane.inliers = inliers.indices.size();
+    plane.tilt_deg = std::acos(std::clamp(plane.coefficients.head<3>().dot(w.up), -1.0, 1.0)) * kRadToDeg;
+    plane.sensor_height_m = SignedDistance(plane.coefficients, w.sensor);
+    w.out.planes.push_back(plane);
+    std::vector<char> is_inlier(ds->size(), 0);
+    for (auto i : inliers.indices) is_inlier[static_cast<std::size_t>(i)] = 1;
+    auto rest = std::make_shared<pcl::Indices>();
+    for (auto i : *remaining) {
+      if (!is_inlier[static_cast<std::size_t>(i)]) rest->push_back(i);
+    }
+    remaining = rest;
+    w.plane_inliers.push_back(std::move(inliers));
   }
-  if (out.planes.empty()) {
+  if (w.out.planes.empty()) {
     throw NotFoundError("S1", "RANSAC found no plane with at least " + Fixed(o.min_plane_fraction * 100, 1) +
                                   " % of the " + std::to_string(ds->size()) +
                                   " downsampled points (inlier distance " +
                                   Fixed(o.plane_distance_m * 1000, 1) + " mm)");
   }
+}
 
-  // 4. For every plane tilted little enough: the points above it, over its convex footprint.
-  std::vector<pcl::PointIndices> above(out.planes.size());
-  {
-    ScopedTimer timer(out.timings, "above_plane");
-    for (std::size_t k = 0; k < out.planes.size(); ++k) {
-      PlaneCandidate& plane = out.planes[k];
-      if (plane.tilt_deg > o.max_tilt_deg) continue;
-      const Eigen::Vector3d n = plane.coefficients.head<3>();
-      const Eigen::Vector3d u = n.unitOrthogonal();
-      const Eigen::Vector3d v = n.cross(u);
-      const auto footprint = LargestPatchHull(*ds, plane_inliers[k].indices, u, v, o.cluster_tolerance_m);
-      auto& idx = above[k].indices;
-      for (std::size_t i = 0; i < ds->size(); ++i) {
-        const Eigen::Vector3f p = (*ds)[i].getVector3fMap();
-        const double h = SignedDistance(plane.coefficients, p);
-        if (!(h > o.plane_distance_m && h <= o.max_height_m)) continue;
-        const Eigen::Vector3d q = p.cast<double>();
-        if (InsideConvexPolygon(footprint, Eigen::Vector2d(q.dot(u), q.dot(v)))) {
-          idx.push_back(static_cast<pcl::index_t>(i));
-        }
+/// 4. For every plane tilted little enough: its footprint and the points above it, over the footprint.
+void PointsAbovePlanes(Work& w) {
+  ScopedTimer timer(w.out.timings, "above_plane");
+  const auto& o = w.o;
+  w.above.assign(w.out.planes.size(), {});
+  w.footprints.assign(w.out.planes.size(), {});
+  for (std::size_t k = 0; k < w.out.planes.size(); ++k) {
+    PlaneCandidate& plane = w.out.planes[k];
+    if (plane.tilt_deg > o.max_tilt_deg) continue;
+    const auto [u, v] = PlaneBasis(plane.coefficients.head<3>());
+    w.footprints[k] = LargestPatchHull(*w.ds, w.plane_inliers[k].indices, u, v, o.cluster_tolerance_m);
+    auto& idx = w.above[k].indices;
+    for (std::size_t i = 0; i < w.ds->size(); ++i) {
+      const Eigen::Vector3f p = (*w.ds)[i].getVector3fMap();
+      const double h = SignedDistance(plane.coefficients, p);
+      if (!(h > o.plane_distance_m && h <= o.max_height_m)) continue;
+      const Eigen::Vector3d q = p.cast<double>();
+      if (InsideConvexPolygon(w.footprints[k], Eigen::Vector2d(q.dot(u), q.dot(v)))) {
+        idx.push_back(static_cast<pcl::index_t>(i));
       }
-      plane.points_above = idx.size();
+    }
+    plane.points_above = idx.size();
+  }
+}
+
+/// Whether plane p is the top of an object resting on plane l (Options::support_fraction); if so, why.
+std::optional<std::string> RestsOn(const Work& w, std::size_t p, std::size_t l) {
+  const auto& o = w.o;
+  const PlaneCandidate& top = w.out.planes[p];
+  const PlaneCandidate& low = w.out.planes[l];
+  if (!(low.sensor_height_m > top.sensor_height_m)) return std::nullopt;  // l is not below p
+  // Height of p above l and the share of p's inliers over l's footprint.
+  const auto [u, v] = PlaneBasis(low.coefficients.head<3>());
+  double height = 0.0;
+  std::size_t over = 0;
+  for (auto i : w.plane_inliers[p].indices) {
+    const Eigen::Vector3f q = (*w.ds)[i].getVector3fMap();
+    height += SignedDistance(low.coefficients, q);
+    const Eigen::Vector3d d = q.cast<double>();
+    if (InsideConvexPolygon(w.footprints[l], Eigen::Vector2d(d.dot(u), d.dot(v)))) ++over;
+  }
+  const auto n = static_cast<double>(w.plane_inliers[p].indices.size());
+  height /= n;
+  if (!(height > 0.0 && height < o.max_height_m)) return std::nullopt;
+  if (2 * over < w.plane_inliers[p].indices.size()) return std::nullopt;
+  const double load = static_cast<double>(top.inliers + top.points_above);
+  const double share = load / std::max<double>(1.0, static_cast<double>(low.points_above));
+  if (share >= o.support_fraction) return std::nullopt;
+  return "plane " + std::to_string(p + 1) + " (" + std::to_string(top.inliers) +
+         " inliers) is the top of an object on plane " + std::to_string(l + 1) + ": " +
+         Fixed(height * 100, 1) + " cm above it, over its footprint, and with what stands on it " +
+         Fixed(share * 100, 0) + " % of the points above plane " + std::to_string(l + 1) +
+         " (a support carries at least support_fraction = " + Fixed(o.support_fraction * 100, 0) + " %)";
+}
+
+/// 5. The table: least tilt among planes with enough points above; among near-parallel supports, nearest.
+void ChooseTable(Work& w) {
+  const auto& o = w.o;
+  auto& planes = w.out.planes;
+  const auto eligible = [&](const PlaneCandidate& p) {
+    return p.tilt_deg <= o.max_tilt_deg && p.points_above >= static_cast<std::size_t>(o.min_cluster_points);
+  };
+  double best_tilt = std::numeric_limits<double>::infinity();
+  for (const auto& p : planes) {
+    if (eligible(p)) best_tilt = std::min(best_tilt, p.tilt_deg);
+  }
+  std::vector<std::size_t> parallel;
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    if (eligible(planes[k]) && planes[k].tilt_deg <= best_tilt + o.parallel_tolerance_deg)
+      parallel.push_back(k);
+  }
+  for (std::size_t p : parallel) {
+    for (std::size_t l : parallel) {
+      if (l == p || planes[p].rests_on >= 0) continue;
+      if (auto why = RestsOn(w, p, l)) {
+        planes[p].rests_on = static_cast<int>(l);
+        w.out.notes.push_back(*why);
+      }
     }
   }
-
-  // 5. Choose the table: least tilt among planes with enough points above; among near-parallel ones, nearest.
-  {
-    double best_tilt = std::numeric_limits<double>::infinity();
-    for (const auto& p : out.planes) {
-      if (p.tilt_deg <= o.max_tilt_deg && p.points_above >= static_cast<std::size_t>(o.min_cluster_points)) {
-        best_tilt = std::min(best_tilt, p.tilt_deg);
-      }
+  for (std::size_t k : parallel) {
+    if (planes[k].rests_on >= 0) continue;
+    if (w.out.chosen_plane < 0 || planes[k].sensor_height_m < planes[w.out.chosen_plane].sensor_height_m) {
+      w.out.chosen_plane = static_cast<int>(k);
     }
-    for (std::size_t k = 0; k < out.planes.size(); ++k) {
-      const auto& p = out.planes[k];
-      if (p.tilt_deg > o.max_tilt_deg || p.points_above < static_cast<std::size_t>(o.min_cluster_points))
-        continue;
-      if (p.tilt_deg > best_tilt + o.parallel_tolerance_deg) continue;
-      if (out.chosen_plane < 0 || p.sensor_height_m < out.planes[out.chosen_plane].sensor_height_m) {
-        out.chosen_plane = static_cast<int>(k);
-      }
+  }
+  if (w.out.chosen_plane < 0) {
+    const auto level = std::min_element(planes.begin(), planes.end(),
+                                        [](const auto& a, const auto& b) { return a.tilt_deg < b.tilt_deg; });
+    if (level->tilt_deg <= o.max_tilt_deg) {
+      throw NotFoundError(
+          "S1",
+          "nothing on the table: the plane most nearly level (" + std::to_string(level->inliers) +
+              " inliers, tilt " + Fixed(level->tilt_deg, 1) + "° from up) has " +
+              std::to_string(level->points_above) +
+              " points above it, fewer than min_cluster_points = " + std::to_string(o.min_cluster_points));
     }
-    if (out.chosen_plane < 0) {
-      const auto level =
-          std::min_element(out.planes.begin(), out.planes.end(),
-                           [](const auto& a, const auto& b) { return a.tilt_deg < b.tilt_deg; });
-      if (level->tilt_deg <= o.max_tilt_deg) {
-        throw NotFoundError(
-            "S1",
-            "nothing on the table: the plane most nearly level (" + std::to_string(level->inliers) +
-                " inliers, tilt " + Fixed(level->tilt_deg, 1) + "° from up) has " +
-                std::to_string(level->points_above) +
-                " points above it, fewer than min_cluster_points = " + std::to_string(o.min_cluster_points));
-      }
-      std::string found;
-      for (const auto& p : out.planes) {
-        found += (found.empty() ? "" : "; ") + std::to_string(p.inliers) + " inliers, tilt " +
-                 Fixed(p.tilt_deg, 1) + "°, " + std::to_string(p.points_above) + " points above";
-      }
-      throw NotFoundError("S1", "no table: none of the " + std::to_string(out.planes.size()) +
-                                    " planes is within max_tilt_deg = " + Fixed(o.max_tilt_deg, 0) +
-                                    "° of up (" + found + "); is --up_C right?");
+    std::string found;
+    for (const auto& p : planes) {
+      found += (found.empty() ? "" : "; ") + std::to_string(p.inliers) + " inliers, tilt " +
+               Fixed(p.tilt_deg, 1) + "°, " + std::to_string(p.points_above) + " points above";
     }
-    const auto& table = out.planes[out.chosen_plane];
-    out.plane_C = table.coefficients;
-    out.notes.push_back("table: plane " + std::to_string(out.chosen_plane + 1) + " of " +
-                        std::to_string(out.planes.size()) + " (" + std::to_string(table.inliers) +
+    throw NotFoundError("S1", "no table: none of the " + std::to_string(planes.size()) +
+                                  " planes is within max_tilt_deg = " + Fixed(o.max_tilt_deg, 0) +
+                                  "° of up (" + found + "); is --up_C right?");
+  }
+  const auto& table = planes[static_cast<std::size_t>(w.out.chosen_plane)];
+  w.out.plane_C = table.coefficients;
+  w.out.notes.push_back("table: plane " + std::to_string(w.out.chosen_plane + 1) + " of " +
+                        std::to_string(planes.size()) + " (" + std::to_string(table.inliers) +
                         " inliers, tilt " + Fixed(table.tilt_deg, 1) + "° from up, sensor " +
                         Fixed(table.sensor_height_m, 3) + " m above it)");
-    out.counts.emplace_back("table_inliers", table.inliers);
-    out.counts.emplace_back("above_table", table.points_above);
-  }
+  w.out.counts.emplace_back("table_inliers", table.inliers);
+  w.out.counts.emplace_back("above_table", table.points_above);
+}
 
-  // 6. Clusters above the table.
-  std::vector<pcl::PointIndices> clusters;
-  {
-    ScopedTimer timer(out.timings, "clusters");
-    auto indices = std::make_shared<pcl::Indices>(above[out.chosen_plane].indices);
+/// 6. Clusters of the points above the table, Euclidean or LCCP; largest first.
+void ExtractClusters(Work& w) {
+  ScopedTimer timer(w.out.timings, "clusters");
+  const auto& o = w.o;
+  const auto& above = w.above[static_cast<std::size_t>(w.out.chosen_plane)].indices;
+  auto& clusters = w.clusters;
+  if (o.segmentation == Segmentation::kEuclidean) {
+    auto indices = std::make_shared<pcl::Indices>(above);
     auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
-    tree->setInputCloud(ds, indices);
+    tree->setInputCloud(w.ds, indices);
     pcl::EuclideanClusterExtraction<pcl::PointXYZ> ece;
     ece.setClusterTolerance(o.cluster_tolerance_m);
     ece.setMinClusterSize(o.min_cluster_points);
     ece.setMaxClusterSize(std::numeric_limits<int>::max());
     ece.setSearchMethod(tree);
-    ece.setInputCloud(ds);
+    ece.setInputCloud(w.ds);
     ece.setIndices(indices);
     ece.extract(clusters);
     for (auto& c : clusters) std::sort(c.indices.begin(), c.indices.end());
-    // Largest first; ties by first index, so the order never depends on the sort's stability.
-    std::sort(clusters.begin(), clusters.end(), [](const pcl::PointIndices& a, const pcl::PointIndices& b) {
-      if (a.indices.size() != b.indices.size()) return a.indices.size() > b.indices.size();
-      return a.indices.front() < b.indices.front();
-    });
-    out.counts.emplace_back("clusters", clusters.size());
+  } else {
+    detail::LccpParameters p;
+    p.voxel_resolution_m = o.voxel_leaf_m;
+    p.seed_resolution_m = o.lccp_seed_resolution_m;
+    p.concavity_tolerance_deg = o.lccp_concavity_tolerance_deg;
+    for (auto& patch : detail::LccpPatches(*w.ds, std::vector<int>(above.begin(), above.end()), p)) {
+      if (patch.size() < static_cast<std::size_t>(o.min_cluster_points)) continue;
+      pcl::PointIndices c;
+      c.indices.assign(patch.begin(), patch.end());
+      clusters.push_back(std::move(c));
+    }
   }
+  // Largest first; ties by first index, so the order never depends on the sort's stability.
+  std::sort(clusters.begin(), clusters.end(), [](const pcl::PointIndices& a, const pcl::PointIndices& b) {
+    if (a.indices.size() != b.indices.size()) return a.indices.size() > b.indices.size();
+    return a.indices.front() < b.indices.front();
+  });
+  w.out.counts.emplace_back("clusters", clusters.size());
   if (clusters.empty()) {
-    throw NotFoundError("S1", "no object: the " + std::to_string(above[out.chosen_plane].indices.size()) +
-                                  " points above the table form no cluster of at least " +
-                                  std::to_string(o.min_cluster_points) + " points (tolerance " +
-                                  Fixed(o.cluster_tolerance_m * 1000, 0) + " mm)");
+    throw NotFoundError("S1",
+                        "no object: the " + std::to_string(above.size()) +
+                            " points above the table form no cluster of at least " +
+                            std::to_string(o.min_cluster_points) + " points (" +
+                            (o.segmentation == Segmentation::kEuclidean
+                                 ? "Euclidean, tolerance " + Fixed(o.cluster_tolerance_m * 1000, 0) + " mm"
+                                 : std::string("LCCP")) +
+                            ")");
   }
+}
 
-  // 7. Choose the object's cluster.
+/// 7. The object's cluster.
+void ChooseCluster(Work& w) {
+  const auto& o = w.o;
   int chosen = 0;
   if (o.cluster_index >= 0) {
-    if (o.cluster_index >= static_cast<int>(clusters.size())) {
+    if (o.cluster_index >= static_cast<int>(w.clusters.size())) {
       throw InvalidArgument("Segmenter::Options::cluster_index = " + std::to_string(o.cluster_index) +
-                            "; only " + std::to_string(clusters.size()) +
+                            "; only " + std::to_string(w.clusters.size()) +
                             " clusters were found (0-based, largest first)");
     }
     chosen = o.cluster_index;
   } else if (o.cluster_choice == ClusterChoice::kNearest) {
     double best = std::numeric_limits<double>::infinity();
-    for (std::size_t c = 0; c < clusters.size(); ++c) {
-      for (auto i : clusters[c].indices) {
-        const double d = ((*ds)[i].getVector3fMap().cast<double>() - o.nearest_to_C).squaredNorm();
+    for (std::size_t c = 0; c < w.clusters.size(); ++c) {
+      for (auto i : w.clusters[c].indices) {
+        const double d = ((*w.ds)[i].getVector3fMap().cast<double>() - o.nearest_to_C).squaredNorm();
         if (d < best) {
           best = d;
           chosen = static_cast<int>(c);
@@ -481,142 +573,167 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
       }
     }
   }
-  out.chosen_cluster = chosen;
+  w.out.chosen_cluster = chosen;
+}
 
-  // 8. The chosen cluster at full resolution: original points near its downsampled points, above the table.
-  PointCloud object_C;
-  {
-    ScopedTimer timer(out.timings, "gather");
-    auto cluster_cloud = std::make_shared<Cloud>();
-    pcl::copyPointCloud(*ds, clusters[chosen], *cluster_cloud);
-    Eigen::Vector4f lo;
-    Eigen::Vector4f hi;
-    pcl::getMinMax3D(*cluster_cloud, lo, hi);
-    const double leaf = o.voxel_leaf_m;
-    const Eigen::Array3f margin = Eigen::Array3f::Constant(static_cast<float>(leaf));
-    const Eigen::Array3f box_lo = lo.head<3>().array() - margin;
-    const Eigen::Array3f box_hi = hi.head<3>().array() + margin;
-    pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-    tree.setInputCloud(cluster_cloud);
-    // A point lies within a voxel diagonal of its voxel's centroid.
-    const float radius2 = static_cast<float>(3.0 * leaf * leaf);
-    std::vector<int> dense;
-    pcl::Indices nn(1);
-    std::vector<float> nn_d2(1);
-    for (int i : kept) {
-      const Eigen::Vector3f p = scene_C.points.col(i);
-      if ((p.array() < box_lo).any() || (p.array() > box_hi).any()) continue;
-      const double h = SignedDistance(out.plane_C, p);
-      if (!(h > o.plane_distance_m && h <= o.max_height_m)) continue;
-      pcl::PointXYZ q(p.x(), p.y(), p.z());
-      if (tree.nearestKSearch(q, 1, nn, nn_d2) == 1 && nn_d2[0] <= radius2) dense.push_back(i);
+/// For every kept input point above the table: the index of the cluster whose downsampled point is nearest,
+/// within a voxel diagonal, or −1. (A point lies within a voxel diagonal of its voxel's centroid.)
+std::vector<int> FullResolutionMembers(const Work& w, const std::vector<std::size_t>& cluster_ids,
+                                       std::vector<int>* dense_of_chosen) {
+  const auto& o = w.o;
+  auto cloud = std::make_shared<Cloud>();
+  std::vector<int> owner;
+  for (std::size_t c : cluster_ids) {
+    for (auto i : w.clusters[c].indices) {
+      cloud->push_back((*w.ds)[i]);
+      owner.push_back(static_cast<int>(c));
     }
-    out.counts.emplace_back("object_downsampled", clusters[chosen].indices.size());
-    out.counts.emplace_back("object_gathered", dense.size());
-    if (o.object_leaf_m > 0.0) dense = OnePerVoxel(scene_C.points, dense, o.object_leaf_m);
-    object_C = scene_C.Select(dense);
-    out.counts.emplace_back("object_dense", dense.size());
   }
+  Eigen::Vector4f lo;
+  Eigen::Vector4f hi;
+  pcl::getMinMax3D(*cloud, lo, hi);
+  const double leaf = o.voxel_leaf_m;
+  const Eigen::Array3f margin = Eigen::Array3f::Constant(static_cast<float>(leaf));
+  const Eigen::Array3f box_lo = lo.head<3>().array() - margin;
+  const Eigen::Array3f box_hi = hi.head<3>().array() + margin;
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(cloud);
+  const float radius2 = static_cast<float>(3.0 * leaf * leaf);
+  std::vector<int> member(static_cast<std::size_t>(w.scene_C.size()), -1);
+  pcl::Indices nn(1);
+  std::vector<float> nn_d2(1);
+  for (int i : w.kept) {
+    const Eigen::Vector3f p = w.scene_C.points.col(i);
+    if ((p.array() < box_lo).any() || (p.array() > box_hi).any()) continue;
+    const double h = SignedDistance(w.out.plane_C, p);
+    if (!(h > o.plane_distance_m && h <= o.max_height_m)) continue;
+    pcl::PointXYZ q(p.x(), p.y(), p.z());
+    if (tree.nearestKSearch(q, 1, nn, nn_d2) == 1 && nn_d2[0] <= radius2) {
+      member[static_cast<std::size_t>(i)] = owner[static_cast<std::size_t>(nn[0])];
+      if (dense_of_chosen && owner[static_cast<std::size_t>(nn[0])] == w.out.chosen_cluster) {
+        dense_of_chosen->push_back(i);
+      }
+    }
+  }
+  return member;
+}
 
-  // 9. Statistical outlier removal, then normals toward the sensor.
-  {
-    ScopedTimer timer(out.timings, "outliers");
-    auto cloud = ToPcl(object_C.points, Iota(object_C.size()));
-    pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
-    sor.setInputCloud(cloud);
-    sor.setMeanK(o.outlier_neighbors);
-    sor.setStddevMulThresh(o.outlier_stddev);
-    pcl::Indices inliers;
-    sor.filter(inliers);
-    object_C = object_C.Select(std::vector<int>(inliers.begin(), inliers.end()));
-    out.counts.emplace_back("after_outlier_removal", object_C.size());
+/// 8. The chosen cluster at full resolution: original points near its downsampled points, above the table,
+/// thinned to one per object_leaf_m cube.
+void GatherObject(Work& w) {
+  ScopedTimer timer(w.out.timings, "gather");
+  const auto& o = w.o;
+  const auto chosen = static_cast<std::size_t>(w.out.chosen_cluster);
+  std::vector<int> dense;
+  FullResolutionMembers(w, {chosen}, &dense);
+  w.out.counts.emplace_back("object_downsampled", w.clusters[chosen].indices.size());
+  w.out.counts.emplace_back("object_gathered", dense.size());
+  if (o.object_leaf_m > 0.0) dense = OnePerVoxel(w.scene_C.points, dense, o.object_leaf_m);
+  w.object_C = w.scene_C.Select(dense);
+  w.out.counts.emplace_back("object_dense", dense.size());
+}
+
+/// 9. Statistical outlier removal.
+void RemoveOutliers(Work& w) {
+  ScopedTimer timer(w.out.timings, "outliers");
+  auto cloud = ToPcl(w.object_C.points, Iota(w.object_C.size()));
+  pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
+  sor.setInputCloud(cloud);
+  sor.setMeanK(w.o.outlier_neighbors);
+  sor.setStddevMulThresh(w.o.outlier_stddev);
+  pcl::Indices inliers;
+  sor.filter(inliers);
+  w.object_C = w.object_C.Select(std::vector<int>(inliers.begin(), inliers.end()));
+  w.out.counts.emplace_back("after_outlier_removal", w.object_C.size());
+}
+
+/// 10. Moving-least-squares smoothing, then normals toward the sensor.
+void SmoothAndEstimateNormals(Work& w) {
+  ScopedTimer timer(w.out.timings, "normals");
+  const auto& o = w.o;
+  PointCloud& object_C = w.object_C;
+  std::vector<int> source = Iota(object_C.size());  // cloud point k came from object_C point source[k]
+  auto cloud = ToPcl(object_C.points, source);
+  // Moving least squares (PCL) projects each point onto a quadric fitted to its neighbours, which removes
+  // most depth noise (the paper's "denoising"). Normals are then the PCA normals of the smoothed points:
+  // the quadric's own normal blends the faces over the whole radius at every edge.
+  if (o.smoothing_radius_m > 0.0) {
+    pcl::MovingLeastSquares<pcl::PointXYZ, pcl::PointXYZ> mls;
+    mls.setInputCloud(cloud);
+    mls.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+    mls.setSearchRadius(o.smoothing_radius_m);
+    mls.setPolynomialOrder(2);
+    mls.setComputeNormals(false);
+    auto smoothed = std::make_shared<Cloud>();
+    mls.process(*smoothed);
+    const auto& corresponding = mls.getCorrespondingIndices()->indices;
+    source.assign(corresponding.begin(), corresponding.end());
+    cloud = smoothed;
   }
-  {
-    ScopedTimer timer(out.timings, "normals");
-    std::vector<int> source = Iota(object_C.size());  // cloud point k came from object_C point source[k]
-    auto cloud = ToPcl(object_C.points, source);
-    std::vector<int> valid;
-    Eigen::Matrix3Xf points(3, object_C.size());
-    Eigen::Matrix3Xf normals(3, object_C.size());
-    const auto keep = [&](std::size_t i, const Eigen::Vector3f& p, const Eigen::Vector3f& n) {
-      if (!p.allFinite() || !n.allFinite()) return;  // EstimateNormals already faces the sensor
-      points.col(static_cast<Eigen::Index>(valid.size())) = p;
-      normals.col(static_cast<Eigen::Index>(valid.size())) = n;
-      valid.push_back(static_cast<int>(i));
-    };
-    // Moving least squares (PCL) projects each point onto a quadric fitted to its neighbours, which removes
-    // most depth noise (the paper's "denoising"). Normals are then the PCA normals of the smoothed points:
-    // the quadric's own normal blends the faces over the whole radius at every edge.
-    if (o.smoothing_radius_m > 0.0) {
-      pcl::MovingLeastSquares<pcl::PointXYZ, pcl::PointXYZ> mls;
-      mls.setInputCloud(cloud);
-      mls.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
-      mls.setSearchRadius(o.smoothing_radius_m);
-      mls.setPolynomialOrder(2);
-      mls.setComputeNormals(false);
-      auto smoothed = std::make_shared<Cloud>();
-      mls.process(*smoothed);
-      const auto& corresponding = mls.getCorrespondingIndices()->indices;
-      source.assign(corresponding.begin(), corresponding.end());
-      cloud = smoothed;
-    }
-    Eigen::Matrix3Xf smoothed(3, static_cast<Eigen::Index>(cloud->size()));
-    for (std::size_t k = 0; k < cloud->size(); ++k)
-      smoothed.col(static_cast<Eigen::Index>(k)) = (*cloud)[k].getVector3fMap();
-    const Eigen::Matrix3Xf nrm = EstimateNormals(smoothed, o.normal_neighbors, sensor);
-    for (std::size_t k = 0; k < cloud->size(); ++k) {
-      keep(static_cast<std::size_t>(source[k]), smoothed.col(static_cast<Eigen::Index>(k)),
-           nrm.col(static_cast<Eigen::Index>(k)));
-    }
-    object_C = object_C.Select(valid);
-    object_C.points = points.leftCols(static_cast<Eigen::Index>(valid.size()));
-    object_C.normals = normals.leftCols(static_cast<Eigen::Index>(valid.size()));
-    out.counts.emplace_back("with_normals", object_C.size());
+  Eigen::Matrix3Xf smoothed(3, static_cast<Eigen::Index>(cloud->size()));
+  for (std::size_t k = 0; k < cloud->size(); ++k)
+    smoothed.col(static_cast<Eigen::Index>(k)) = (*cloud)[k].getVector3fMap();
+  const Eigen::Matrix3Xf nrm = EstimateNormals(smoothed, o.normal_neighbors, w.sensor);
+  std::vector<int> valid;
+  Eigen::Matrix3Xf points(3, static_cast<Eigen::Index>(cloud->size()));
+  Eigen::Matrix3Xf normals(3, static_cast<Eigen::Index>(cloud->size()));
+  for (std::size_t k = 0; k < cloud->size(); ++k) {
+    const Eigen::Vector3f p = smoothed.col(static_cast<Eigen::Index>(k));
+    const Eigen::Vector3f n = nrm.col(static_cast<Eigen::Index>(k));
+    if (!p.allFinite() || !n.allFinite()) continue;  // EstimateNormals already faces the sensor
+    points.col(static_cast<Eigen::Index>(valid.size())) = p;
+    normals.col(static_cast<Eigen::Index>(valid.size())) = n;
+    valid.push_back(source[k]);
   }
+  object_C = object_C.Select(valid);
+  object_C.points = points.leftCols(static_cast<Eigen::Index>(valid.size()));
+  object_C.normals = normals.leftCols(static_cast<Eigen::Index>(valid.size()));
+  w.out.counts.emplace_back("with_normals", object_C.size());
   if (object_C.size() < 3) {
     throw NotFoundError("S1", "the chosen cluster kept only " + std::to_string(object_C.size()) +
                                   " points after outlier removal and normal estimation");
   }
+}
 
-  // 10. Scene frame W (design §2).
-  {
-    const Eigen::Vector3d n = out.plane_C.head<3>();
-    const Eigen::Vector3d centroid = object_C.points.cast<double>().rowwise().mean();
-    const Eigen::Vector3d origin = centroid - SignedDistance(out.plane_C, centroid.cast<float>()) * n;
-    const auto project = [&](const Eigen::Vector3d& v) { return Eigen::Vector3d(v - v.dot(n) * n); };
-    Eigen::Vector3d x = project(centroid - sensor.cast<double>());
-    if (x.norm() < 0.01) {
-      x = project(Eigen::Vector3d::UnitX());
-      out.notes.push_back("sensor straight above the object: W's x is C's x projected onto the table");
-    }
-    if (x.norm() < 1e-6) x = project(Eigen::Vector3d::UnitY());  // C's x is the table normal itself
-    x.normalize();
-    out.T_CW.linear().col(0) = x;
-    out.T_CW.linear().col(1) = n.cross(x);
-    out.T_CW.linear().col(2) = n;
-    out.T_CW.translation() = origin;
+/// 11. The scene frame W (design §2), the object in it and its bounding box.
+void SceneFrame(Work& w) {
+  SegmentedScene& out = w.out;
+  const Eigen::Vector3d n = out.plane_C.head<3>();
+  const Eigen::Vector3d centroid = w.object_C.points.cast<double>().rowwise().mean();
+  const Eigen::Vector3d origin = centroid - SignedDistance(out.plane_C, centroid.cast<float>()) * n;
+  const auto project = [&](const Eigen::Vector3d& v) { return Eigen::Vector3d(v - v.dot(n) * n); };
+  Eigen::Vector3d x = project(centroid - w.sensor.cast<double>());
+  if (x.norm() < 0.01) {
+    x = project(Eigen::Vector3d::UnitX());
+    out.notes.push_back("sensor straight above the object: W's x is C's x projected onto the table");
   }
-  out.object_W = Transformed(object_C, out.T_CW.inverse());
-
-  // 11. Bounding box in W. The lowest centimetre of a resting object lies within the table's inlier band, so
-  // when the object reaches down into it the box is extended to the table.
+  if (x.norm() < 1e-6) x = project(Eigen::Vector3d::UnitY());  // C's x is the table normal itself
+  x.normalize();
+  out.T_CW.linear().col(0) = x;
+  out.T_CW.linear().col(1) = n.cross(x);
+  out.T_CW.linear().col(2) = n;
+  out.T_CW.translation() = origin;
+  out.object_W = Transformed(w.object_C, out.T_CW.inverse());
+  // The lowest centimetre of a resting object lies within the table's inlier band, so when the object
+  // reaches down into it the box is extended to the table.
   out.bbox_min_W = out.object_W.points.cast<double>().rowwise().minCoeff();
   out.bbox_max_W = out.object_W.points.cast<double>().rowwise().maxCoeff();
-  if (out.bbox_min_W.z() <= 2.0 * o.plane_distance_m) out.bbox_min_W.z() = 0.0;
+  if (out.bbox_min_W.z() <= 2.0 * w.o.plane_distance_m) out.bbox_min_W.z() = 0.0;
+}
 
-  // 12. Reduced observations for the GPIS.
+/// 12. Reduced observations for the GPIS, every cluster in W for the report, and the per-point labels.
+void Summarize(Work& w) {
+  SegmentedScene& out = w.out;
   {
     ScopedTimer timer(out.timings, "reduce");
-    out.reduced_W = out.object_W.Select(FarthestPointSample(out.object_W.points, o.reduced_points));
+    out.reduced_W = out.object_W.Select(FarthestPointSample(out.object_W.points, w.o.reduced_points));
     out.counts.emplace_back("reduced", out.reduced_W.size());
   }
-
-  // Clusters in W, for the report.
   const Eigen::Isometry3d T_WC = out.T_CW.inverse();
-  for (const auto& c : clusters) {
+  for (const auto& c : w.clusters) {
     Eigen::Matrix3Xd pts(3, static_cast<Eigen::Index>(c.indices.size()));
     for (std::size_t i = 0; i < c.indices.size(); ++i) {
-      pts.col(static_cast<Eigen::Index>(i)) = T_WC * (*ds)[c.indices[i]].getVector3fMap().cast<double>();
+      pts.col(static_cast<Eigen::Index>(i)) = T_WC * (*w.ds)[c.indices[i]].getVector3fMap().cast<double>();
     }
     ClusterInfo info;
     info.points = c.indices.size();
@@ -624,6 +741,46 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
     info.extent_W = pts.rowwise().maxCoeff() - pts.rowwise().minCoeff();
     out.clusters.push_back(info);
   }
+  if (w.o.label_points) {
+    ScopedTimer timer(out.timings, "label_points");
+    std::vector<std::size_t> all(w.clusters.size());
+    std::iota(all.begin(), all.end(), std::size_t{0});
+    out.cluster_of_point = FullResolutionMembers(w, all, nullptr);
+  }
+}
+
+}  // namespace
+
+SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
+  scene_C.Validate();
+  if (scene_C.empty()) throw InvalidArgument("Segmenter::Run: the scene cloud is empty");
+  SegmentedScene out;
+  out.sensor_origin_C = scene_C.sensor_origin;
+  out.sensor_orientation_C = scene_C.sensor_orientation;
+  Work w{scene_C,
+         options_,
+         scene_C.sensor_origin,
+         (options_.up_C ? *options_.up_C : Eigen::Vector3d(0, -1, 0)).normalized(),
+         out,
+         {},
+         {},
+         {},
+         {},
+         {},
+         {},
+         {}};
+  FilterPoints(w);
+  DownsampleScene(w);
+  ExtractPlanes(w);
+  PointsAbovePlanes(w);
+  ChooseTable(w);
+  ExtractClusters(w);
+  ChooseCluster(w);
+  GatherObject(w);
+  RemoveOutliers(w);
+  SmoothAndEstimateNormals(w);
+  SceneFrame(w);
+  Summarize(w);
   return out;
 }
 

@@ -105,6 +105,27 @@ TEST(CloudIo, AsciiNonNumericValueNamesLineColumnAndField) {
   ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "a.pcd"); }, {"line 11, column 2 (y)", "'abc'"});
 }
 
+TEST(CloudIo, AnIntegerLabelFieldIsReadPerFinitePoint) {
+  TempDir dir;
+  const std::string header =
+      "VERSION 0.7\nFIELDS label x y z\nSIZE 4 4 4 4\nTYPE U F F F\nCOUNT 1 1 1 1\nWIDTH 3\nHEIGHT 1\n"
+      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\n";
+  WriteText(dir / "l.pcd", header + "DATA ascii\n21 1 2 3\n0 nan nan nan\n35 4 5 6\n");
+  const auto r = ReadCloud(dir / "l.pcd");
+  EXPECT_EQ(r.labels, (std::vector<std::uint32_t>{21, 35}));  // the NaN point's label is dropped with it
+  EXPECT_TRUE(ReadCloud(dir / "l.pcd").cloud.size() == 2);
+  std::string floating = header;
+  floating.replace(floating.find("TYPE U"), 6, "TYPE F");
+  WriteText(dir / "f.pcd", floating + "DATA ascii\n21 1 2 3\n0 1 1 1\n35 4 5 6\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "f.pcd"); }, {"f.pcd", "field label", "integer"});
+  std::string signed_label = header;
+  signed_label.replace(signed_label.find("TYPE U"), 6, "TYPE I");
+  WriteText(dir / "s.pcd", signed_label + "DATA ascii\n21 1 2 3\n-4 1 1 1\n35 4 5 6\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "s.pcd"); }, {"point 1, field label", "found -4"});
+  WriteText(dir / "n.pcd", std::string(kHeader3) + "DATA ascii\n1 2 3\n4 5 6\n7 8 9\n");
+  EXPECT_TRUE(ReadCloud(dir / "n.pcd").labels.empty());
+}
+
 TEST(CloudIo, AsciiWithTooFewLinesIsTruncated) {
   TempDir dir;
   WriteText(dir / "t.pcd", std::string(kHeader3) + "DATA ascii\n1 2 3\n");

@@ -2,13 +2,20 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <map>
 #include <numbers>
+#include <string>
 
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/random.hpp"
 #include "vhgrasp/io/cloud_io.hpp"
+#include "vhgrasp/perception/sampling.hpp"
+#include "vhgrasp/perception/segmentation_score.hpp"
 #include "vhgrasp/sim/primitive_scene.hpp"
 
 namespace vhgrasp::perception {
@@ -137,6 +144,81 @@ TEST(Segmenter, ChoosesTheTableOverTheFloorAndFindsBothObjects) {
   EXPECT_EQ(s.clusters.size(), 2u);
 }
 
+/// Objects standing on the floor seen from 45–60° above (the case of a real Kinect frame): a 12 × 23 × 2.7 cm
+/// flat box with a 1.5 cm-thin thing on it, and three 20–25 cm objects beside it. The box's top is a plane
+/// nearer the sensor than the floor, with points above it; it must not be taken for the table.
+class FlatBoxOnTheFloor : public ::testing::TestWithParam<double> {};
+
+TEST_P(FlatBoxOnTheFloor, TheFloorIsTheTableAndEveryTallObjectIsACluster) {
+  struct Tall {
+    Eigen::Vector3d centre;
+    double height;
+  };
+  const std::vector<Tall> tall = {
+      {{0.05, 0.15, 0.11}, 0.22}, {{0.15, 0.0, 0.125}, 0.25}, {{0.05, -0.25, 0.10}, 0.20}};
+  PrimitiveScene scene;
+  scene.AddRectangle(At(0.05, 0.0, 0.0), 0.55, 0.8);                         // the floor
+  scene.AddBox(At(0.0, -0.05, 0.0135), Eigen::Vector3d(0.12, 0.23, 0.027));  // the flat box
+  scene.AddBox(At(0.0, -0.05, 0.0345), Eigen::Vector3d(0.05, 0.06, 0.015));  // a thin thing on it
+  scene.AddCylinder(At(tall[0].centre.x(), tall[0].centre.y(), tall[0].centre.z()), 0.035, tall[0].height);
+  scene.AddBox(At(tall[1].centre.x(), tall[1].centre.y(), tall[1].centre.z()),
+               Eigen::Vector3d(0.07, 0.07, tall[1].height));
+  scene.AddCylinder(At(tall[2].centre.x(), tall[2].centre.y(), tall[2].centre.z()), 0.04, tall[2].height);
+  PrimitiveScene::RenderOptions r;
+  const double elevation = GetParam() * std::numbers::pi / 180.0;
+  r.camera_position_W = 0.9 * Eigen::Vector3d(-std::cos(elevation), 0.0, std::sin(elevation));
+  r.look_at_W = Eigen::Vector3d(0.05, 0.0, 0.05);
+  r.depth_noise_m = 0.001;
+  r.seed = 2;
+  const auto rendered = scene.Render(r);
+  // Both segmentations; LCCP also separates the thin thing from the box it lies on (a concave junction).
+  for (const Segmentation segmentation : {Segmentation::kEuclidean, Segmentation::kLccp}) {
+    SCOPED_TRACE(std::string(ToString(segmentation)));
+    Segmenter::Options o;
+    o.segmentation = segmentation;
+    const SegmentedScene s = Segmenter(o).Run(rendered.cloud_C);
+
+    // The box's top was found as a plane nearer the sensor (else this scene tests nothing) and rejected.
+    const auto top = std::find_if(s.planes.begin(), s.planes.end(),
+                                  [&](const PlaneCandidate& p) { return p.rests_on >= 0; });
+    ASSERT_NE(top, s.planes.end()) << "the box's top was not found as a plane";
+    EXPECT_EQ(top->rests_on, s.chosen_plane);
+    EXPECT_LT(top->sensor_height_m, s.planes[static_cast<std::size_t>(s.chosen_plane)].sensor_height_m);
+    const bool noted = std::any_of(s.notes.begin(), s.notes.end(), [](const std::string& n) {
+      return n.find("is the top of an object on plane") != std::string::npos;
+    });
+    EXPECT_TRUE(noted);
+    // The floor: z = 0 of the world.
+    const Eigen::Isometry3d T_C_world = rendered.T_W_C.inverse();
+    EXPECT_GT(s.plane_C.head<3>().dot(T_C_world.linear() * Eigen::Vector3d::UnitZ()), 0.999);
+    EXPECT_NEAR(s.plane_C[3], -(T_C_world.linear() * Eigen::Vector3d::UnitZ()).dot(T_C_world.translation()),
+                0.003);
+    // Every tall object is a cluster of its own: centroid within 3 cm (horizontally) and height within 2 cm.
+    for (const Tall& t : tall) {
+      int found = 0;
+      for (const ClusterInfo& c : s.clusters) {
+        const Eigen::Vector3d centre = rendered.T_W_C * (s.T_CW * c.centroid_W);
+        if ((centre - t.centre).head<2>().norm() < 0.03 && std::abs(c.extent_W.z() - t.height) < 0.02)
+          ++found;
+      }
+      EXPECT_EQ(found, 1) << "object at " << t.centre.transpose();
+    }
+    // and the flat box with its thin thing, one cluster or two.
+    EXPECT_EQ(s.clusters.size(), segmentation == Segmentation::kEuclidean ? 4u : 5u);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(CameraElevationDeg, FlatBoxOnTheFloor, ::testing::Values(45.0, 60.0));
+
+TEST(Segmenter, SupportFractionIsValidated) {
+  Segmenter::Options o;
+  o.support_fraction = 0.0;
+  ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; }, {"support_fraction = 0", "(0, 1]"});
+  o = {};
+  o.up_C = Eigen::Vector3d(std::nan(""), 0.0, 0.0);
+  ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; }, {"up_C", "must be finite"});
+}
+
 TEST(Segmenter, NearestChoiceAndClusterIndexPickTheOtherObject) {
   PrimitiveScene::RenderOptions r;
   const auto rendered = PrimitiveScene::TableTop().Render(r);
@@ -243,6 +325,71 @@ TEST(FarthestPointSample, SpreadsOverALineEvenly) {
   EXPECT_EQ(FarthestPointSample(line, 500).size(), 101u);
 }
 
+TEST(ScoreSegmentation, CountsRecallSplitsAndMergesOnKnownLabels) {
+  // Labels (group 10): 0–9 background, 20–29 object 2, 30–39 object 3, 40 object 4 (too small to score).
+  std::vector<std::uint32_t> labels;
+  std::vector<int> clusters;
+  const auto add = [&](std::uint32_t label, int cluster, int n) {
+    labels.insert(labels.end(), static_cast<std::size_t>(n), label);
+    clusters.insert(clusters.end(), static_cast<std::size_t>(n), cluster);
+  };
+  add(1, -1, 500);   // table, no cluster
+  add(21, 0, 800);   // object 2: 800 of its 1000 points in cluster 0 (two part labels, one object) ...
+  add(25, -1, 200);  // ... 200 in none
+  add(3, 0, 100);    // table points in cluster 0: IoU(2, 0) = 800 / (1000 + 900 − 800) = 0.727
+  add(30, 1, 600);   // object 3 split: 600 in cluster 1, 400 in cluster 2
+  add(31, 2, 400);
+  add(40, 2, 50);  // object 4: too few points to be scored, but merged into cluster 2 with object 3
+  SegmentationScoreOptions o;
+  o.min_points = 100;
+  const SegmentationScore score = ScoreSegmentation(labels, clusters, o);
+  ASSERT_EQ(score.objects.size(), 2u);
+  EXPECT_EQ(score.objects[0].object, 2u);
+  EXPECT_EQ(score.objects[0].points, 1000u);
+  EXPECT_EQ(score.objects[0].best_cluster, 0);
+  EXPECT_NEAR(score.objects[0].iou, 800.0 / 1100.0, 1e-12);
+  EXPECT_TRUE(score.objects[0].recalled);
+  EXPECT_FALSE(score.objects[0].split);
+  EXPECT_EQ(score.objects[1].best_cluster, 1);
+  EXPECT_NEAR(score.objects[1].iou, 0.6, 1e-12);  // 600 / (1000 + 600 − 600)
+  EXPECT_TRUE(score.objects[1].split);            // 60 % and 40 %, both ≥ 25 %
+  EXPECT_EQ(score.Recalled(), 2u);
+  EXPECT_EQ(score.Split(), 1u);
+  EXPECT_EQ(score.Merged(), 0u);  // object 4 is not scored, so cluster 2 merges nothing scored
+  // One cluster for both objects: each is merged, and neither is recalled at IoU 0.5 (1000 / 2100).
+  std::fill(clusters.begin(), clusters.end(), 5);
+  const SegmentationScore one = ScoreSegmentation(labels, clusters, o);
+  EXPECT_EQ(one.Merged(), 2u);
+  EXPECT_EQ(one.Recalled(), 0u);
+  ExpectThrowWith<InvalidArgument>([&] { ScoreSegmentation(labels, std::vector<int>(3, 0), o); },
+                                   {"labels but 3 cluster indices"});
+}
+
+TEST(Segmenter, LabelPointsGivesEveryClusteredPointItsCluster) {
+  PrimitiveScene::RenderOptions r;
+  const auto rendered = PrimitiveScene::TableTop().Render(r);
+  Segmenter::Options o;
+  o.label_points = true;
+  const SegmentedScene s = Segmenter(o).Run(rendered.cloud_C);
+  ASSERT_EQ(s.cluster_of_point.size(), static_cast<std::size_t>(rendered.cloud_C.size()));
+  // Every point of a cluster is above the table and near that cluster's centroid (the objects are < 15 cm).
+  std::vector<std::size_t> members(s.clusters.size(), 0);
+  for (std::size_t i = 0; i < s.cluster_of_point.size(); ++i) {
+    const int c = s.cluster_of_point[i];
+    if (c < 0) continue;
+    ASSERT_LT(c, static_cast<int>(s.clusters.size()));
+    ++members[static_cast<std::size_t>(c)];
+    const Eigen::Vector3d p_W =
+        s.T_CW.inverse() * rendered.cloud_C.points.col(static_cast<Eigen::Index>(i)).cast<double>();
+    EXPECT_GT(p_W.z(), 0.009);
+    EXPECT_LT((p_W - s.clusters[static_cast<std::size_t>(c)].centroid_W).norm(), 0.15);
+  }
+  // At full resolution a cluster has more points than downsampled, and the chosen one at least those
+  // gathered.
+  for (std::size_t c = 0; c < s.clusters.size(); ++c) EXPECT_GT(members[c], s.clusters[c].points);
+  EXPECT_TRUE(Segmenter().Run(rendered.cloud_C).cluster_of_point.empty());
+}
+
 /// Real table-top captures beside the checkout: a plane and one object of plausible size.
 class RealScenes : public ::testing::TestWithParam<const char*> {};
 
@@ -261,6 +408,54 @@ TEST_P(RealScenes, FindATableAndAnObjectOfPlausibleSize) {
 INSTANTIATE_TEST_SUITE_P(SharedData, RealScenes,
                          ::testing::Values("mosd_test45.pcd",
                                            "pcl_grabber_frame_20121214T142255.814212.pcd"));
+
+/// S1 against the labelled mOSD scenes (../shared/data/scenes: 16 of the learn set and test45) with default
+/// options: object recall (a cluster with IoU >= 0.5 per object of >= 1000 points) per category. The figures
+/// and the command that prints them (tools/eval/mosd_recall.py) are in BENCHMARKS.md; the floors here are
+/// the recall measured when the default was chosen, so a regression fails.
+TEST(MosdLabelledScenes, DefaultSegmentationRecallsTheObjects) {
+  const auto dir = testing::SharedData();
+  if (dir.empty()) GTEST_SKIP() << "../shared/data not present: labelled-scene recall test skipped";
+  struct Category {
+    std::size_t objects = 0;
+    std::size_t recalled = 0;
+  };
+  std::map<std::string, Category> categories;
+  std::vector<std::filesystem::path> scenes;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "scenes" / "mosd_learn")) {
+    if (e.path().extension() == ".pcd") scenes.push_back(e.path());
+  }
+  scenes.push_back(dir / "scenes" / "mosd_test45.pcd");
+  ASSERT_EQ(scenes.size(), 17u);
+  Segmenter::Options o;
+  o.label_points = true;
+  const Segmenter segmenter(o);
+  for (const auto& path : scenes) {
+    const std::string stem = path.stem().string();
+    std::string category = "mixed";
+    if (stem.rfind("learn", 0) == 0) {
+      const int n = std::stoi(stem.substr(5));
+      category = n <= 16 ? "boxes" : n <= 24 ? "stacked" : n <= 32 ? "occluded" : "cylindric";
+    }
+    const auto input = io::ReadCloud(path);
+    ASSERT_EQ(input.labels.size(), static_cast<std::size_t>(input.cloud.size())) << stem;
+    const auto score = ScoreSegmentation(input.labels, segmenter.Run(input.cloud).cluster_of_point);
+    categories[category].objects += score.objects.size();
+    categories[category].recalled += score.Recalled();
+  }
+  const auto recall = [&](const std::string& c) {
+    const Category& k = categories[c];
+    return static_cast<double>(k.recalled) / static_cast<double>(std::max<std::size_t>(1, k.objects));
+  };
+  for (const auto& [name, c] : categories)
+    std::cout << name << ": " << c.recalled << " of " << c.objects << "\n";
+  EXPECT_EQ(categories["boxes"].objects, 13u);
+  EXPECT_GE(recall("boxes"), 13.0 / 13.0);
+  EXPECT_GE(recall("cylindric"), 12.0 / 13.0);
+  EXPECT_GE(recall("stacked"), 7.0 / 7.0);
+  EXPECT_GE(recall("occluded"), 3.0 / 6.0);  // the target is 75 %: an occluded object is seen in two parts
+  EXPECT_GE(recall("mixed"), 7.0 / 7.0);
+}
 
 }  // namespace
 }  // namespace vhgrasp::perception

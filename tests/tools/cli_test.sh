@@ -20,7 +20,9 @@ expect_code 0 "$bin/vhgrasp-segment" "$scene" --json --out "$tmp/object.pcd"
 python3 - "$tmp/out" <<'PY' || fail "vhgrasp-segment --json keys or values"
 import json, sys
 j = json.load(open(sys.argv[1]))
-assert list(j) == ["plane", "T_CW", "object", "clusters", "timings_ms"], list(j)
+assert list(j) == ["plane", "T_CW", "object", "planes", "clusters", "timings_ms"], list(j)
+table = [p for p in j["planes"] if p["table"]]
+assert len(table) == 1 and table[0]["rests_on"] == -1 and table[0]["inliers"] > 1000, j["planes"]
 assert set(j["plane"]) == {"normal", "d"}
 assert len(j["T_CW"]) == 4 and all(len(r) == 4 for r in j["T_CW"]) and j["T_CW"][3] == [0, 0, 0, 1]
 o = j["object"]
@@ -48,6 +50,19 @@ printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nPO
 expect_code 2 "$bin/vhgrasp-segment" "$tmp/bad.pcd"
 grep -q "line 10, column 2 (y)" "$tmp/err" || fail "bad-cell message: $(cat "$tmp/err")"
 expect_code 2 "$bin/vhgrasp-segment" "$scene" --out "$tmp/no/such/dir/o.pcd"
+# The S1 options are one list, shared by vhgrasp-segment and vhgrasp-plan; bad values name the option.
+expect_code 1 "$bin/vhgrasp-segment" "$scene" --segmentation watershed
+grep -q "expected 'euclidean' or 'lccp'" "$tmp/err" || fail "--segmentation message"
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --support_fraction 0
+grep -q "support_fraction = 0" "$tmp/err" || fail "--support_fraction message"
+expect_code 1 "$bin/vhgrasp-segment" "$scene" --up_C nan 0 0
+grep -q "must be finite" "$tmp/err" || fail "--up_C nan message"
+for tool in vhgrasp-segment vhgrasp-plan; do
+  "$bin/$tool" --help | grep -q -- "--lccp_seed_resolution_m" || fail "$tool --help lacks the shared S1 options"
+done
+# --labels: a cloud without a label field is refused; with one, every labelled object is scored.
+expect_code 2 "$bin/vhgrasp-segment" "$scene" --labels
+grep -q "no integer field 'label'" "$tmp/err" || fail "--labels without labels"
 
 # An empty table: exit 3, saying what was found.
 expect_code 0 "$bin/vhgrasp-synth" --out "$tmp/synth.pcd" --width 160 --height 120 --fx 131.25 --fy 131.25 \

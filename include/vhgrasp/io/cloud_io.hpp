@@ -4,8 +4,10 @@
 /// §6).
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <string_view>
+#include <vector>
 
 #include "vhgrasp/core/point_cloud.hpp"
 
@@ -24,14 +26,17 @@ struct CloudReadResult {
   std::size_t dropped_non_finite = 0;  ///< points dropped for a non-finite coordinate (or normal)
   int width = 0;                       ///< the file's WIDTH × HEIGHT (HEIGHT > 1: organized)
   int height = 0;
+  /// One per point of cloud: the file's integer field "label" (e.g. the mOSD ground-truth segmentation),
+  /// when it has one; else empty.
+  std::vector<std::uint32_t> labels;
 };
 
 /// Reads a .pcd or .ply cloud (by extension, case-insensitive). Fields x y z are required; normal_x normal_y
-/// normal_z and rgb / rgba are read when present; other fields are ignored. The PCD VIEWPOINT becomes the
-/// cloud's sensor pose (PLY has none: identity). Points with a non-finite coordinate or normal are dropped
-/// and counted. Throws IoError (missing or unreadable file) or FormatError naming the file and the place:
-/// empty file, bad or inconsistent header, truncated binary data, wrong field count or non-numeric value on
-/// an ascii line, a cloud with no finite point.
+/// normal_z, rgb / rgba and an integer label are read when present; other fields are ignored. The PCD
+/// VIEWPOINT becomes the cloud's sensor pose (PLY has none: identity). Points with a non-finite coordinate or
+/// normal are dropped and counted. Throws IoError (missing or unreadable file) or FormatError naming the file
+/// and the place: empty file, bad or inconsistent header, truncated binary data, wrong field count or
+/// non-numeric value on an ascii line, a cloud with no finite point.
 CloudReadResult ReadCloud(const std::filesystem::path& path);
 
 /// Writes a .pcd (in the given encoding) or a binary .ply cloud, with normals and colours when the cloud has

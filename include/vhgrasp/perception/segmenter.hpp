@@ -21,6 +21,16 @@ std::string_view ToString(ClusterChoice choice);
 /// Parses "largest" or "nearest"; throws InvalidArgument otherwise.
 ClusterChoice ParseClusterChoice(std::string_view text);
 
+/// How the points above the table are split into objects.
+enum class Segmentation {
+  kEuclidean,  ///< connected components at cluster_tolerance_m (touching objects become one cluster)
+  kLccp,  ///< PCL's supervoxels + locally convex connected patches (Stein et al. 2014): splits at concave
+          ///< seams, so touching convex objects come apart
+};
+std::string_view ToString(Segmentation segmentation);
+/// Parses "euclidean" or "lccp"; throws InvalidArgument otherwise.
+Segmentation ParseSegmentation(std::string_view text);
+
 /// A plane RANSAC found, whether or not it was chosen as the table.
 struct PlaneCandidate {
   Eigen::Vector4d coefficients;  ///< (n, d) in C, n·p + d = 0, unit n pointing to the sensor's side
@@ -28,6 +38,8 @@ struct PlaneCandidate {
   double tilt_deg = 0.0;         ///< angle between n and the up direction
   double sensor_height_m = 0.0;  ///< signed distance of the sensor origin from the plane
   std::size_t points_above = 0;  ///< downsampled points above the plane, over its footprint
+  /// The index of a lower plane this one is the top of an object on (Segmenter's "support" rule), or −1.
+  int rests_on = -1;
 };
 
 /// One cluster of points above the table, in W.
@@ -54,6 +66,10 @@ struct SegmentedScene {
   std::vector<std::pair<std::string, std::size_t>> counts;  ///< point counts after every step, in order
   Timings timings;                                          ///< per step [ms]
   std::vector<std::string> notes;                           ///< choices made and warnings
+  /// With Options::label_points: for every point of the input cloud, the index into clusters of the cluster
+  /// it belongs to (at full resolution: within a voxel diagonal of a clustered downsampled point, above the
+  /// table), or −1. Empty otherwise.
+  std::vector<int> cluster_of_point;
 
   Eigen::Vector3d extent_W() const { return bbox_max_W - bbox_min_W; }
   /// The object points in the cloud frame C (what vhgrasp-segment --out writes), sensor pose in C.
@@ -63,12 +79,14 @@ struct SegmentedScene {
 };
 
 /// Segments the object on a table from a scene cloud (design §1 S1; the paper's RANSAC plane + clustering).
-/// Steps: drop non-finite points; optional crop box and range limit; voxel downsampling; RANSAC planes (up to
-/// max_planes, largest first); the table is the plane most nearly perpendicular to "up" that has points above
-/// it (among near-parallel planes, the one closest to the sensor, so a table wins over the floor); the points
-/// above it, over its convex footprint; Euclidean clustering; the chosen cluster gathered again at full
-/// resolution; statistical outlier removal; moving-least-squares smoothing with normals oriented toward the
-/// sensor origin; the scene frame W; farthest-point reduction. Thread-safe: Run is const and keeps no state.
+/// Steps, one function each: drop non-finite points, optional crop box and range limit; voxel downsampling;
+/// RANSAC planes (up to max_planes, largest first); for each, the points above it over its convex footprint;
+/// the table: the plane most nearly perpendicular to "up" that has points above it and is a support —
+/// among near-parallel planes the one closest to the sensor (a table wins over the floor), unless it is the
+/// top of an object resting on a lower plane (see support_fraction); clusters of the points above it
+/// (Euclidean or LCCP); the chosen cluster gathered again at full resolution; statistical outlier removal;
+/// moving-least-squares smoothing with normals oriented toward the sensor origin; the scene frame W;
+/// farthest-point reduction. Thread-safe: Run is const and keeps no state.
 class Segmenter {
  public:
   struct Options {
@@ -98,10 +116,26 @@ class Segmenter {
     double parallel_tolerance_deg = 10.0;
     /// Points higher than this above the table are not on it [m].
     double max_height_m = 0.5;
+    /// The support rule. A near-parallel plane P nearer the sensor than a lower plane L is the top of an
+    /// object resting on L, not the table, when all of: P is less than max_height_m above L; most of P's
+    /// inliers lie over L's footprint; and P's inliers and the points above P together are fewer than
+    /// support_fraction of the points above L (P carries little of what stands on L: a flat box on the floor
+    /// beside tall objects, not a table top with the objects on it). In (0, 1]; 1 rejects any such P that
+    /// does not carry all of L's load.
+    double support_fraction = 0.5;
+    /// How the points above the table are split into objects. LCCP is the default: on the 17 labelled mOSD
+    /// scenes it recalls 41 of 46 objects against Euclidean clustering's 35 (BENCHMARKS.md, "S1 on labelled
+    /// real scenes"), because touching objects come apart.
+    Segmentation segmentation = Segmentation::kLccp;
     /// Euclidean clustering distance [m].
     double cluster_tolerance_m = 0.02;
     /// Smallest cluster, in downsampled points (50 × 5 mm voxels ≈ 12 cm² of visible surface).
     int min_cluster_points = 50;
+    /// LCCP: supervoxel seed spacing [m] (the supervoxels' voxels are voxel_leaf_m).
+    double lccp_seed_resolution_m = 0.015;
+    /// LCCP: two supervoxels are in one patch when their junction is convex or concave by less than this
+    /// [deg].
+    double lccp_concavity_tolerance_deg = 15.0;
     /// How to choose the object among the clusters.
     ClusterChoice cluster_choice = ClusterChoice::kLargest;
     /// For ClusterChoice::kNearest: the point in C [m].
@@ -122,6 +156,8 @@ class Segmenter {
     int normal_neighbors = 30;
     /// Points in the reduced set for the GPIS (the paper's ~100).
     int reduced_points = 100;
+    /// Fill SegmentedScene::cluster_of_point (costs a nearest-neighbour query per input point).
+    bool label_points = false;
 
     /// Throws InvalidArgument naming the field, its value and the rule.
     void Validate() const;
@@ -138,9 +174,5 @@ class Segmenter {
  private:
   Options options_;
 };
-
-/// Farthest-point sampling: up to count indices of cloud, each the point farthest from those already chosen,
-/// starting with the point farthest from the centroid. Deterministic; spreads evenly over the cloud.
-std::vector<int> FarthestPointSample(const Eigen::Matrix3Xf& points, int count);
 
 }  // namespace vhgrasp::perception
