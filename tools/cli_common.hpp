@@ -107,6 +107,20 @@ inline CLI::Option* AddVector3(CLI::App& app, const std::string& name, std::opti
       ->type_name("X Y Z");
 }
 
+/// "--free_space on|off": the GPIS's free-space observations (S1 samples them; Segmenter::Options::
+/// free_space_points), on by default. Call the returned function after parsing.
+inline std::function<void()> AddFreeSpaceOption(CLI::App& app, perception::Segmenter::Options& o) {
+  auto text = std::make_shared<std::string>(o.free_space_points > 0 ? "on" : "off");
+  app.add_option(
+         "--free_space", *text,
+         "S1/S3: bound the estimate by the free space the camera saw (rays to the table and the object, "
+         "the table around it, under the table): on, or off (the paper's one-view estimate)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  const int points = o.free_space_points > 0 ? o.free_space_points : 150;
+  return [text, &o, points] { o.free_space_points = *text == "on" ? points : 0; };
+}
+
 /// The S1 options of every tool that runs the segmenter (vhgrasp-segment, vhgrasp-plan): one list, registered
 /// on the app in the constructor; Apply() after parsing converts the text- and list-valued ones. Must outlive
 /// the parse.

@@ -118,12 +118,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--quiet", quiet, "no progress on stderr");
   app.add_flag("--no_plots", no_plots, "do not draw fig5.png and table1.png");
+  const auto apply_free_space = vhgrasp::cli::AddFreeSpaceOption(app, o.pipeline.segmenter);
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-eval", vhgrasp::cli::kBadInput, [&] {
     const auto wall0 = std::chrono::steady_clock::now();
     o.touches = ParseIntList("--touches", touches_text);
     o.pipeline.segmenter.segmentation = vhgrasp::perception::ParseSegmentation(segmentation);
+    apply_free_space();
     o.methods.clear();
     std::vector<std::string> method_tokens;
     {

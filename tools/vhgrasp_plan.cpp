@@ -61,6 +61,7 @@ int main(int argc, char** argv) {
   app.add_option("--threads", args.threads, "threads for every stage; 0: all cores (same result)")
       ->capture_default_str();
   const vhgrasp::cli::SegmenterOptions s1(app, o.segmenter);
+  const auto apply_free_space = vhgrasp::cli::AddFreeSpaceOption(app, o.segmenter);
   app.add_option("--method", method,
                  "S6 scoring: baseline (the planner's epsilon) or dnn (needs a trained model)")
       ->capture_default_str();
@@ -108,6 +109,7 @@ int main(int argc, char** argv) {
   return vhgrasp::cli::Guard("vhgrasp-plan", vhgrasp::cli::kNoObject, [&] {
     o.method = vhgrasp::scoring::ParseMethod(method);
     s1.Apply();
+    apply_free_space();
     o.use_skeleton_planner = planners.find("skeleton") != std::string::npos;
     o.use_surface_planner = planners.find("surface") != std::string::npos;
     for (std::string_view rest = planners; !rest.empty();) {

@@ -38,7 +38,9 @@ nlohmann::ordered_json SceneJson(const sim::SimObject& object, const pipeline::S
                  {"out_of_range", s.frame.out_of_range}};
   j["T_C_object"] = ToJson(s.T_C_object());
   j["T_CW"] = ToJson(e.scene.T_CW);
-  j["segmented"] = {{"points", e.scene.object_W.size()}, {"reduced", e.scene.reduced_W.size()}};
+  j["segmented"] = {{"points", e.scene.object_W.size()},
+                    {"reduced", e.scene.reduced_W.size()},
+                    {"free_space", e.scene.free_space_W.size()}};
   nlohmann::ordered_json attempts = nlohmann::ordered_json::array();
   const Eigen::Isometry3d& T_CW = e.scene.T_CW;
   for (std::size_t i = 0; i < e.exploration.attempts.size(); ++i) {
@@ -55,8 +57,10 @@ nlohmann::ordered_json SceneJson(const sim::SimObject& object, const pipeline::S
   j["touches"] = attempts;
   nlohmann::ordered_json errors = nlohmann::ordered_json::array();
   for (const auto& err : p.errors) {
-    errors.push_back(
-        {{"touches", err.touches}, {"unseen_mean_m", err.unseen_mean_m}, {"all_mean_m", err.all_mean_m}});
+    errors.push_back({{"touches", err.touches},
+                      {"unseen_mean_m", err.unseen_mean_m},
+                      {"all_mean_m", err.all_mean_m},
+                      {"volume_ratio", err.volume_ratio}});
   }
   j["estimate_error"] = errors;
   vhgrasp::Timings t = s.timings;
@@ -101,8 +105,8 @@ void PrintTable(const sim::SimObject& object, const pipeline::SimulatedPerceptio
   for (const auto& err : p.errors) {
     o << "error        after " << err.touches << " touch(es): unseen side " << std::setprecision(1)
       << err.unseen_mean_m * 1000.0 << " mm, whole surface " << err.all_mean_m * 1000.0
-      << " mm (mean distance "
-      << "of the true surface to the estimate)\n"
+      << " mm (mean distance of the true surface to the estimate); volume " << std::setprecision(2)
+      << err.volume_ratio << " x the true one\n"
       << std::setprecision(3);
   }
   o << "timings (ms) " << std::setprecision(1);
@@ -179,11 +183,19 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--threads", threads, "threads (0: all cores); results do not depend on it")
       ->capture_default_str();
+  const auto apply_free_space = vhgrasp::cli::AddFreeSpaceOption(app, po.segmenter);
+  app.add_option("--free_space_rows", po.exploration.gpis.free_space_rows,
+                 "S3: most free-space rows a fit adds (those the first fit contradicts)")
+      ->capture_default_str();
+  app.add_option("--free_space_margin_m", po.exploration.gpis.free_space_margin_m,
+                 "S3: a free-space row says the surface is this far away [m]")
+      ->capture_default_str();
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-sim", vhgrasp::cli::kNoObject, [&] {
     namespace fs = std::filesystem;
     o.camera.noise = sim::ParseDepthNoiseModel(noise);
+    apply_free_space();
     const auto pcd_encoding = vhgrasp::io::ParsePcdEncoding(encoding);
     if (threads < 0)
       throw vhgrasp::InvalidArgument("--threads = " + std::to_string(threads) + "; must be >= 0");

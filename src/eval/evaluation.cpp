@@ -591,6 +591,7 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
   config["rotation_range_deg"] = o.truth.rotation_range_deg;
   config["hypotheses"] = o.pipeline.hypotheses;
   config["segmentation"] = std::string(perception::ToString(o.pipeline.segmenter.segmentation));
+  config["free_space_points"] = o.pipeline.segmenter.free_space_points;
   const fs::path config_path = out_dir / "config.json";
   const std::string config_text = config.dump(2) + "\n";
   if (fs::exists(config_path, ec)) {

@@ -32,7 +32,8 @@ int ExplorationResult::misses() const {
 ExplorationResult TouchExplorer::Run(const PointCloud& visual, const PointCloud& observed,
                                      const Eigen::Vector3d& sensor_origin,
                                      const std::optional<Eigen::Vector4d>& table_plane,
-                                     const std::vector<Contact>& earlier, const TouchFunction& touch) const {
+                                     const std::vector<Contact>& earlier, const TouchFunction& touch,
+                                     const std::vector<gpis::FreeSpacePoint>& free_space) const {
   const Options& o = options_;
   ExplorationResult r;
   r.contacts = earlier;
@@ -42,7 +43,7 @@ ExplorationResult TouchExplorer::Run(const PointCloud& visual, const PointCloud&
   const auto fit = [&] {
     {
       ScopedTimer t(r.timings, "fit");
-      r.model.emplace(gp.Fit(visual, r.contacts));
+      r.model.emplace(gp.Fit(visual, r.contacts, free_space));
     }
     {
       ScopedTimer t(r.timings, "mesh");

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <vector>
@@ -54,9 +55,10 @@ std::string FitReport::Report() const {
   s << "S3: GPIS (" << ToString(kernel) << ", " << (kernel == KernelType::kThinPlate ? "R" : "l") << " = "
     << std::setprecision(3) << kernel_length_m << " m, s = " << gradient_slope << "/m) from " << visual_points
     << " visual points (" << visual_normals << " normals), " << tactile_points << " touches ("
-    << tactile_normals << " normals), " << outside_points << " outside and " << inside_points
-    << " inside points; " << merged << " duplicates merged; " << rows << " rows; jitter " << jitter
-    << (used_ldlt ? ", LDLT" : "") << "; " << std::fixed << std::setprecision(1) << fit_ms << " ms.";
+    << tactile_normals << " normals), " << outside_points << " outside, " << free_space_points
+    << " free-space and " << inside_points << " inside points; " << merged << " duplicates merged; " << rows
+    << " rows; jitter " << jitter << (used_ldlt ? ", LDLT" : "") << "; " << std::fixed << std::setprecision(1)
+    << fit_ms << " ms.";
   return s.str();
 }
 
@@ -81,7 +83,14 @@ void Gpis::Options::Validate() const {
   Require(finite_nonneg(tactile_normal_noise_rad),
           "tactile_normal_noise_rad = " + FormatValue(tactile_normal_noise_rad) + "; must be >= 0");
   Require(finite_nonneg(outside_noise), "outside_noise = " + FormatValue(outside_noise) + "; must be >= 0");
-  Require(outside_points >= 0, "outside_points = " + std::to_string(outside_points) + "; must be >= 0");
+  Require(finite_nonneg(free_space_noise_m),
+          "free_space_noise_m = " + FormatValue(free_space_noise_m) + "; must be >= 0");
+  Require(std::isfinite(free_space_margin_m) && free_space_margin_m > 0.0,
+          "free_space_margin_m = " + FormatValue(free_space_margin_m) + "; must be > 0");
+  Require(free_space_rows >= 0 && free_space_rows <= 1000,
+          "free_space_rows = " + std::to_string(free_space_rows) + "; must be in [0, 1000]");
+  Require(outside_points >= 0 && outside_points <= 1000,
+          "outside_points = " + std::to_string(outside_points) + "; must be in [0, 1000]");
   Require(std::isfinite(outside_radius_factor) && outside_radius_factor > 1.0,
           "outside_radius_factor = " + FormatValue(outside_radius_factor) + "; must be > 1");
   Require(finite_nonneg(merge_distance_m),
@@ -145,7 +154,8 @@ void FitHyperparameters(KernelType type, double object_radius, const Assemble& a
 
 }  // namespace
 
-Model Gpis::Fit(const PointCloud& visual, const std::vector<Contact>& contacts) const {
+Model Gpis::Fit(const PointCloud& visual, const std::vector<Contact>& contacts,
+                const std::vector<FreeSpacePoint>& free_space) const {
   const auto start = std::chrono::steady_clock::now();
   const Options& o = options_;
   visual.Validate();
@@ -236,6 +246,16 @@ Model Gpis::Fit(const PointCloud& visual, const std::vector<Contact>& contacts) 
   if (o.inside_point) {
     sites.push_back(
         {centre, 1.0, o.outside_noise * o.outside_noise, false, Eigen::Vector3d::Zero(), 0.0, false});
+  }
+  if (free_space.size() > static_cast<std::size_t>(kMaxFreeSpacePoints)) {
+    throw InvalidArgument("Gpis::Fit: " + std::to_string(free_space.size()) + " free-space points; at most " +
+                          std::to_string(kMaxFreeSpacePoints));
+  }
+  for (std::size_t i = 0; i < free_space.size(); ++i) {
+    if (!free_space[i].point.allFinite()) {
+      throw InvalidArgument("Gpis::Fit: free-space point " + std::to_string(i) +
+                            " has a non-finite coordinate");
+    }
   }
   counts.outside_points = o.outside_points;
   counts.inside_points = o.inside_point ? 1 : 0;
@@ -335,6 +355,47 @@ Model Gpis::Fit(const PointCloud& visual, const std::vector<Contact>& contacts) 
     FitHyperparameters(type, mean_radius, assemble, best_length, best_sigma2, best_noise, evaluations);
   }
   std::optional<Model> model = assemble(best_length, best_sigma2, best_noise);
+  // Free space as an active constraint: the candidates the estimate puts inside the object, or closer to its
+  // surface than free_space_margin_m, become value rows −s·margin (the surface passes at least the margin
+  // in front of them), spread by farthest-point sampling up to free_space_rows, and the model is refitted
+  // once with the same hyper-parameters. Candidates the estimate already leaves outside add nothing.
+  if (model && !free_space.empty() && o.free_space_rows > 0) {
+    std::vector<Eigen::Vector3d> violated;
+    std::vector<double> claims;
+    for (const FreeSpacePoint& f : free_space) {
+      // A candidate nearer the observed surface than the margin claims only its own distance.
+      const double claim = -slope * std::clamp(f.distance_m, 1e-4, o.free_space_margin_m);
+      if (model->Mean(f.point) > claim) {
+        violated.push_back(f.point);
+        claims.push_back(claim);
+      }
+    }
+    if (!violated.empty()) {
+      // Farthest-point order, from the first violated point (deterministic).
+      std::vector<std::size_t> chosen{0};
+      std::vector<double> nearest(violated.size(), std::numeric_limits<double>::infinity());
+      while (chosen.size() <
+             std::min<std::size_t>(violated.size(), static_cast<std::size_t>(o.free_space_rows))) {
+        std::size_t next = 0;
+        double far = -1.0;
+        for (std::size_t k = 0; k < violated.size(); ++k) {
+          nearest[k] = std::min(nearest[k], (violated[k] - violated[chosen.back()]).squaredNorm());
+          if (nearest[k] > far) {
+            far = nearest[k];
+            next = k;
+          }
+        }
+        if (far <= 0.0) break;
+        chosen.push_back(next);
+      }
+      const double variance = (slope * o.free_space_noise_m) * (slope * o.free_space_noise_m);
+      for (std::size_t k : chosen) {
+        sites.push_back({violated[k], claims[k], variance, false, Eigen::Vector3d::Zero(), 0.0, false});
+      }
+      counts.free_space_points = static_cast<int>(chosen.size());
+      model = assemble(best_length, best_sigma2, best_noise);
+    }
+  }
   if (!model) {
     throw Error("Gpis::Fit: the " + std::to_string(sites.size()) +
                 "-site covariance matrix is not positive definite even with jitter (" +

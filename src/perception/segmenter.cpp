@@ -23,6 +23,7 @@
 #include <numbers>
 #include <numeric>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <unordered_set>
 
@@ -229,6 +230,11 @@ void Segmenter::Options::Validate() const {
                           "; must be in (0, 1]");
   }
   positive("lccp_seed_resolution_m", lccp_seed_resolution_m);
+  if (free_space_points < 0 || free_space_points > gpis::Gpis::kMaxFreeSpacePoints) {
+    throw InvalidArgument("Segmenter::Options::free_space_points = " + std::to_string(free_space_points) +
+                          "; must be in [0, " + std::to_string(gpis::Gpis::kMaxFreeSpacePoints) + "]");
+  }
+  positive("free_space_min_distance_m", free_space_min_distance_m);
   if (!(lccp_concavity_tolerance_deg >= 0.0 && lccp_concavity_tolerance_deg < 90.0)) {
     throw InvalidArgument("Segmenter::Options::lccp_concavity_tolerance_deg = " +
                           FormatValue(lccp_concavity_tolerance_deg) + "; must be in [0, 90)");
@@ -749,6 +755,150 @@ void Summarize(Work& w) {
   }
 }
 
+/// 13. Free space the camera saw near the object (Options::free_space_points): points along the rays from the
+/// sensor to the table points around the object and to the object's own points, inside a box around the
+/// object, at least free_space_min_distance_m from every object point; the table around the object (z = 0,
+/// seen); and points just under the object's footprint (nothing is below the table). Each with its distance
+/// to the observed surface (under the table: its depth), for the GPIS's value −min(1, s·d). Spread by
+/// farthest-point sampling; deterministic.
+void FreeSpace(Work& w) {
+  const auto& o = w.o;
+  SegmentedScene& out = w.out;
+  if (o.free_space_points == 0) return;
+  ScopedTimer timer(out.timings, "free_space");
+  const Eigen::Isometry3d T_WC = out.T_CW.inverse();
+  const Eigen::Vector3d sensor_W = T_WC * w.sensor.cast<double>();
+  const Eigen::Vector3d extent = out.extent_W();
+  const double margin_xy = 0.03 + 0.5 * std::max(extent.x(), extent.y());
+  const double margin_z = 0.03 + 0.25 * extent.z();
+  const Eigen::Vector3d lo(out.bbox_min_W.x() - margin_xy, out.bbox_min_W.y() - margin_xy, 0.0);
+  const Eigen::Vector3d hi(out.bbox_max_W.x() + margin_xy, out.bbox_max_W.y() + margin_xy,
+                           out.bbox_max_W.z() + margin_z);
+  const auto inside = [&](const Eigen::Vector3d& p) {
+    return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
+  };
+  // Distances to the observed object points.
+  auto object = std::make_shared<Cloud>();
+  object->resize(static_cast<std::size_t>(out.object_W.size()));
+  for (Eigen::Index i = 0; i < out.object_W.size(); ++i)
+    (*object)[static_cast<std::size_t>(i)].getVector3fMap() = out.object_W.points.col(i);
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(object);
+  pcl::Indices nn(1);
+  std::vector<float> nn_d2(1);
+  const auto distance = [&](const Eigen::Vector3d& p) {
+    const pcl::PointXYZ q(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+    return tree.nearestKSearch(q, 1, nn, nn_d2) == 1 ? std::sqrt(static_cast<double>(nn_d2[0]))
+                                                     : std::numeric_limits<double>::infinity();
+  };
+  Eigen::Matrix3Xf candidates(3, 0);
+  std::vector<double> depth_below;  // > 0: an under-table point, its depth
+  std::vector<Eigen::Vector3f> found;
+  const auto consider = [&](const Eigen::Vector3d& p, double below) {
+    found.push_back(p.cast<float>());
+    depth_below.push_back(below);
+  };
+  // Rays: from each endpoint toward the sensor, 1 cm steps, while inside the box (distances come later, for
+  // the thinned candidates only).
+  const double step = 0.01;
+  const auto walk = [&](const Eigen::Vector3d& end, bool include_end) {
+    const Eigen::Vector3d to_sensor = sensor_W - end;
+    const double length = to_sensor.norm();
+    if (!(length > step)) return;
+    const Eigen::Vector3d dir = to_sensor / length;
+    for (double t = include_end ? 0.0 : step; t < length; t += step) {
+      const Eigen::Vector3d q = end + t * dir;
+      if (!inside(q)) break;  // the endpoints lie inside the box, which is convex
+      consider(q, 0.0);
+    }
+  };
+  const auto& table = w.plane_inliers[static_cast<std::size_t>(out.chosen_plane)].indices;
+  for (auto i : table) {
+    const Eigen::Vector3d p_W = T_WC * (*w.ds)[i].getVector3fMap().cast<double>();
+    if (p_W.x() < lo.x() || p_W.x() > hi.x() || p_W.y() < lo.y() || p_W.y() > hi.y()) continue;
+    walk(Eigen::Vector3d(p_W.x(), p_W.y(), 0.0), true);  // the seen table itself, then the ray above it
+  }
+  for (auto i : w.clusters[static_cast<std::size_t>(out.chosen_cluster)].indices) {
+    walk(T_WC * (*w.ds)[i].getVector3fMap().cast<double>(), false);
+  }
+  // Under the footprint: 2 cm below the table, one point per 2 cm cell of the table under which an object
+  // point was seen (the hidden half's footprint is not known, so nothing is claimed there).
+  const double depth = 0.02;
+  std::set<std::pair<long long, long long>> cells;  // ordered: deterministic
+  for (Eigen::Index i = 0; i < out.object_W.size(); ++i) {
+    const Eigen::Vector3f p = out.object_W.points.col(i);
+    cells.insert({static_cast<long long>(std::floor(p.x() / depth)),
+                  static_cast<long long>(std::floor(p.y() / depth))});
+  }
+  for (const auto& [cx, cy] : cells) {
+    consider(Eigen::Vector3d((static_cast<double>(cx) + 0.5) * depth, (static_cast<double>(cy) + 0.5) * depth,
+                             -depth),
+             depth);
+  }
+  if (found.empty()) {
+    out.notes.push_back("free space: no sample (no seen table or ray near the object)");
+    return;
+  }
+  candidates.resize(3, static_cast<Eigen::Index>(found.size()));
+  for (std::size_t i = 0; i < found.size(); ++i) candidates.col(static_cast<Eigen::Index>(i)) = found[i];
+  // A z-buffer of the object as the sensor saw it: per small cone of directions, the nearest object point's
+  // range. A candidate behind it is not known to be free (a ray through it hit the object first; so does any
+  // ray of a spurious depth return behind the object).
+  const Eigen::Vector3d axis = (out.object_W.points.cast<double>().rowwise().mean() - sensor_W).normalized();
+  const Eigen::Vector3d ax = axis.unitOrthogonal();
+  const Eigen::Vector3d ay = axis.cross(ax);
+  const double cone = 0.006;  // rad: ~4 mm at 0.7 m, about two object points across
+  const auto cell = [&](const Eigen::Vector3d& p) -> std::optional<std::pair<long long, long long>> {
+    const Eigen::Vector3d d = p - sensor_W;
+    const double z = d.dot(axis);
+    if (!(z > 1e-6)) return std::nullopt;
+    return std::make_pair(static_cast<long long>(std::floor(d.dot(ax) / z / cone)),
+                          static_cast<long long>(std::floor(d.dot(ay) / z / cone)));
+  };
+  std::map<std::pair<long long, long long>, double> nearest_range;
+  for (Eigen::Index i = 0; i < out.object_W.size(); ++i) {
+    const Eigen::Vector3d p = out.object_W.points.col(i).cast<double>();
+    if (const auto c = cell(p)) {
+      const double range = (p - sensor_W).norm();
+      auto [it, fresh] = nearest_range.emplace(*c, range);
+      if (!fresh) it->second = std::min(it->second, range);
+    }
+  }
+  const auto occluded = [&](const Eigen::Vector3d& p) {
+    const auto c = cell(p);
+    if (!c) return false;
+    const auto it = nearest_range.find(*c);
+    return it != nearest_range.end() && it->second < (p - sensor_W).norm() - 0.005;
+  };
+  // One per 1 cm cube (the ray steps and the table points crowd near the sensor side), seen free and far
+  // enough from the observed surface, then spread.
+  const std::vector<int> thinned = OnePerVoxel(candidates, Iota(candidates.cols()), 0.01);
+  std::vector<int> source;
+  std::vector<double> distances;
+  for (int i : thinned) {
+    const double below = depth_below[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d p = candidates.col(i).cast<double>();
+    if (below > 0.0) {
+      source.push_back(i);
+      distances.push_back(below);
+      continue;
+    }
+    if (occluded(p)) continue;
+    const double d = distance(p);
+    if (d >= o.free_space_min_distance_m) {
+      source.push_back(i);
+      distances.push_back(d);
+    }
+  }
+  Eigen::Matrix3Xf pool(3, static_cast<Eigen::Index>(source.size()));
+  for (std::size_t i = 0; i < source.size(); ++i)
+    pool.col(static_cast<Eigen::Index>(i)) = candidates.col(source[i]);
+  for (int k : FarthestPointSample(pool, o.free_space_points)) {
+    out.free_space_W.push_back({pool.col(k).cast<double>(), distances[static_cast<std::size_t>(k)]});
+  }
+  out.counts.emplace_back("free_space", out.free_space_W.size());
+}
+
 }  // namespace
 
 SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
@@ -781,6 +931,7 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
   SmoothAndEstimateNormals(w);
   SceneFrame(w);
   Summarize(w);
+  FreeSpace(w);
   return out;
 }
 
@@ -798,7 +949,8 @@ std::string SegmentedScene::Report() const {
   s << "S1: table plane n = (" << plane_C[0] << ", " << plane_C[1] << ", " << plane_C[2]
     << "), d = " << plane_C[3] << " m; object " << object_W.size() << " points (cluster " << chosen_cluster
     << " of " << clusters.size() << "), extent " << e.x() << " × " << e.y() << " × " << e.z() << " m in W, "
-    << reduced_W.size() << " reduced observations; " << std::setprecision(1) << timings.TotalMs() << " ms.";
+    << reduced_W.size() << " reduced observations, " << free_space_W.size() << " free-space points; "
+    << std::setprecision(1) << timings.TotalMs() << " ms.";
   for (const auto& n : notes) s << " " << n << ".";
   return s.str();
 }

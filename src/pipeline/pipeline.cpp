@@ -61,6 +61,9 @@ Estimate Pipeline::Perceive(const PointCloud& scene_C, const RunArgs& args) cons
   // The explorer works in W; the touch function in C (what a robot driver or the simulator knows).
   exploration::TouchExplorer::Options explore = o.exploration;
   explore.meshing.threads = args.threads;
+  // S2's targets come from the estimate above the table, as S4's grasps do.
+  if (o.cut_at_table && !explore.meshing.solid_above)
+    explore.meshing.solid_above = Eigen::Vector4d(0, 0, 1, 0);
   if (args.on_fit) {
     explore.on_fit = [&](int touches, const gpis::Model& model, const TriangleMesh& mesh_W) {
       args.on_fit(touches, model, mesh_W, T_CW);
@@ -80,9 +83,9 @@ Estimate Pipeline::Perceive(const PointCloud& scene_C, const RunArgs& args) cons
   stage("S3 GPIS fit");
   {
     try {
-      e.exploration =
-          exploration::TouchExplorer(explore).Run(e.scene.reduced_W, e.scene.object_W, T_WC.translation(),
-                                                  Eigen::Vector4d(0, 0, 1, 0), earlier_W, touch_W);
+      e.exploration = exploration::TouchExplorer(explore).Run(e.scene.reduced_W, e.scene.object_W,
+                                                              T_WC.translation(), Eigen::Vector4d(0, 0, 1, 0),
+                                                              earlier_W, touch_W, e.scene.free_space_W);
     } catch (const InvalidArgument& err) {
       // The options were valid (checked at construction): it is the segmented object that cannot be fitted.
       const Eigen::Vector3d e_W = e.scene.extent_W();

@@ -4,6 +4,7 @@
 
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/random.hpp"
+#include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/sim/surface_error.hpp"
 
 namespace vhgrasp::sim {
@@ -72,6 +73,7 @@ EstimateErrorMeter::EstimateErrorMeter(const SimulatedScene& s, int samples, std
   const Eigen::Isometry3d T_CS = s.T_S_C.inverse();
   unseen_C_ = T_CS * surface.points(Eigen::all, unseen);
   all_C_ = T_CS * surface.points(Eigen::all, all);
+  true_volume_m3_ = std::abs(meshing::SignedVolume(s.placed.mesh_S));
 }
 
 EstimateError EstimateErrorMeter::Measure(int touches, const TriangleMesh& mesh_W,
@@ -81,6 +83,7 @@ EstimateError EstimateErrorMeter::Measure(int touches, const TriangleMesh& mesh_
   e.touches = touches;
   e.unseen_mean_m = DistanceToMesh(T_WC * unseen_C_, mesh_W).mean_m;
   e.all_mean_m = DistanceToMesh(T_WC * all_C_, mesh_W).mean_m;
+  if (true_volume_m3_ > 0.0) e.volume_ratio = std::abs(meshing::SignedVolume(mesh_W)) / true_volume_m3_;
   return e;
 }
 

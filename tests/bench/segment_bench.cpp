@@ -22,13 +22,28 @@ const vhgrasp::PointCloud& SyntheticFrame() {
   return cloud;
 }
 
+/// Arguments: segmentation (0 Euclidean, 1 LCCP: the default) and free-space sampling (0 off, 1 on: the
+/// default).
+vhgrasp::perception::Segmenter::Options OptionsOf(const benchmark::State& state) {
+  vhgrasp::perception::Segmenter::Options o;
+  o.segmentation = state.range(0) == 0 ? vhgrasp::perception::Segmentation::kEuclidean
+                                       : vhgrasp::perception::Segmentation::kLccp;
+  if (state.range(1) == 0) o.free_space_points = 0;
+  return o;
+}
+
 void BM_SegmentSynthetic640x480(benchmark::State& state) {
   const auto& cloud = SyntheticFrame();
-  const vhgrasp::perception::Segmenter segmenter;
+  const vhgrasp::perception::Segmenter segmenter(OptionsOf(state));
   for (auto _ : state) benchmark::DoNotOptimize(segmenter.Run(cloud));
   state.counters["points"] = static_cast<double>(cloud.size());
 }
-BENCHMARK(BM_SegmentSynthetic640x480)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SegmentSynthetic640x480)
+    ->ArgNames({"lccp", "free_space"})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_SegmentRealScene(benchmark::State& state, const char* name) {
   const std::filesystem::path path = std::filesystem::path(VHGRASP_SHARED_DATA_DIR) / "scenes" / name;
@@ -37,12 +52,21 @@ void BM_SegmentRealScene(benchmark::State& state, const char* name) {
     return;
   }
   const auto cloud = vhgrasp::io::ReadCloud(path).cloud;
-  const vhgrasp::perception::Segmenter segmenter;
+  const vhgrasp::perception::Segmenter segmenter(OptionsOf(state));
   for (auto _ : state) benchmark::DoNotOptimize(segmenter.Run(cloud));
   state.counters["points"] = static_cast<double>(cloud.size());
 }
-BENCHMARK_CAPTURE(BM_SegmentRealScene, mosd_test45, "mosd_test45.pcd")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SegmentRealScene, mosd_test45, "mosd_test45.pcd")
+    ->ArgNames({"lccp", "free_space"})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SegmentRealScene, pcl_grabber, "pcl_grabber_frame_20121214T142255.814212.pcd")
+    ->ArgNames({"lccp", "free_space"})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({1, 1})
     ->Unit(benchmark::kMillisecond);
 
 void BM_ReadPcdBinaryCompressed(benchmark::State& state) {

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <numbers>
 
 #include "test_util.hpp"
@@ -253,6 +255,110 @@ TEST(Gpis, FrontHalfOfASphereIsRecoveredAndATouchOnTheBackHelps) {
   touched_error /= back_n;
   std::cout << "[ info ] back error with one touch " << touched_error * 1000 << " mm\n";
   EXPECT_LT(touched_error, back_error);
+}
+
+/// The faces of a flat box a camera at −x, above, sees (top and front), with outward normals.
+PointCloud SeenFacesOfAFlatBox(const Eigen::Vector3d& half, const Eigen::Vector3d& centre, int n) {
+  Rng rng(5);
+  PointCloud cloud;
+  cloud.points.resize(3, n);
+  cloud.normals.resize(3, n);
+  for (int i = 0; i < n; ++i) {
+    Eigen::Vector3d u(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1));
+    Eigen::Vector3d normal;
+    if (i % 3 == 0) {  // the front face, x = −half
+      u.x() = -1.0;
+      normal = -Eigen::Vector3d::UnitX();
+    } else {  // the top
+      u.z() = 1.0;
+      normal = Eigen::Vector3d::UnitZ();
+    }
+    cloud.points.col(i) = (centre + u.cwiseProduct(half)).cast<float>();
+    cloud.normals.col(i) = normal.cast<float>();
+  }
+  return cloud;
+}
+
+TEST(Gpis, FreeSpaceTheEstimateContradictsBoundsTheHiddenSide) {
+  // A 10 × 10 × 3 cm box seen from the front and above; free space in a shell 1.5–3 cm around it (what rays
+  // to the table around it show), each point with its distance to the nearest observed point, as S1 gives.
+  const Eigen::Vector3d half(0.05, 0.05, 0.015);
+  const Eigen::Vector3d centre(0.0, 0.0, 0.015);
+  const PointCloud seen = SeenFacesOfAFlatBox(half, centre, 150);
+  const auto box_distance = [&](const Eigen::Vector3d& p) {
+    return ((p - centre).cwiseAbs() - half).cwiseMax(0.0).norm();
+  };
+  std::vector<FreeSpacePoint> free_space;
+  for (double x = -0.09; x <= 0.09; x += 0.01) {
+    for (double y = -0.09; y <= 0.09; y += 0.01) {
+      for (double z = 0.0; z <= 0.06; z += 0.01) {
+        const Eigen::Vector3d p(x, y, z);
+        const double b = box_distance(p);
+        if (b < 0.015 || b > 0.03) continue;
+        double d = std::numeric_limits<double>::infinity();
+        for (Eigen::Index i = 0; i < seen.size(); ++i)
+          d = std::min(d, (seen.points.col(i).cast<double>() - p).norm());
+        free_space.push_back({p, d});
+      }
+    }
+  }
+  ASSERT_GT(free_space.size(), 300u);
+  const Model without = Gpis().Fit(seen);
+  const Model with = Gpis().Fit(seen, {}, free_space);
+  // The first fit contradicts some of them; those (at most free_space_rows) became value rows −s·min(margin,
+  // d).
+  const Gpis::Options o;
+  const int added = with.report().free_space_points;
+  EXPECT_GT(added, 20);
+  EXPECT_LE(added, o.free_space_rows);
+  EXPECT_EQ(with.report().rows, without.report().rows + added);
+  const double s = with.report().gradient_slope;
+  const auto nv = with.value_targets().size();
+  for (Eigen::Index row = nv - added; row < nv; ++row) {
+    const Eigen::Vector3d p = with.value_sites().col(row);
+    const auto it =
+        std::find_if(free_space.begin(), free_space.end(), [&](const auto& f) { return f.point == p; });
+    ASSERT_NE(it, free_space.end());
+    EXPECT_DOUBLE_EQ(with.value_targets()(row), -s * std::min(o.free_space_margin_m, it->distance_m));
+    EXPECT_GT(without.Mean(p), -s * o.free_space_margin_m);  // only contradicted candidates are used
+  }
+  // Along rays from the centre toward the hidden faces (+x, ±y), the estimate's surface comes closer to the
+  // box; toward the seen top it stays.
+  Rng rng(8);
+  double hidden_without = 0.0, hidden_with = 0.0, top_with = 0.0;
+  int hidden = 0, top = 0;
+  for (int i = 0; i < 300; ++i) {
+    Eigen::Vector3d u = rng.UnitVector();
+    u.z() *= 0.2;
+    u.normalize();
+    // The true surface along u: the box's ray exit distance.
+    const Eigen::Vector3d t = (half.array() / u.array().abs().max(1e-9)).matrix();
+    const double truth = t.minCoeff();
+    if (u.x() > 0.3 || std::abs(u.y()) > 0.6) {
+      hidden_without += std::abs(ZeroRadius(without, centre, u) - truth);
+      hidden_with += std::abs(ZeroRadius(with, centre, u) - truth);
+      ++hidden;
+    }
+  }
+  for (int i = 0; i < 50; ++i) {
+    Eigen::Vector3d u(rng.Uniform(-0.3, 0.3), rng.Uniform(-0.3, 0.3), 1.0);
+    u.normalize();
+    const double truth = (half.array() / u.array().abs().max(1e-9)).minCoeff();
+    top_with += std::abs(ZeroRadius(with, centre, u) - truth);
+    ++top;
+  }
+  hidden_without /= hidden;
+  hidden_with /= hidden;
+  top_with /= top;
+  std::cout << "[ info ] " << added << " free-space rows; hidden side error " << hidden_without * 1000
+            << " mm without, " << hidden_with * 1000 << " mm with; seen top " << top_with * 1000 << " mm\n";
+  EXPECT_LT(hidden_with, 0.7 * hidden_without);
+  EXPECT_LT(top_with, 0.003);
+  ExpectThrowWith<InvalidArgument>(
+      [&] {
+        Gpis().Fit(seen, {}, {{Eigen::Vector3d(std::nan(""), 0, 0), 0.01}});
+      },
+      {"free-space point 0", "non-finite"});
 }
 
 TEST(Gpis, BadInputGivesClearErrors) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <string>
@@ -113,6 +114,39 @@ TEST_F(NoisyBox, ReductionGivesAbout100PointsCoveringTheObject) {
     worst = std::max(worst, d);
   }
   EXPECT_LT(worst, 0.02);
+}
+
+TEST_F(NoisyBox, FreeSpaceLiesOutsideTheBoxAndBoundsItsHiddenSide) {
+  const SegmentedScene& s = *scene_;
+  ASSERT_GT(s.free_space_W.size(), 100u);
+  EXPECT_LE(s.free_space_W.size(), static_cast<std::size_t>(Segmenter::Options().free_space_points));
+  // In the render world the box is kBoxSize around kBoxCentre, axis-aligned.
+  const Eigen::Isometry3d T_world_W = rendered_->T_W_C * s.T_CW;
+  int behind = 0, under = 0;
+  for (const auto& f : s.free_space_W) {
+    const Eigen::Vector3d p = T_world_W * f.point;
+    const Eigen::Vector3d outside = ((p - kBoxCentre).cwiseAbs() - 0.5 * kBoxSize).cwiseMax(0.0);
+    EXPECT_GT(outside.norm(), 0.0) << "free-space point inside the box: " << p.transpose();
+    EXPECT_GT(f.distance_m, 0.0);
+    if (p.z() < -0.01) {
+      ++under;
+      EXPECT_NEAR(f.distance_m, 0.02, 1e-9);
+    } else {
+      // Its distance is to the nearest observed point.
+      double nearest = std::numeric_limits<double>::infinity();
+      for (Eigen::Index i = 0; i < s.object_W.size(); ++i)
+        nearest = std::min(nearest, (s.object_W.points.col(i).cast<double>() - f.point).norm());
+      EXPECT_NEAR(f.distance_m, nearest, 1e-5);
+      EXPECT_GE(f.distance_m, Segmenter::Options().free_space_min_distance_m - 1e-6);
+    }
+    // The camera is at −x: beyond the box's far face, above the table, is the hidden side's free space.
+    if (p.x() > kBoxCentre.x() + 0.5 * kBoxSize.x() && p.z() > 0.0 && p.z() < kBoxSize.z() + 0.03) ++behind;
+  }
+  EXPECT_GT(behind, 15);
+  EXPECT_GT(under, 3);
+  Segmenter::Options off;
+  off.free_space_points = 0;
+  EXPECT_TRUE(Segmenter(off).Run(rendered_->cloud_C).free_space_W.empty());
 }
 
 TEST_F(NoisyBox, ObjectInCloudFrameIsTheObjectMovedByTCW) {

@@ -114,13 +114,15 @@ TEST(Pipeline, SaysWhichStageDroppedEverythingAndWhatToLoosen) {
 }
 
 TEST(Pipeline, AClutterClusterTooLargeForTheGpisIsABadInputNamingS3) {
-  // The real grabber frame's largest cluster is 0.5 m of clutter: S3 says so and what to do (exit 2 in the
-  // tool), instead of an option error.
+  // The real grabber frame's largest Euclidean cluster is 0.5 m of clutter: S3 says so and what to do (exit 2
+  // in the tool), instead of an option error. (LCCP, the default, splits that clutter.)
   const auto dir = testing::SharedData();
   if (dir.empty()) GTEST_SKIP() << "../shared/data not present: real-scene test skipped";
   const auto input = io::ReadCloud(dir / "scenes" / "pcl_grabber_frame_20121214T142255.814212.pcd");
+  Pipeline::Options o = Small();
+  o.segmenter.segmentation = perception::Segmentation::kEuclidean;
   try {
-    Pipeline(Hand("parallel_jaw"), Small()).Run(input.cloud);
+    Pipeline(Hand("parallel_jaw"), o).Run(input.cloud);
     ADD_FAILURE() << "expected an error";
   } catch (const InvalidArgument& e) {
     ADD_FAILURE() << "an option error for bad input: " << e.what();

@@ -25,6 +25,13 @@ enum class PriorMean {
             ///< demo)
 };
 
+/// A point known to be outside the object: free space the camera saw through, the table around the object,
+/// under the table (perception::SegmentedScene::free_space_W). Gpis::Fit uses those its estimate contradicts.
+struct FreeSpacePoint {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  double distance_m = 0.0;  ///< to the nearest observed surface point (under the table: the depth) [m]
+};
+
 /// What a query returns.
 struct Prediction {
   double mean = 0.0;                                   ///< f(x)
@@ -34,14 +41,15 @@ struct Prediction {
 
 /// What went into a fit and how it went.
 struct FitReport {
-  int visual_points = 0;    ///< value observations from the visual cloud (after merging)
-  int visual_normals = 0;   ///< of which with a gradient observation
-  int tactile_points = 0;   ///< value observations from contacts (after merging)
-  int tactile_normals = 0;  ///< of which with a gradient observation
-  int outside_points = 0;   ///< value −1
-  int inside_points = 0;    ///< value +1
-  int merged = 0;           ///< surface observations dropped as duplicates of an earlier one
-  int rows = 0;             ///< size of the joint covariance matrix
+  int visual_points = 0;      ///< value observations from the visual cloud (after merging)
+  int visual_normals = 0;     ///< of which with a gradient observation
+  int tactile_points = 0;     ///< value observations from contacts (after merging)
+  int tactile_normals = 0;    ///< of which with a gradient observation
+  int outside_points = 0;     ///< value −1
+  int inside_points = 0;      ///< value +1
+  int free_space_points = 0;  ///< free-space candidates the first fit contradicted, value −s·margin
+  int merged = 0;             ///< surface observations dropped as duplicates of an earlier one
+  int rows = 0;               ///< size of the joint covariance matrix
   KernelType kernel = KernelType::kThinPlate;
   double kernel_length_m = 0.0;  ///< R (thin plate) or ℓ
   double signal_variance = 0.0;
@@ -85,6 +93,15 @@ class Gpis {
     double tactile_normal_noise_rad = 0.2;
     /// Standard deviation of the outside (and inside) values [f].
     double outside_noise = 0.1;
+    /// Free space (Fit's free_space candidates) as an active constraint: after a first fit, the candidates
+    /// it puts inside the object or within free_space_margin_m of its surface become value observations
+    /// −s·free_space_margin_m (at most free_space_rows, spread evenly; in [0, 1000]) and the model is
+    /// refitted once. A value row cannot say "f < 0"; it says "the surface is about the margin away", which
+    /// holds wherever the camera saw free space at least that far from the object.
+    int free_space_rows = 150;
+    double free_space_margin_m = 0.01;
+    /// Standard deviation of those rows, as a distance [m] (s·σ on the value).
+    double free_space_noise_m = 0.005;
     /// Outside points, value −1, on a sphere of outside_radius_factor × the object radius (at least 3 cm
     /// beyond the object), spread by a Fibonacci lattice.
     int outside_points = 26;
@@ -111,7 +128,13 @@ class Gpis {
   /// only); contacts: points and optional outward normals, in the same frame. Throws InvalidArgument for no
   /// observation, non-finite input or all points identical, and Error when the covariance cannot be
   /// factorized.
-  Model Fit(const PointCloud& visual, const std::vector<Contact>& contacts = {}) const;
+  /// free_space: candidate points known to be outside the object (at most kMaxFreeSpacePoints); see
+  /// Options::free_space_rows.
+  Model Fit(const PointCloud& visual, const std::vector<Contact>& contacts = {},
+            const std::vector<FreeSpacePoint>& free_space = {}) const;
+
+  /// The most free-space observations one fit takes (their rows cost O(n³) like every other).
+  static constexpr int kMaxFreeSpacePoints = 5000;
 
  private:
   Options options_;

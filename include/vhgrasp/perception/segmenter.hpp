@@ -12,6 +12,7 @@
 
 #include "vhgrasp/core/point_cloud.hpp"
 #include "vhgrasp/core/timer.hpp"
+#include "vhgrasp/gpis/gpis.hpp"
 
 namespace vhgrasp::perception {
 
@@ -66,6 +67,9 @@ struct SegmentedScene {
   std::vector<std::pair<std::string, std::size_t>> counts;  ///< point counts after every step, in order
   Timings timings;                                          ///< per step [ms]
   std::vector<std::string> notes;                           ///< choices made and warnings
+  /// Free space the camera saw near the object, with each point's distance to the observed surface: the
+  /// GPIS's outside observations beyond the paper's sphere (Options::free_space_points; empty when 0).
+  std::vector<gpis::FreeSpacePoint> free_space_W;
   /// With Options::label_points: for every point of the input cloud, the index into clusters of the cluster
   /// it belongs to (at full resolution: within a voxel diagonal of a clustered downsampled point, above the
   /// table), or −1. Empty otherwise.
@@ -86,7 +90,8 @@ struct SegmentedScene {
 /// top of an object resting on a lower plane (see support_fraction); clusters of the points above it
 /// (Euclidean or LCCP); the chosen cluster gathered again at full resolution; statistical outlier removal;
 /// moving-least-squares smoothing with normals oriented toward the sensor origin; the scene frame W;
-/// farthest-point reduction. Thread-safe: Run is const and keeps no state.
+/// farthest-point reduction; the free space seen around the object. Thread-safe: Run is const and keeps no
+/// state.
 class Segmenter {
  public:
   struct Options {
@@ -156,6 +161,15 @@ class Segmenter {
     int normal_neighbors = 30;
     /// Points in the reduced set for the GPIS (the paper's ~100).
     int reduced_points = 100;
+    /// Free-space candidates for the GPIS (SegmentedScene::free_space_W; the fit uses those its estimate
+    /// contradicts, gpis::Gpis::Options::free_space_rows), at most this many; 0: none (the paper's one-view
+    /// estimate). Points along the rays from the sensor to the seen table around the object and to the
+    /// object's points, inside a box around the object, not behind an observed object point; the seen table
+    /// there; and points 2 cm under the table below the seen object. One per 1 cm cube, spread by
+    /// farthest-point sampling. In [0, 5000].
+    int free_space_points = 1000;
+    /// Free-space points closer than this to an observed object point are not used [m].
+    double free_space_min_distance_m = 0.01;
     /// Fill SegmentedScene::cluster_of_point (costs a nearest-neighbour query per input point).
     bool label_points = false;
 

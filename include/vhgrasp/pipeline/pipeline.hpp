@@ -90,8 +90,9 @@ class Pipeline {
     /// S4 marching cubes. Its solid_above is the table (z = 0 of W) unless the caller set one: the one-view
     /// GPIS extends under the table, and nothing of the object can be there.
     meshing::MarchingCubes::Options meshing;
-    /// Cut the estimate at the table (meshing.solid_above = z = 0 of W when unset); false keeps the GPIS's
-    /// own surface.
+    /// Cut the estimate at the table (meshing.solid_above and exploration.meshing.solid_above = z = 0 of W
+    /// when unset: S4's mesh and the mesh S2 takes its touch targets from); false keeps the GPIS's own
+    /// surface.
     bool cut_at_table = true;
     /// The estimated mesh is decimated to at most this many faces for planning (closing and collision cost
     /// grows with the faces; a 5 mm GPIS mesh of a box has ~24 k) [faces].

@@ -24,6 +24,9 @@ struct EstimateError {
   /// table) to the estimated surface [m], and the same over the whole true surface above the table.
   double unseen_mean_m = 0.0;
   double all_mean_m = 0.0;
+  /// The estimate's enclosed volume over the true object's (the true mesh's divergence-theorem volume;
+  /// approximate for a scan with holes).
+  double volume_ratio = 0.0;
 };
 
 struct SimulatedScene {
@@ -81,6 +84,7 @@ class EstimateErrorMeter {
 
  private:
   Eigen::Matrix3Xd unseen_C_, all_C_;
+  double true_volume_m3_ = 0.0;
 };
 
 }  // namespace vhgrasp::sim
