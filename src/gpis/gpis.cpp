@@ -260,6 +260,19 @@ Model Gpis::Fit(const PointCloud& visual, const std::vector<Contact>& contacts,
   counts.outside_points = o.outside_points;
   counts.inside_points = o.inside_point ? 1 : 0;
   counts.merged = merged;
+  {
+    std::size_t rows = sites.size();
+    for (const Site& st : sites) rows += st.has_gradient ? 3 : 0;
+    if (rows > static_cast<std::size_t>(kMaxRows)) {
+      throw InvalidArgument(
+          "Gpis::Fit: " + std::to_string(rows) + " observation rows (" +
+          std::to_string(counts.visual_points) + " visual points, " + std::to_string(counts.tactile_points) +
+          " touches, " + std::to_string(o.outside_points) +
+          " outside points; each point with a normal is 4 rows), more than the " + std::to_string(kMaxRows) +
+          " a fit takes (its time grows with rows³, its memory with rows²): use fewer visual "
+          "points (--reduced_points), touches or outside points");
+    }
+  }
   const bool sphere_prior = o.prior_mean == PriorMean::kSphere ||
                             (o.prior_mean == PriorMean::kAuto && type != KernelType::kThinPlate);
 

@@ -361,6 +361,18 @@ TEST(Gpis, FreeSpaceTheEstimateContradictsBoundsTheHiddenSide) {
       {"free-space point 0", "non-finite"});
 }
 
+TEST(Gpis, TooManyObservationRowsAreRefusedBeforeAnythingIsFactorized) {
+  // 1001 points with normals are 4004 rows: over the 4000 a fit takes (a 20 000-row contacts file once ran to
+  // 6.6 GB); 990 are not.
+  EXPECT_NO_THROW(Gpis().Fit(SpherePoints(990, 0.05, Eigen::Vector3d::Zero(), false)));
+  ExpectThrowWith<InvalidArgument>(
+      [] { Gpis().Fit(SpherePoints(1001, 0.05, Eigen::Vector3d::Zero(), false)); },
+      {"4030 observation rows", "1001 visual points", "more than the 4000"});
+  Gpis::Options o;
+  o.outside_points = 1000000000;
+  ExpectThrowWith<InvalidArgument>([&] { Gpis{o}; }, {"outside_points = 1000000000", "[0, 1000]"});
+}
+
 TEST(Gpis, BadInputGivesClearErrors) {
   ExpectThrowWith<InvalidArgument>([] { Gpis().Fit(PointCloud{}); }, {"no observation"});
   PointCloud same;

@@ -89,6 +89,14 @@ printf 'x,y,z\n0.05,oops,0.95\n' >"$tmp/bad.csv"
 expect_code 2 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --contacts "$tmp/bad.csv"
 grep -q "line 2, column 2 (y)" "$tmp/err" || fail "bad contacts message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --kernel rbf
+# The fit's size is bounded up front: outside points, and observation rows (a touch file of 4000 rows).
+expect_code 1 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --outside_points 1000000000
+grep -q "outside_points = 1000000000; must be in \[0, 1000\]" "$tmp/err" || fail "--outside_points bound message"
+python3 -c "
+print('x,y,z')
+for i in range(4000): print(f'{0.05 + 2e-4 * (i % 64)},{0.05 + 2e-4 * (i // 64)},0.95')" >"$tmp/many.csv"
+expect_code 2 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --contacts "$tmp/many.csv"
+grep -q "more than the 4000 a fit takes" "$tmp/err" || fail "observation rows bound message"
 # All points identical: no surface, exit 2 naming the file.
 printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n0 0 1\n0 0 1\n0 0 1\n' >"$tmp/same.pcd"
 expect_code 2 "$bin/vhgrasp-fuse" "$tmp/same.pcd"

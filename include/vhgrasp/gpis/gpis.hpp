@@ -133,6 +133,9 @@ class Gpis {
   Model Fit(const PointCloud& visual, const std::vector<Contact>& contacts = {},
             const std::vector<FreeSpacePoint>& free_space = {}) const;
 
+  /// The most rows (values + 3 per gradient) one fit takes before its free-space rows: 4000 rows factorize in
+  /// about 10 s and 128 MB; Fit refuses more (InvalidArgument naming the counts).
+  static constexpr int kMaxRows = 4000;
   /// The most free-space observations one fit takes (their rows cost O(n³) like every other).
   static constexpr int kMaxFreeSpacePoints = 5000;
 
