@@ -39,6 +39,8 @@ namespace {
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+/// Free-space points farther than this from every observed object point read this distance [m].
+constexpr double kFreeSpaceDistanceCap = 0.05;
 /// Points RANSAC scores its hypotheses on (see the planes step).
 constexpr std::size_t kPlaneSamplePoints = 10000;
 
@@ -765,7 +767,7 @@ void FreeSpace(Work& w) {
   const auto& o = w.o;
   SegmentedScene& out = w.out;
   if (o.free_space_points == 0) return;
-  ScopedTimer timer(out.timings, "free_space");
+  std::optional<ScopedTimer> timer(std::in_place, out.timings, "free_space_rays");
   const Eigen::Isometry3d T_WC = out.T_CW.inverse();
   const Eigen::Vector3d sensor_W = T_WC * w.sensor.cast<double>();
   const Eigen::Vector3d extent = out.extent_W();
@@ -786,10 +788,13 @@ void FreeSpace(Work& w) {
   tree.setInputCloud(object);
   pcl::Indices nn(1);
   std::vector<float> nn_d2(1);
+  // Distance to the nearest observed point, capped (a bounded radius search: an exact nearest-neighbour
+  // search from far away visits most of the tree and cost 0.2 s per scene).
   const auto distance = [&](const Eigen::Vector3d& p) {
     const pcl::PointXYZ q(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
-    return tree.nearestKSearch(q, 1, nn, nn_d2) == 1 ? std::sqrt(static_cast<double>(nn_d2[0]))
-                                                     : std::numeric_limits<double>::infinity();
+    return tree.radiusSearch(q, kFreeSpaceDistanceCap, nn, nn_d2, 1) >= 1
+               ? std::sqrt(static_cast<double>(nn_d2[0]))
+               : kFreeSpaceDistanceCap;
   };
   Eigen::Matrix3Xf candidates(3, 0);
   std::vector<double> depth_below;  // > 0: an under-table point, its depth
@@ -798,9 +803,15 @@ void FreeSpace(Work& w) {
     found.push_back(p.cast<float>());
     depth_below.push_back(below);
   };
-  // Rays: from each endpoint toward the sensor, 1 cm steps, while inside the box (distances come later, for
-  // the thinned candidates only).
-  const double step = 0.01;
+  // Rays: from each endpoint toward the sensor, in steps of one cell, while inside the box (distances come
+  // later, for the thinned candidates only). The cell is 1 cm, coarser for a large object so that the work
+  // stays bounded (a 35 cm cluster of clutter took 2 s at 1 cm).
+  const double step = std::max(0.01, extent.maxCoeff() / 25.0);
+  std::unordered_set<long long> walked;  // endpoints: one per cell of the table / object
+  const auto first_in_cell = [&](const Eigen::Vector3d& p) {
+    const auto key = [&](double v) { return static_cast<long long>(std::floor(v / step)) & 0x1FFFFF; };
+    return walked.insert((key(p.x()) << 42) | (key(p.y()) << 21) | key(p.z())).second;
+  };
   const auto walk = [&](const Eigen::Vector3d& end, bool include_end) {
     const Eigen::Vector3d to_sensor = sensor_W - end;
     const double length = to_sensor.norm();
@@ -816,10 +827,12 @@ void FreeSpace(Work& w) {
   for (auto i : table) {
     const Eigen::Vector3d p_W = T_WC * (*w.ds)[i].getVector3fMap().cast<double>();
     if (p_W.x() < lo.x() || p_W.x() > hi.x() || p_W.y() < lo.y() || p_W.y() > hi.y()) continue;
-    walk(Eigen::Vector3d(p_W.x(), p_W.y(), 0.0), true);  // the seen table itself, then the ray above it
+    const Eigen::Vector3d on_table(p_W.x(), p_W.y(), 0.0);
+    if (first_in_cell(on_table)) walk(on_table, true);  // the seen table itself, then the ray above it
   }
   for (auto i : w.clusters[static_cast<std::size_t>(out.chosen_cluster)].indices) {
-    walk(T_WC * (*w.ds)[i].getVector3fMap().cast<double>(), false);
+    const Eigen::Vector3d p_W = T_WC * (*w.ds)[i].getVector3fMap().cast<double>();
+    if (first_in_cell(p_W)) walk(p_W, false);
   }
   // Under the footprint: 2 cm below the table, one point per 2 cm cell of the table under which an object
   // point was seen (the hidden half's footprint is not known, so nothing is claimed there).
@@ -841,6 +854,7 @@ void FreeSpace(Work& w) {
   }
   candidates.resize(3, static_cast<Eigen::Index>(found.size()));
   for (std::size_t i = 0; i < found.size(); ++i) candidates.col(static_cast<Eigen::Index>(i)) = found[i];
+  timer.emplace(out.timings, "free_space_select");
   // A z-buffer of the object as the sensor saw it: per small cone of directions, the nearest object point's
   // range. A candidate behind it is not known to be free (a ray through it hit the object first; so does any
   // ray of a spurious depth return behind the object).
@@ -870,9 +884,18 @@ void FreeSpace(Work& w) {
     const auto it = nearest_range.find(*c);
     return it != nearest_range.end() && it->second < (p - sensor_W).norm() - 0.005;
   };
-  // One per 1 cm cube (the ray steps and the table points crowd near the sensor side), seen free and far
-  // enough from the observed surface, then spread.
-  const std::vector<int> thinned = OnePerVoxel(candidates, Iota(candidates.cols()), 0.01);
+  // One per cell (the ray steps and the table points crowd near the sensor side), seen free and far enough
+  // from the observed surface, then spread.
+  std::vector<int> thinned = OnePerVoxel(candidates, Iota(candidates.cols()), step);
+  // The distance queries cost: at most 8× the points wanted go on, an even stride of the cells.
+  const std::size_t query_cap = 8 * static_cast<std::size_t>(o.free_space_points);
+  if (thinned.size() > query_cap) {
+    std::vector<int> strided;
+    const double stride = static_cast<double>(thinned.size()) / static_cast<double>(query_cap);
+    for (std::size_t k = 0; k < query_cap; ++k)
+      strided.push_back(thinned[static_cast<std::size_t>(static_cast<double>(k) * stride)]);
+    thinned = std::move(strided);
+  }
   std::vector<int> source;
   std::vector<double> distances;
   for (int i : thinned) {
@@ -889,6 +912,21 @@ void FreeSpace(Work& w) {
       source.push_back(i);
       distances.push_back(d);
     }
+  }
+  // Farthest-point sampling costs pool × points: a pool of more than 4× the points wanted is first cut to an
+  // even stride of itself (the pool is already one per cell, so the stride keeps its spread).
+  const std::size_t cap = 4 * static_cast<std::size_t>(o.free_space_points);
+  if (source.size() > cap) {
+    std::vector<int> kept_source;
+    std::vector<double> kept_distances;
+    const double stride = static_cast<double>(source.size()) / static_cast<double>(cap);
+    for (std::size_t k = 0; k < cap; ++k) {
+      const auto i = static_cast<std::size_t>(static_cast<double>(k) * stride);
+      kept_source.push_back(source[i]);
+      kept_distances.push_back(distances[i]);
+    }
+    source = std::move(kept_source);
+    distances = std::move(kept_distances);
   }
   Eigen::Matrix3Xf pool(3, static_cast<Eigen::Index>(source.size()));
   for (std::size_t i = 0; i < source.size(); ++i)

@@ -136,7 +136,7 @@ TEST_F(NoisyBox, FreeSpaceLiesOutsideTheBoxAndBoundsItsHiddenSide) {
       double nearest = std::numeric_limits<double>::infinity();
       for (Eigen::Index i = 0; i < s.object_W.size(); ++i)
         nearest = std::min(nearest, (s.object_W.points.col(i).cast<double>() - f.point).norm());
-      EXPECT_NEAR(f.distance_m, nearest, 1e-5);
+      EXPECT_NEAR(f.distance_m, std::min(nearest, 0.05), 1e-5);  // capped at 5 cm
       EXPECT_GE(f.distance_m, Segmenter::Options().free_space_min_distance_m - 1e-6);
     }
     // The camera is at −x: beyond the box's far face, above the table, is the hidden side's free space.

@@ -65,7 +65,9 @@ TEST(SimulatedScene, TouchesGoToTheUnseenSideAndLowerTheErrorThere) {
     ASSERT_TRUE(t.contact.normal.has_value());
     EXPECT_LT(t.contact.normal->dot(-t.contact.point), 0.0);  // the sensor is the origin of C
   }
-  EXPECT_LT(p.errors[3].unseen_mean_m, 0.8 * p.errors[0].unseen_mean_m);
+  // (With the free space the one-view estimate starts closer — 5.8 mm here, 20 % better than without — so the
+  // touches' share is smaller than before: 19 %.)
+  EXPECT_LT(p.errors[3].unseen_mean_m, 0.85 * p.errors[0].unseen_mean_m);
   EXPECT_LT(p.errors[3].all_mean_m, p.errors[0].all_mean_m);
   // The GP was given no normals (a robot does not sense them), the CSV contacts neither.
   for (const Contact& c : e.exploration.contacts) EXPECT_FALSE(c.normal.has_value());

@@ -29,7 +29,8 @@ enum class PriorMean {
 /// under the table (perception::SegmentedScene::free_space_W). Gpis::Fit uses those its estimate contradicts.
 struct FreeSpacePoint {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
-  double distance_m = 0.0;  ///< to the nearest observed surface point (under the table: the depth) [m]
+  /// To the nearest observed surface point (under the table: the depth), at most 5 cm as S1 gives it [m].
+  double distance_m = 0.0;
 };
 
 /// What a query returns.
