@@ -165,7 +165,8 @@ class Segmenter {
     /// contradicts, gpis::Gpis::Options::free_space_rows), at most this many; 0: none (the paper's one-view
     /// estimate). Points along the rays from the sensor to the seen table around the object and to the
     /// object's points, inside a box around the object, not behind an observed object point; the seen table
-    /// there; and points 2 cm under the table below the seen object. One per 1 cm cube, spread by
+    /// there; and points 2 cm under the table below the seen object. One per 1 cm cube (coarser for an object
+    /// over 25 cm: a 25th of its size), at most 8 × this many checked against the object, spread by
     /// farthest-point sampling. In [0, 5000].
     int free_space_points = 1000;
     /// Free-space points closer than this to an observed object point are not used [m].
