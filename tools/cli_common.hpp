@@ -97,6 +97,14 @@ inline nlohmann::ordered_json ToJson(const Timings& timings) {
   return out;
 }
 
+/// For unsigned options (seeds): CLI11 reads "-1" into an unsigned integer as 2^64 − 1; this refuses a sign.
+inline const CLI::Validator kNoSign(
+    [](std::string& text) {
+      return text.find('-') == std::string::npos ? std::string()
+                                                 : "must be a number >= 0 (a seed), found '" + text + "'";
+    },
+    "UINT");
+
 /// Adds "--NAME x y z" filling an optional vector.
 inline CLI::Option* AddVector3(CLI::App& app, const std::string& name, std::optional<Eigen::Vector3d>& target,
                                const std::string& help) {

@@ -102,6 +102,7 @@ int main(int argc, char** argv) {
   app.add_option("--methods", methods_text, "methods, comma-separated: baseline, oracle, dnn (needs a model)")
       ->capture_default_str();
   app.add_option("--seed", o.seed, "seed of every scene, touch, plan and perturbation")
+      ->check(vhgrasp::cli::kNoSign)
       ->capture_default_str();
   app.add_option("--out", out_dir, "output folder (created; an unfinished run in it is resumed)")->required();
   app.add_option("--hand", hand_name, "a shipped hand (armar6, parallel_jaw) or a hand file")

@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> kinds;
   vhgrasp::sim::ObjectGenerator::Options o;
   app.add_option("--count", count, "objects to make")->capture_default_str()->check(CLI::NonNegativeNumber);
-  app.add_option("--seed", seed, "random seed")->capture_default_str();
+  app.add_option("--seed", seed, "random seed")->check(vhgrasp::cli::kNoSign)->capture_default_str();
   app.add_option("--first", first, "index of the first object (to extend a set)")->capture_default_str();
   app.add_option("--out", out_dir, "output folder (created if missing)")->required();
   app.add_option("--kinds", kinds,

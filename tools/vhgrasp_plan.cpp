@@ -57,7 +57,9 @@ int main(int argc, char** argv) {
       "--export", export_path,
       "write a .glb: the cloud, the estimated mesh coloured by GP variance, the hand at the top grasps "
       "(best in green)");
-  app.add_option("--seed", args.seed, "seed of the surface planner's samples")->capture_default_str();
+  app.add_option("--seed", args.seed, "seed of the surface planner's samples")
+      ->check(vhgrasp::cli::kNoSign)
+      ->capture_default_str();
   app.add_option("--threads", args.threads, "threads for every stage; 0: all cores (same result)")
       ->capture_default_str();
   const vhgrasp::cli::SegmenterOptions s1(app, o.segmenter);

@@ -47,7 +47,9 @@ int main(int argc, char** argv) {
          "perturbation of the rotation about the contacts' centroid, per axis [deg]; 0: position only, "
          "as in the paper")
       ->capture_default_str();
-  app.add_option("--seed", o.seed, "seed of the perturbations")->capture_default_str();
+  app.add_option("--seed", o.seed, "seed of the perturbations")
+      ->check(vhgrasp::cli::kNoSign)
+      ->capture_default_str();
   app.add_option("--threads", o.threads, "threads over perturbations; 0: all cores (same result)")
       ->capture_default_str();
   app.add_flag("--json", json, "print {\"grasps\": [...]} as JSON");

@@ -142,7 +142,9 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--touches", po.exploration.touches, "touches K (0-20; the paper uses 0-5)")
       ->capture_default_str();
-  app.add_option("--seed", seed, "random seed (pose, scale, camera, noise)")->capture_default_str();
+  app.add_option("--seed", seed, "random seed (pose, scale, camera, noise)")
+      ->check(vhgrasp::cli::kNoSign)
+      ->capture_default_str();
   app.add_option("--out", out_path, "write the rendered scene cloud (.pcd or .ply, frame C)");
   app.add_option("--encoding", encoding, "PCD encoding of --out: ascii, binary, binary_compressed")
       ->capture_default_str();

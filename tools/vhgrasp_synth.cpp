@@ -35,7 +35,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--outlier_fraction", r.outlier_fraction, "fraction of returns replaced by spurious depths")
       ->capture_default_str();
-  app.add_option("--seed", r.seed, "seed of the noise and outliers")->capture_default_str();
+  app.add_option("--seed", r.seed, "seed of the noise and outliers")
+      ->check(vhgrasp::cli::kNoSign)
+      ->capture_default_str();
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-synth", vhgrasp::cli::kBadInput, [&] {

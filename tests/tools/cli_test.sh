@@ -57,6 +57,11 @@ expect_code 1 "$bin/vhgrasp-plan" "$scene" --support_fraction 0
 grep -q "support_fraction = 0" "$tmp/err" || fail "--support_fraction message"
 expect_code 1 "$bin/vhgrasp-segment" "$scene" --up_C nan 0 0
 grep -q "must be finite" "$tmp/err" || fail "--up_C nan message"
+# A negative seed was read as 2^64 - 1; now it is a usage error, in every tool that takes one.
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --seed -1
+grep -q "must be a number >= 0" "$tmp/err" || fail "--seed -1 message (plan)"
+expect_code 1 "$bin/vhgrasp-objects" --seed -5 --out "$tmp/neg"
+grep -q "must be a number >= 0" "$tmp/err" || fail "--seed -5 message (objects)"
 for tool in vhgrasp-segment vhgrasp-plan; do
   "$bin/$tool" --help | grep -q -- "--lccp_seed_resolution_m" || fail "$tool --help lacks the shared S1 options"
 done
