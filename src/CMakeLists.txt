@@ -6,6 +6,7 @@ add_library(vhgrasp SHARED
   core/friction.cpp
   core/point_cloud.cpp
   core/random.cpp
+  core/sampling.cpp
   core/timer.cpp
   core/triangle_mesh.cpp
   hand/closer.cpp
@@ -35,7 +36,6 @@ add_library(vhgrasp SHARED
   quality/grasp_quality.cpp
   quality/wrench_space.cpp
   perception/lccp.cpp
-  perception/sampling.cpp
   perception/segmentation_score.cpp
   perception/segmenter.cpp
   pipeline/pipeline.cpp

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "vhgrasp/core/sampling.hpp"
 #include "vhgrasp/exploration/touch_planner.hpp"
 #include "vhgrasp/gpis/gpis.hpp"
 #include "vhgrasp/io/cloud_io.hpp"
@@ -13,7 +14,6 @@
 #include "vhgrasp/meshing/marching_cubes.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/perception/normals.hpp"
-#include "vhgrasp/perception/sampling.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
     vhgrasp::PointCloud cloud = input.cloud;
     const bool estimated = !cloud.has_normals();
     if (estimated) cloud = vhgrasp::perception::WithEstimatedNormals(cloud, normal_neighbors);
-    const auto reduced = cloud.Select(vhgrasp::perception::FarthestPointSample(cloud.points, reduced_points));
+    const auto reduced = cloud.Select(vhgrasp::FarthestPointSample(cloud.points, reduced_points));
     std::vector<vhgrasp::Contact> contacts;
     if (!contacts_path.empty()) contacts = vhgrasp::io::ReadContacts(contacts_path);
 

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "vhgrasp/core/sampling.hpp"
 #include "vhgrasp/features/voxel_view.hpp"
 #include "vhgrasp/gpis/gpis.hpp"
 #include "vhgrasp/io/cloud_io.hpp"
@@ -15,7 +16,6 @@
 #include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/nn/network.hpp"
 #include "vhgrasp/perception/normals.hpp"
-#include "vhgrasp/perception/sampling.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
     std::vector<vhgrasp::Contact> contacts;
     if (!contacts_path.empty())
       contacts = vhgrasp::Transformed(vhgrasp::io::ReadContacts(contacts_path), T_FC);
-    const auto reduced = cloud.Select(vhgrasp::perception::FarthestPointSample(cloud.points, reduced_points));
+    const auto reduced = cloud.Select(vhgrasp::FarthestPointSample(cloud.points, reduced_points));
     const vhgrasp::gpis::Model model = [&] {
       try {
         return vhgrasp::gpis::Gpis().Fit(reduced, contacts);

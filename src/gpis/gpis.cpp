@@ -15,6 +15,7 @@
 
 #include "core/parallel.hpp"
 #include "vhgrasp/core/error.hpp"
+#include "vhgrasp/core/sampling.hpp"
 
 namespace vhgrasp::gpis {
 namespace {
@@ -384,26 +385,14 @@ Model Gpis::Fit(const PointCloud& visual, const std::vector<Contact>& contacts,
       }
     }
     if (!violated.empty()) {
-      // Farthest-point order, from the first violated point (deterministic).
-      std::vector<std::size_t> chosen{0};
-      std::vector<double> nearest(violated.size(), std::numeric_limits<double>::infinity());
-      while (chosen.size() <
-             std::min<std::size_t>(violated.size(), static_cast<std::size_t>(o.free_space_rows))) {
-        std::size_t next = 0;
-        double far = -1.0;
-        for (std::size_t k = 0; k < violated.size(); ++k) {
-          nearest[k] = std::min(nearest[k], (violated[k] - violated[chosen.back()]).squaredNorm());
-          if (nearest[k] > far) {
-            far = nearest[k];
-            next = k;
-          }
-        }
-        if (far <= 0.0) break;
-        chosen.push_back(next);
-      }
+      Eigen::Matrix3Xf spread(3, static_cast<Eigen::Index>(violated.size()));
+      for (std::size_t k = 0; k < violated.size(); ++k)
+        spread.col(static_cast<Eigen::Index>(k)) = violated[k].cast<float>();
+      const std::vector<int> chosen = FarthestPointSample(spread, o.free_space_rows);
       const double variance = (slope * o.free_space_noise_m) * (slope * o.free_space_noise_m);
-      for (std::size_t k : chosen) {
-        sites.push_back({violated[k], claims[k], variance, false, Eigen::Vector3d::Zero(), 0.0, false});
+      for (int k : chosen) {
+        const auto i = static_cast<std::size_t>(k);
+        sites.push_back({violated[i], claims[i], variance, false, Eigen::Vector3d::Zero(), 0.0, false});
       }
       counts.free_space_points = static_cast<int>(chosen.size());
       model = assemble(best_length, best_sigma2, best_noise);

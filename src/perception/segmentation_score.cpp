@@ -20,18 +20,16 @@ void SegmentationScoreOptions::Validate() const {
   }
 }
 
-std::size_t SegmentationScore::Recalled() const {
+namespace {
+std::size_t CountOf(const std::vector<ObjectSegmentation>& objects, bool ObjectSegmentation::*flag) {
   return static_cast<std::size_t>(
-      std::count_if(objects.begin(), objects.end(), [](auto& o) { return o.recalled; }));
+      std::count_if(objects.begin(), objects.end(), [flag](const ObjectSegmentation& o) { return o.*flag; }));
 }
-std::size_t SegmentationScore::Split() const {
-  return static_cast<std::size_t>(
-      std::count_if(objects.begin(), objects.end(), [](auto& o) { return o.split; }));
-}
-std::size_t SegmentationScore::Merged() const {
-  return static_cast<std::size_t>(
-      std::count_if(objects.begin(), objects.end(), [](auto& o) { return o.merged; }));
-}
+}  // namespace
+
+std::size_t SegmentationScore::Recalled() const { return CountOf(objects, &ObjectSegmentation::recalled); }
+std::size_t SegmentationScore::Split() const { return CountOf(objects, &ObjectSegmentation::split); }
+std::size_t SegmentationScore::Merged() const { return CountOf(objects, &ObjectSegmentation::merged); }
 
 SegmentationScore ScoreSegmentation(const std::vector<std::uint32_t>& labels,
                                     const std::vector<int>& cluster_of_point,

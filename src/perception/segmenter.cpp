@@ -30,8 +30,8 @@
 #include "lccp.hpp"
 #include "vhgrasp/core/convex_hull_2d.hpp"
 #include "vhgrasp/core/error.hpp"
+#include "vhgrasp/core/sampling.hpp"
 #include "vhgrasp/perception/normals.hpp"
-#include "vhgrasp/perception/sampling.hpp"
 
 namespace vhgrasp::perception {
 namespace {
@@ -584,10 +584,11 @@ void ChooseCluster(Work& w) {
   w.out.chosen_cluster = chosen;
 }
 
-/// For every kept input point above the table: the index of the cluster whose downsampled point is nearest,
-/// within a voxel diagonal, or −1. (A point lies within a voxel diagonal of its voxel's centroid.)
-std::vector<int> FullResolutionMembers(const Work& w, const std::vector<std::size_t>& cluster_ids,
-                                       std::vector<int>* dense_of_chosen) {
+/// The kept input points above the table that lie within a voxel diagonal of a downsampled point of the given
+/// clusters (a point lies within that of its voxel's centroid), in input order, each with the cluster of its
+/// nearest such point.
+std::vector<std::pair<int, int>> FullResolutionMembers(const Work& w,
+                                                       const std::vector<std::size_t>& cluster_ids) {
   const auto& o = w.o;
   auto cloud = std::make_shared<Cloud>();
   std::vector<int> owner;
@@ -607,7 +608,7 @@ std::vector<int> FullResolutionMembers(const Work& w, const std::vector<std::siz
   pcl::KdTreeFLANN<pcl::PointXYZ> tree;
   tree.setInputCloud(cloud);
   const float radius2 = static_cast<float>(3.0 * leaf * leaf);
-  std::vector<int> member(static_cast<std::size_t>(w.scene_C.size()), -1);
+  std::vector<std::pair<int, int>> members;
   pcl::Indices nn(1);
   std::vector<float> nn_d2(1);
   for (int i : w.kept) {
@@ -617,13 +618,10 @@ std::vector<int> FullResolutionMembers(const Work& w, const std::vector<std::siz
     if (!(h > o.plane_distance_m && h <= o.max_height_m)) continue;
     pcl::PointXYZ q(p.x(), p.y(), p.z());
     if (tree.nearestKSearch(q, 1, nn, nn_d2) == 1 && nn_d2[0] <= radius2) {
-      member[static_cast<std::size_t>(i)] = owner[static_cast<std::size_t>(nn[0])];
-      if (dense_of_chosen && owner[static_cast<std::size_t>(nn[0])] == w.out.chosen_cluster) {
-        dense_of_chosen->push_back(i);
-      }
+      members.emplace_back(i, owner[static_cast<std::size_t>(nn[0])]);
     }
   }
-  return member;
+  return members;
 }
 
 /// 8. The chosen cluster at full resolution: original points near its downsampled points, above the table,
@@ -633,7 +631,7 @@ void GatherObject(Work& w) {
   const auto& o = w.o;
   const auto chosen = static_cast<std::size_t>(w.out.chosen_cluster);
   std::vector<int> dense;
-  FullResolutionMembers(w, {chosen}, &dense);
+  for (const auto& [point, cluster] : FullResolutionMembers(w, {chosen})) dense.push_back(point);
   w.out.counts.emplace_back("object_downsampled", w.clusters[chosen].indices.size());
   w.out.counts.emplace_back("object_gathered", dense.size());
   if (o.object_leaf_m > 0.0) dense = OnePerVoxel(w.scene_C.points, dense, o.object_leaf_m);
@@ -753,7 +751,9 @@ void Summarize(Work& w) {
     ScopedTimer timer(out.timings, "label_points");
     std::vector<std::size_t> all(w.clusters.size());
     std::iota(all.begin(), all.end(), std::size_t{0});
-    out.cluster_of_point = FullResolutionMembers(w, all, nullptr);
+    out.cluster_of_point.assign(static_cast<std::size_t>(w.scene_C.size()), -1);
+    for (const auto& [point, cluster] : FullResolutionMembers(w, all))
+      out.cluster_of_point[static_cast<std::size_t>(point)] = cluster;
   }
 }
 
@@ -912,21 +912,6 @@ void FreeSpace(Work& w) {
       source.push_back(i);
       distances.push_back(d);
     }
-  }
-  // Farthest-point sampling costs pool × points: a pool of more than 4× the points wanted is first cut to an
-  // even stride of itself (the pool is already one per cell, so the stride keeps its spread).
-  const std::size_t cap = 4 * static_cast<std::size_t>(o.free_space_points);
-  if (source.size() > cap) {
-    std::vector<int> kept_source;
-    std::vector<double> kept_distances;
-    const double stride = static_cast<double>(source.size()) / static_cast<double>(cap);
-    for (std::size_t k = 0; k < cap; ++k) {
-      const auto i = static_cast<std::size_t>(static_cast<double>(k) * stride);
-      kept_source.push_back(source[i]);
-      kept_distances.push_back(distances[i]);
-    }
-    source = std::move(kept_source);
-    distances = std::move(kept_distances);
   }
   Eigen::Matrix3Xf pool(3, static_cast<Eigen::Index>(source.size()));
   for (std::size_t i = 0; i < source.size(); ++i)

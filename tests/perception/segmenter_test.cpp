@@ -14,8 +14,8 @@
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/random.hpp"
+#include "vhgrasp/core/sampling.hpp"
 #include "vhgrasp/io/cloud_io.hpp"
-#include "vhgrasp/perception/sampling.hpp"
 #include "vhgrasp/perception/segmentation_score.hpp"
 #include "vhgrasp/sim/primitive_scene.hpp"
 

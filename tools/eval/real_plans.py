@@ -58,7 +58,6 @@ def main(argv):
             counts["found"] += 1
             g = json.loads(run.stdout)
             top = g["grasps"][0]
-            n = re.search(r"(\d+) feasible", g.get("report", ""))
             lines.append(f"| {name} | {cluster} | found | {top['planner']} | {len(g['grasps'])} shown |")
         elif run.returncode == 4:
             counts["none"] += 1

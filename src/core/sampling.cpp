@@ -1,9 +1,9 @@
-#include "vhgrasp/perception/sampling.hpp"
+#include "vhgrasp/core/sampling.hpp"
 
 #include <algorithm>
 #include <limits>
 
-namespace vhgrasp::perception {
+namespace vhgrasp {
 
 std::vector<int> FarthestPointSample(const Eigen::Matrix3Xf& points, int count) {
   const auto n = points.cols();
@@ -23,4 +23,4 @@ std::vector<int> FarthestPointSample(const Eigen::Matrix3Xf& points, int count) 
   return chosen;
 }
 
-}  // namespace vhgrasp::perception
+}  // namespace vhgrasp
