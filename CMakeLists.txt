@@ -29,7 +29,12 @@ if(VHGRASP_SANITIZE)
   # other then trips ASan ("free on address which was not malloc()-ed"). glibc on 64-bit does align to 16 bytes,
   # which is all Eigen needs without -mavx, so keep both sides on plain malloc (src/CMakeLists.txt exports the
   # definition, so that programs built against a sanitized install get it too).
-  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  # The same goes for whole clouds: PCL's libraries are C++14, where PCL_MAKE_ALIGNED_OPERATOR_NEW gives
+  # pcl::PointCloud Eigen's operator new (malloc), while in C++17 and later Eigen drops that operator, so a cloud
+  # PCL allocates (the supervoxels' voxel clouds, LCCP) and a shared_ptr deleter instantiated here frees is
+  # "malloc vs operator delete" to ASan. EIGEN_HAS_CXX17_OVERALIGN=0 keeps Eigen's operator on this side too.
+  # Outside the sanitizers both sides end in glibc's malloc/free, so the Release build is left as it is.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1 EIGEN_HAS_CXX17_OVERALIGN=0)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
