@@ -47,6 +47,7 @@ add_library(vhgrasp SHARED
   planning/surface_planner.cpp
   exploration/touch_explorer.cpp
   exploration/touch_planner.cpp
+  scoring/grasp_network.cpp
   scoring/scorer.cpp
   sim/camera.cpp
   sim/depth_camera.cpp
@@ -80,5 +81,5 @@ target_link_libraries(vhgrasp
 target_include_directories(vhgrasp SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(vhgrasp PRIVATE ${PCL_DEFINITIONS})
 if(VHGRASP_SANITIZE)
-  target_compile_definitions(vhgrasp PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1)  # see the top-level CMakeLists.txt
+  target_compile_definitions(vhgrasp PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1 EIGEN_HAS_CXX17_OVERALIGN=0)  # see the top-level CMakeLists.txt
 endif()

@@ -11,6 +11,7 @@
 
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/timer.hpp"
+#include "vhgrasp/io/cloud_io.hpp"
 #include "vhgrasp/perception/segmenter.hpp"
 
 namespace vhgrasp::cli {
@@ -56,6 +57,14 @@ inline int Guard(const char* tool, int not_found_code, const std::function<int()
   }
 }
 
+/// io::ReadCloud, with its warnings (data the header does not declare, …) printed to stderr as "TOOL:
+/// warning:".
+inline io::CloudReadResult ReadCloud(const char* tool, const std::filesystem::path& path) {
+  io::CloudReadResult r = io::ReadCloud(path);
+  for (const std::string& w : r.warnings) std::cerr << tool << ": warning: " << w << "\n";
+  return r;
+}
+
 /// A file shipped in data/ (hands, scenes): next to an installed tool (PREFIX/share/vhgrasp/...), else in the
 /// source tree the tool was built from. Returns the path, or throws IoError listing where it looked.
 inline std::filesystem::path FindDataFile(const std::filesystem::path& relative) {
@@ -97,11 +106,12 @@ inline nlohmann::ordered_json ToJson(const Timings& timings) {
   return out;
 }
 
-/// For unsigned options (seeds): CLI11 reads "-1" into an unsigned integer as 2^64 − 1; this refuses a sign.
+/// For unsigned options (seeds, counts): CLI11 reads "-1" into an unsigned integer as 2^64 − 1; this refuses
+/// a sign.
 inline const CLI::Validator kNoSign(
     [](std::string& text) {
       return text.find('-') == std::string::npos ? std::string()
-                                                 : "must be a number >= 0 (a seed), found '" + text + "'";
+                                                 : "must be a number >= 0, found '" + text + "'";
     },
     "UINT");
 
@@ -208,8 +218,10 @@ class SegmenterOptions {
         ->capture_default_str();
     app.add_option("--normal_neighbors", o.normal_neighbors, "S1: neighbours for PCA normal estimation")
         ->capture_default_str();
-    app.add_option("--reduced_points", o.reduced_points, "S1: visual observations kept for the GPIS")
-        ->capture_default_str();
+    app.add_option("--reduced_points", o.reduced_points,
+                   "S1: visual observations kept for the GPIS (farthest-point sampling)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, gpis::Gpis::kMaxRows / 4));  // a point with its normal is 4 rows
   }
 
   /// Converts --cluster_choice, --segmentation, --nearest_to_C and --crop_box_C into the options; throws

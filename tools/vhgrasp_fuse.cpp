@@ -14,6 +14,7 @@
 #include "vhgrasp/meshing/marching_cubes.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/perception/normals.hpp"
+#include "vhgrasp/pipeline/pipeline.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -24,27 +25,34 @@ int main(int argc, char** argv) {
       "evenly spread observations, adds the touches of --contacts (same frame), fits a Gaussian Process "
       "Implicit "
       "Surface (f > 0 inside) and meshes f = 0 by marching cubes, with the GP variance per vertex.\n"
-      "Exit codes: 0 ok, 1 usage, 2 unreadable or invalid input (or no closed surface)."};
+      "With --scene SCENE instead of OBJECT it runs S1 on the whole scene first (the S1 options as in "
+      "vhgrasp-segment) and the estimate is the pipeline's: bounded by the table and, with --free_space on, "
+      "by "
+      "the empty space the camera saw; the mesh is cut at the table. Everything stays in the cloud's frame.\n"
+      "Exit codes: 0 ok, 1 usage, 2 unreadable or invalid input (or no closed surface), 3 no object "
+      "(--scene)."};
   std::string cloud_path;
   std::string contacts_path;
   std::string mesh_path;
   std::string kernel = "thin_plate";
   bool json = false;
   bool full_grid = false;
-  int reduced_points = 100;
-  int normal_neighbors = 30;
-  vhgrasp::gpis::Gpis::Options g;
-  vhgrasp::meshing::MarchingCubes::Options m;
-  app.add_option("OBJECT", cloud_path, "object cloud (.pcd or .ply), e.g. from vhgrasp-segment --out")
-      ->required();
+  std::string scene_path;
+  vhgrasp::pipeline::Pipeline::Options po;  // S1 (with --scene) and the counts both paths share
+  vhgrasp::gpis::Gpis::Options& g = po.exploration.gpis;
+  vhgrasp::meshing::MarchingCubes::Options& m = po.meshing;
+  auto* object_option =
+      app.add_option("OBJECT", cloud_path, "object cloud (.pcd or .ply), e.g. from vhgrasp-segment --out");
+  auto* scene_option =
+      app.add_option("--scene", scene_path, "a whole scene cloud instead of OBJECT: S1 first");
+  object_option->excludes(scene_option);
+  scene_option->excludes(object_option);
+  const vhgrasp::cli::SegmenterOptions s1(app, po.segmenter);  // --reduced_points, --normal_neighbors too
+  const auto apply_free_space = vhgrasp::cli::AddFreeSpaceOption(app, po.segmenter);
   app.add_option("--contacts", contacts_path, "touches: CSV x,y,z[,nx,ny,nz] in the cloud's frame");
   app.add_option("--mesh", mesh_path, "write the mesh (.ply with a 'variance' vertex property, or .glb)");
   app.add_flag("--json", json, "print the result as one JSON object");
   app.add_option("--kernel", kernel, "thin_plate, se or matern52")->capture_default_str();
-  app.add_option("--reduced_points", reduced_points, "visual observations kept (farthest-point sampling)")
-      ->capture_default_str();
-  app.add_option("--normal_neighbors", normal_neighbors, "neighbours for normals when the cloud has none")
-      ->capture_default_str();
   app.add_option("--length_scale_m", g.length_scale_m, "l of se / matern52 [m]; 0: half the object radius")
       ->capture_default_str();
   app.add_option("--signal_variance", g.signal_variance, "sigma^2 of se / matern52")->capture_default_str();
@@ -83,42 +91,93 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
-  return vhgrasp::cli::Guard("vhgrasp-fuse", vhgrasp::cli::kBadInput, [&] {
+  return vhgrasp::cli::Guard("vhgrasp-fuse", vhgrasp::cli::kNoObject, [&] {
+    if (cloud_path.empty() && scene_path.empty())
+      throw vhgrasp::InvalidArgument("give OBJECT or --scene SCENE");
     g.kernel = vhgrasp::gpis::ParseKernelType(kernel);
     m.track_surface = !full_grid;
-    if (reduced_points < 1) throw vhgrasp::InvalidArgument("--reduced_points must be >= 1");
+    s1.Apply();
+    apply_free_space();
+    po.segmenter.Validate();  // the shared counts (--reduced_points, --normal_neighbors) are S1's options
     const vhgrasp::gpis::Gpis gpis(g);
-    const vhgrasp::meshing::MarchingCubes marching(m);
-    const auto input = vhgrasp::io::ReadCloud(cloud_path);
-    vhgrasp::PointCloud cloud = input.cloud;
-    const bool estimated = !cloud.has_normals();
-    if (estimated) cloud = vhgrasp::perception::WithEstimatedNormals(cloud, normal_neighbors);
-    const auto reduced = cloud.Select(vhgrasp::FarthestPointSample(cloud.points, reduced_points));
-    std::vector<vhgrasp::Contact> contacts;
+    const std::string& source = scene_path.empty() ? cloud_path : scene_path;
+    const auto input = vhgrasp::cli::ReadCloud("vhgrasp-fuse", source);
+    std::vector<vhgrasp::Contact> contacts;  // in C, the cloud's frame
     if (!contacts_path.empty()) contacts = vhgrasp::io::ReadContacts(contacts_path);
 
-    // Observations that cannot make a surface are a defect of the input files, not of the command line.
-    const auto model = [&] {
+    // What both paths give, in C: the fit (in its own frame F: C, or S1's W with --scene), its mesh, the
+    // observed cloud the touch planner avoids, the sensor and the table.
+    std::optional<vhgrasp::gpis::Model> model;
+    Eigen::Isometry3d T_CF = Eigen::Isometry3d::Identity();
+    vhgrasp::PointCloud observed_F;
+    std::vector<vhgrasp::Contact> contacts_F = contacts;
+    std::optional<Eigen::Vector4d> table_F;
+    bool estimated = false;
+    std::string scene_report;
+    if (scene_path.empty()) {
+      vhgrasp::PointCloud cloud = input.cloud;
+      estimated = !cloud.has_normals();
+      if (estimated) cloud = vhgrasp::perception::WithEstimatedNormals(cloud, po.segmenter.normal_neighbors);
+      if (estimated && cloud.empty() && !input.cloud.empty()) {
+        throw vhgrasp::FormatError(
+            cloud_path, "",
+            std::to_string(input.cloud.size()) +
+                " point(s) and none with an estimable normal (a normal needs 3 or more "
+                "neighbours that are not collinear): give more points, or normals");
+      }
+      const auto reduced =
+          cloud.Select(vhgrasp::FarthestPointSample(cloud.points, po.segmenter.reduced_points));
+      // Observations that cannot make a surface are a defect of the input files, not of the command line.
       try {
-        return gpis.Fit(reduced, contacts);
+        model.emplace(gpis.Fit(reduced, contacts));
       } catch (const vhgrasp::InvalidArgument& e) {
         throw vhgrasp::FormatError(cloud_path, "", std::string("cannot fit a surface: ") + e.what());
       }
-    }();
-    const auto meshed = marching.Run(model);
-    const auto& mesh = meshed.mesh;
-    if (!mesh_path.empty()) vhgrasp::io::WriteMesh(mesh_path, mesh);
-    const auto& r = model.report();
-    const bool watertight = vhgrasp::meshing::IsWatertight(mesh);
-    const double area = vhgrasp::meshing::Area(mesh);
-    const double volume = vhgrasp::meshing::SignedVolume(mesh);
+      observed_F = input.cloud;
+    } else {
+      // S1 then S3 with no touches: the pipeline's own estimate (one chain of the stages).
+      po.exploration.touches = 0;
+      vhgrasp::pipeline::RunArgs args;
+      args.contacts_C = contacts;
+      args.threads = m.threads;
+      const auto hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile("armar6"));  // S1–S3 use none
+      vhgrasp::pipeline::Estimate e = vhgrasp::pipeline::Pipeline(hand, po).Perceive(input.cloud, args);
+      model = std::move(e.exploration.model);
+      T_CF = e.scene.T_CW;
+      observed_F = e.scene.object_W;
+      contacts_F = e.contacts_W;
+      table_F = Eigen::Vector4d(0, 0, 1, 0);
+      m.solid_above = table_F;  // the mesh is cut at the table, as S4 does
+      scene_report = e.scene.Report();
+    }
+    const vhgrasp::meshing::MarchingCubes marching(m);
+    const auto meshed = marching.Run(*model);
+    vhgrasp::TriangleMesh mesh = meshed.mesh;  // in F until it is written
+    if (mesh.num_faces() == 0) {               // nothing to write or to grasp: an error, as --help says
+      throw vhgrasp::FormatError(
+          source, "",
+          "the estimate has no surface on a grid of " + vhgrasp::FormatValue(m.resolution_m) +
+              " m cells (the observations span " + vhgrasp::FormatValue(2.0 * model->object_radius_m()) +
+              " m): lower --resolution_m");
+    }
     std::vector<vhgrasp::exploration::TouchTarget> targets;
     if (touch_targets > 0) {
       vhgrasp::exploration::TouchPlanner::Options t;
       t.max_targets = touch_targets;
-      targets = vhgrasp::exploration::TouchPlanner(t).Plan(
-          model, mesh, input.cloud, contacts, input.cloud.sensor_origin.cast<double>(), std::nullopt);
+      const Eigen::Vector3d sensor_F = T_CF.inverse() * input.cloud.sensor_origin.cast<double>();
+      targets =
+          vhgrasp::exploration::TouchPlanner(t).Plan(*model, mesh, observed_F, contacts_F, sensor_F, table_F);
+      for (auto& target : targets) {
+        target.point = T_CF * target.point;
+        target.approach = T_CF.linear() * target.approach;
+      }
     }
+    mesh.vertices = (T_CF.cast<float>() * mesh.vertices.colwise().homogeneous()).topRows<3>();
+    if (!mesh_path.empty()) vhgrasp::io::WriteMesh(mesh_path, mesh);
+    const auto& r = model->report();
+    const bool watertight = vhgrasp::meshing::IsWatertight(mesh);
+    const double area = vhgrasp::meshing::Area(mesh);
+    const double volume = vhgrasp::meshing::SignedVolume(mesh);
     vhgrasp::Timings timings;
     timings.Add("fit", r.fit_ms);
     for (const auto& [name, ms] : meshed.timings.entries()) timings.Add("mesh_" + name, ms);
@@ -132,6 +191,7 @@ int main(int argc, char** argv) {
                            {"tactile_normals", r.tactile_normals},
                            {"outside_points", r.outside_points},
                            {"inside_points", r.inside_points},
+                           {"free_space_points", r.free_space_points},
                            {"merged", r.merged},
                            {"rows", r.rows}};
       j["kernel"] = std::string(vhgrasp::gpis::ToString(r.kernel));
@@ -160,11 +220,13 @@ int main(int argc, char** argv) {
     } else {
       std::ostringstream o;
       o << std::setprecision(4);
-      o << "object        " << cloud_path << " (" << input.cloud.size() << " points"
+      if (!scene_report.empty()) o << "S1            " << scene_report << "\n";
+      o << "object        " << source << " (" << input.cloud.size() << " points"
         << (estimated ? ", normals estimated" : "") << ")\n"
         << "observations  " << r.visual_points << " visual (" << r.visual_normals << " normals), "
         << r.tactile_points << " tactile (" << r.tactile_normals << " normals), " << r.outside_points
-        << " outside, " << r.inside_points << " inside, " << r.merged << " merged; " << r.rows << " rows\n"
+        << " outside, " << r.inside_points << " inside, " << r.free_space_points << " free space, "
+        << r.merged << " merged; " << r.rows << " rows\n"
         << "kernel        " << vhgrasp::gpis::ToString(r.kernel) << ", "
         << (r.kernel == vhgrasp::gpis::KernelType::kThinPlate ? "R = " : "l = ") << r.kernel_length_m
         << " m, signal variance " << r.signal_variance << ", slope s = " << r.gradient_slope

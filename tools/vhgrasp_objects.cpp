@@ -24,9 +24,12 @@ int main(int argc, char** argv) {
   std::string out_dir;
   std::vector<std::string> kinds;
   vhgrasp::sim::ObjectGenerator::Options o;
-  app.add_option("--count", count, "objects to make")->capture_default_str()->check(CLI::NonNegativeNumber);
+  // Bounded so that first + count stays an int (object indices are ints).
+  app.add_option("--count", count, "objects to make")->capture_default_str()->check(CLI::Range(0, 1'000'000));
   app.add_option("--seed", seed, "random seed")->check(vhgrasp::cli::kNoSign)->capture_default_str();
-  app.add_option("--first", first, "index of the first object (to extend a set)")->capture_default_str();
+  app.add_option("--first", first, "index of the first object (to extend a set)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1'000'000'000));
   app.add_option("--out", out_dir, "output folder (created if missing)")->required();
   app.add_option("--kinds", kinds,
                  "draw only these kinds: box flat_box cylinder sphere ellipsoid superquadric bottle mug "

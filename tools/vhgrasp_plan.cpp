@@ -128,7 +128,7 @@ int main(int argc, char** argv) {
     args.progress = [](std::string_view stage) { std::cerr << "vhgrasp-plan: " << stage << "\n"; };
     const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile(hand_name));
     const vhgrasp::pipeline::Pipeline pipeline(hand, o);
-    const auto input = vhgrasp::io::ReadCloud(scene_path);
+    const auto input = vhgrasp::cli::ReadCloud("vhgrasp-plan", scene_path);
     if (!contacts_path.empty()) args.contacts_C = vhgrasp::io::ReadContacts(contacts_path);
     const vhgrasp::pipeline::PlanResult r = pipeline.Run(input.cloud, args);
 

@@ -2,9 +2,11 @@
 
 #include <unistd.h>
 
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "cli_common.hpp"
@@ -32,8 +34,10 @@ int main(int argc, char** argv) {
   std::string hand_name = "armar6";
   bool json = false;
   vhgrasp::quality::GraspEvaluator::Options o;
-  app.add_option("OBJECT_MESH", mesh_path, "the object's mesh (any format assimp reads), in metres")
-      ->required();
+  app.add_option(
+      "OBJECT_MESH", mesh_path,
+      "the object's mesh (any format assimp reads), in metres; with --truth it may be left out (the "
+      "truth's 'mesh' is used) and must otherwise be the file the truth names");
   app.add_option("--grasps", grasps_path, "grasps JSON (vhgrasp.grasps/1)")->required();
   app.add_option("--truth", truth_path,
                  "ground truth of a simulated scene (vhgrasp.truth/1): poses are then in C");
@@ -55,6 +59,7 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "print {\"grasps\": [...]} as JSON");
   std::size_t top = 0;
   app.add_option("--top", top, "score only the first K grasps of the file (its best, for a plan); 0: all")
+      ->check(vhgrasp::cli::kNoSign)
       ->capture_default_str();
   std::string export_path;
   app.add_option(
@@ -65,6 +70,20 @@ int main(int argc, char** argv) {
 
   return vhgrasp::cli::Guard("vhgrasp-quality", vhgrasp::cli::kBadInput, [&] {
     const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile(hand_name));
+    std::optional<vhgrasp::io::Truth> truth;
+    if (!truth_path.empty()) {
+      truth = vhgrasp::io::ReadTruth(truth_path);
+      std::error_code ec;
+      if (mesh_path.empty()) {
+        mesh_path = truth->mesh.string();
+      } else if (!std::filesystem::equivalent(mesh_path, truth->mesh, ec)) {
+        throw vhgrasp::FormatError(truth_path, "mesh",
+                                   "names " + truth->mesh.string() + ", not the OBJECT_MESH given (" +
+                                       mesh_path + "): P_G would be scored on another object");
+      }
+    } else if (mesh_path.empty()) {
+      throw vhgrasp::InvalidArgument("OBJECT_MESH is required without --truth");
+    }
     vhgrasp::TriangleMesh mesh = vhgrasp::io::ReadMesh(mesh_path);
     vhgrasp::io::GraspsFile grasps = vhgrasp::io::ReadGrasps(grasps_path);
     if (top > 0 && grasps.poses.size() > top) {
@@ -73,9 +92,8 @@ int main(int argc, char** argv) {
     }
     // Map every pose into the mesh's frame (scaled as the truth says).
     Eigen::Isometry3d T_object_frame = Eigen::Isometry3d::Identity();
-    if (!truth_path.empty()) {
-      const vhgrasp::io::Truth truth = vhgrasp::io::ReadTruth(truth_path);
-      mesh.vertices *= static_cast<float>(truth.scale);
+    if (truth) {
+      mesh.vertices *= static_cast<float>(truth->scale);
       if (grasps.frame == "object") {
         throw vhgrasp::FormatError(grasps_path, "frame", "poses in the object frame need no --truth");
       }
@@ -85,11 +103,21 @@ int main(int argc, char** argv) {
           throw vhgrasp::FormatError(grasps_path, "T_CW", "missing: frame \"W\" with --truth needs it");
         T_C_frame = *grasps.T_CW;
       }
-      T_object_frame = truth.T_C_object.inverse() * T_C_frame;
+      T_object_frame = truth->T_C_object.inverse() * T_C_frame;
     } else if (grasps.frame != "object") {
       throw vhgrasp::FormatError(
           grasps_path, "frame",
           "poses in frame \"" + grasps.frame + "\" need --truth to map them onto the mesh");
+    }
+    // ε is taken about the volume centroid and the inside test needs a solid: a sheet or a speck is no
+    // object.
+    const double volume_m3 = vhgrasp::meshing::SignedVolume(mesh);
+    if (!(volume_m3 > 1e-9)) {
+      throw vhgrasp::FormatError(mesh_path, "",
+                                 "the mesh encloses no volume (signed volume " +
+                                     vhgrasp::FormatValue(volume_m3) +
+                                     " m³, at most 1 mm³; faces inward, open, or not in metres): "
+                                     "the grasp quality needs a closed object mesh");
     }
     const vhgrasp::hand::CollisionMesh object(mesh);
     const Eigen::Vector3d centre = vhgrasp::meshing::VolumeCentroid(mesh);

@@ -16,6 +16,7 @@
 #include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/nn/network.hpp"
 #include "vhgrasp/perception/normals.hpp"
+#include "vhgrasp/scoring/grasp_network.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -40,7 +41,8 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--contacts", contacts_path, "touches: CSV x,y,z[,nx,ny,nz] in C");
   app.add_option("--reduced_points", reduced_points, "visual observations for the GPIS")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(1, vhgrasp::gpis::Gpis::kMaxRows / 4));  // a point with its normal is 4 rows
   app.add_flag("--exact", exact,
                "evaluate the GPIS and the distances at every voxel (slow) instead of caching");
   app.add_option("--threads", threads, "threads; 0: all cores (same result)")->capture_default_str();
@@ -49,11 +51,7 @@ int main(int argc, char** argv) {
 
   return vhgrasp::cli::Guard("vhgrasp-score", vhgrasp::cli::kBadInput, [&] {
     const vhgrasp::nn::Network net = vhgrasp::nn::Network::Load(model_path);
-    if (net.inputs().size() != 2 || net.inputs()[0].shape != std::vector<int>{2, 32, 32, 32} ||
-        net.inputs()[1].shape != std::vector<int>{12}) {
-      throw vhgrasp::ModelError(model_path, "(inputs)", "inputs voxels 2×32×32×32 and pose 12",
-                                std::to_string(net.inputs().size()) + " input(s)");
-    }
+    vhgrasp::scoring::CheckGraspNetwork(net, model_path);
     const vhgrasp::io::GraspsFile grasps = vhgrasp::io::ReadGrasps(grasps_path);
     if (grasps.frame == "object") {
       throw vhgrasp::FormatError(grasps_path, "frame",
@@ -63,7 +61,7 @@ int main(int argc, char** argv) {
       throw vhgrasp::FormatError(grasps_path, "T_CW", "missing for frame \"W\"");
     const Eigen::Isometry3d T_CF = grasps.T_CW.value_or(Eigen::Isometry3d::Identity());  // F: W, or C
     const Eigen::Isometry3d T_FC = T_CF.inverse();
-    const auto input = vhgrasp::io::ReadCloud(object_path);
+    const auto input = vhgrasp::cli::ReadCloud("vhgrasp-score", object_path);
     vhgrasp::PointCloud cloud = input.cloud;
     if (!cloud.has_normals()) cloud = vhgrasp::perception::WithEstimatedNormals(cloud, 30);
     cloud.points = (T_FC.cast<float>() * cloud.points.colwise().homogeneous()).topRows<3>();

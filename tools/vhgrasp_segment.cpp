@@ -162,7 +162,7 @@ int main(int argc, char** argv) {
     score.Validate();
     const auto pcd_encoding = vhgrasp::io::ParsePcdEncoding(encoding);
     const vhgrasp::perception::Segmenter segmenter(o);
-    const auto input = vhgrasp::io::ReadCloud(scene_path);
+    const auto input = vhgrasp::cli::ReadCloud("vhgrasp-segment", scene_path);
     if (labels && input.labels.empty()) {
       throw vhgrasp::FormatError(scene_path, "fields", "--labels: the cloud has no integer field 'label'");
     }

@@ -13,6 +13,9 @@ namespace vhgrasp::hand {
 namespace {
 
 using json = nlohmann::json;
+constexpr double kMinLengthM = HandModel::kMinLengthM;
+constexpr double kMaxLengthM = HandModel::kMaxLengthM;
+constexpr double kMaxAngleRad = HandModel::kMaxAngleRad;
 
 /// Reads fields of one JSON document, naming the file and the field path in every error.
 class Reader {
@@ -48,9 +51,31 @@ class Reader {
     return v;
   }
 
+  /// A number in [lo, hi], the physical range of the field (a hand is millimetres to a metre or two: a
+  /// capsule of 1e300 m made Eigen loop and still reported force closure).
+  double InRange(const json& j, const std::string& where, double lo, double hi, const char* unit) const {
+    const double v = Number(j, where);
+    if (!(v >= lo && v <= hi)) {
+      Fail(where, "expected a number in [" + FormatValue(lo) + ", " + FormatValue(hi) + "] " + unit +
+                      ", found " + FormatValue(v));
+    }
+    return v;
+  }
+  /// A side, radius or length [m].
+  double Length(const json& j, const std::string& where) const {
+    return InRange(j, where, kMinLengthM, kMaxLengthM, "m");
+  }
+
   Eigen::Vector3d Vector3(const json& j, const std::string& where) const {
     if (!j.is_array() || j.size() != 3) Fail(where, "expected 3 numbers, found " + j.dump());
     return {Number(j[0], where + "[0]"), Number(j[1], where + "[1]"), Number(j[2], where + "[2]")};
+  }
+  /// Three numbers, each in [lo, hi].
+  Eigen::Vector3d Vector3In(const json& j, const std::string& where, double lo, double hi,
+                            const char* unit) const {
+    if (!j.is_array() || j.size() != 3) Fail(where, "expected 3 numbers, found " + j.dump());
+    return {InRange(j[0], where + "[0]", lo, hi, unit), InRange(j[1], where + "[1]", lo, hi, unit),
+            InRange(j[2], where + "[2]", lo, hi, unit)};
   }
 
   /// {"xyz": [x, y, z], "rpy": [roll, pitch, yaw]} (URDF convention: R = Rz(yaw) Ry(pitch) Rx(roll)); both
@@ -59,9 +84,10 @@ class Reader {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     if (j.is_null()) return T;
     if (!j.is_object()) Fail(where, "expected {\"xyz\": [...], \"rpy\": [...]}");
-    if (j.contains("xyz")) T.translation() = Vector3(j["xyz"], Join(where, "xyz"));
+    if (j.contains("xyz"))
+      T.translation() = Vector3In(j["xyz"], Join(where, "xyz"), -kMaxLengthM, kMaxLengthM, "m");
     if (j.contains("rpy")) {
-      const Eigen::Vector3d rpy = Vector3(j["rpy"], Join(where, "rpy"));
+      const Eigen::Vector3d rpy = Vector3In(j["rpy"], Join(where, "rpy"), -kMaxAngleRad, kMaxAngleRad, "rad");
       T.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
                     Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
                     Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
@@ -86,15 +112,15 @@ Shape ParseShape(const Reader& r, const json& j, const std::string& where) {
   const std::string type = r.String(r.Require(j, where, "type"), Reader::Join(where, "type"));
   if (type == "box") {
     s.type = Shape::Type::kBox;
-    s.size = r.Vector3(r.Require(j, where, "size"), Reader::Join(where, "size"));
-    if (!(s.size.array() > 0.0).all()) r.Fail(Reader::Join(where, "size"), "expected three sides > 0");
+    s.size =
+        r.Vector3In(r.Require(j, where, "size"), Reader::Join(where, "size"), kMinLengthM, kMaxLengthM, "m");
   } else if (type == "sphere") {
     s.type = Shape::Type::kSphere;
-    s.radius_m = r.Positive(r.Require(j, where, "radius_m"), Reader::Join(where, "radius_m"));
+    s.radius_m = r.Length(r.Require(j, where, "radius_m"), Reader::Join(where, "radius_m"));
   } else if (type == "capsule" || type == "cylinder") {
     s.type = type == "capsule" ? Shape::Type::kCapsule : Shape::Type::kCylinder;
-    s.radius_m = r.Positive(r.Require(j, where, "radius_m"), Reader::Join(where, "radius_m"));
-    s.length_m = r.Positive(r.Require(j, where, "length_m"), Reader::Join(where, "length_m"));
+    s.radius_m = r.Length(r.Require(j, where, "radius_m"), Reader::Join(where, "radius_m"));
+    s.length_m = r.Length(r.Require(j, where, "length_m"), Reader::Join(where, "length_m"));
   } else {
     r.Fail(Reader::Join(where, "type"), "expected box, sphere, capsule or cylinder, found '" + type + "'");
   }
@@ -188,8 +214,11 @@ HandModel HandModel::Parse(const std::string& text, const std::string& source) {
     joint.axis.normalize();
     const json& limits = r.Require(joints[i], where, "limits");
     if (!limits.is_array() || limits.size() != 2) r.Fail(where + ".limits", "expected [lower, upper]");
-    joint.lower = r.Number(limits[0], where + ".limits[0]");
-    joint.upper = r.Number(limits[1], where + ".limits[1]");
+    const bool revolute = joint.type == Joint::Type::kRevolute;
+    const double reach = revolute ? kMaxAngleRad : kMaxLengthM;
+    const char* unit = revolute ? "rad" : "m";
+    joint.lower = r.InRange(limits[0], where + ".limits[0]", -reach, reach, unit);
+    joint.upper = r.InRange(limits[1], where + ".limits[1]", -reach, reach, unit);
     if (!(joint.lower <= joint.upper)) r.Fail(where + ".limits", "expected lower <= upper");
     unordered.push_back(joint);
   }
@@ -246,14 +275,16 @@ HandModel HandModel::Parse(const std::string& text, const std::string& source) {
   // TCP, aperture, preshapes, friction.
   const json& tcp = r.Require(doc, "", "tcp");
   h.tcp_ = r.Pose(tcp, "tcp");
-  if (doc.contains("aperture_m")) h.aperture_m_ = r.Positive(doc["aperture_m"], "aperture_m");
+  if (doc.contains("aperture_m")) h.aperture_m_ = r.Length(doc["aperture_m"], "aperture_m");
   const json& preshapes = r.Require(doc, "", "preshapes");
   if (!preshapes.is_object()) r.Fail("preshapes", "expected {\"name\": {\"actuator\": value, ...}, ...}");
   for (const auto& [name, values] : preshapes.items()) {
     const std::string where = "preshapes." + name;
     if (!values.is_object()) r.Fail(where, "expected {\"actuator\": value, ...}");
     std::vector<double> v(h.actuators_.size(), 0.0);
-    for (const auto& [actuator, value] : values.items()) {
+    for (const auto& item : values.items()) {
+      const std::string& actuator = item.key();
+      const json& value = item.value();
       const auto it = std::find_if(h.actuators_.begin(), h.actuators_.end(),
                                    [&](const Actuator& a) { return a.name == actuator; });
       if (it == h.actuators_.end()) r.Fail(where, "no actuator named '" + actuator + "'");
@@ -264,6 +295,8 @@ HandModel HandModel::Parse(const std::string& text, const std::string& source) {
   if (!h.preshapes_.count("open")) r.Fail("preshapes", "missing the 'open' preshape");
   const json& friction = r.Require(doc, "", "friction");
   h.friction_.mu = r.Positive(r.Require(friction, "friction", "mu"), "friction.mu");
+  if (h.friction_.mu > 10.0)
+    r.Fail("friction.mu", "expected a coefficient in (0, 10], found " + FormatValue(h.friction_.mu));
   if (friction.contains("contact_model")) {
     const std::string model = r.String(friction["contact_model"], "friction.contact_model");
     if (model != "point" && model != "soft_finger") {
@@ -272,7 +305,7 @@ HandModel HandModel::Parse(const std::string& text, const std::string& source) {
     h.friction_.model = ParseContactModel(model);
   }
   if (friction.contains("torsion_m"))
-    h.friction_.torsion_m = r.Number(friction["torsion_m"], "friction.torsion_m");
+    h.friction_.torsion_m = r.InRange(friction["torsion_m"], "friction.torsion_m", 0.0, 0.1, "m");
   if (friction.contains("cone_edges")) {
     const double edges = r.Number(friction["cone_edges"], "friction.cone_edges");
     if (!(edges >= 3 && edges <= FrictionModel::kMaxConeEdges && edges == std::floor(edges))) {

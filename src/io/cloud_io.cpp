@@ -65,8 +65,9 @@ std::ifstream OpenNonEmpty(const fs::path& path) {
 
 /// Checks that every line of an ascii data section has the expected number of numeric tokens.
 /// first_line is the 1-based number of the first data line; names[k] names the k-th token.
-void CheckAsciiRows(const fs::path& path, std::istream& in, std::size_t rows, std::size_t first_line,
-                    const std::vector<std::string>& names) {
+/// Returns a warning when non-empty lines follow the declared rows (they are not read), else "".
+std::string CheckAsciiRows(const fs::path& path, std::istream& in, std::size_t rows, std::size_t first_line,
+                           const std::vector<std::string>& names) {
   std::string line;
   std::size_t row = 0;
   std::size_t line_number = first_line - 1;
@@ -93,6 +94,16 @@ void CheckAsciiRows(const fs::path& path, std::istream& in, std::size_t rows, st
         path, LineWhere(line_number + 1),
         "truncated data: expected " + std::to_string(rows) + " points, found " + std::to_string(row));
   }
+  std::size_t extra = 0;
+  std::size_t first_extra = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (SplitWhitespace(line).empty()) continue;
+    if (extra++ == 0) first_extra = line_number;
+  }
+  if (extra == 0) return "";
+  return path.string() + ": " + LineWhere(first_extra) + ": " + std::to_string(extra) +
+         " data line(s) after the " + std::to_string(rows) + " points the header declares were not read";
 }
 
 // --- PCD
@@ -100,7 +111,8 @@ void CheckAsciiRows(const fs::path& path, std::istream& in, std::size_t rows, st
 
 /// Validates a PCD header and the size of its data, so that every defect gets a message naming the place
 /// before PCL (whose own diagnostics go to the console) reads the file.
-void ValidatePcd(const fs::path& path) {
+/// Returns a warning for data the header does not account for (read as the header says), else "".
+std::string ValidatePcd(const fs::path& path) {
   std::ifstream in = OpenNonEmpty(path);
   const auto file_size = static_cast<std::uintmax_t>(fs::file_size(path));
   std::map<std::string, std::vector<std::string>> header;
@@ -223,7 +235,7 @@ void ValidatePcd(const fs::path& path) {
     std::vector<std::string> value_names;
     for (std::size_t k = 0; k < fields.size(); ++k)
       value_names.insert(value_names.end(), counts[k], fields[k]);
-    CheckAsciiRows(path, in, static_cast<std::size_t>(points), line_number + 1, value_names);
+    return CheckAsciiRows(path, in, static_cast<std::size_t>(points), line_number + 1, value_names);
   } else if (encoding == "binary") {
     if (available < needed) {
       throw FormatError(path, "byte " + std::to_string(data_start),
@@ -231,6 +243,7 @@ void ValidatePcd(const fs::path& path) {
                             std::to_string(points) + " points × " + std::to_string(point_bytes) +
                             "), found " + std::to_string(available));
     }
+    // No warning for bytes after the points: PCL pads binary files to whole pages.
   } else if (encoding == "binary_compressed") {
     std::uint32_t sizes[2] = {0, 0};
     if (available < sizeof(sizes) || !in.read(reinterpret_cast<char*>(sizes), sizeof(sizes))) {
@@ -252,6 +265,7 @@ void ValidatePcd(const fs::path& path) {
     throw FormatError(path, where("DATA"),
                       "expected ascii, binary or binary_compressed, found " + Quoted(encoding));
   }
+  return "";
 }
 
 // --- PLY
@@ -335,7 +349,8 @@ void ValidatePly(const fs::path& path) {
   }
   if (!vertex_first || !fixed_size) return;  // sizes cannot be checked cheaply; PCL's reader decides
   if (format == "ascii") {
-    CheckAsciiRows(path, in, static_cast<std::size_t>(vertices), line_number + 1, names);
+    // Other elements (faces) may follow the vertices: lines after them are no defect here.
+    static_cast<void>(CheckAsciiRows(path, in, static_cast<std::size_t>(vertices), line_number + 1, names));
     return;
   }
   const std::streamoff data_start = in.tellg();
@@ -527,8 +542,9 @@ CloudReadResult ReadCloud(const fs::path& path) {
   Eigen::Vector4f origin = Eigen::Vector4f::Zero();
   Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
   int status = 0;
+  std::string warning;
   if (ext == ".pcd") {
-    ValidatePcd(path);
+    warning = ValidatePcd(path);
     int version = 0;
     pcl::PCDReader reader;
     status = reader.read(path.string(), blob, origin, orientation, version);
@@ -541,7 +557,9 @@ CloudReadResult ReadCloud(const fs::path& path) {
     throw FormatError(path, "", "unknown cloud file extension " + Quoted(ext) + "; expected .pcd or .ply");
   }
   if (status < 0) throw FormatError(path, "", "PCL could not read the cloud (see its message above)");
-  return Convert(path, blob, origin, orientation);
+  CloudReadResult result = Convert(path, blob, origin, orientation);
+  if (!warning.empty()) result.warnings.push_back(std::move(warning));
+  return result;
 }
 
 void WriteCloud(const fs::path& path, const PointCloud& cloud, PcdEncoding encoding) {

@@ -50,6 +50,8 @@ std::vector<Contact> ReadContacts(const fs::path& path) {
   std::vector<Contact> contacts;
   while (std::getline(in, line)) {
     ++line_number;
+    // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the header.
+    if (line_number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     const std::string_view text = Trim(line);
     if (text.empty() || text.front() == '#') continue;
     const auto cells = SplitCommas(text);
@@ -82,6 +84,14 @@ std::vector<Contact> ReadContacts(const fs::path& path) {
     }
     Contact contact;
     contact.point = Eigen::Vector3d(values[0], values[1], values[2]);
+    // Touches are where a hand reached, metres from the sensor: a coordinate beyond this is a unit or
+    // export error, and would otherwise surface as a GPIS error about the cloud.
+    if (!(contact.point.cwiseAbs().maxCoeff() <= kMaxCoordinateM)) {
+      throw FormatError(path, LineWhere(line_number),
+                        "expected a touch within " + FormatValue(kMaxCoordinateM) +
+                            " m of the origin, found (" + FormatValue(values[0]) + ", " +
+                            FormatValue(values[1]) + ", " + FormatValue(values[2]) + ")");
+    }
     if (columns == 6) {
       const Eigen::Vector3d n(values[3], values[4], values[5]);
       if (std::abs(n.norm() - 1.0) > 0.01) {

@@ -56,6 +56,10 @@ Eigen::Isometry3d Transform(const fs::path& path, const json& j, const std::stri
 GraspsFile ReadGrasps(const fs::path& path) {
   const json doc = Load(path);
   if (!doc.is_object()) throw FormatError(path, "", "expected a JSON object");
+  // A later version may change what a pose means (frame, units): read only the one this code knows.
+  if (!doc.contains("format")) throw FormatError(path, "format", "missing: expected \"vhgrasp.grasps/1\"");
+  if (doc["format"] != "vhgrasp.grasps/1")
+    throw FormatError(path, "format", "expected \"vhgrasp.grasps/1\", found " + doc["format"].dump());
   GraspsFile file;
   if (!doc.contains("frame") || !doc["frame"].is_string()) {
     throw FormatError(path, "frame", "missing: expected \"C\", \"W\" or \"object\"");
@@ -98,8 +102,10 @@ Truth ReadTruth(const fs::path& path) {
   truth.mesh = doc["mesh"].get<std::string>();
   if (truth.mesh.is_relative()) truth.mesh = path.parent_path() / truth.mesh;
   if (doc.contains("scale")) {
-    if (!doc["scale"].is_number() || !(doc["scale"].get<double>() > 0.0)) {
-      throw FormatError(path, "scale", "expected a number > 0");
+    if (!doc["scale"].is_number() || !(doc["scale"].get<double>() > 0.0) ||
+        !(doc["scale"].get<double>() <= 1000.0)) {
+      throw FormatError(path, "scale",
+                        "expected a factor to metres in (0, 1000], found " + doc["scale"].dump());
     }
     truth.scale = doc["scale"].get<double>();
   }

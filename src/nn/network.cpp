@@ -169,6 +169,10 @@ Network Network::Build(std::vector<InputSpec> inputs, std::vector<Layer> layers,
       throw ModelError(source, l.name, "no weights for a " + std::string(ToString(l.kind)) + " layer",
                        "weights");
     }
+    if (l.kind == LayerKind::kDropout && !(l.dropout_p >= 0.0F && l.dropout_p < 1.0F))
+      throw ModelError(source, l.name, "a dropout p in [0, 1)", FormatValue(l.dropout_p));
+    if (l.kind == LayerKind::kLeakyReLU && !std::isfinite(l.negative_slope))
+      throw ModelError(source, l.name, "a finite negative_slope", FormatValue(l.negative_slope));
     l.output_shape = detail::OutputShape(l, in_shapes, source);
     for (const auto& [tensor, what] : {std::pair{&l.weight, "weight"}, {&l.bias, "bias"}}) {
       for (std::size_t i = 0; i < tensor->size(); ++i) {
@@ -410,6 +414,11 @@ struct HeaderReader {
     if (!v.is_number_integer()) Fail(layer, std::string("an integer '") + key + "'", v.dump());
     return v.get<int>();
   }
+  float Number(const json& j, const std::string& layer, const char* key) const {
+    const json& v = Field(j, layer, key);
+    if (!v.is_number()) Fail(layer, std::string("a number '") + key + "'", v.dump());
+    return v.get<float>();
+  }
   std::array<int, 3> Triple(const json& j, const std::string& layer, const char* key,
                             std::array<int, 3> fallback) const {
     if (!j.contains(key)) return fallback;
@@ -547,8 +556,8 @@ Network InterpretHeader(const json& h, std::string_view bytes, std::size_t weigh
     if (l.kind == LayerKind::kConv3d) l.out_channels = r.Int(e, l.name, "out_channels");
     if (l.kind == LayerKind::kDense) l.out_features = r.Int(e, l.name, "out_features");
     if (l.kind == LayerKind::kLeakyReLU && e.contains("negative_slope"))
-      l.negative_slope = e["negative_slope"].get<float>();
-    if (l.kind == LayerKind::kDropout && e.contains("p")) l.dropout_p = e["p"].get<float>();
+      l.negative_slope = r.Number(e, l.name, "negative_slope");
+    if (l.kind == LayerKind::kDropout && e.contains("p")) l.dropout_p = r.Number(e, l.name, "p");
     if (HasWeights(l.kind)) {
       // The weight shapes follow from the graph: read them in order, checking each against what is left.
       if (in_shapes.size() != 1 || (l.kind == LayerKind::kConv3d && in_shapes[0].size() != 4) ||
@@ -568,24 +577,25 @@ Network InterpretHeader(const json& h, std::string_view bytes, std::size_t weigh
         if (std::any_of(shape.begin(), shape.end(), [](int d) { return d < 1; })) {
           r.Fail(l.name, std::string("a ") + what + " of positive dimensions", Tensor::ShapeString(shape));
         }
+        // Count in floating point against the bytes left before allocating anything: the header's sizes
+        // (out_channels 1e9, a 1000³ kernel) are not to be trusted, and their product overflows integers.
+        const double floats_left = static_cast<double>((bytes.size() - at) / sizeof(float));
+        double floats = 1.0;
+        for (int d : shape) floats *= d;
+        if (floats > floats_left) {
+          r.Fail(
+              l.name,
+              std::string(what) + " " + Tensor::ShapeString(shape) + " = " + FormatValue(floats) + " floats",
+              std::to_string(static_cast<std::size_t>(floats_left)) + " (the file ends)");
+        }
         Tensor t(shape);
         const std::size_t need = t.size() * sizeof(float);
-        if (bytes.size() - at < need) {
-          r.Fail(l.name,
-                 std::string(what) + " " + Tensor::ShapeString(shape) + " = " + std::to_string(t.size()) +
-                     " floats",
-                 std::to_string((bytes.size() - at) / sizeof(float)) + " (the file ends)");
-        }
         std::memcpy(t.data(), bytes.data() + at, need);
         at += need;
         *tensor = std::move(t);
       }
     }
-    try {
-      l.output_shape = detail::OutputShape(l, in_shapes, source);
-    } catch (const ModelError&) {
-      throw;
-    }
+    l.output_shape = detail::OutputShape(l, in_shapes, source);
     shapes[l.name] = l.output_shape;
     layers.push_back(std::move(l));
   }
@@ -605,6 +615,7 @@ Network InterpretHeader(const json& h, std::string_view bytes, std::size_t weigh
 Network Network::Load(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw IoError(path, "no such file");
+  if (std::filesystem::is_directory(path, ec)) throw IoError(path, "is a folder, not a .vgnn model file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path, "cannot open for reading");
   std::stringstream s;

@@ -77,6 +77,15 @@ void PrimitiveScene::RenderOptions::Validate() const {
     throw InvalidArgument("RenderOptions::outlier_fraction = " + FormatValue(outlier_fraction) +
                           "; must be in [0, 1]");
   }
+  // The camera must see the scene from within its range (an inf position would render nothing, quietly).
+  for (const auto& [name, p] :
+       {std::pair{"camera_position_W", camera_position_W}, std::pair{"look_at_W", look_at_W}}) {
+    if (!p.allFinite() || p.norm() > 100.0) {
+      throw InvalidArgument(std::string("RenderOptions::") + name + " = (" + FormatValue(p.x()) + ", " +
+                            FormatValue(p.y()) + ", " + FormatValue(p.z()) +
+                            "); must be finite and within 100 m of the scene's origin");
+    }
+  }
 }
 
 void PrimitiveScene::AddBox(const Eigen::Isometry3d& pose_W, const Eigen::Vector3d& size_m) {

@@ -28,9 +28,26 @@ SimulatedScene SceneSimulator::Run(const SimObject& object, std::uint64_t seed) 
   const Options& o = options_;
   SimulatedScene s;
   s.object_name = object.name;
+  // The largest scale the options allow decides, so that a runaway scale_max fails for every seed, up front.
+  const double largest_m = object.extent_m.maxCoeff() * o.table.scale_max;
+  if (!(largest_m <= TableScene::kMaxObjectSideM)) {
+    throw InvalidArgument("SceneSimulator: " + object.name + " (" + FormatValue(object.extent_m.maxCoeff()) +
+                          " m) would be " + FormatValue(largest_m) + " m across at scale " +
+                          FormatValue(o.table.scale_max) +
+                          " (TableScene::Options::scale_max); a table scene takes "
+                          "objects up to " +
+                          FormatValue(TableScene::kMaxObjectSideM) + " m");
+  }
   {
     ScopedTimer t(s.timings, "place");
-    s.placed = TableScene(o.table).Place(object.mesh, Rng(seed, 0).NextU64());
+    try {
+      s.placed = TableScene(o.table).Place(object.mesh, Rng(seed, 0).NextU64());
+    } catch (const InvalidArgument& e) {
+      // The options were checked when this simulator was made: what Place refuses now is the mesh itself
+      // (a flat convex hull, a sheet), an input error of the file it came from.
+      if (object.source.empty()) throw;
+      throw FormatError(object.source, "", e.what());
+    }
   }
   const Eigen::Vector3d target_S =
       0.5 * (s.placed.mesh_S.vertices.rowwise().minCoeff() + s.placed.mesh_S.vertices.rowwise().maxCoeff())

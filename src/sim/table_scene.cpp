@@ -59,6 +59,12 @@ PlacedObject TableScene::Place(const TriangleMesh& mesh, std::uint64_t seed) con
   // The body's frame: the mesh's axes at its volume centroid (the centre of mass of a uniform solid). A mesh
   // that encloses no volume (a sheet) uses its vertex mean.
   const Eigen::Matrix3Xd v = mesh.vertices.cast<double>() * out.scale;
+  const double side_m = (v.rowwise().maxCoeff() - v.rowwise().minCoeff()).maxCoeff();
+  if (!(side_m <= kMaxObjectSideM)) {
+    throw InvalidArgument("TableScene::Place: the object is " + FormatValue(side_m) + " m across at scale " +
+                          FormatValue(out.scale) + "; a table scene takes objects up to " +
+                          FormatValue(kMaxObjectSideM) + " m (TableScene::kMaxObjectSideM)");
+  }
   Eigen::Vector3d com = v.rowwise().mean();
   {
     TriangleMesh scaled = mesh;

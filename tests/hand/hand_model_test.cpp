@@ -128,6 +128,39 @@ TEST(HandModel, BadFilesNameTheFileAndTheField) {
   ExpectThrowWith<FormatError>([] { HandModel::Parse(Minimal("[]"), "t.json"); },
                                {"links[1]", "attached by no joint"});
   ExpectThrowWith<IoError>([] { HandModel::Load("/nonexistent/hand.json"); }, {"no such file"});
+  // Physical ranges: a 1e300 m capsule, a 1e30 m sphere or a joint 1e308 m away gave "force closure: yes".
+  const std::string base = Minimal();
+  const auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string t = base;
+    const auto at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return t.replace(at, from.size(), to);
+  };
+  ExpectThrowWith<FormatError>(
+      [&] { HandModel::Parse(replaced(R"("radius_m": 0.01)", R"("radius_m": 1e30)"), "t.json"); },
+      {"t.json: links[0].shapes[0].radius_m", "in [1e-04, 2] m", "1e+30"});
+  ExpectThrowWith<FormatError>(
+      [&] {
+        HandModel::Parse(replaced(R"("type": "sphere", "radius_m": 0.01)",
+                                  R"("type": "capsule", "radius_m": 0.01, "length_m": 1e300)"),
+                         "t.json");
+      },
+      {"links[0].shapes[0].length_m", "1e+300"});
+  ExpectThrowWith<FormatError>(
+      [&] {
+        HandModel::Parse(
+            replaced(R"("axis": [1, 0, 0])", R"("origin": {"xyz": [1e308, 0, 0]}, "axis": [1, 0, 0])"),
+            "t.json");
+      },
+      {"joints[0].origin.xyz[0]", "in [-2, 2] m"});
+  ExpectThrowWith<FormatError>(
+      [&] { HandModel::Parse(replaced(R"("limits": [0, 1])", R"("limits": [0, 100])"), "t.json"); },
+      {"joints[0].limits[1]", "rad", "found 100"});
+  ExpectThrowWith<FormatError>(
+      [&] { HandModel::Parse(replaced(R"("xyz": [0, 0, 0.01])", R"("xyz": [0, 0, 1e10])"), "t.json"); },
+      {"tcp.xyz[2]", "found 1e+10"});
+  ExpectThrowWith<FormatError>([] { HandModel::Parse(Minimal("", R"({"mu": 1e9})"), "t.json"); },
+                               {"friction.mu", "(0, 10]"});
 }
 
 }  // namespace
@@ -142,9 +175,9 @@ TEST(HandModel, GeometryMeshIsClosedPerShapeWithTheShapesVolume) {
               {"name": "c", "shapes": [{"type": "cylinder", "radius_m": 0.01, "length_m": 0.05}]},
               {"name": "k", "shapes": [{"type": "capsule", "radius_m": 0.01, "length_m": 0.03}]},
               {"name": "s", "shapes": [{"type": "sphere", "radius_m": 0.02}]}],
-    "joints": [{"name": "j1", "parent": "b", "child": "c", "axis": [1, 0, 0], "limits": [0, 1], "origin": {"xyz": [1, 0, 0]}},
-               {"name": "j2", "parent": "b", "child": "k", "axis": [1, 0, 0], "limits": [0, 1], "origin": {"xyz": [2, 0, 0]}},
-               {"name": "j3", "parent": "b", "child": "s", "axis": [1, 0, 0], "limits": [0, 1], "origin": {"xyz": [3, 0, 0]}}],
+    "joints": [{"name": "j1", "parent": "b", "child": "c", "axis": [1, 0, 0], "limits": [0, 1], "origin": {"xyz": [0.1, 0, 0]}},
+               {"name": "j2", "parent": "b", "child": "k", "axis": [1, 0, 0], "limits": [0, 1], "origin": {"xyz": [0.2, 0, 0]}},
+               {"name": "j3", "parent": "b", "child": "s", "axis": [1, 0, 0], "limits": [0, 1], "origin": {"xyz": [0.3, 0, 0]}}],
     "actuators": [{"name": "a", "joints": {"j1": 1}, "closed": 1}], "tcp": {}, "preshapes": {"open": {"a": 0}},
     "friction": {"mu": 0.3}})";
   const HandModel h = HandModel::Parse(text, "shapes.json");

@@ -133,6 +133,18 @@ TEST(CloudIo, AsciiWithTooFewLinesIsTruncated) {
                                {"truncated", "expected 3 points, found 1"});
 }
 
+TEST(CloudIo, AsciiRowsBeyondPointsAreReadAsTheHeaderSaysAndWarnedOf) {
+  TempDir dir;
+  WriteText(dir / "x.pcd", std::string(kHeader3) + "DATA ascii\n1 2 3\n4 5 6\n7 8 9\n\n10 11 12\n13 14 15\n");
+  const CloudReadResult r = ReadCloud(dir / "x.pcd");
+  EXPECT_EQ(r.cloud.size(), 3);
+  ASSERT_EQ(r.warnings.size(), 1U);
+  EXPECT_NE(r.warnings[0].find("x.pcd: line 14: 2 data line(s) after the 3 points"), std::string::npos)
+      << r.warnings[0];
+  WriteText(dir / "ok.pcd", std::string(kHeader3) + "DATA ascii\n1 2 3\n4 5 6\n7 8 9\n\n");
+  EXPECT_TRUE(ReadCloud(dir / "ok.pcd").warnings.empty());
+}
+
 TEST(CloudIo, ACountTheFileCannotHoldIsRefusedBeforeAnythingIsSizedByIt) {
   // COUNT 1e9 once grew the reader to 8.4 GB (a name per value) before any size check.
   TempDir dir;

@@ -56,6 +56,21 @@ TEST(ContactsIo, BadInputNamesLineAndColumn) {
   WriteText(dir / "e.csv", "");
   ExpectThrowWith<FormatError>([&] { ReadContacts(dir / "e.csv"); }, {"file is empty"});
   ExpectThrowWith<IoError>([&] { ReadContacts(dir / "missing.csv"); }, {"no such file"});
+  // A touch at 1e30 m blamed the cloud and a GPIS option; now its line.
+  WriteText(dir / "far.csv", "x,y,z\n0,0,0.5\n1e30,0,0\n");
+  ExpectThrowWith<FormatError>([&] { ReadContacts(dir / "far.csv"); },
+                               {"far.csv: line 3", "within 100 m", "1e+30"});
+}
+
+TEST(ContactsIo, AByteOrderMarkBeforeTheHeaderIsSkipped) {
+  TempDir dir;
+  WriteText(dir / "bom.csv", "\xEF\xBB\xBFx,y,z\r\n0.05,0.05,0.95\r\n");
+  const auto c = ReadContacts(dir / "bom.csv");
+  ASSERT_EQ(c.size(), 1U);
+  EXPECT_EQ(c[0].point, Eigen::Vector3d(0.05, 0.05, 0.95));
+  // Only before the header: one inside a data line is still an error naming it.
+  WriteText(dir / "bom2.csv", "x,y,z\n\xEF\xBB\xBF0.05,0.05,0.95\n");
+  ExpectThrowWith<FormatError>([&] { ReadContacts(dir / "bom2.csv"); }, {"line 2, column 1 (x)"});
 }
 
 }  // namespace

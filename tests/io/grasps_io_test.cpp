@@ -67,16 +67,25 @@ TEST(GraspsIo, WrittenPlanReadsBackInTheCloudFrame) {
 
 TEST(GraspsIo, BadFilesNameTheField) {
   TempDir dir;
-  WriteText(dir / "f.json", R"({"frame": "X", "grasps": []})");
+  WriteText(dir / "f.json", R"({"format": "vhgrasp.grasps/1", "frame": "X", "grasps": []})");
   ExpectThrowWith<FormatError>([&] { ReadGrasps(dir / "f.json"); }, {"f.json: frame", "\"X\""});
-  WriteText(dir / "p.json", R"({"frame": "C", "grasps": [{"pose": [[1,0,0,0],[0,1,0,0],[0,0,1,0]]}]})");
+  WriteText(
+      dir / "p.json",
+      R"({"format": "vhgrasp.grasps/1", "frame": "C", "grasps": [{"pose": [[1,0,0,0],[0,1,0,0],[0,0,1,0]]}]})");
   ExpectThrowWith<FormatError>([&] { ReadGrasps(dir / "p.json"); }, {"grasps[0].pose", "4×4"});
-  WriteText(dir / "r.json",
-            R"({"frame": "C", "grasps": [{"pose": [[1,1,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]})");
+  WriteText(
+      dir / "r.json",
+      R"({"format": "vhgrasp.grasps/1", "frame": "C", "grasps": [{"pose": [[1,1,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]})");
   ExpectThrowWith<FormatError>([&] { ReadGrasps(dir / "r.json"); }, {"grasps[0].pose", "rigid"});
   WriteText(dir / "j.json", "{");
   ExpectThrowWith<FormatError>([&] { ReadGrasps(dir / "j.json"); }, {"not valid JSON"});
   ExpectThrowWith<IoError>([&] { ReadGrasps(dir / "missing.json"); }, {"no such file"});
+  // An unknown or missing format is refused rather than read as version 1.
+  WriteText(dir / "v9.json", R"({"format": "vhgrasp.grasps/9", "frame": "C", "grasps": []})");
+  ExpectThrowWith<FormatError>([&] { ReadGrasps(dir / "v9.json"); },
+                               {"v9.json: format", "\"vhgrasp.grasps/9\""});
+  WriteText(dir / "nof.json", R"({"frame": "C", "grasps": []})");
+  ExpectThrowWith<FormatError>([&] { ReadGrasps(dir / "nof.json"); }, {"nof.json: format", "missing"});
 }
 
 TEST(GraspsIo, TruthResolvesTheMeshBesideItAndChecksTheScale) {
@@ -89,7 +98,11 @@ TEST(GraspsIo, TruthResolvesTheMeshBesideItAndChecksTheScale) {
   EXPECT_DOUBLE_EQ(t.T_C_object.translation().z(), 1.0);
   WriteText(dir / "s.json", R"({"format": "vhgrasp.truth/1", "mesh": "o.ply", "scale": -1,
     "T_C_object": [[1,0,0,0],[0,1,0,0],[0,0,1,1],[0,0,0,1]]})");
-  ExpectThrowWith<FormatError>([&] { ReadTruth(dir / "s.json"); }, {"scale", "> 0"});
+  ExpectThrowWith<FormatError>([&] { ReadTruth(dir / "s.json"); }, {"scale", "(0, 1000]", "found -1"});
+  WriteText(dir / "s2.json", R"({"format": "vhgrasp.truth/1", "mesh": "o.ply", "scale": 1e300,
+    "T_C_object": [[1,0,0,0],[0,1,0,0],[0,0,1,1],[0,0,0,1]]})");
+  ExpectThrowWith<FormatError>([&] { ReadTruth(dir / "s2.json"); },
+                               {"s2.json: scale", "(0, 1000]", "1e+300"});
 }
 
 }  // namespace

@@ -384,6 +384,14 @@ TEST(Vgnn, EveryMismatchIsAModelErrorNamingTheLayer) {
   std::memcpy(inf.data() + inf.size() - 4, &huge, 4);
   expect(inf, {"layer 'fc'", "bias[1] = inf"});
   ExpectThrowWith<IoError>([] { Network::Load("/no/such/model.vgnn"); }, {"no such file"});
+  // Sizes from the header are checked against the bytes left before anything is allocated: these took 9.8 GB
+  // or ended in bad_alloc.
+  expect(WithHeader(good, Replace(header, R"("out_channels":3)", R"("out_channels":10000000)")),
+         {"layer 'conv'", "expected weight 10000000×1×2×2×2 = 8e+07 floats", "(the file ends)"});
+  expect(WithHeader(good, Replace(header, R"("kernel":[2,2,2])", R"("kernel":[1000,1000,1000])")),
+         {"layer 'conv'", "= 3e+09 floats", "(the file ends)"});
+  expect(WithHeader(good, Replace(header, R"("out_features":2)", R"("out_features":1000000000)")),
+         {"layer 'fc'", "= 8.1e+10 floats", "(the file ends)"});
 }
 
 TEST(Vgnn, GraphErrorsNameTheLayer) {
@@ -396,6 +404,14 @@ TEST(Vgnn, GraphErrorsNameTheLayer) {
                               {"layer 'c'", "a kernel that fits its input", "kernel 5 over 3 cells"});
   std::vector<Layer> dense = {testing::Dense("d", "x", 27, 2, rng)};
   ExpectThrowWith<ModelError>([&] { Network::Build(in, dense, "d"); }, {"layer 'd'", "a flat input"});
+  std::vector<Layer> drop = {testing::Simple("d", LayerKind::kDropout, {"x"})};
+  drop[0].dropout_p = 2.0F;
+  ExpectThrowWith<ModelError>([&] { Network::Build(in, drop, "d"); },
+                              {"layer 'd'", "dropout p in [0, 1)", "found 2"});
+  std::vector<Layer> leaky = {testing::Simple("l", LayerKind::kLeakyReLU, {"x"})};
+  leaky[0].negative_slope = std::numeric_limits<float>::infinity();
+  ExpectThrowWith<ModelError>([&] { Network::Build(in, leaky, "l"); },
+                              {"layer 'l'", "finite negative_slope"});
   std::vector<Layer> ok = {testing::Simple("r", LayerKind::kReLU, {"x"})};
   ExpectThrowWith<ModelError>([&] { Network::Build(in, ok, "zzz"); }, {"an output naming a layer", "'zzz'"});
   const Network net = Network::Build(in, ok, "r");

@@ -3,8 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include "../nn/design_network.hpp"
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
+#include "vhgrasp/scoring/grasp_network.hpp"
 
 namespace vhgrasp::scoring {
 namespace {
@@ -53,6 +55,30 @@ TEST(Scoring, MethodsSpellOneWayAndTheNetworkIsRefusedUntilAModelShips) {
   ExpectThrowWith<InvalidArgument>([] { ParseMethod("cnn"); }, {"'cnn': expected baseline or dnn"});
   ExpectThrowWith<InvalidArgument>([] { MakeScorer(Method::kNetwork); },
                                    {"no trained network", "use baseline"});
+}
+
+TEST(Scoring, AGraspNetworkTakesTheViewAndGivesOneProbability) {
+  const nn::Network good = testing::DesignNetwork(1);
+  EXPECT_NO_THROW(CheckGraspNetwork(good, "good.vgnn"));
+  // The same graph read at its logit: a "P_G" of 3.0 was printed before.
+  const nn::Network logit = nn::Network::Build(good.inputs(), good.layers(), "fc_out");
+  ExpectThrowWith<ModelError>(
+      [&] { CheckGraspNetwork(logit, "logit.vgnn"); },
+      {"logit.vgnn: layer 'fc_out'", "a sigmoid output layer", "found a dense layer"});
+  // Two outputs per grasp.
+  std::vector<nn::Layer> layers = good.layers();
+  Rng rng(2);
+  for (auto& l : layers)
+    if (l.name == "fc_out") l = testing::Dense("fc_out", "drop", 128, 2, rng);
+  const nn::Network two = nn::Network::Build(good.inputs(), layers, "prob");
+  ExpectThrowWith<ModelError>([&] { CheckGraspNetwork(two, "two.vgnn"); },
+                              {"two.vgnn: layer 'prob'", "one output value per grasp", "shape 2"});
+  // The wrong view.
+  std::vector<nn::InputSpec> in = good.inputs();
+  std::swap(in[0], in[1]);
+  const nn::Network swapped = nn::Network::Build(in, good.layers(), "prob");
+  ExpectThrowWith<ModelError>([&] { CheckGraspNetwork(swapped, "swapped.vgnn"); },
+                              {"layer '(inputs)'", "pose 12", "found 2 input(s): pose 12 voxels 2×32×32×32"});
 }
 
 }  // namespace

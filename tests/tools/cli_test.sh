@@ -17,6 +17,7 @@ expect_code() {  # expected command...
 
 scene="$data/scenes/tabletop_box_cylinder.pcd"
 expect_code 0 "$bin/vhgrasp-segment" "$scene" --json --out "$tmp/object.pcd"
+cp "$tmp/out" "$tmp/segment.json"
 python3 - "$tmp/out" <<'PY' || fail "vhgrasp-segment --json keys or values"
 import json, sys
 j = json.load(open(sys.argv[1]))
@@ -69,6 +70,19 @@ done
 expect_code 2 "$bin/vhgrasp-segment" "$scene" --labels
 grep -q "no integer field 'label'" "$tmp/err" || fail "--labels without labels"
 
+# Image sizes, principal points and camera positions out of range are usage errors, not late "empty cloud"s.
+expect_code 1 "$bin/vhgrasp-synth" --out "$tmp/huge.pcd" --width 100000 --height 100000
+grep -q "PinholeCamera::kMaxSidePx" "$tmp/err" || fail "vhgrasp-synth --width message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-synth" --out "$tmp/huge.pcd" --cx 1e30
+grep -q "principal point" "$tmp/err" || fail "vhgrasp-synth --cx message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-synth" --out "$tmp/huge.pcd" --camera_position_W inf 0 0
+grep -q "camera_position_W" "$tmp/err" || fail "vhgrasp-synth --camera_position_W message: $(cat "$tmp/err")"
+[[ ! -e "$tmp/huge.pcd" ]] || fail "vhgrasp-synth wrote a cloud on a usage error"
+# Object counts and indices are bounded: no DBL_MAX in the message, no int overflow.
+expect_code 1 "$bin/vhgrasp-objects" --count -1 --out "$tmp/neg"
+grep -q "1.79769" "$tmp/err" && fail "vhgrasp-objects --count -1 message prints DBL_MAX: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-objects" --first 2147483647 --count 2 --out "$tmp/neg"
+
 # An empty table: exit 3, saying what was found.
 expect_code 0 "$bin/vhgrasp-synth" --out "$tmp/synth.pcd" --width 160 --height 120 --fx 131.25 --fy 131.25 \
   --cx 79.5 --cy 59.5
@@ -90,6 +104,33 @@ assert set(m) == {"vertices", "faces", "watertight", "components", "area_m2", "v
 assert m["watertight"] is True and m["components"] == 1 and m["volume_m3"] > 0
 PY
 head -c 300 "$tmp/mesh.ply" | grep -q "property float variance" || fail "mesh PLY lacks the variance"
+# --scene: S1 first, then the pipeline's one-view estimate, cut at the table and, with --free_space on (the
+# default), bounded by the free space: its volume is smaller than without, and no vertex is below the table.
+for fs in on off; do
+  expect_code 0 "$bin/vhgrasp-fuse" --scene "$scene" --free_space "$fs" --json --mesh "$tmp/scene_$fs.ply" \
+    --resolution_m 0.006
+  cp "$tmp/out" "$tmp/scene_$fs.json"
+done
+python3 - "$tmp/scene_on.json" "$tmp/scene_off.json" "$tmp/scene_on.ply" "$tmp/segment.json" <<'PY' ||
+import json, struct, sys
+on, off = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert on["observations"]["free_space_points"] > 0 and off["observations"]["free_space_points"] == 0
+assert 0 < on["mesh"]["volume_m3"] < off["mesh"]["volume_m3"], (on["mesh"], off["mesh"])
+data = open(sys.argv[3], "rb").read()
+end = data.index(b"end_header\n") + len(b"end_header\n")
+head = data[:end].decode().split("\n")
+n = int(next(l for l in head if l.startswith("element vertex")).split()[2])
+props = [l.split()[2] for l in head[head.index(next(l for l in head if l.startswith("element vertex"))) + 1:]
+         if l.startswith("property float")]
+assert "binary_little_endian" in head[1] and props[:3] == ["x", "y", "z"], head
+plane = json.load(open(sys.argv[4]))["plane"]
+lowest = min(sum(a * b for a, b in zip(plane["normal"], struct.unpack_from("<3f", data, end + 4 * len(props) * i)))
+             + plane["d"] for i in range(n))
+assert lowest > -0.002, lowest
+PY
+  fail "vhgrasp-fuse --scene: free space, volumes or the table cut"
+expect_code 1 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --scene "$scene"
+expect_code 1 "$bin/vhgrasp-fuse" --json
 printf 'x,y,z\n0.05,oops,0.95\n' >"$tmp/bad.csv"
 expect_code 2 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --contacts "$tmp/bad.csv"
 grep -q "line 2, column 2 (y)" "$tmp/err" || fail "bad contacts message: $(cat "$tmp/err")"
@@ -105,7 +146,21 @@ grep -q "more than the 4000 a fit takes" "$tmp/err" || fail "observation rows bo
 # All points identical: no surface, exit 2 naming the file.
 printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n0 0 1\n0 0 1\n0 0 1\n' >"$tmp/same.pcd"
 expect_code 2 "$bin/vhgrasp-fuse" "$tmp/same.pcd"
-grep -q "same.pcd: cannot fit a surface" "$tmp/err" || fail "identical-points message: $(cat "$tmp/err")"
+grep -q "same.pcd: 3 point(s) and none with an estimable normal" "$tmp/err" ||
+  fail "identical-points message: $(cat "$tmp/err")"
+printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n0 0 1\n' >"$tmp/one.pcd"
+expect_code 2 "$bin/vhgrasp-fuse" "$tmp/one.pcd"
+grep -q "one.pcd: 1 point(s) and none" "$tmp/err" || fail "one-point message: $(cat "$tmp/err")"
+# A grid too coarse for the object: no surface is exit 2 (it wrote an empty mesh and exited 0).
+expect_code 2 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --resolution_m 10 --mesh "$tmp/coarse.ply"
+grep -q "no surface on a grid of 10 m cells" "$tmp/err" || fail "coarse grid message: $(cat "$tmp/err")"
+[[ ! -e "$tmp/coarse.ply" ]] || fail "vhgrasp-fuse wrote an empty mesh"
+# A byte-order mark before the contacts' header is skipped; a touch 1e30 m away names its line.
+printf '\xef\xbb\xbfx,y,z\r\n0.05,0.05,0.95\r\n' >"$tmp/bom.csv"
+expect_code 0 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --contacts "$tmp/bom.csv"
+printf 'x,y,z\n1e30,0,0\n' >"$tmp/far.csv"
+expect_code 2 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --contacts "$tmp/far.csv"
+grep -q "far.csv: line 2" "$tmp/err" || fail "far touch message: $(cat "$tmp/err")"
 # A cloud without normals gets them estimated.
 python3 - "$tmp/plain.pcd" <<'PY'
 import math, random, sys
@@ -174,9 +229,14 @@ PY
 expect_code 2 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/grasps_C.json" --hand parallel_jaw
 grep -q 'need --truth' "$tmp/err" || fail "frame C without truth message"
 expect_code 2 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/grasps.json" --hand no_such_hand
-echo '{"frame": "object", "grasps": [{"pose": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]}' >"$tmp/bad_grasps.json"
+echo '{"format": "vhgrasp.grasps/1", "frame": "object", "grasps": [{"pose": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]}' >"$tmp/bad_grasps.json"
 expect_code 2 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/bad_grasps.json"
 grep -q 'grasps\[0\].pose' "$tmp/err" || fail "bad pose message: $(cat "$tmp/err")"
+sed 's#vhgrasp.grasps/1#vhgrasp.grasps/9#' "$tmp/grasps.json" >"$tmp/grasps_v9.json"
+expect_code 2 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/grasps_v9.json"
+grep -q 'grasps_v9.json: format' "$tmp/err" || fail "unknown grasps format message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/grasps.json" --top -1
+grep -q -- '--top' "$tmp/err" || fail "--top -1 message: $(cat "$tmp/err")"
 
 # vhgrasp-plan end to end on the sample scene: the grasps file of design §6, a glb, exit codes.
 expect_code 0 "$bin/vhgrasp-plan" "$scene" --hypotheses 4 --top 3 --json --out "$tmp/plan.json" \
@@ -200,7 +260,7 @@ assert len(shown["grasps"]) <= 3 and len(written["grasps"]) >= len(shown["grasps
 PY
 head -c 4 "$tmp/plan.glb" | grep -q glTF || fail "vhgrasp-plan --export is not a glb"
 # assimp reads the glb back (vhgrasp-quality loads it as a mesh).
-echo '{"frame": "object", "grasps": [{"pose": [[1,0,0,0],[0,1,0,0],[0,0,1,5],[0,0,0,1]]}]}' >"$tmp/far.json"
+echo '{"format": "vhgrasp.grasps/1", "frame": "object", "grasps": [{"pose": [[1,0,0,0],[0,1,0,0],[0,0,1,5],[0,0,0,1]]}]}' >"$tmp/far.json"
 expect_code 0 "$bin/vhgrasp-quality" "$tmp/plan.glb" --grasps "$tmp/far.json" --perturbations 1
 expect_code 0 "$bin/vhgrasp-plan" "$scene" --hypotheses 2 --planners surface
 grep -q "rank  score" "$tmp/out" || fail "vhgrasp-plan table"
@@ -220,6 +280,7 @@ grep -q "no preshape 'fist' (known: open, power, precision)" "$tmp/err" || fail 
 expect_code 4 "$bin/vhgrasp-plan" "$scene" --hypotheses 2 --max_attempts 20 --min_quality 10
 grep -q "no feasible grasp: S4 kept 0" "$tmp/err" || fail "no-grasp message: $(cat "$tmp/err")"
 expect_code 3 "$bin/vhgrasp-plan" "$tmp/synth.pcd" --crop_box_C -0.1 -0.1 0 0.1 0.1 0.5
+expect_code 3 "$bin/vhgrasp-fuse" --scene "$tmp/synth.pcd" --crop_box_C -0.1 -0.1 0 0.1 0.1 0.5
 grep -q "S1:" "$tmp/err" || fail "vhgrasp-plan no-object message"
 expect_code 2 "$bin/vhgrasp-plan" "$tmp/missing.pcd"
 
@@ -252,6 +313,15 @@ head -c 100 "$tmp/net.vgnn" > "$tmp/cut.vgnn"
 expect_code 2 "$bin/vhgrasp-score" "$tmp/cut.vgnn" --grasps "$tmp/plan.json" --object "$tmp/object.pcd"
 grep -q "layer '(header)'" "$tmp/err" || fail "truncated model message: $(cat "$tmp/err")"
 expect_code 2 "$bin/vhgrasp-score" "$tmp/none.vgnn" --grasps "$tmp/plan.json" --object "$tmp/object.pcd"
+expect_code 2 "$bin/vhgrasp-score" "$tmp" --grasps "$tmp/plan.json" --object "$tmp/object.pcd"
+grep -q "is a folder" "$tmp/err" || fail "folder as a model message: $(cat "$tmp/err")"
+# The same option, the same check and exit code in both tools (score blamed the cloud, exit 2).
+for tool in vhgrasp-score vhgrasp-fuse; do
+  args=("$tmp/object.pcd")
+  [[ $tool == vhgrasp-score ]] && args=("$tmp/net.vgnn" --grasps "$tmp/plan.json" --object "$tmp/object.pcd")
+  expect_code 1 "$bin/$tool" "${args[@]}" --reduced_points 0
+  grep -q -- "--reduced_points" "$tmp/err" || fail "$tool --reduced_points 0 message: $(cat "$tmp/err")"
+done
 
 # S2 on a captured object: where to touch next.
 expect_code 0 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --touch_targets 2 --json
@@ -309,6 +379,13 @@ import json, sys
 g = json.load(open(sys.argv[1]))["grasps"]
 assert 1 <= len(g) <= 3 and all(0.0 <= x["p_g"] <= 1.0 for x in g)
 PY
+cp "$tmp/out" "$tmp/quality_with_mesh.json"
+# Without OBJECT_MESH the truth's mesh is used (the same result); another mesh than the truth's is refused.
+expect_code 0 "$bin/vhgrasp-quality" --grasps "$tmp/sim_plan.json" --truth "$tmp/sim_truth.json" \
+  --perturbations 5 --json --top 3
+cmp -s "$tmp/out" "$tmp/quality_with_mesh.json" || fail "vhgrasp-quality: the truth's mesh gives another result"
+expect_code 2 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/sim_plan.json" --truth "$tmp/sim_truth.json"
+grep -q "sim_truth.json: mesh: names" "$tmp/err" || fail "vhgrasp-quality truth mesh message: $(cat "$tmp/err")"
 expect_code 2 "$bin/vhgrasp-sim" "$tmp/missing.obj"
 # Malformed binary PLY meshes (truncated, vertex or face counts that disagree with the data, a face list length of
 # 255, a face index past the vertices) are an input error naming the file, never a crash in assimp.
@@ -339,6 +416,17 @@ printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty floa
 expect_code 2 "$bin/vhgrasp-sim" "$tmp/mm.ply"
 grep -q "millimetres" "$tmp/err" || fail "vhgrasp-sim unit message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-sim" "$obj" --touches 30
+# A scale that makes the object kilometres wide is refused before the scene is made (it failed late, "empty").
+expect_code 1 "$bin/vhgrasp-sim" "$obj" --scale_min 1 --scale_max 1e6 --seed 2
+grep -q "m across at scale" "$tmp/err" || fail "vhgrasp-sim --scale_max 1e6 message: $(cat "$tmp/err")"
+# A mesh that cannot rest on a table (one triangle: a flat hull) is an input error naming the file, exit 2.
+printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n0.1 0 0\n0 0.09 0\n3 0 1 2\n' > "$tmp/triangle.ply"
+expect_code 2 "$bin/vhgrasp-sim" "$tmp/triangle.ply"
+grep -q "triangle.ply: .*flat" "$tmp/err" || fail "vhgrasp-sim flat mesh message: $(cat "$tmp/err")"
+# vhgrasp-quality: a mesh without volume names the file (exit 2); the truth's mesh is used or checked.
+echo '{"format": "vhgrasp.grasps/1", "frame": "object", "grasps": [{"pose": [[1,0,0,0],[0,1,0,0],[0,0,1,0.02],[0,0,0,1]]}]}' >"$tmp/g_obj.json"
+expect_code 2 "$bin/vhgrasp-quality" "$tmp/triangle.ply" --grasps "$tmp/g_obj.json"
+grep -q "triangle.ply: the mesh encloses no volume" "$tmp/err" || fail "vhgrasp-quality no-volume message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-sim" "$obj" --noise kinect
 
 # vhgrasp-quality: each grasp's preshape is used and checked; the perturbation count is bounded (exit 1).

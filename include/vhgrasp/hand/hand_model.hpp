@@ -54,8 +54,15 @@ struct Actuator {
 /// The hand, immutable after loading and safe to share between threads.
 class HandModel {
  public:
+  /// The physical ranges a hand file's values must lie in: sides, radii, lengths and the aperture in
+  /// [kMinLengthM, kMaxLengthM]; positions (xyz) and prismatic limits within ±kMaxLengthM; angles (rpy) and
+  /// revolute limits within ±kMaxAngleRad; friction μ in (0, 10], torsion_m in [0, 0.1]. Raise them here.
+  static constexpr double kMinLengthM = 1e-4;
+  static constexpr double kMaxLengthM = 2.0;
+  static constexpr double kMaxAngleRad = 2.0 * 3.14159265358979323846;
+
   /// Reads and validates a hand file (JSON, format "vhgrasp.hand/1"). Throws IoError or FormatError naming
-  /// the file and the field ("joints[3].parent: no link named 'plam'").
+  /// the file and the field ("joints[3].parent: no link named 'plam'"), or a value outside the ranges above.
   static HandModel Load(const std::filesystem::path& path);
   /// The same from text; source names it in errors.
   static HandModel Parse(const std::string& text, const std::string& source);

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -29,6 +30,9 @@ struct CloudReadResult {
   /// One per point of cloud: the file's integer field "label" (e.g. the mOSD ground-truth segmentation),
   /// when it has one; else empty.
   std::vector<std::uint32_t> labels;
+  /// What was read but looks wrong, each naming the file and place: data after the points a PCD header
+  /// declares (not read). Tools print these to stderr.
+  std::vector<std::string> warnings;
 };
 
 /// Reads a .pcd or .ply cloud (by extension, case-insensitive). Fields x y z are required; normal_x normal_y

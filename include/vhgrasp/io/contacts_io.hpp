@@ -9,9 +9,13 @@
 
 namespace vhgrasp::io {
 
-/// Reads contacts. Empty lines and lines starting with '#' are skipped. Normals, when given, must be unit
-/// length within 1 % (they are renormalized). Throws IoError for a missing file and FormatError naming the
-/// line and column for a bad header, a wrong cell count, a non-numeric or non-finite cell, or a bad normal.
+/// The largest |coordinate| of a touch ReadContacts accepts [m].
+inline constexpr double kMaxCoordinateM = 100.0;
+
+/// Reads contacts. Empty lines and lines starting with '#' are skipped, and a UTF-8 byte-order mark before
+/// the header. Normals, when given, must be unit length within 1 % (they are renormalized). Throws IoError
+/// for a missing file and FormatError naming the line and column for a bad header, a wrong cell count, a
+/// non-numeric or non-finite cell, a touch beyond kMaxCoordinateM, or a bad normal.
 std::vector<Contact> ReadContacts(const std::filesystem::path& path);
 
 /// Writes contacts; with normals only when every contact has one. Atomic.

@@ -8,6 +8,10 @@ namespace vhgrasp::sim {
 
 /// Pinhole intrinsics, PrimeSense-like defaults.
 struct PinholeCamera {
+  /// The largest image side Validate accepts: a depth image is width × height floats and a ray per pixel, so
+  /// 8192 × 8192 is 256 MiB and minutes of ray casting. Raise it here for a bigger simulated sensor.
+  static constexpr int kMaxSidePx = 8192;
+
   int width = 640;
   int height = 480;
   double fx = 525.0;  ///< focal lengths [px]
@@ -17,7 +21,8 @@ struct PinholeCamera {
   double min_range_m = 0.4;  ///< no return closer than this (along the optical axis)
   double max_range_m = 3.0;  ///< no return farther than this
 
-  /// Throws InvalidArgument naming the field when a value is out of range.
+  /// Throws InvalidArgument naming the field when a value is out of range: sides in [1, kMaxSidePx], finite
+  /// focal lengths > 0, the principal point inside the image, 0 <= min_range_m < max_range_m (finite).
   void Validate() const;
 };
 

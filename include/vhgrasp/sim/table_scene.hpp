@@ -29,6 +29,10 @@ struct PlacedObject {
 /// bit for bit. Const and thread-safe (every call builds its own Bullet world).
 class TableScene {
  public:
+  /// The largest side of a placed (scaled) object Place accepts [m]: a mesh in millimetres read as metres, or
+  /// a runaway scale, is refused rather than rendered as a scene the camera cannot see.
+  static constexpr double kMaxObjectSideM = 2.0;
+
   struct Options {
     /// Uniform scale range applied to the mesh, > 0.
     double scale_min = 1.0;
@@ -56,7 +60,7 @@ class TableScene {
   const Options& options() const { return options_; }
 
   /// Places mesh (in its own frame, metres) on the table. Throws InvalidArgument for a mesh without faces or
-  /// with non-finite vertices, or whose convex hull is flat.
+  /// with non-finite vertices, whose convex hull is flat, or that is over kMaxObjectSideM across once scaled.
   PlacedObject Place(const TriangleMesh& mesh, std::uint64_t seed) const;
 
  private:
