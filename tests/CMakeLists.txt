@@ -32,6 +32,7 @@ add_executable(vhgrasp_tests
 # src/: the header-only private worker pool is tested directly (core/worker_pool_test.cpp).
 target_include_directories(vhgrasp_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(vhgrasp_tests PRIVATE vhgrasp::vhgrasp GTest::gtest GTest::gtest_main)
+target_compile_options(vhgrasp_tests PRIVATE -Wall -Wextra)
 target_compile_definitions(vhgrasp_tests PRIVATE
   VHGRASP_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   VHGRASP_SHARED_DATA_DIR="${VHGRASP_SHARED_DATA}")
@@ -41,6 +42,7 @@ gtest_discover_tests(vhgrasp_tests DISCOVERY_TIMEOUT 60)
 add_executable(vhgrasp_alloc_tests nn/allocation_test.cpp)
 target_include_directories(vhgrasp_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(vhgrasp_alloc_tests PRIVATE vhgrasp::vhgrasp GTest::gtest GTest::gtest_main)
+target_compile_options(vhgrasp_alloc_tests PRIVATE -Wall -Wextra)
 target_compile_definitions(vhgrasp_alloc_tests PRIVATE
   VHGRASP_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   VHGRASP_SHARED_DATA_DIR="${VHGRASP_SHARED_DATA}")
@@ -49,6 +51,7 @@ gtest_discover_tests(vhgrasp_alloc_tests DISCOVERY_TIMEOUT 60)
 # Parity of the engine with PyTorch (Debian's python3-torch through /usr/bin/python3; skipped without it).
 add_executable(vhgrasp_nn_eval nn/nn_eval.cpp)
 target_link_libraries(vhgrasp_nn_eval PRIVATE vhgrasp::vhgrasp)
+target_compile_options(vhgrasp_nn_eval PRIVATE -Wall -Wextra)
 add_test(NAME nn.torch_parity COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/nn/torch_parity.py
                                       $<TARGET_FILE:vhgrasp_nn_eval>)
 set_tests_properties(nn.torch_parity PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
@@ -69,5 +72,6 @@ endif()
 add_executable(vhgrasp_slow_tests slow/pg_spread_test.cpp)
 target_include_directories(vhgrasp_slow_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(vhgrasp_slow_tests PRIVATE vhgrasp::vhgrasp GTest::gtest GTest::gtest_main)
+target_compile_options(vhgrasp_slow_tests PRIVATE -Wall -Wextra)
 target_compile_definitions(vhgrasp_slow_tests PRIVATE VHGRASP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(vhgrasp_slow_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 1200)

@@ -15,6 +15,7 @@ foreach(verb segment synth fuse quality plan score objects sim eval)
   set_target_properties(vhgrasp_${verb} PROPERTIES OUTPUT_NAME vhgrasp-${verb}
                                                    RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   target_link_libraries(vhgrasp_${verb} PRIVATE vhgrasp::vhgrasp CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_compile_options(vhgrasp_${verb} PRIVATE -Wall -Wextra)  # as the library (less -Wpedantic)
   target_compile_definitions(vhgrasp_${verb} PRIVATE VHGRASP_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   install(TARGETS vhgrasp_${verb} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()

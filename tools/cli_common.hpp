@@ -106,6 +106,9 @@ inline nlohmann::ordered_json ToJson(const Timings& timings) {
   return out;
 }
 
+/// "timings (ms) S1 12.3, S2 …": the one line every tool's table ends with.
+inline std::string TimingsLine(const Timings& timings) { return "timings (ms) " + timings.Report(); }
+
 /// For unsigned options (seeds, counts): CLI11 reads "-1" into an unsigned integer as 2^64 − 1; this refuses
 /// a sign.
 inline const CLI::Validator kNoSign(

@@ -1,7 +1,5 @@
 // vhgrasp-eval: the paper's evaluation (Fig. 5, Table I) in simulation, resumable, with its figures.
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +9,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "progress.hpp"
 #include "vhgrasp/eval/evaluation.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
 #include "vhgrasp/io/atomic_write.hpp"
@@ -51,20 +50,6 @@ std::optional<fs::path> PlotScript() {
     if (fs::exists(c, ec)) return c;
   }
   return std::nullopt;
-}
-
-std::string Duration(double s) {
-  std::ostringstream o;
-  if (s >= 3600) {
-    o << static_cast<int>(s / 3600) << " h " << std::setw(2) << std::setfill('0')
-      << static_cast<int>(s / 60) % 60 << " min";
-  } else if (s >= 60) {
-    o << static_cast<int>(s / 60) << " min " << std::setw(2) << std::setfill('0') << static_cast<int>(s) % 60
-      << " s";
-  } else {
-    o << std::fixed << std::setprecision(0) << s << " s";
-  }
-  return o.str();
 }
 
 }  // namespace
@@ -157,28 +142,8 @@ int main(int argc, char** argv) {
                 << o.touches.size() << " touch counts = " << total << " trials, methods " << methods_text
                 << ", hand " << hand.name() << ", into " << out_dir << "\n";
     }
-    const bool tty = ::isatty(STDERR_FILENO) != 0;
-    auto last_line = std::chrono::steady_clock::now() - std::chrono::hours(1);
-    const auto progress = [&](const eval::Progress& p) {
-      if (quiet) return;
-      const auto now = std::chrono::steady_clock::now();
-      if (!tty && p.done != p.total && now - last_line < std::chrono::seconds(10)) return;
-      last_line = now;
-      const double rate = p.elapsed_s > 0 ? p.run_here / p.elapsed_s : 0.0;
-      const double eta = rate > 0 ? (p.total - p.done) / rate : 0.0;
-      std::ostringstream line;
-      line << "trials " << p.done << " / " << p.total << ", " << std::fixed << std::setprecision(2) << rate
-           << " trials/s, ETA " << Duration(eta);
-      if (tty) {
-        const int width = 30;
-        const int filled = static_cast<int>(width * p.done / std::max<long long>(1, p.total));
-        std::cerr << "\r[" << std::string(static_cast<std::size_t>(filled), '#')
-                  << std::string(static_cast<std::size_t>(width - filled), '.') << "] " << line.str() << "   "
-                  << (p.done == p.total ? "\n" : "") << std::flush;
-      } else {
-        std::cerr << "vhgrasp-eval: " << line.str() << "\n";
-      }
-    };
+    vhgrasp::cli::Progress bar("vhgrasp-eval", "trials", quiet);
+    const auto progress = [&](const eval::Progress& p) { bar.Update(p.done, p.total); };
     vhgrasp::sim::ObjectLibrary::Options library;
     const eval::RunReport report =
         eval::RunEvaluation(evaluator, objects, library, out_dir, threads, progress);
@@ -236,7 +201,7 @@ int main(int argc, char** argv) {
     if (!quiet) {
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
       std::cerr << "vhgrasp-eval: " << report.trials_run << " trials run, " << report.trials_resumed
-                << " resumed, in " << Duration(wall) << "; wrote " << out_dir
+                << " resumed, in " << vhgrasp::cli::Duration(wall) << "; wrote " << out_dir
                 << "/{trials.csv, timings.csv, summary.md, run.json}\n";
     }
     return vhgrasp::cli::kSuccess;

@@ -236,8 +236,7 @@ int main(int argc, char** argv) {
         << "mesh          " << mesh.num_vertices() << " vertices, " << mesh.num_faces() << " faces, "
         << meshed.components << " component(s), watertight " << (watertight ? "yes" : "no") << ", area "
         << area << " m^2, volume " << volume << " m^3\n"
-        << "timings (ms)  " << std::fixed << std::setprecision(1);
-      o << timings.Report() << "\n";
+        << vhgrasp::cli::TimingsLine(timings) << "\n";
       for (std::size_t i = 0; i < targets.size(); ++i) {
         const auto& t = targets[i];
         o << std::setprecision(4) << "touch target  " << i + 1 << ": point (" << t.point.x() << ", "

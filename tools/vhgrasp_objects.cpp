@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli_common.hpp"
+#include "progress.hpp"
 #include "vhgrasp/io/atomic_write.hpp"
 #include "vhgrasp/io/mesh_io.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"
@@ -31,6 +32,8 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(0, 1'000'000'000));
   app.add_option("--out", out_dir, "output folder (created if missing)")->required();
+  bool quiet = false;
+  app.add_flag("--quiet", quiet, "no progress on stderr");
   app.add_option("--kinds", kinds,
                  "draw only these kinds: box flat_box cylinder sphere ellipsoid superquadric bottle mug "
                  "spray_bottle drill (default: all)")
@@ -55,6 +58,7 @@ int main(int argc, char** argv) {
     manifest["format"] = "vhgrasp.objects/1";
     manifest["seed"] = seed;
     manifest["objects"] = nlohmann::ordered_json::array();
+    vhgrasp::cli::Progress bar("vhgrasp-objects", "objects", quiet);
     constexpr int kChunk = 16;
     for (int start = 0; start < count; start += kChunk) {
       const int n = std::min(kChunk, count - start);
@@ -74,9 +78,8 @@ int main(int argc, char** argv) {
                                        {"volume_m3", vhgrasp::meshing::SignedVolume(g.mesh)},
                                        {"faces", g.mesh.num_faces()}});
       }
-      std::cerr << "\rvhgrasp-objects: " << start + n << "/" << count << " objects" << std::flush;
+      bar.Update(start + n, count);
     }
-    std::cerr << "\n";
     const fs::path manifest_path = fs::path(out_dir) / "manifest.json";
     vhgrasp::io::WriteBytesAtomically(manifest_path, manifest.dump(2) + "\n");
     std::cout << "wrote " << count << " objects and " << manifest_path.string() << "\n";

@@ -52,6 +52,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--top", top, "grasps printed (and exported)")->capture_default_str();
   app.add_flag("--json", json, "print the grasps file (design §6) instead of a table");
+  bool quiet = false;
+  app.add_flag("--quiet", quiet, "no stage lines on stderr");
   app.add_option("--out", out_path, "write the grasps file (vhgrasp.grasps/1, frame C, every grasp)");
   app.add_option(
       "--export", export_path,
@@ -125,7 +127,8 @@ int main(int argc, char** argv) {
     }
     if (top < 1) throw vhgrasp::InvalidArgument("--top must be >= 1");
     if (args.threads < 0) throw vhgrasp::InvalidArgument("--threads must be >= 0");
-    args.progress = [](std::string_view stage) { std::cerr << "vhgrasp-plan: " << stage << "\n"; };
+    if (!quiet)
+      args.progress = [](std::string_view stage) { std::cerr << "vhgrasp-plan: " << stage << "\n"; };
     const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile(hand_name));
     const vhgrasp::pipeline::Pipeline pipeline(hand, o);
     const auto input = vhgrasp::cli::ReadCloud("vhgrasp-plan", scene_path);
@@ -171,8 +174,7 @@ int main(int argc, char** argv) {
         << "   " << Row(g.pose_W) << "   " << std::setprecision(3) << std::showpos << a.x() << " " << a.y()
         << " " << a.z() << std::noshowpos << "\n";
     }
-    t << "timings (ms) " << std::fixed << std::setprecision(1);
-    t << r.timings.Report() << "\n";
+    t << vhgrasp::cli::TimingsLine(r.timings) << "\n";
     for (const auto& n : r.notes) t << "note: " << n << "\n";
     std::cout << t.str();
     return vhgrasp::cli::kSuccess;

@@ -1,7 +1,5 @@
 // vhgrasp-quality: ground truth of grasps on a known mesh — closing, contacts, force closure, ε and P_G.
 
-#include <unistd.h>
-
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -10,6 +8,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "progress.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
 #include "vhgrasp/io/grasps_io.hpp"
 #include "vhgrasp/io/mesh_io.hpp"
@@ -57,6 +56,8 @@ int main(int argc, char** argv) {
   app.add_option("--threads", o.threads, "threads over perturbations; 0: all cores (same result)")
       ->capture_default_str();
   app.add_flag("--json", json, "print {\"grasps\": [...]} as JSON");
+  bool quiet = false;
+  app.add_flag("--quiet", quiet, "no progress on stderr");
   std::size_t top = 0;
   app.add_option("--top", top, "score only the first K grasps of the file (its best, for a plan); 0: all")
       ->check(vhgrasp::cli::kNoSign)
@@ -138,7 +139,7 @@ int main(int argc, char** argv) {
       evaluators.emplace(p, vhgrasp::quality::GraspEvaluator(hand, object, centre, lambda, po));
     }
 
-    const bool tty = ::isatty(STDERR_FILENO) != 0;
+    vhgrasp::cli::Progress bar("vhgrasp-quality", "grasps", quiet, 5.0);
     vhgrasp::io::SceneExport scene;
     scene.AddMesh("object", mesh, Eigen::Vector4f(0.7F, 0.7F, 0.7F, 1.0F));
     nlohmann::ordered_json out;
@@ -151,11 +152,6 @@ int main(int argc, char** argv) {
     table
         << "  #  preshape   contacts  closed  epsilon    P_G    stop        approach_m  start_in_collision\n";
     for (std::size_t i = 0; i < grasps.poses.size(); ++i) {
-      if (tty) {
-        std::cerr << "\rgrasp " << i + 1 << " / " << grasps.poses.size() << std::flush;
-      } else {
-        std::cerr << "vhgrasp-quality: grasp " << i + 1 << " / " << grasps.poses.size() << "\n";
-      }
       const Eigen::Isometry3d T_object_tcp = T_object_frame * grasps.poses[i];
       const auto q = evaluators.at(grasps.preshapes[i]).Evaluate(T_object_tcp);
       if (!export_path.empty()) {
@@ -200,8 +196,8 @@ int main(int argc, char** argv) {
             << std::setw(11) << vhgrasp::quality::ToString(q.stop) << std::right << std::setprecision(4)
             << std::setw(8) << q.approach_distance_m << "  " << (q.closing.starts_in_collision ? "yes" : "no")
             << "\n";
+      bar.Update(static_cast<long long>(i + 1), static_cast<long long>(grasps.poses.size()));
     }
-    if (tty) std::cerr << "\n";
     std::cout << (json ? out.dump(2) + "\n" : table.str());
     if (!export_path.empty()) {
       scene.WriteGlb(export_path);

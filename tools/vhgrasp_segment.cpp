@@ -70,8 +70,7 @@ void PrintTable(const std::string& path, const vhgrasp::io::CloudReadResult& inp
                   c.extent_W.z(), static_cast<int>(i) == s.chosen_cluster ? "  <- object" : "");
     o << line;
   }
-  o << "timings (ms) " << std::setprecision(1);
-  o << s.timings.Report() << "\n";
+  o << vhgrasp::cli::TimingsLine(s.timings) << "\n";
   for (const auto& note : s.notes) o << "note         " << note << "\n";
   std::cout << o.str();
 }

@@ -19,6 +19,15 @@ using vhgrasp::cli::ToJson;
 namespace sim = vhgrasp::sim;
 namespace pipeline = vhgrasp::pipeline;
 
+/// Every stage's time: the scene's (place, render), the pipeline's (S1…) and the explorer's own fits, meshes,
+/// plans and touches (prefixed S2_S3_).
+vhgrasp::Timings AllTimings(const pipeline::SimulatedPerception& p) {
+  vhgrasp::Timings t = p.scene.timings;
+  for (const auto& [name, ms] : p.estimate.timings.entries()) t.Add(name, ms);
+  for (const auto& [name, ms] : p.estimate.exploration.timings.entries()) t.Add("S2_S3_" + name, ms);
+  return t;
+}
+
 nlohmann::ordered_json SceneJson(const sim::SimObject& object, const pipeline::SimulatedPerception& p) {
   const sim::SimulatedScene& s = p.scene;
   const pipeline::Estimate& e = p.estimate;
@@ -63,11 +72,7 @@ nlohmann::ordered_json SceneJson(const sim::SimObject& object, const pipeline::S
                       {"volume_ratio", err.volume_ratio}});
   }
   j["estimate_error"] = errors;
-  vhgrasp::Timings t = s.timings;
-  for (const auto& [name, ms] : e.timings.entries()) t.Add(name, ms);
-  for (const auto& [name, ms] : e.exploration.timings.entries())
-    t.Add("S2_S3_" + name, ms);  // the explorer's fit, mesh, plan and touch times
-  j["timings_ms"] = ToJson(t);
+  j["timings_ms"] = ToJson(AllTimings(p));
   j["notes"] = e.exploration.notes;
   return j;
 }
@@ -109,10 +114,7 @@ void PrintTable(const sim::SimObject& object, const pipeline::SimulatedPerceptio
       << err.volume_ratio << " x the true one\n"
       << std::setprecision(3);
   }
-  o << "timings (ms) " << std::setprecision(1);
-  vhgrasp::Timings t = s.timings;
-  for (const auto& [name, ms] : e.timings.entries()) t.Add(name, ms);
-  o << t.Report() << "\n";
+  o << vhgrasp::cli::TimingsLine(AllTimings(p)) << "\n";
   for (const auto& n : e.exploration.notes) o << "note         " << n << "\n";
   std::cout << o.str();
 }

@@ -30,9 +30,13 @@ void ExpectSameCloud(const PointCloud& a, const PointCloud& b, float tol) {
   ASSERT_EQ(a.size(), b.size());
   EXPECT_TRUE(a.points.isApprox(b.points, tol));
   ASSERT_EQ(a.has_normals(), b.has_normals());
-  if (a.has_normals()) EXPECT_TRUE(a.normals.isApprox(b.normals, tol));
+  if (a.has_normals()) {
+    EXPECT_TRUE(a.normals.isApprox(b.normals, tol));
+  }
   ASSERT_EQ(a.has_colors(), b.has_colors());
-  if (a.has_colors()) EXPECT_EQ(a.colors, b.colors);
+  if (a.has_colors()) {
+    EXPECT_EQ(a.colors, b.colors);
+  }
   EXPECT_TRUE(a.sensor_origin.isApprox(b.sensor_origin, 1e-5F));
   EXPECT_TRUE(a.sensor_orientation.isApprox(b.sensor_orientation, 1e-5F));
 }

@@ -205,6 +205,9 @@ echo '{"format": "vhgrasp.truth/1", "mesh": "cube.obj", "scale": 1.0, "T_C_objec
 expect_code 0 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/grasps.json" --hand parallel_jaw --perturbations 10 --json \
   --export "$tmp/quality.glb"
 head -c 4 "$tmp/quality.glb" | grep -q glTF || fail "--export wrote no glb"
+# Progress into a log (stderr is a file here): plain lines ending in a newline, the last "2 / 2"; --quiet: none.
+grep -q $'\r' "$tmp/err" && fail "vhgrasp-quality progress redraws into a log"
+grep -q "^vhgrasp-quality: grasps 2 / 2" "$tmp/err" || fail "vhgrasp-quality progress: $(cat "$tmp/err")"
 python3 - "$tmp/out" <<'PY' || fail "vhgrasp-quality --json keys or values"
 import json, sys
 g = json.load(open(sys.argv[1]))["grasps"]
@@ -334,6 +337,7 @@ PY
 
 # vhgrasp-objects: a seeded set with a manifest; the same seed makes the same files.
 expect_code 0 "$bin/vhgrasp-objects" --count 3 --seed 2 --kinds cylinder,box --out "$tmp/objs"
+tail -1 "$tmp/err" | grep -q "^vhgrasp-objects: objects 3 / 3" || fail "vhgrasp-objects progress: $(cat "$tmp/err")"
 python3 - "$tmp/objs/manifest.json" <<'PY' || fail "vhgrasp-objects manifest"
 import json, os, sys
 m = json.load(open(sys.argv[1]))
@@ -382,7 +386,8 @@ PY
 cp "$tmp/out" "$tmp/quality_with_mesh.json"
 # Without OBJECT_MESH the truth's mesh is used (the same result); another mesh than the truth's is refused.
 expect_code 0 "$bin/vhgrasp-quality" --grasps "$tmp/sim_plan.json" --truth "$tmp/sim_truth.json" \
-  --perturbations 5 --json --top 3
+  --perturbations 5 --json --top 3 --quiet
+[[ -s "$tmp/err" ]] && fail "vhgrasp-quality --quiet printed: $(cat "$tmp/err")"
 cmp -s "$tmp/out" "$tmp/quality_with_mesh.json" || fail "vhgrasp-quality: the truth's mesh gives another result"
 expect_code 2 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/sim_plan.json" --truth "$tmp/sim_truth.json"
 grep -q "sim_truth.json: mesh: names" "$tmp/err" || fail "vhgrasp-quality truth mesh message: $(cat "$tmp/err")"
