@@ -52,7 +52,9 @@ TEST(TouchPlanner, TargetsLieOnTheUnseenSideByDecreasingVarianceAndApart) {
     EXPECT_LT((-t.approach).dot(h.sensor - t.point), 0.0);  // faces away from the sensor
     EXPECT_GE(t.point.z(), planner.options().min_height_m);
     EXPECT_LE(t.approach.z(), 1e-12);  // never up from under the table
-    if (i > 0) EXPECT_LE(t.variance, targets[i - 1].variance);
+    if (i > 0) {
+      EXPECT_LE(t.variance, targets[i - 1].variance);
+    }
     for (std::size_t j = 0; j < i; ++j) {
       EXPECT_GE((t.point - targets[j].point).norm(), planner.options().min_separation_m);
     }

@@ -380,7 +380,9 @@ TEST(TableTop, SmallLowAndTallObjectsGetGraspsWhoseHandStaysAboveTheTable) {
       const FilterResult kept = GeometricFilter(hand, {}).Run(r.grasps);
       // The jaw opens 8 cm: a box lying flat is wider than that both ways and too low for a side grasp.
       const bool possible = !(hand_name == "parallel_jaw" && object.name.find("box") != std::string::npos);
-      if (possible) EXPECT_GE(kept.kept.size(), 10U) << what << ": " << r.Report() << "; " << kept.Report();
+      if (possible) {
+        EXPECT_GE(kept.kept.size(), 10U) << what << ": " << r.Report() << "; " << kept.Report();
+      }
       EXPECT_EQ(kept.kept.size(), r.grasps.size()) << what << ": S5 dropped " << kept.Report();
       for (const Grasp& g : r.grasps) {
         EXPECT_GE(LowestPoint(hand, g.pose_W, GraspJointValues(hand, g)), -1e-4) << what << ": closed hand";
