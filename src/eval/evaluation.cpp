@@ -59,6 +59,8 @@ nlohmann::json ReadJson(const fs::path& path) {
     return nlohmann::json::parse(in);
   } catch (const nlohmann::json::parse_error& e) {
     throw FormatError(path, "byte " + std::to_string(e.byte), std::string("not JSON: ") + e.what());
+  } catch (const nlohmann::json::exception& e) {  // a number too large for a double: out_of_range
+    throw FormatError(path, "", std::string("not JSON: ") + e.what());
   }
 }
 

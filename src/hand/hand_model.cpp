@@ -147,6 +147,8 @@ HandModel HandModel::Parse(const std::string& text, const std::string& source) {
     doc = json::parse(text);
   } catch (const json::parse_error& e) {
     r.Fail("byte " + std::to_string(e.byte), std::string("not valid JSON: ") + e.what());
+  } catch (const json::exception& e) {  // found by the fuzzer: "5e851" is out_of_range, not a parse_error
+    r.Fail("", std::string("not valid JSON: ") + e.what());
   }
   HandModel h;
   const std::string format = r.String(r.Require(doc, "", "format"), "format");

@@ -26,6 +26,8 @@ json Load(const fs::path& path) {
     return json::parse(text.str());
   } catch (const json::parse_error& e) {
     throw FormatError(path, "byte " + std::to_string(e.byte), std::string("not valid JSON: ") + e.what());
+  } catch (const json::exception& e) {  // a number too large for a double is out_of_range, not parse_error
+    throw FormatError(path, "", std::string("not valid JSON: ") + e.what());
   }
 }
 

@@ -88,6 +88,9 @@ std::string Minimal(const std::string& joints_override = "",
 TEST(HandModel, BadFilesNameTheFileAndTheField) {
   EXPECT_NO_THROW(HandModel::Parse(Minimal(), "t.json"));
   ExpectThrowWith<FormatError>([] { HandModel::Parse("{", "t.json"); }, {"t.json", "not valid JSON"});
+  // Found by tools/fuzz.sh (text_fuzz): a number too large for a double threw nlohmann's out_of_range.
+  ExpectThrowWith<FormatError>([] { HandModel::Parse("55e851h, 0", "t.json"); },
+                               {"t.json", "not valid JSON"});
   ExpectThrowWith<FormatError>(
       [] {
         HandModel::Parse(

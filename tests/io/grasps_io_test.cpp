@@ -79,6 +79,9 @@ TEST(GraspsIo, BadFilesNameTheField) {
   ExpectThrowWith<FormatError>([&] { ReadGrasps(dir / "r.json"); }, {"grasps[0].pose", "rigid"});
   WriteText(dir / "j.json", "{");
   ExpectThrowWith<FormatError>([&] { ReadGrasps(dir / "j.json"); }, {"not valid JSON"});
+  WriteText(dir / "big.json", R"({"format": "vhgrasp.grasps/1", "frame": "C", "grasps": [], "x": 1e999})");
+  ExpectThrowWith<FormatError>([&] { ReadGrasps(dir / "big.json"); }, {"big.json", "not valid JSON"});
+  ExpectThrowWith<FormatError>([&] { ReadTruth(dir / "big.json"); }, {"big.json", "not valid JSON"});
   ExpectThrowWith<IoError>([&] { ReadGrasps(dir / "missing.json"); }, {"no such file"});
   // An unknown or missing format is refused rather than read as version 1.
   WriteText(dir / "v9.json", R"({"format": "vhgrasp.grasps/9", "frame": "C", "grasps": []})");
