@@ -69,9 +69,10 @@ if(VHGRASP_BUILD_TOOLS)
 endif()
 
 # Slow statistical tests, labelled "slow" (left out of the sanitizer run; see .ci/run).
-add_executable(vhgrasp_slow_tests slow/pg_spread_test.cpp)
+add_executable(vhgrasp_slow_tests slow/pg_spread_test.cpp slow/scene_and_fit_test.cpp)
 target_include_directories(vhgrasp_slow_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(vhgrasp_slow_tests PRIVATE vhgrasp::vhgrasp GTest::gtest GTest::gtest_main)
 target_compile_options(vhgrasp_slow_tests PRIVATE -Wall -Wextra)
-target_compile_definitions(vhgrasp_slow_tests PRIVATE VHGRASP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_compile_definitions(vhgrasp_slow_tests PRIVATE VHGRASP_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+                                                  VHGRASP_SHARED_DATA_DIR="${VHGRASP_SHARED_DATA}")
 gtest_discover_tests(vhgrasp_slow_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 1200)

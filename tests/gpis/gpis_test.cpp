@@ -363,8 +363,7 @@ TEST(Gpis, FreeSpaceTheEstimateContradictsBoundsTheHiddenSide) {
 
 TEST(Gpis, TooManyObservationRowsAreRefusedBeforeAnythingIsFactorized) {
   // 1001 points with normals are 4004 rows: over the 4000 a fit takes (a 20 000-row contacts file once ran to
-  // 6.6 GB); 990 are not.
-  EXPECT_NO_THROW(Gpis().Fit(SpherePoints(990, 0.05, Eigen::Vector3d::Zero(), false)));
+  // 6.6 GB). That 990 points still fit is checked in tests/slow/ (a 3986-row factorization).
   ExpectThrowWith<InvalidArgument>(
       [] { Gpis().Fit(SpherePoints(1001, 0.05, Eigen::Vector3d::Zero(), false)); },
       {"4030 observation rows", "1001 visual points", "more than the 4000"});

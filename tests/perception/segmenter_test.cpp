@@ -443,53 +443,5 @@ INSTANTIATE_TEST_SUITE_P(SharedData, RealScenes,
                          ::testing::Values("mosd_test45.pcd",
                                            "pcl_grabber_frame_20121214T142255.814212.pcd"));
 
-/// S1 against the labelled mOSD scenes (../shared/data/scenes: 16 of the learn set and test45) with default
-/// options: object recall (a cluster with IoU >= 0.5 per object of >= 1000 points) per category. The figures
-/// and the command that prints them (tools/eval/mosd_recall.py) are in BENCHMARKS.md; the floors here are
-/// the recall measured when the default was chosen, so a regression fails.
-TEST(MosdLabelledScenes, DefaultSegmentationRecallsTheObjects) {
-  const auto dir = testing::SharedData();
-  if (dir.empty()) GTEST_SKIP() << "../shared/data not present: labelled-scene recall test skipped";
-  struct Category {
-    std::size_t objects = 0;
-    std::size_t recalled = 0;
-  };
-  std::map<std::string, Category> categories;
-  std::vector<std::filesystem::path> scenes;
-  for (const auto& e : std::filesystem::directory_iterator(dir / "scenes" / "mosd_learn")) {
-    if (e.path().extension() == ".pcd") scenes.push_back(e.path());
-  }
-  scenes.push_back(dir / "scenes" / "mosd_test45.pcd");
-  ASSERT_EQ(scenes.size(), 17u);
-  Segmenter::Options o;
-  o.label_points = true;
-  const Segmenter segmenter(o);
-  for (const auto& path : scenes) {
-    const std::string stem = path.stem().string();
-    std::string category = "mixed";
-    if (stem.rfind("learn", 0) == 0) {
-      const int n = std::stoi(stem.substr(5));
-      category = n <= 16 ? "boxes" : n <= 24 ? "stacked" : n <= 32 ? "occluded" : "cylindric";
-    }
-    const auto input = io::ReadCloud(path);
-    ASSERT_EQ(input.labels.size(), static_cast<std::size_t>(input.cloud.size())) << stem;
-    const auto score = ScoreSegmentation(input.labels, segmenter.Run(input.cloud).cluster_of_point);
-    categories[category].objects += score.objects.size();
-    categories[category].recalled += score.Recalled();
-  }
-  const auto recall = [&](const std::string& c) {
-    const Category& k = categories[c];
-    return static_cast<double>(k.recalled) / static_cast<double>(std::max<std::size_t>(1, k.objects));
-  };
-  for (const auto& [name, c] : categories)
-    std::cout << name << ": " << c.recalled << " of " << c.objects << "\n";
-  EXPECT_EQ(categories["boxes"].objects, 13u);
-  EXPECT_GE(recall("boxes"), 13.0 / 13.0);
-  EXPECT_GE(recall("cylindric"), 12.0 / 13.0);
-  EXPECT_GE(recall("stacked"), 7.0 / 7.0);
-  EXPECT_GE(recall("occluded"), 3.0 / 6.0);  // the target is 75 %: an occluded object is seen in two parts
-  EXPECT_GE(recall("mixed"), 7.0 / 7.0);
-}
-
 }  // namespace
 }  // namespace vhgrasp::perception
