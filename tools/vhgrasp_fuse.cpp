@@ -83,7 +83,9 @@ int main(int argc, char** argv) {
   app.add_option("--margin_m", m.margin_m, "grid margin around the object [m]; 0: automatic")
       ->capture_default_str();
   app.add_flag("--full_grid", full_grid, "evaluate every grid vertex instead of tracking the surface (slow)");
-  app.add_option("--threads", m.threads, "threads for GP evaluations; 0: all cores")->capture_default_str();
+  app.add_option("--threads", m.threads, "threads for GP evaluations; 0: all cores")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 4096));
   int touch_targets = 0;
   app.add_option("--touch_targets", touch_targets,
                  "also list the K best places to touch next (S2: highest GP variance on the side the sensor, "

@@ -45,7 +45,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, vhgrasp::gpis::Gpis::kMaxRows / 4));  // a point with its normal is 4 rows
   app.add_flag("--exact", exact,
                "evaluate the GPIS and the distances at every voxel (slow) instead of caching");
-  app.add_option("--threads", threads, "threads; 0: all cores (same result)")->capture_default_str();
+  app.add_option("--threads", threads, "threads; 0: all cores (same result)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 4096));
   app.add_flag("--json", json, "print {\"grasps\": [{\"index\", \"p_g\"}], ...} as JSON");
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 

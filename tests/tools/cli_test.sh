@@ -318,6 +318,9 @@ grep -q "layer '(header)'" "$tmp/err" || fail "truncated model message: $(cat "$
 expect_code 2 "$bin/vhgrasp-score" "$tmp/none.vgnn" --grasps "$tmp/plan.json" --object "$tmp/object.pcd"
 expect_code 2 "$bin/vhgrasp-score" "$tmp" --grasps "$tmp/plan.json" --object "$tmp/object.pcd"
 grep -q "is a folder" "$tmp/err" || fail "folder as a model message: $(cat "$tmp/err")"
+# A negative thread count is a usage error (fuse and score took it).
+expect_code 1 "$bin/vhgrasp-score" "$tmp/net.vgnn" --grasps "$tmp/plan.json" --object "$tmp/object.pcd" --threads -1
+expect_code 1 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --threads -1
 # The same option, the same check and exit code in both tools (score blamed the cloud, exit 2).
 for tool in vhgrasp-score vhgrasp-fuse; do
   args=("$tmp/object.pcd")
