@@ -151,6 +151,9 @@ grep -q "same.pcd: 3 point(s) and none with an estimable normal" "$tmp/err" ||
 printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n0 0 1\n' >"$tmp/one.pcd"
 expect_code 2 "$bin/vhgrasp-fuse" "$tmp/one.pcd"
 grep -q "one.pcd: 1 point(s) and none" "$tmp/err" || fail "one-point message: $(cat "$tmp/err")"
+printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 5\nHEIGHT 1\nPOINTS 5\nDATA ascii\n0 0 1\n0.01 0 1\n0.02 0 1\n0.03 0 1\n0.04 0 1\n' >"$tmp/line.pcd"
+expect_code 2 "$bin/vhgrasp-fuse" "$tmp/line.pcd"
+grep -q "line.pcd: 5 point(s) and none" "$tmp/err" || fail "collinear-points message: $(cat "$tmp/err")"
 # A grid too coarse for the object: no surface is exit 2 (it wrote an empty mesh and exited 0).
 expect_code 2 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --resolution_m 10 --mesh "$tmp/coarse.ply"
 grep -q "no surface on a grid of 10 m cells" "$tmp/err" || fail "coarse grid message: $(cat "$tmp/err")"
