@@ -65,7 +65,9 @@ endif()
 if(VHGRASP_BUILD_TOOLS)
   add_test(NAME tools.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_test.sh ${PROJECT_BINARY_DIR}/bin
                                   ${PROJECT_SOURCE_DIR}/data)
-  set_tests_properties(tools.cli PROPERTIES LABELS "tools" TIMEOUT 900)  # the sanitizer build runs it 3-5x slower
+  # The sanitizer build runs it 3-5x slower (about 9 min). A high COST makes ctest -j start it first, beside the
+  # others, instead of last and alone (on a fresh clone ctest has no timings of its own to order by).
+  set_tests_properties(tools.cli PROPERTIES LABELS "tools" TIMEOUT 900 COST 10000)
 endif()
 
 # Slow statistical tests, labelled "slow" (left out of the sanitizer run; see .ci/run).
