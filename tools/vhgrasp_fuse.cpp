@@ -101,7 +101,8 @@ int main(int argc, char** argv) {
     s1.Apply();
     apply_free_space();
     po.segmenter.Validate();  // the shared counts (--reduced_points, --normal_neighbors) are S1's options
-    const vhgrasp::gpis::Gpis gpis(g);
+    const vhgrasp::gpis::Gpis gpis(
+        g);  // validates the GPIS options first: a bad one is a usage error (exit 1)
     const std::string& source = scene_path.empty() ? cloud_path : scene_path;
     const auto input = vhgrasp::cli::ReadCloud("vhgrasp-fuse", source);
     std::vector<vhgrasp::Contact> contacts;  // in C, the cloud's frame

@@ -69,7 +69,9 @@ TEST(ContactsIo, AByteOrderMarkBeforeTheHeaderIsSkipped) {
   ASSERT_EQ(c.size(), 1U);
   EXPECT_EQ(c[0].point, Eigen::Vector3d(0.05, 0.05, 0.95));
   // Only before the header: one inside a data line is still an error naming it.
-  WriteText(dir / "bom2.csv", "x,y,z\n\xEF\xBB\xBF" "0.05,0.05,0.95\n");
+  WriteText(dir / "bom2.csv",
+            "x,y,z\n\xEF\xBB\xBF"
+            "0.05,0.05,0.95\n");
   ExpectThrowWith<FormatError>([&] { ReadContacts(dir / "bom2.csv"); }, {"line 2, column 1 (x)"});
 }
 
