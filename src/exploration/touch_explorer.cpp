@@ -38,7 +38,12 @@ ExplorationResult TouchExplorer::Run(const PointCloud& visual, const PointCloud&
   ExplorationResult r;
   r.contacts = earlier;
   const gpis::Gpis gp(o.gpis);
-  const meshing::MarchingCubes mc(o.meshing);
+  // The variance on the mesh is what the touch planner reads: computed only for the fits it plans on.
+  meshing::MarchingCubes::Options planned = o.meshing;
+  meshing::MarchingCubes::Options last = o.meshing;
+  last.vertex_variance = false;
+  const meshing::MarchingCubes mc_planned(planned);
+  const meshing::MarchingCubes mc_last(last);
   const TouchPlanner planner(o.planner);
   const auto fit = [&] {
     {
@@ -47,7 +52,8 @@ ExplorationResult TouchExplorer::Run(const PointCloud& visual, const PointCloud&
     }
     {
       ScopedTimer t(r.timings, "mesh");
-      r.mesh = mc.Run(*r.model).mesh;
+      const bool plan_follows = static_cast<int>(r.contacts.size() - earlier.size()) < o.touches;
+      r.mesh = (plan_follows ? mc_planned : mc_last).Run(*r.model).mesh;
     }
     if (o.on_fit) o.on_fit(static_cast<int>(r.contacts.size() - earlier.size()), *r.model, r.mesh);
   };

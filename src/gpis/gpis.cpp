@@ -33,6 +33,36 @@ struct Site {
   bool tactile;
 };
 
+/// The data term of the posterior mean at x, Σᵢ cov(f(x), yᵢ)·αᵢ over the observations y, and, when gradient
+/// is given, its gradient Σᵢ cov(∇f(x), yᵢ)·αᵢ: summed site by site with the blocks of kernel.hpp, without
+/// forming the 4 × n cross-covariance (what a query without variance needs; 5-7 times faster).
+double DataTerm(const Kernel& kernel, const Eigen::Matrix3Xd& value_sites,
+                const Eigen::Matrix3Xd& gradient_sites, const Eigen::VectorXd& alpha,
+                const Eigen::Vector3d& x, Eigen::Vector3d* gradient) {
+  const Eigen::Index nv = value_sites.cols();
+  double k = 0.0;
+  double g1 = 0.0;
+  double g2 = 0.0;
+  double f = 0.0;
+  Eigen::Vector3d g = Eigen::Vector3d::Zero();
+  for (Eigen::Index a = 0; a < nv; ++a) {
+    const Eigen::Vector3d d = x - value_sites.col(a);
+    kernel.Radial(d.norm(), k, g1, g2);
+    f += k * alpha(a);
+    if (gradient) g += (g1 * alpha(a)) * d;
+  }
+  for (Eigen::Index j = 0; j < gradient_sites.cols(); ++j) {
+    const Eigen::Vector3d d = x - gradient_sites.col(j);
+    kernel.Radial(d.norm(), k, g1, g2);
+    const Eigen::Vector3d beta = alpha.segment<3>(nv + 3 * j);
+    const double d_beta = d.dot(beta);
+    f -= g1 * d_beta;
+    if (gradient) g -= g1 * beta + (g2 * d_beta) * d;
+  }
+  if (gradient) *gradient = g;
+  return f;
+}
+
 /// n points spread evenly over the unit sphere (Fibonacci lattice).
 Eigen::Matrix3Xd FibonacciSphere(int n) {
   Eigen::Matrix3Xd out(3, n);
@@ -497,9 +527,7 @@ Prediction Model::Predict(const Eigen::Vector3d& x) const {
 
 double Model::Mean(const Eigen::Vector3d& x) const {
   if ((x - centre_).norm() > served_radius_m()) return -1.0;
-  Eigen::Matrix<double, 4, Eigen::Dynamic> c(4, alpha_.size());
-  CrossCovariance(x, c);
-  return PriorValue(x) + c.row(0).dot(alpha_);
+  return PriorValue(x) + DataTerm(kernel_, value_sites_, gradient_sites_, alpha_, x, nullptr);
 }
 
 void Model::PredictBatch(const Eigen::Matrix3Xd& points, Eigen::VectorXd* mean, Eigen::Matrix3Xd* gradient,
@@ -514,6 +542,25 @@ void Model::PredictBatch(const Eigen::Matrix3Xd& points, Eigen::VectorXd* mean, 
   double g2 = 0.0;
   kernel_.Radial(0.0, k0, g1, g2);
   const Eigen::Index chunks = (m + kChunk - 1) / kChunk;
+  if (!variance) {  // mean and gradient alone: summed site by site, no products over the chunk
+    detail::ParallelFor(chunks, detail::ResolveThreads(threads, chunks), [&](int, long long chunk) {
+      const Eigen::Index begin = static_cast<Eigen::Index>(chunk) * kChunk;
+      const Eigen::Index end = std::min(begin + kChunk, m);
+      for (Eigen::Index i = begin; i < end; ++i) {
+        const Eigen::Vector3d x = points.col(i);
+        if ((x - centre_).norm() > served_radius_m()) {  // the far-field rule (design §5)
+          if (mean) (*mean)(i) = -1.0;
+          if (gradient) gradient->col(i).setZero();
+          continue;
+        }
+        Eigen::Vector3d g;
+        const double f = DataTerm(kernel_, value_sites_, gradient_sites_, alpha_, x, gradient ? &g : nullptr);
+        if (mean) (*mean)(i) = PriorValue(x) + f;
+        if (gradient) gradient->col(i) = PriorGradient(x) + g;
+      }
+    });
+    return;
+  }
   const auto run_chunk = [&](Eigen::Index chunk, Eigen::MatrixXd& kstar, Eigen::MatrixXd& gstar) {
     const Eigen::Index begin = chunk * kChunk;
     const Eigen::Index count = std::min(kChunk, m - begin);

@@ -367,6 +367,7 @@ MeshingResult MarchingCubes::Run(const gpis::Model& model) const {
       margin *= 1.5;
       continue;
     }
+    if (!o.vertex_variance) return result;
     ScopedTimer timer(result.timings, "variance");
     Eigen::VectorXd variance;
     model.PredictBatch(result.mesh.vertices.cast<double>(), nullptr, nullptr, &variance, o.threads);

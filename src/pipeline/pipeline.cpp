@@ -33,6 +33,9 @@ void Pipeline::Options::Validate() const {
 Pipeline::Pipeline(const hand::HandModel& hand, Options options)
     : hand_(hand), options_(std::move(options)), scorer_(scoring::MakeScorer(options_.method)) {
   options_.Validate();
+  // What depends on the hand is checked now, not after S1-S4 have run: a surface-planner preshape the hand
+  // lacks (that planner also runs when the skeleton planner fails).
+  planning::SurfacePlanner(hand_, options_.surface);
 }
 
 std::vector<Contact> Estimate::ContactsInCloudFrame() const { return Transformed(contacts_W, scene.T_CW); }
@@ -119,6 +122,7 @@ PlanResult Pipeline::Candidates(Estimate estimate, const RunArgs& args) const {
     ScopedTimer t(r.timings, "S4_mesh");
     meshing::MarchingCubes::Options mc = o.meshing;
     mc.threads = args.threads;
+    mc.vertex_variance = false;  // S4-S7 do not read it (the glb export computes it)
     if (o.cut_at_table && !mc.solid_above) mc.solid_above = Eigen::Vector4d(0.0, 0.0, 1.0, 0.0);
     r.mesh_W = meshing::MarchingCubes(mc).Run(model).mesh;
     r.planning_mesh_W = meshing::Decimate(r.mesh_W, o.planning_max_faces);
@@ -232,6 +236,12 @@ void ExportPlanGlb(const std::filesystem::path& path, const PointCloud& scene_C,
     out.AddPoints("scene cloud", scene_C.Select(keep), Eigen::Vector4f(0.6F, 0.6F, 0.6F, 1.0F));
   out.AddPoints("object points", r.scene.ObjectInCloudFrame(), Eigen::Vector4f(1.0F, 0.8F, 0.0F, 1.0F));
   TriangleMesh mesh = r.mesh_W;
+  if (!mesh.has_scalar() && r.exploration.model && mesh.num_vertices() > 0) {
+    Eigen::VectorXd variance;
+    r.exploration.model->PredictBatch(mesh.vertices.cast<double>(), nullptr, nullptr, &variance);
+    mesh.vertex_scalar = variance.cast<float>();
+    mesh.scalar_name = "variance";
+  }
   mesh.vertices = (T_CW.cast<float>() * mesh.vertices.colwise().homogeneous()).topRows<3>();
   out.AddMeshColoredByScalar("estimated surface (GP variance)", mesh);
   for (int i = 0; i < std::min<int>(top, static_cast<int>(r.grasps.size())); ++i) {

@@ -205,6 +205,44 @@ TEST(Gpis, BatchedPathAgreesWithSinglePointsAndIgnoresTheThreadCount) {
   EXPECT_TRUE(far.gradient.isZero());
 }
 
+TEST(Gpis, MeanAndGradientWithoutVarianceAgreeWithTheFullCrossCovariance) {
+  // Without a variance PredictBatch and Mean sum site by site instead of forming the cross-covariance; the
+  // full single-point query is the reference, for every kernel, with touches (value-only sites) in the fit.
+  const PointCloud cloud = SpherePoints(60, 0.05, Eigen::Vector3d(0.1, 0, 0.05), true);
+  std::vector<Contact> touches(2);
+  touches[0].point = Eigen::Vector3d(0.15, 0, 0.05);
+  touches[1].point = Eigen::Vector3d(0.1, 0.05, 0.05);
+  touches[1].normal = Eigen::Vector3d(0, 1, 0);
+  for (const KernelType type :
+       {KernelType::kThinPlate, KernelType::kSquaredExponential, KernelType::kMatern52}) {
+    Gpis::Options o;
+    o.kernel = type;
+    const Model model = Gpis(o).Fit(cloud, touches);
+    Rng rng(10);
+    Eigen::Matrix3Xd x(3, 400);
+    for (int i = 0; i < 400; ++i)
+      x.col(i) =
+          Eigen::Vector3d(0.1, 0, 0.05) + rng.Uniform(0.0, 1.5 * model.served_radius_m()) * rng.UnitVector();
+    Eigen::VectorXd mean, mean_alone;
+    Eigen::Matrix3Xd gradient;
+    model.PredictBatch(x, &mean, &gradient, nullptr, 2);
+    model.PredictBatch(x, &mean_alone, nullptr, nullptr, 1);
+    int far = 0;
+    for (int i = 0; i < 400; ++i) {
+      const Prediction p = model.Predict(x.col(i));
+      const double scale = std::max(1e-3, std::abs(p.mean));
+      EXPECT_NEAR(mean(i), p.mean, 1e-10 * scale) << ToString(type) << " point " << i;
+      EXPECT_EQ(mean_alone(i), mean(i));
+      EXPECT_EQ(model.Mean(x.col(i)), mean(i));
+      EXPECT_LT((gradient.col(i) - p.gradient).norm(), 1e-9 * std::max(1.0, p.gradient.norm()))
+          << ToString(type) << " point " << i;
+      far += p.mean == -1.0;
+    }
+    EXPECT_GT(far, 0) << "some points beyond the served ball";
+    EXPECT_LT(far, 300);
+  }
+}
+
 /// The radius at which f crosses 0 along direction u from the centre (bisection), for a sphere-like estimate.
 double ZeroRadius(const Model& model, const Eigen::Vector3d& c, const Eigen::Vector3d& u) {
   double lo = 0.0;

@@ -200,11 +200,16 @@ TEST(MarchingCubes, GpisOfAHalfSeenSphereGivesOneClosedSurfaceWithVariance) {
     (tracked.mesh.vertices(0, v) < -0.02F ? nf : nb)++;
   }
   EXPECT_GT(back / nb, front / nf);
+  // The full grid (the oracle) gives the same mesh; without the variance, no vertex_scalar.
   MarchingCubes::Options o;
   o.track_surface = false;
+  o.vertex_variance = false;
   const MeshingResult full = MarchingCubes(o).Run(model);
   EXPECT_EQ(full.mesh.faces, tracked.mesh.faces);
   EXPECT_EQ(full.mesh.vertices, tracked.mesh.vertices);
+  EXPECT_FALSE(full.mesh.has_scalar());
+  EXPECT_TRUE(tracked.timings.Has("variance"));
+  EXPECT_FALSE(full.timings.Has("variance"));
 }
 
 }  // namespace

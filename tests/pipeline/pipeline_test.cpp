@@ -145,6 +145,10 @@ TEST(Pipeline, RefusesTheNetworkWithoutAModelAndBadOptions) {
   Pipeline::Options none;
   none.use_surface_planner = none.use_skeleton_planner = false;
   ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, none); }, {"at least one planner"});
+  // A preshape the hand lacks is refused when the pipeline is made, before any stage runs.
+  Pipeline::Options fist = Small();
+  fist.surface.preshapes = {"power", "fist"};
+  ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, fist); }, {"no preshape 'fist'", "known: open"});
   // An empty scene: S1 says it found nothing.
   PointCloud empty;
   ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, Small()).Run(empty); }, {"empty"});

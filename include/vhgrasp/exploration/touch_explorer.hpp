@@ -30,9 +30,9 @@ struct ExplorationResult {
   std::vector<Contact> contacts;       ///< the touches made, in order (normals only if use_contact_normals)
   std::vector<TouchAttempt> attempts;  ///< every target tried, hits and misses
   std::optional<gpis::Model> model;    ///< the GPIS fitted on everything, after the last touch
-  TriangleMesh mesh;                   ///< its marching-cubes surface (with variance)
-  Timings timings;                     ///< "fit", "mesh", "plan", "touch" summed over the loop [ms]
-  std::vector<std::string> notes;      ///< why fewer touches were made than asked, if so
+  TriangleMesh mesh;               ///< its marching-cubes surface (no variance: no touch is planned on it)
+  Timings timings;                 ///< "fit", "mesh", "plan", "touch" summed over the loop [ms]
+  std::vector<std::string> notes;  ///< why fewer touches were made than asked, if so
   int misses() const;
   std::string Report() const;
 };
@@ -60,7 +60,8 @@ class TouchExplorer {
       return m;
     }();
     /// Called after every fit with the number of touches so far, the model and its mesh (for example to
-    /// measure how the estimate improves); optional.
+    /// measure how the estimate improves; the mesh has the GP variance when a touch is planned on it);
+    /// optional.
     std::function<void(int touches, const gpis::Model& model, const TriangleMesh& mesh)> on_fit;
 
     void Validate() const;

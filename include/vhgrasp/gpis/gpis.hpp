@@ -149,11 +149,12 @@ class Model {
  public:
   /// Plain single-point query: the reference the batched path is tested against.
   Prediction Predict(const Eigen::Vector3d& x) const;
-  /// Posterior mean only (cheaper: no variance solve).
+  /// Posterior mean only (cheaper: summed site by site, no cross-covariance and no variance solve).
   double Mean(const Eigen::Vector3d& x) const;
-  /// Batched query, the fast path: blocked products over fixed chunks of points, spread over threads
-  /// (0: the CPUs of the process's affinity mask). Results do not depend on the thread count. Pass nullptr
-  /// for unwanted outputs.
+  /// Batched query, the fast path, over fixed chunks of points spread over threads (0: the CPUs of the
+  /// process's affinity mask): with a variance, blocked products of the chunk's cross-covariance; without,
+  /// the mean and gradient summed site by site (about 4 times faster). Results do not depend on the thread
+  /// count. Pass nullptr for unwanted outputs.
   void PredictBatch(const Eigen::Matrix3Xd& points, Eigen::VectorXd* mean, Eigen::Matrix3Xd* gradient,
                     Eigen::VectorXd* variance, int threads = 0) const;
 

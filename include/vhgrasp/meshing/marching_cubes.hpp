@@ -55,6 +55,10 @@ class MarchingCubes {
     std::optional<Eigen::Vector4d> solid_above;
     /// Threads for the GPIS evaluations (0: the CPUs of the process's affinity mask).
     int threads = 0;
+    /// Run(model) only: the GP variance at every vertex (vertex_scalar). It costs O(rows²) per vertex, most
+    /// of the meshing of a scene's GPIS (785 of 895 ms, tabletop_box_cylinder, 2026-12-17); false leaves
+    /// vertex_scalar empty, for callers that do not read it.
+    bool vertex_variance = true;
 
     void Validate() const;
   };
@@ -63,7 +67,8 @@ class MarchingCubes {
   explicit MarchingCubes(Options options);
   const Options& options() const { return options_; }
 
-  /// Meshes a fitted GPIS around its surface observations, seeded at them, with the GP variance per vertex.
+  /// Meshes a fitted GPIS around its surface observations, seeded at them, with the GP variance per vertex
+  /// (unless Options::vertex_variance is false).
   /// Throws Error when the surface still reaches the grid's border after growing it, or the grid is too
   /// large.
   MeshingResult Run(const gpis::Model& model) const;

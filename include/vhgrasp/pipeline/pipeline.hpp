@@ -44,8 +44,9 @@ struct Estimate {
 
 /// What a whole pipeline run produced.
 struct PlanResult : Estimate {
-  TriangleMesh mesh_W;               ///< S4: the estimated surface in W, GP variance per vertex
-  TriangleMesh planning_mesh_W;      ///< the decimated copy the planners closed the hand on
+  TriangleMesh mesh_W;           ///< S4: the estimated surface in W (no vertex_scalar: S4-S7 do not read the
+                                 ///< variance; exploration.model->PredictBatch gives it where wanted)
+  TriangleMesh planning_mesh_W;  ///< the decimated copy the planners closed the hand on
   planning::PlannerResult surface;   ///< S4 surface planner (empty when off)
   planning::PlannerResult skeleton;  ///< S4 skeleton planner (empty when off or when it fell back)
   planning::FilterResult filter;     ///< S5; filter.kept: the candidates in planner order, unscored
