@@ -14,7 +14,9 @@ add_executable(vhgrasp_tests
   io/grasps_io_test.cpp
   features/voxel_view_test.cpp
   gpis/gpis_test.cpp
+  meshing/decimate_test.cpp
   meshing/meshing_test.cpp
+  meshing/skeleton_test.cpp
   nn/network_test.cpp
   quality/force_closure_test.cpp
   quality/grasp_quality_test.cpp

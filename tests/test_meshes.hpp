@@ -8,6 +8,7 @@
 #include <functional>
 
 #include "vhgrasp/core/triangle_mesh.hpp"
+#include "vhgrasp/meshing/decimate.hpp"
 #include "vhgrasp/meshing/marching_cubes.hpp"
 
 namespace vhgrasp::testing {
@@ -97,6 +98,37 @@ inline TriangleMesh MeshOf(const Insideness& f, const Eigen::AlignedBox3d& box, 
     for (Eigen::Index i = 0; i < points.cols(); ++i) values(i) = f(points.col(i));
   };
   return mc.Run(field, box, seed).mesh;
+}
+
+/// A one-column seed matrix for MeshOf.
+inline Eigen::Matrix3Xd SeedAt(double x, double y, double z) {
+  Eigen::Matrix3Xd s(3, 1);
+  s << x, y, z;
+  return s;
+}
+
+/// The estimated-mesh stand-ins, resting on the table z = 0: closed marching-cubes meshes of solids,
+/// decimated as the pipeline does for planning.
+inline TriangleMesh Can() {  // 3.5 cm radius, 14 cm tall
+  return meshing::Decimate(
+      MeshOf(UprightCylinder(0.035, 0.14),
+             Eigen::AlignedBox3d(Eigen::Vector3d(-0.06, -0.06, -0.03), Eigen::Vector3d(0.06, 0.06, 0.17)),
+             SeedAt(0.035, 0, 0.07), 0.005),
+      3000);
+}
+inline TriangleMesh Box() {  // 6 × 8 × 12 cm
+  return meshing::Decimate(
+      MeshOf(RoundedBox(Eigen::Vector3d(0.06, 0.08, 0.12), 0.005, {0, 0, 0.06}),
+             Eigen::AlignedBox3d(Eigen::Vector3d(-0.06, -0.07, -0.03), Eigen::Vector3d(0.06, 0.07, 0.15)),
+             SeedAt(0.03, 0, 0.06), 0.005),
+      3000);
+}
+inline TriangleMesh Mug() {  // 3.5 cm radius, 10 cm tall, a ring handle
+  return meshing::Decimate(
+      MeshOf(MugLike(0.035, 0.10),
+             Eigen::AlignedBox3d(Eigen::Vector3d(-0.06, -0.06, -0.03), Eigen::Vector3d(0.12, 0.06, 0.13)),
+             SeedAt(0.035, 0, 0.05), 0.004),
+      3000);
 }
 
 }  // namespace vhgrasp::testing

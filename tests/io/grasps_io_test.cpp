@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
 
@@ -106,6 +108,21 @@ TEST(GraspsIo, TruthResolvesTheMeshBesideItAndChecksTheScale) {
     "T_C_object": [[1,0,0,0],[0,1,0,0],[0,0,1,1],[0,0,0,1]]})");
   ExpectThrowWith<FormatError>([&] { ReadTruth(dir / "s2.json"); },
                                {"s2.json: scale", "(0, 1000]", "1e+300"});
+}
+
+TEST(Truth, WritesAndReadsBack) {
+  testing::TempDir dir;
+  Truth t;
+  t.mesh = dir / "meshes" / "obj.ply";
+  t.scale = 1.25;
+  t.T_C_object.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  t.T_C_object.translation() = Eigen::Vector3d(0.1, -0.2, 0.9);
+  WriteTruth(dir / "truth.json", t);
+  EXPECT_NE(testing::ReadText(dir / "truth.json").find("\"mesh\": \"meshes/obj.ply\""), std::string::npos);
+  const Truth r = ReadTruth(dir / "truth.json");
+  EXPECT_EQ(std::filesystem::weakly_canonical(r.mesh), std::filesystem::weakly_canonical(t.mesh));
+  EXPECT_EQ(r.scale, 1.25);
+  EXPECT_TRUE(r.T_C_object.matrix().isApprox(t.T_C_object.matrix(), 1e-15));
 }
 
 }  // namespace

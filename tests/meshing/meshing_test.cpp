@@ -25,6 +25,23 @@ TEST(MeshUtils, UnitCubeIsClosedWithAreaSixAndVolumeOne) {
   EXPECT_EQ(ConnectedComponents(cube, labels), 1);
 }
 
+TEST(MeshUtils, WindingNumberIsOneInsideAndZeroOutside) {
+  const TriangleMesh box = testing::BoxMesh(Eigen::Vector3d(0.1, 0.2, 0.3));
+  EXPECT_NEAR(WindingNumber(box, Eigen::Vector3d(0.01, 0.02, -0.1)), 1.0, 1e-9);
+  EXPECT_NEAR(WindingNumber(box, Eigen::Vector3d(0.2, 0, 0)), 0.0, 1e-9);
+  EXPECT_NEAR(WindingNumber(box, Eigen::Vector3d(0.0, 0.5, 3.0)), 0.0, 1e-9);
+}
+
+TEST(MeshUtils, AreaCentroidOfASheetIsItsMiddle) {
+  TriangleMesh sheet;  // a 0.2 × 0.1 m rectangle in z = 0 around (0.3, 0, 0): two triangles
+  sheet.vertices.resize(3, 4);
+  sheet.vertices << 0.2F, 0.4F, 0.4F, 0.2F, -0.05F, -0.05F, 0.05F, 0.05F, 0, 0, 0, 0;
+  sheet.faces.resize(3, 2);
+  sheet.faces << 0, 0, 1, 2, 2, 3;
+  EXPECT_TRUE(AreaCentroid(sheet).isApprox(Eigen::Vector3d(0.3, 0, 0), 1e-6));
+  EXPECT_NEAR(Area(sheet), 0.02, 1e-9);
+}
+
 TEST(MeshUtils, FlippedOpenAndDoubledMeshesAreDetected) {
   TriangleMesh flipped = testing::BoxMesh(Eigen::Vector3d::Ones(), Eigen::Vector3d::Constant(0.5));
   flipped.faces.row(1).swap(flipped.faces.row(2));

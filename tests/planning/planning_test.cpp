@@ -11,7 +11,6 @@
 #include "vhgrasp/hand/collision.hpp"
 #include "vhgrasp/meshing/decimate.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"
-#include "vhgrasp/meshing/skeleton.hpp"
 #include "vhgrasp/planning/geometric_filter.hpp"
 #include "vhgrasp/planning/skeleton_planner.hpp"
 #include "vhgrasp/planning/surface_planner.hpp"
@@ -30,35 +29,11 @@ hand::HandModel Hand(const std::string& name) {
   return hand::HandModel::Load(std::string(VHGRASP_DATA_DIR) + "/hands/" + name + ".json");
 }
 
-Eigen::Matrix3Xd Seed(double x, double y, double z) {
-  Eigen::Matrix3Xd s(3, 1);
-  s << x, y, z;
-  return s;
-}
+using testing::SeedAt;
 
-/// The estimated-mesh stand-ins, resting on the table z = 0: closed marching-cubes meshes of solids,
-/// decimated as the pipeline does for planning.
-TriangleMesh Can() {  // 3.5 cm radius, 14 cm tall
-  return meshing::Decimate(
-      MeshOf(testing::UprightCylinder(0.035, 0.14),
-             Eigen::AlignedBox3d(Eigen::Vector3d(-0.06, -0.06, -0.03), Eigen::Vector3d(0.06, 0.06, 0.17)),
-             Seed(0.035, 0, 0.07), 0.005),
-      3000);
-}
-TriangleMesh Box() {  // 6 × 8 × 12 cm
-  return meshing::Decimate(
-      MeshOf(testing::RoundedBox(Eigen::Vector3d(0.06, 0.08, 0.12), 0.005, {0, 0, 0.06}),
-             Eigen::AlignedBox3d(Eigen::Vector3d(-0.06, -0.07, -0.03), Eigen::Vector3d(0.06, 0.07, 0.15)),
-             Seed(0.03, 0, 0.06), 0.005),
-      3000);
-}
-TriangleMesh Mug() {  // 3.5 cm radius, 10 cm tall, a ring handle
-  return meshing::Decimate(
-      MeshOf(testing::MugLike(0.035, 0.10),
-             Eigen::AlignedBox3d(Eigen::Vector3d(-0.06, -0.06, -0.03), Eigen::Vector3d(0.12, 0.06, 0.13)),
-             Seed(0.035, 0, 0.05), 0.004),
-      3000);
-}
+using testing::Box;
+using testing::Can;
+using testing::Mug;
 
 /// Every grasp re-closed by a fresh closer on the same mesh: free at its open preshape and in force closure
 /// by the linear program (the planners used the hull), and all pairwise distinct.
@@ -151,71 +126,15 @@ TEST(SurfacePlanner, SameSeedSameGraspsWhateverTheThreadCount) {
   EXPECT_FALSE(one.grasps.front().pose_W.isApprox(other.grasps.front().pose_W, 1e-6));
 }
 
-TEST(Skeleton, OfACylinderRunsAlongItsAxis) {
-  const TriangleMesh mesh = Can();
-  const meshing::Skeleton s = meshing::Skeletonizer().Run(mesh);
-  ASSERT_GT(s.vertices.cols(), 5);
-  double zmin = 1.0;
-  double zmax = -1.0;
-  for (Eigen::Index i = 0; i < s.vertices.cols(); ++i) {
-    EXPECT_LT(s.vertices.col(i).head<2>().norm(), 0.005)
-        << "vertex " << i << ": " << s.vertices.col(i).transpose();
-    zmin = std::min(zmin, s.vertices(2, i));
-    zmax = std::max(zmax, s.vertices(2, i));
-  }
-  EXPECT_GT(zmax - zmin, 0.06);  // a 14 cm can: the skeleton spans its middle
-  // At most a short spur at a cap: no more than one branch.
-  const std::vector<int> degree = s.Degrees();
-  EXPECT_LE(std::count_if(degree.begin(), degree.end(), [](int d) { return d > 2; }), 1);
-  // Every surface point maps to exactly one skeleton vertex.
-  std::size_t mapped = 0;
-  for (const auto& m : s.mapped) mapped += m.size();
-  EXPECT_EQ(mapped, static_cast<std::size_t>(s.surface_points.cols()));
-}
-
-TEST(Skeleton, IsTheSameOnEveryRun) {
-  // CGAL's flow orders its work by heap addresses unless its allocations are made deterministic.
-  const TriangleMesh mesh = Mug();
-  const meshing::Skeleton a = meshing::Skeletonizer().Run(mesh);
-  std::vector<std::vector<char>> noise;  // shift the heap between the runs
-  for (int i = 0; i < 2000; ++i) noise.emplace_back(static_cast<std::size_t>(1 + 37 * i % 401));
-  const meshing::Skeleton b = meshing::Skeletonizer().Run(mesh);
-  ASSERT_EQ(a.vertices.cols(), b.vertices.cols());
-  EXPECT_EQ(a.vertices, b.vertices);
-  EXPECT_EQ(a.edges, b.edges);
-}
-
-TEST(Skeleton, RejectsAnOpenMeshAndSeveralComponentsClearly) {
-  TriangleMesh open = testing::BoxMesh({0.05, 0.05, 0.05});
-  open.faces.conservativeResize(3, 11);
-  ExpectThrowWith<InvalidArgument>([&] { meshing::Skeletonizer().Run(open); },
-                                   {"not closed (11 faces, 3 boundary"});
+TEST(SkeletonPlanner, PassesTheSkeletonizersRefusalOn) {
+  // The pipeline then falls back to the surface planner.
   TriangleMesh two = testing::BoxMesh({0.05, 0.05, 0.05});
   const TriangleMesh other = testing::BoxMesh({0.05, 0.05, 0.05}, {0.2, 0, 0});
   two.vertices.conservativeResize(3, 16);
   two.vertices.rightCols(8) = other.vertices;
   two.faces.conservativeResize(3, 24);
   two.faces.rightCols(12) = other.faces.array() + 8;
-  ExpectThrowWith<InvalidArgument>([&] { meshing::Skeletonizer().Run(two); },
-                                   {"2 components; it needs exactly one"});
-  // The skeleton planner passes the error on; the pipeline then falls back to the surface planner.
   ExpectThrowWith<InvalidArgument>([&] { SkeletonPlanner(Hand("armar6"), {}).Plan(two); }, {"2 components"});
-}
-
-TEST(Decimate, KeepsTheBudgetTheVolumeAndAClosedSurface) {
-  const TriangleMesh fine =
-      MeshOf(testing::UprightCylinder(0.035, 0.14),
-             Eigen::AlignedBox3d(Eigen::Vector3d(-0.06, -0.06, -0.03), Eigen::Vector3d(0.06, 0.06, 0.17)),
-             Seed(0.035, 0, 0.07), 0.004);
-  ASSERT_GT(fine.num_faces(), 10000);
-  const TriangleMesh coarse = meshing::Decimate(fine, 1500);
-  EXPECT_LE(coarse.num_faces(), 1500);
-  EXPECT_GT(coarse.num_faces(), 1400);
-  EXPECT_TRUE(meshing::IsWatertight(coarse));
-  const double exact = std::numbers::pi * 0.035 * 0.035 * 0.14;
-  EXPECT_NEAR(meshing::SignedVolume(coarse), exact, 0.03 * exact);
-  EXPECT_NEAR(meshing::SignedVolume(fine), exact, 0.01 * exact);
-  ExpectThrowWith<InvalidArgument>([&] { meshing::Decimate(fine, 3); }, {"max_faces = 3; must be >= 4"});
 }
 
 /// Lowest point of the hand's geometry at a pose.
@@ -302,7 +221,7 @@ TEST(Planning, BestEpsilonGraspOnACylinderSucceedsOnTheTrueMesh) {
   const TriangleMesh estimated = meshing::Decimate(
       MeshOf(testing::UprightCylinder(0.025, 0.14),
              Eigen::AlignedBox3d(Eigen::Vector3d(-0.05, -0.05, -0.03), Eigen::Vector3d(0.05, 0.05, 0.17)),
-             Seed(0.025, 0, 0.07), 0.005),
+             SeedAt(0.025, 0, 0.07), 0.005),
       3000);
   SkeletonPlanner::Options ko;
   ko.hypotheses = 10;
@@ -356,15 +275,15 @@ TEST(TableTop, SmallLowAndTallObjectsGetGraspsWhoseHandStaysAboveTheTable) {
       {"5.6 cm ball",
        MeshOf([](const Eigen::Vector3d& p) { return 0.028 - (p - Eigen::Vector3d(0, 0, 0.028)).norm(); },
               Eigen::AlignedBox3d(Eigen::Vector3d(-0.04, -0.04, -0.01), Eigen::Vector3d(0.04, 0.04, 0.07)),
-              Seed(0.028, 0, 0.028), 0.004)},
+              SeedAt(0.028, 0, 0.028), 0.004)},
       {"3 x 9 x 10 cm box lying flat",
        MeshOf(testing::RoundedBox(Eigen::Vector3d(0.09, 0.10, 0.03), 0.003, {0, 0, 0.015}),
               Eigen::AlignedBox3d(Eigen::Vector3d(-0.06, -0.06, -0.01), Eigen::Vector3d(0.06, 0.06, 0.04)),
-              Seed(0.045, 0, 0.015), 0.004)},
+              SeedAt(0.045, 0, 0.015), 0.004)},
       {"24 cm bottle", meshing::Decimate(MeshOf(testing::UprightCylinder(0.035, 0.24),
                                                 Eigen::AlignedBox3d(Eigen::Vector3d(-0.05, -0.05, -0.01),
                                                                     Eigen::Vector3d(0.05, 0.05, 0.26)),
-                                                Seed(0.035, 0, 0.12), 0.005),
+                                                SeedAt(0.035, 0, 0.12), 0.005),
                                          3000)},
   };
   for (const std::string hand_name : {"armar6", "parallel_jaw"}) {

@@ -8,8 +8,6 @@
 #include "test_meshes.hpp"
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
-#include "vhgrasp/io/grasps_io.hpp"
-#include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/sim/depth_camera.hpp"
 #include "vhgrasp/sim/object_generator.hpp"
 #include "vhgrasp/sim/scene_simulator.hpp"
@@ -235,18 +233,10 @@ TEST(TouchSimulator, MissesTableAndStartInsideAreReported) {
   EXPECT_FALSE(touch.AsFunction()({Eigen::Vector3d(0.1, 0, r), Eigen::Vector3d::UnitX(), 0}).has_value());
 }
 
-TEST(MeshUtils, WindingNumberIsOneInsideAndZeroOutside) {
-  const TriangleMesh box = BoxMesh(Eigen::Vector3d(0.1, 0.2, 0.3));
-  EXPECT_NEAR(meshing::WindingNumber(box, Eigen::Vector3d(0.01, 0.02, -0.1)), 1.0, 1e-9);
-  EXPECT_NEAR(meshing::WindingNumber(box, Eigen::Vector3d(0.2, 0, 0)), 0.0, 1e-9);
-  EXPECT_NEAR(meshing::WindingNumber(box, Eigen::Vector3d(0.0, 0.5, 3.0)), 0.0, 1e-9);
-}
-
-TEST(MeshUtils, AreaCentroidOfASheetIsItsMiddle) {
+TEST(ObjectLibrary, AnOpenSheetGetsItsAreaCentroidWithANote) {
   TriangleMesh sheet = TableTopMesh(0.2, 0.1);
   sheet.vertices.row(0).array() += 0.3f;
-  EXPECT_TRUE(meshing::AreaCentroid(sheet).isApprox(Eigen::Vector3d(0.3, 0, 0), 1e-6));
-  // An open sheet prepared as an object: no volume, so the area centroid, with a note.
+  // No volume, so the area centroid, with a note.
   const SimObject o = ObjectLibrary().Prepare(sheet, "sheet");
   EXPECT_TRUE(o.centroid_m.isApprox(Eigen::Vector3d(0.3, 0, 0), 1e-6));
   EXPECT_NE(o.Report().find("area centroid"), std::string::npos);
@@ -261,21 +251,6 @@ TEST(SurfaceError, SamplesLieOnTheMeshAndDistancesAreExact) {
   const DistanceStats d = DistanceToMesh(s.points + 0.007 * s.normals, box);
   EXPECT_NEAR(d.mean_m, 0.007, 2e-5);
   EXPECT_NEAR(d.max_m, 0.007, 2e-5);
-}
-
-TEST(Truth, WritesAndReadsBack) {
-  testing::TempDir dir;
-  io::Truth t;
-  t.mesh = dir / "meshes" / "obj.ply";
-  t.scale = 1.25;
-  t.T_C_object.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
-  t.T_C_object.translation() = Eigen::Vector3d(0.1, -0.2, 0.9);
-  io::WriteTruth(dir / "truth.json", t);
-  EXPECT_NE(testing::ReadText(dir / "truth.json").find("\"mesh\": \"meshes/obj.ply\""), std::string::npos);
-  const io::Truth r = io::ReadTruth(dir / "truth.json");
-  EXPECT_EQ(std::filesystem::weakly_canonical(r.mesh), std::filesystem::weakly_canonical(t.mesh));
-  EXPECT_EQ(r.scale, 1.25);
-  EXPECT_TRUE(r.T_C_object.matrix().isApprox(t.T_C_object.matrix(), 1e-15));
 }
 
 }  // namespace
