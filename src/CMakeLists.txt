@@ -29,6 +29,7 @@ add_library(vhgrasp SHARED
   nn/kernels_portable.cpp
   nn/layers.cpp
   nn/network.cpp
+  nn/vgnn_format.cpp
   nn/tensor.cpp
   perception/normals.cpp
   quality/force_closure.cpp

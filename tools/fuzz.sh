@@ -36,7 +36,8 @@ for t in "${targets[@]}"; do
   case $t in
     vgnn_fuzz)
       link vgnn_fuzz "${core[@]}" "$(compile "$root/src/nn/tensor.cpp")" "$(compile "$root/src/nn/layers.cpp")" \
-        "$(compile "$root/src/nn/network.cpp")" "$(compile "$root/src/nn/kernels_portable.cpp" -ffp-contract=fast)" \
+        "$(compile "$root/src/nn/network.cpp")" "$(compile "$root/src/nn/vgnn_format.cpp")" \
+        "$(compile "$root/src/nn/kernels_portable.cpp" -ffp-contract=fast)" \
         "$(compile "$root/src/nn/kernels_avx2.cpp" -mavx2 -mfma -ffp-contract=fast)" \
         "$(compile "$root/src/nn/kernels_avx512.cpp" -mavx512f -mavx2 -mfma -ffp-contract=fast)" \
         "$(compile "$root/tests/fuzz/vgnn_fuzz.cpp")"

@@ -10,6 +10,9 @@
 
 namespace vhgrasp::nn::detail {
 
+/// Conv and dense layers carry a weight and a bias; no other kind does.
+inline bool HasWeights(LayerKind k) { return k == LayerKind::kConv3d || k == LayerKind::kDense; }
+
 /// Convolution weights re-laid for the direct-convolution tiles: blocks of oc_block output channels,
 /// [block][k][oc_block] with k = (input channel, kz, ky, kx), zero-padded; the bias likewise
 /// [block][oc_block].
