@@ -36,6 +36,17 @@ struct Workspace::Buffers {
   std::vector<Tensor> sample_inputs;
   /// Threads kept between calls (starting them per layer cost as much as a layer of one sample).
   std::unique_ptr<vhgrasp::detail::WorkerPool> pool;
+
+  /// Floats held by these buffers and their workers'.
+  std::size_t AllocatedFloats() const {
+    std::size_t n =
+        scratch.relay.capacity() + scratch.kernel_offset.capacity() * sizeof(long) / sizeof(float);
+    for (const auto& t : activations) n += t.capacity();
+    for (const auto& t : normalized) n += t.capacity();
+    for (const auto& t : sample_inputs) n += t.capacity();
+    for (const auto& w : workers) n += w.AllocatedFloats();
+    return n;
+  }
 };
 
 Workspace::Workspace() : buffers_(std::make_unique<Buffers>()) {}
@@ -43,21 +54,7 @@ Workspace::~Workspace() = default;
 Workspace::Workspace(Workspace&&) noexcept = default;
 Workspace& Workspace::operator=(Workspace&&) noexcept = default;
 
-namespace {
-
-std::size_t AllocatedFloats(const Workspace::Buffers& b) {
-  std::size_t n =
-      b.scratch.relay.capacity() + b.scratch.kernel_offset.capacity() * sizeof(long) / sizeof(float);
-  for (const auto& t : b.activations) n += t.capacity();
-  for (const auto& t : b.normalized) n += t.capacity();
-  for (const auto& t : b.sample_inputs) n += t.capacity();
-  for (const auto& w : b.workers) n += AllocatedFloats(w);
-  return n;
-}
-
-}  // namespace
-
-std::size_t Workspace::allocated_bytes() const { return AllocatedFloats(*buffers_) * sizeof(float); }
+std::size_t Workspace::allocated_bytes() const { return buffers_->AllocatedFloats() * sizeof(float); }
 
 struct Network::Packed {
   const detail::SimdKernel* kernel = nullptr;

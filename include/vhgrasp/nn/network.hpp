@@ -70,10 +70,11 @@ class Workspace {
   Workspace& operator=(Workspace&&) noexcept;
   /// Bytes held by the buffers (for checking that repeated calls do not allocate).
   std::size_t allocated_bytes() const;
-  struct Buffers;
-  Buffers& buffers() { return *buffers_; }
 
  private:
+  friend class Network;  // the only user of the buffers, whose type stays in the engine's sources
+  struct Buffers;
+  Buffers& buffers() { return *buffers_; }
   std::unique_ptr<Buffers> buffers_;
 };
 
