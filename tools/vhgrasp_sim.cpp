@@ -41,7 +41,7 @@ nlohmann::ordered_json SceneJson(const sim::SimObject& object, const pipeline::S
                     {"T_S_object", ToJson(s.placed.T_S_object)},
                     {"settled", s.placed.settled},
                     {"settle_time_s", s.placed.settle_time_s}};
-  j["camera"] = {{"T_S_C", ToJson(s.T_S_C)},
+  j["camera"] = {{"T_S_C", ToJson(s.T_SC)},
                  {"points", s.frame.cloud_C.size()},
                  {"dropped_grazing", s.frame.dropped_grazing},
                  {"out_of_range", s.frame.out_of_range}};
@@ -84,7 +84,7 @@ void PrintTable(const sim::SimObject& object, const pipeline::SimulatedPerceptio
   o << std::fixed << std::setprecision(3);
   o << "object       " << object.Report() << "\n";
   o << "placement    " << s.placed.Report() << "\n";
-  const Eigen::Vector3d c = s.T_S_C.translation();
+  const Eigen::Vector3d c = s.T_SC.translation();
   o << "camera (S)   at (" << c.x() << ", " << c.y() << ", " << c.z() << ") m; " << s.frame.cloud_C.size()
     << " points (" << s.frame.dropped_grazing << " dropped at grazing angles, " << s.frame.out_of_range
     << " out of range)\n";

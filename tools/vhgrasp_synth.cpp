@@ -47,8 +47,8 @@ int main(int argc, char** argv) {
     const auto scene = vhgrasp::sim::PrimitiveScene::TableTop().Render(r);
     vhgrasp::io::WriteCloud(out_path, scene.cloud_C, pcd_encoding);
     std::cout << "wrote " << out_path << ": " << scene.cloud_C.size() << " points (" << scene.outliers
-              << " outliers), camera frame; T_W_C =\n"
-              << std::fixed << std::setprecision(4) << scene.T_W_C.matrix() << "\n";
+              << " outliers), camera frame; T_WC =\n"
+              << std::fixed << std::setprecision(4) << scene.T_WC.matrix() << "\n";
     return vhgrasp::cli::kSuccess;
   });
 }

@@ -89,7 +89,7 @@ double DepthCamera::Quantize(double depth_m) const {
   return disparity > 0.0 ? fb / disparity : std::numeric_limits<double>::infinity();
 }
 
-DepthFrame DepthCamera::Render(const std::vector<TriangleMesh>& meshes_W, const Eigen::Isometry3d& T_W_C,
+DepthFrame DepthCamera::Render(const std::vector<TriangleMesh>& meshes_W, const Eigen::Isometry3d& T_WC,
                                std::uint64_t seed) const {
   const PinholeCamera& cam = options_.camera;
   DepthFrame frame;
@@ -131,8 +131,8 @@ DepthFrame DepthCamera::Render(const std::vector<TriangleMesh>& meshes_W, const 
   };
   std::vector<Row> rows(static_cast<std::size_t>(cam.height));
   frame.depth_m = Eigen::MatrixXf::Zero(cam.height, cam.width);
-  const Eigen::Matrix3d R = T_W_C.linear();
-  const Eigen::Vector3d origin = T_W_C.translation();
+  const Eigen::Matrix3d R = T_WC.linear();
+  const Eigen::Vector3d origin = T_WC.translation();
   const double max_incidence = options_.grazing_dropout_deg * M_PI / 180.0;
   detail::ParallelFor(cam.height, options_.threads, [&](int, long long v) {
     Row& row = rows[static_cast<std::size_t>(v)];

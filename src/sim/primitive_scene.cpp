@@ -133,8 +133,8 @@ RenderedScene PrimitiveScene::Render(const RenderOptions& options) const {
   options.Validate();
   const PinholeCamera& cam = options.camera;
   RenderedScene out;
-  out.T_W_C = LookAt(options.camera_position_W, options.look_at_W);
-  const Eigen::Matrix3d R = out.T_W_C.linear();
+  out.T_WC = LookAt(options.camera_position_W, options.look_at_W);
+  const Eigen::Matrix3d R = out.T_WC.linear();
   Rng rng(options.seed);
   std::vector<Eigen::Vector3f> points;
   points.reserve(static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height));

@@ -22,7 +22,7 @@ void SceneSimulator::Options::Validate() const {
 SceneSimulator::SceneSimulator() : SceneSimulator(Options{}) {}
 SceneSimulator::SceneSimulator(Options options) : options_(std::move(options)) { options_.Validate(); }
 
-Eigen::Isometry3d SimulatedScene::T_C_object() const { return T_S_C.inverse() * placed.T_S_object; }
+Eigen::Isometry3d SimulatedScene::T_C_object() const { return T_SC.inverse() * placed.T_S_object; }
 
 SimulatedScene SceneSimulator::Run(const SimObject& object, std::uint64_t seed) const {
   const Options& o = options_;
@@ -53,14 +53,14 @@ SimulatedScene SceneSimulator::Run(const SimObject& object, std::uint64_t seed) 
       0.5 * (s.placed.mesh_S.vertices.rowwise().minCoeff() + s.placed.mesh_S.vertices.rowwise().maxCoeff())
                 .cast<double>();
   Rng camera_rng(seed, 1);
-  s.T_S_C = o.camera_placement.Sample(target_S, camera_rng);
+  s.T_SC = o.camera_placement.Sample(target_S, camera_rng);
   {
     ScopedTimer t(s.timings, "render");
     const std::vector<TriangleMesh> meshes = {s.placed.mesh_S,
                                               TableTopMesh(o.table_size_x_m, o.table_size_y_m)};
-    s.frame = DepthCamera(o.camera).Render(meshes, s.T_S_C, Rng(seed, 2).NextU64());
+    s.frame = DepthCamera(o.camera).Render(meshes, s.T_SC, Rng(seed, 2).NextU64());
   }
-  const Eigen::Isometry3d T_CS = s.T_S_C.inverse();
+  const Eigen::Isometry3d T_CS = s.T_SC.inverse();
   s.truth_C = s.placed.mesh_S;
   s.truth_C.vertices = (T_CS * s.placed.mesh_S.vertices.cast<double>()).cast<float>();
   // The table is z = 0 of S, its normal +z.
@@ -80,14 +80,14 @@ EstimateErrorMeter::EstimateErrorMeter(const SimulatedScene& s, int samples, std
                           "; must be in [1, 10000000]");
   }
   const SurfaceSamples surface = SampleSurface(s.placed.mesh_S, samples, seed);
-  const Eigen::Vector3d camera_S = s.T_S_C.translation();
+  const Eigen::Vector3d camera_S = s.T_SC.translation();
   std::vector<Eigen::Index> unseen, all;
   for (Eigen::Index i = 0; i < surface.points.cols(); ++i) {
     if (surface.points(2, i) < 0.005) continue;  // the part resting on the table
     all.push_back(i);
     if (surface.normals.col(i).dot(camera_S - surface.points.col(i)) < 0.0) unseen.push_back(i);
   }
-  const Eigen::Isometry3d T_CS = s.T_S_C.inverse();
+  const Eigen::Isometry3d T_CS = s.T_SC.inverse();
   unseen_C_ = T_CS * surface.points(Eigen::all, unseen);
   all_C_ = T_CS * surface.points(Eigen::all, all);
   true_volume_m3_ = std::abs(meshing::SignedVolume(s.placed.mesh_S));
@@ -107,7 +107,7 @@ EstimateError EstimateErrorMeter::Measure(int touches, const TriangleMesh& mesh_
 std::string SimulatedScene::Report() const {
   std::ostringstream o;
   o.precision(4);
-  o << object_name << ": " << placed.Report() << "; camera " << T_S_C.translation().norm()
+  o << object_name << ": " << placed.Report() << "; camera " << T_SC.translation().norm()
     << " m from the table origin; " << frame.cloud_C.size() << " points rendered in " << frame.render_ms
     << " ms (" << frame.dropped_grazing << " dropped at grazing angles, " << frame.out_of_range
     << " out of range)";

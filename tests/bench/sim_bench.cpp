@@ -23,12 +23,12 @@ void BM_SimRender640x480(benchmark::State& state) {
   const auto placed = vhgrasp::sim::TableScene().Place(Drill().mesh, 1);
   const std::vector<vhgrasp::TriangleMesh> meshes = {placed.mesh_S, vhgrasp::sim::TableTopMesh(1.2, 0.8)};
   vhgrasp::Rng rng(1);
-  const Eigen::Isometry3d T_S_C = vhgrasp::sim::CameraPlacement{}.Sample(Eigen::Vector3d(0, 0, 0.1), rng);
+  const Eigen::Isometry3d T_SC = vhgrasp::sim::CameraPlacement{}.Sample(Eigen::Vector3d(0, 0, 0.1), rng);
   vhgrasp::sim::DepthCamera::Options o;
   o.threads = static_cast<int>(state.range(0));
   const vhgrasp::sim::DepthCamera camera(o);
   std::size_t points = 0;
-  for (auto _ : state) points = camera.Render(meshes, T_S_C, 7).cloud_C.size();
+  for (auto _ : state) points = camera.Render(meshes, T_SC, 7).cloud_C.size();
   state.counters["points"] = static_cast<double>(points);
   state.counters["faces"] = static_cast<double>(placed.mesh_S.num_faces());
 }

@@ -70,7 +70,7 @@ sim::RenderedScene* NoisyBox::rendered_ = nullptr;
 SegmentedScene* NoisyBox::scene_ = nullptr;
 
 TEST_F(NoisyBox, TablePlaneIsRecoveredWithin1DegreeAnd2mm) {
-  const Eigen::Isometry3d T_C_world = rendered_->T_W_C.inverse();
+  const Eigen::Isometry3d T_C_world = rendered_->T_WC.inverse();
   const Eigen::Vector3d n_true = T_C_world.linear() * Eigen::Vector3d::UnitZ();
   const double d_true = -n_true.dot(T_C_world.translation());
   const Eigen::Vector3d n = scene_->plane_C.head<3>();
@@ -88,7 +88,7 @@ TEST_F(NoisyBox, BoxExtentIsWithin5mm) {
 }
 
 TEST_F(NoisyBox, NormalsPointOutward) {
-  const Eigen::Isometry3d T_world_W = rendered_->T_W_C * scene_->T_CW;
+  const Eigen::Isometry3d T_world_W = rendered_->T_WC * scene_->T_CW;
   const PointCloud& obj = scene_->object_W;
   ASSERT_GT(obj.size(), 500);
   int good = 0;
@@ -121,7 +121,7 @@ TEST_F(NoisyBox, FreeSpaceLiesOutsideTheBoxAndBoundsItsHiddenSide) {
   ASSERT_GT(s.free_space_W.size(), 100u);
   EXPECT_LE(s.free_space_W.size(), static_cast<std::size_t>(Segmenter::Options().free_space_points));
   // In the render world the box is kBoxSize around kBoxCentre, axis-aligned.
-  const Eigen::Isometry3d T_world_W = rendered_->T_W_C * s.T_CW;
+  const Eigen::Isometry3d T_world_W = rendered_->T_WC * s.T_CW;
   int behind = 0, under = 0;
   for (const auto& f : s.free_space_W) {
     const Eigen::Vector3d p = T_world_W * f.point;
@@ -163,7 +163,7 @@ TEST(Segmenter, ChoosesTheTableWhenAWallIsLarger) {
   ASSERT_GE(s.planes.size(), 2u);
   EXPECT_NE(s.chosen_plane, 0);  // the wall is the largest plane
   EXPECT_GT(s.planes[0].inliers, s.planes[static_cast<std::size_t>(s.chosen_plane)].inliers);
-  const Eigen::Vector3d up_C = rendered.T_W_C.inverse().linear() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up_C = rendered.T_WC.inverse().linear() * Eigen::Vector3d::UnitZ();
   EXPECT_GT(s.plane_C.head<3>().dot(up_C), 0.999);
   EXPECT_NEAR(s.extent_W().z(), kBoxSize.z(), 0.005);
 }
@@ -172,7 +172,7 @@ TEST(Segmenter, ChoosesTheTableOverTheFloorAndFindsBothObjects) {
   PrimitiveScene::RenderOptions r;
   const auto rendered = PrimitiveScene::TableTop().Render(r);
   const SegmentedScene s = Segmenter().Run(rendered.cloud_C);
-  const Eigen::Isometry3d T_C_world = rendered.T_W_C.inverse();
+  const Eigen::Isometry3d T_C_world = rendered.T_WC.inverse();
   EXPECT_NEAR(s.plane_C[3], -(T_C_world.linear() * Eigen::Vector3d::UnitZ()).dot(T_C_world.translation()),
               0.002);
   EXPECT_EQ(s.clusters.size(), 2u);
@@ -223,7 +223,7 @@ TEST_P(FlatBoxOnTheFloor, TheFloorIsTheTableAndEveryTallObjectIsACluster) {
     });
     EXPECT_TRUE(noted);
     // The floor: z = 0 of the world.
-    const Eigen::Isometry3d T_C_world = rendered.T_W_C.inverse();
+    const Eigen::Isometry3d T_C_world = rendered.T_WC.inverse();
     EXPECT_GT(s.plane_C.head<3>().dot(T_C_world.linear() * Eigen::Vector3d::UnitZ()), 0.999);
     EXPECT_NEAR(s.plane_C[3], -(T_C_world.linear() * Eigen::Vector3d::UnitZ()).dot(T_C_world.translation()),
                 0.003);
@@ -231,7 +231,7 @@ TEST_P(FlatBoxOnTheFloor, TheFloorIsTheTableAndEveryTallObjectIsACluster) {
     for (const Tall& t : tall) {
       int found = 0;
       for (const ClusterInfo& c : s.clusters) {
-        const Eigen::Vector3d centre = rendered.T_W_C * (s.T_CW * c.centroid_W);
+        const Eigen::Vector3d centre = rendered.T_WC * (s.T_CW * c.centroid_W);
         if ((centre - t.centre).head<2>().norm() < 0.03 && std::abs(c.extent_W.z() - t.height) < 0.02)
           ++found;
       }
@@ -259,10 +259,10 @@ TEST(Segmenter, NearestChoiceAndClusterIndexPickTheOtherObject) {
   Segmenter::Options o;
   o.cluster_choice = ClusterChoice::kNearest;
   // The cylinder stands at world (0.02, 0.12, 0.055).
-  o.nearest_to_C = rendered.T_W_C.inverse() * Eigen::Vector3d(0.02, 0.12, 0.11);
+  o.nearest_to_C = rendered.T_WC.inverse() * Eigen::Vector3d(0.02, 0.12, 0.11);
   const SegmentedScene s = Segmenter(o).Run(rendered.cloud_C);
   const Eigen::Vector3d centre_world =
-      rendered.T_W_C * s.T_CW * s.clusters[static_cast<std::size_t>(s.chosen_cluster)].centroid_W;
+      rendered.T_WC * s.T_CW * s.clusters[static_cast<std::size_t>(s.chosen_cluster)].centroid_W;
   EXPECT_NEAR(centre_world.y(), 0.12, 0.03);
   o.cluster_index = 5;
   ExpectThrowWith<InvalidArgument>([&] { Segmenter(o).Run(rendered.cloud_C); },
@@ -273,7 +273,7 @@ TEST(Segmenter, CropBoxKeepsOnlyWhatIsInside) {
   PrimitiveScene::RenderOptions r;
   const auto rendered = PrimitiveScene::TableTop().Render(r);
   // Keep world y < 0.03 (the box's side of the table, not the cylinder's), expressed as a box in C.
-  const Eigen::Isometry3d T_C_world = rendered.T_W_C.inverse();
+  const Eigen::Isometry3d T_C_world = rendered.T_WC.inverse();
   Eigen::AlignedBox3d crop_C;
   for (double x : {-0.6, 1.0}) {
     for (double y : {-0.6, 0.03}) {

@@ -86,14 +86,14 @@ TEST(DepthCamera, OfABoxOnlyTheFacesTowardTheCameraAppear) {
   const Eigen::Vector3d half(0.04, 0.06, 0.05);
   const TriangleMesh box = BoxMesh(2 * half);
   const Eigen::Vector3d camera(-0.7, -0.3, 0.6);
-  const Eigen::Isometry3d T_W_C = LookAt(camera, Eigen::Vector3d::Zero());
+  const Eigen::Isometry3d T_WC = LookAt(camera, Eigen::Vector3d::Zero());
   DepthCamera::Options o = Exact();
   o.grazing_dropout_deg = 90.0;
-  const DepthFrame f = DepthCamera(o).Render({box}, T_W_C, 1);
+  const DepthFrame f = DepthCamera(o).Render({box}, T_WC, 1);
   ASSERT_GT(f.cloud_C.size(), 1000);
   // Faces: −x, +x, −y, +y, −z, +z. The camera sees −x, −y and +z.
   std::array<int, 6> hits{};
-  const Eigen::Matrix3Xd p_W = T_W_C * f.cloud_C.points.cast<double>();
+  const Eigen::Matrix3Xd p_W = T_WC * f.cloud_C.points.cast<double>();
   for (Eigen::Index i = 0; i < p_W.cols(); ++i) {
     const Eigen::Vector3d q = p_W.col(i).cwiseQuotient(half);
     Eigen::Index axis;
@@ -112,14 +112,14 @@ TEST(DepthCamera, OfABoxOnlyTheFacesTowardTheCameraAppear) {
 TEST(DepthCamera, GrazingReturnsAreDroppedAndTheFrameIsTheSameForAnyThreadCount) {
   // A plane seen at 85° incidence: nothing with an 80° dropout, everything without.
   TriangleMesh floor = TableTopMesh(20.0, 20.0);
-  const Eigen::Isometry3d T_W_C = LookAt(Eigen::Vector3d(-3.0, 0, 0.09), Eigen::Vector3d(0, 0, 0.0));
+  const Eigen::Isometry3d T_WC = LookAt(Eigen::Vector3d(-3.0, 0, 0.09), Eigen::Vector3d(0, 0, 0.0));
   DepthCamera::Options cut = Exact();
   cut.camera.max_range_m = 30.0;
-  const DepthFrame dropped = DepthCamera(cut).Render({floor}, T_W_C, 1);
+  const DepthFrame dropped = DepthCamera(cut).Render({floor}, T_WC, 1);
   EXPECT_GT(dropped.dropped_grazing, 0u);
   DepthCamera::Options keep = cut;
   keep.grazing_dropout_deg = 90.0;
-  EXPECT_GT(DepthCamera(keep).Render({floor}, T_W_C, 1).cloud_C.size(), dropped.cloud_C.size());
+  EXPECT_GT(DepthCamera(keep).Render({floor}, T_WC, 1).cloud_C.size(), dropped.cloud_C.size());
 
   DepthCamera::Options one;
   one.threads = 1;

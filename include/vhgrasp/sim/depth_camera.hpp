@@ -69,9 +69,9 @@ class DepthCamera {
   explicit DepthCamera(Options options);
   const Options& options() const { return options_; }
 
-  /// Renders meshes_W (any frame W) seen from the camera at T_W_C (optical frame: z forward, y down).
+  /// Renders meshes_W (any frame W) seen from the camera at T_WC (optical frame: z forward, y down).
   /// Throws InvalidArgument for a mesh with bad indices or non-finite vertices, Error when Embree fails.
-  DepthFrame Render(const std::vector<TriangleMesh>& meshes_W, const Eigen::Isometry3d& T_W_C,
+  DepthFrame Render(const std::vector<TriangleMesh>& meshes_W, const Eigen::Isometry3d& T_WC,
                     std::uint64_t seed) const;
 
   /// Axial noise standard deviation of the model at depth z [m] and incidence angle θ [rad].
@@ -96,7 +96,7 @@ struct CameraPlacement {
   double azimuth_range_deg = 0.0;
 
   void Validate() const;
-  /// The camera pose T_S_C looking at target_S (table frame S, z up), from rng.
+  /// The camera pose T_SC looking at target_S (table frame S, z up), from rng.
   Eigen::Isometry3d Sample(const Eigen::Vector3d& target_S, Rng& rng) const;
 };
 

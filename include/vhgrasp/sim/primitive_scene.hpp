@@ -15,11 +15,13 @@ namespace vhgrasp::sim {
 /// A rendered cloud and what produced it.
 struct RenderedScene {
   PointCloud cloud_C;  ///< points in the camera's optical frame C (x right, y down, z forward); sensor at 0
-  Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();  ///< camera pose in the scene's world frame
+  Eigen::Isometry3d T_WC = Eigen::Isometry3d::Identity();  ///< camera pose in the scene's world frame
   std::size_t outliers = 0;  ///< points whose depth was replaced by a spurious value
 };
 
-/// A scene of analytic primitives in a world frame with z up, seen by a pinhole depth camera.
+/// A scene of analytic primitives in its own world frame W (z up; the frame the primitives and the camera are
+/// placed in, which S1 never sees: S1's scene frame, also called W elsewhere, is estimated from the cloud),
+/// seen by a pinhole depth camera. The options keep the _W suffix of vhgrasp-synth's --camera_position_W.
 class PrimitiveScene {
  public:
   struct RenderOptions {
