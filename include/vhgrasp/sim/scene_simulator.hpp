@@ -31,10 +31,10 @@ struct EstimateError {
 
 struct SimulatedScene {
   std::string object_name;
-  PlacedObject placed;                                      ///< the object in the table frame S
+  PlacedObject placed;                                     ///< the object in the table frame S
   Eigen::Isometry3d T_SC = Eigen::Isometry3d::Identity();  ///< the camera in S
-  DepthFrame frame;                                         ///< the cloud in C (what a robot would see)
-  TriangleMesh truth_C;                                     ///< the placed, scaled true surface in C
+  DepthFrame frame;                                        ///< the cloud in C (what a robot would see)
+  TriangleMesh truth_C;                                    ///< the placed, scaled true surface in C
   /// The table plane in C, (n, d) with n up (toward the camera's side) and n·p + d = 0.
   Eigen::Vector4d table_C = Eigen::Vector4d::Zero();
   Timings timings;  ///< "place", "render" [ms]
