@@ -1,15 +1,12 @@
 # Thin command-line tools (design §7): parse flags into Options, read, run, write, print.
-# The code version recorded by vhgrasp-eval's run.json: the project version and, in a git checkout, the commit.
-set(VHGRASP_CODE_VERSION "${PROJECT_VERSION}")
-find_package(Git QUIET)
-if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --abbrev=12
-                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE VHGRASP_GIT_DESCRIBE
-                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE git_result)
-  if(git_result EQUAL 0 AND VHGRASP_GIT_DESCRIBE)
-    set(VHGRASP_CODE_VERSION "${PROJECT_VERSION}+${VHGRASP_GIT_DESCRIBE}")
-  endif()
-endif()
+# The code version recorded by vhgrasp-eval's run.json: the project version and, in a git checkout, the commit
+# and whether the tree was dirty, taken at every build (a configure-time value went stale with every commit).
+add_custom_target(vhgrasp_code_version
+                  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+                          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/code_version.hpp
+                          -P ${PROJECT_SOURCE_DIR}/cmake/code_version.cmake
+                  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/code_version.hpp
+                  COMMENT "code version for run.json")
 foreach(verb segment synth fuse quality plan score objects sim eval)
   add_executable(vhgrasp_${verb} vhgrasp_${verb}.cpp)
   set_target_properties(vhgrasp_${verb} PROPERTIES OUTPUT_NAME vhgrasp-${verb}
@@ -19,6 +16,7 @@ foreach(verb segment synth fuse quality plan score objects sim eval)
   target_compile_definitions(vhgrasp_${verb} PRIVATE VHGRASP_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   install(TARGETS vhgrasp_${verb} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
-target_compile_definitions(vhgrasp_eval PRIVATE VHGRASP_SOURCE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools"
-                                                VHGRASP_CODE_VERSION="${VHGRASP_CODE_VERSION}")
+target_compile_definitions(vhgrasp_eval PRIVATE VHGRASP_SOURCE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
+target_include_directories(vhgrasp_eval PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_dependencies(vhgrasp_eval vhgrasp_code_version)
 install(FILES eval/plot_eval.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vhgrasp)

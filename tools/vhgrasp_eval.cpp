@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "code_version.hpp"  // generated at build time (tools/CMakeLists.txt)
 #include "progress.hpp"
 #include "vhgrasp/eval/evaluation.hpp"
 #include "vhgrasp/hand/hand_model.hpp"

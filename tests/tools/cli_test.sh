@@ -452,8 +452,8 @@ mkdir -p "$tmp/eval_objs" && cp "$obj" "$tmp/eval_objs/"
 expect_code 0 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touches 0 --hypotheses 4 \
   --perturbations 5 --hand parallel_jaw --out "$tmp/eval"
 grep -q "| \*\*all\*\* |" "$tmp/out" || fail "vhgrasp-eval prints the summary: $(head -c 300 "$tmp/out")"
-python3 - "$tmp/eval" <<'PY' || fail "vhgrasp-eval files"
-import csv, json, os, sys
+python3 - "$tmp/eval" "$data" <<'PY' || fail "vhgrasp-eval files"
+import csv, json, os, subprocess, sys
 d = sys.argv[1]
 rows = list(csv.DictReader(open(os.path.join(d, "trials.csv"))))
 assert list(rows[0]) == ["object", "trial", "touches", "method", "success", "p_g", "score", "hypotheses", "after_s5",
@@ -463,6 +463,13 @@ assert [r["method"] for r in rows] == ["baseline", "oracle"], rows
 assert float(rows[1]["p_g"]) >= float(rows[0]["p_g"])
 run = json.load(open(os.path.join(d, "run.json")))
 assert run["format"] == "vhgrasp.eval_run/1" and run["trials_run"] == 1 and run["hand"] == "parallel_jaw"
+# The code version is the commit the tools were built from (taken at build time, not at configure time).
+try:
+    head = subprocess.run(["git", "-C", os.path.dirname(os.path.abspath(sys.argv[2])), "rev-parse", "--short=12",
+                           "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
+except (OSError, subprocess.CalledProcessError):
+    head = ""  # not a git checkout: the project version alone
+assert run["code_version"].startswith("0.") and head in run["code_version"], (run["code_version"], head)
 assert os.path.getsize(os.path.join(d, "timings.csv")) > 0 and os.path.exists(os.path.join(d, "summary.md"))
 PY
 if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
