@@ -21,6 +21,7 @@ add_library(vhgrasp SHARED
   gpis/gpis.cpp
   gpis/kernel.cpp
   meshing/marching_cubes.cpp
+  meshing/collision_mesh.cpp
   meshing/decimate.cpp
   meshing/mesh_utils.cpp
   meshing/skeleton.cpp

@@ -14,6 +14,7 @@ add_executable(vhgrasp_tests
   io/grasps_io_test.cpp
   features/voxel_view_test.cpp
   gpis/gpis_test.cpp
+  meshing/collision_mesh_test.cpp
   meshing/decimate_test.cpp
   meshing/meshing_test.cpp
   meshing/skeleton_test.cpp

@@ -120,7 +120,7 @@ int main(int argc, char** argv) {
                                      " m³, at most 1 mm³; faces inward, open, or not in metres): "
                                      "the grasp quality needs a closed object mesh");
     }
-    const vhgrasp::hand::CollisionMesh object(mesh);
+    const vhgrasp::meshing::CollisionMesh object(mesh);
     const Eigen::Vector3d centre = vhgrasp::meshing::VolumeCentroid(mesh);
     const double lambda = vhgrasp::quality::TorqueScale(mesh, centre);
     // One evaluator per preshape: each grasp closes from its own (design §6 `preshape`; "open" without one).

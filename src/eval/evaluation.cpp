@@ -327,7 +327,7 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
 
   // The ground truth, in C: the true mesh, its volume centroid, the true table.
   const sim::SimulatedScene& scene = perceived->scene;
-  const hand::CollisionMesh truth(scene.truth_C);
+  const meshing::CollisionMesh truth(scene.truth_C);
   const Eigen::Vector3d centre = meshing::VolumeCentroid(scene.truth_C);
   const double lambda = quality::TorqueScale(scene.truth_C, centre);
   const Eigen::Isometry3d& T_CW = plan.scene.T_CW;

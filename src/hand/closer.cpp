@@ -35,8 +35,8 @@ double LinkRadius(const Link& link) {
 /// The object's outward normal at a contact (design §5): the face normal where the nearest object point
 /// lies inside its face; at an edge or a vertex of the mesh, where the face normal is wrong by up to 90°, the
 /// direction from the object point toward the link point (when they are apart).
-Eigen::Vector3d ContactNormal(const CollisionMesh& object, const Eigen::Vector3d& on_object, int face,
-                              const Eigen::Vector3d& on_link) {
+Eigen::Vector3d ContactNormal(const meshing::CollisionMesh& object, const Eigen::Vector3d& on_object,
+                              int face, const Eigen::Vector3d& on_link) {
   const Eigen::Vector3d n = object.FaceNormal(face);
   const TriangleMesh& m = object.mesh();
   const Eigen::Vector3d a = m.vertices.col(m.faces(0, face)).cast<double>();
@@ -108,7 +108,7 @@ Closer::Closer(const HandModel& hand, Options options) : hand_(hand), options_(s
   }
 }
 
-ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d& T_object_tcp,
+ClosingResult Closer::Close(const meshing::CollisionMesh& object, const Eigen::Isometry3d& T_object_tcp,
                             const std::optional<Eigen::Vector4d>& obstacle_plane) const {
   const Options& o = options_;
   const HandCollision collision(hand_, object);
@@ -290,11 +290,11 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
       for (int i = 0; i < samples; ++i) {
         const double z = (static_cast<double>(i) / (samples - 1) - 0.5) * shape.length_m;
         const Eigen::Vector3d axis_point = T * Eigen::Vector3d(0.0, 0.0, z);
-        const LinkDistance s = collision.PointDistance(axis_point);
+        const meshing::SurfaceDistance s = collision.PointDistance(axis_point);
         ++result.distance_queries;
         if (s.face < 0 || s.distance_m - shape.radius_m > d.distance_m + o.contact_distance_m) continue;
         line.push_back(
-            {s.point_on_object, ContactNormal(object, s.point_on_object, s.face, axis_point), links[l].name});
+            {s.point_on_mesh, ContactNormal(object, s.point_on_mesh, s.face, axis_point), links[l].name});
       }
       if (line.size() < 2 || (line.front().point - line.back().point).norm() < o.contact_distance_m) {
         result.contacts.push_back(nearest);
@@ -326,14 +326,14 @@ ClosingResult Closer::Close(const CollisionMesh& object, const Eigen::Isometry3d
             local(axis) = sign * 0.5 * shape.size(axis);
             local(u_axis) = (static_cast<double>(i) / (n - 1) - 0.5) * shape.size(u_axis);
             local(v_axis) = (static_cast<double>(k) / (n - 1) - 0.5) * shape.size(v_axis);
-            const LinkDistance s = collision.PointDistance(T * local);
+            const meshing::SurfaceDistance s = collision.PointDistance(T * local);
             ++result.distance_queries;
             if (s.distance_m <= d.distance_m + o.contact_distance_m && s.face >= 0 &&
                 object.FaceNormal(s.face).dot(pad_normal) < -0.8) {
               // A flat face on an edge or a vertex of the mesh pushes along its own normal.
               face_samples.push_back(
-                  {s.point_on_object,
-                   ContactNormal(object, s.point_on_object, s.face, s.point_on_object - pad_normal),
+                  {s.point_on_mesh,
+                   ContactNormal(object, s.point_on_mesh, s.face, s.point_on_mesh - pad_normal),
                    links[l].name});
               face_uv.emplace_back(local(u_axis), local(v_axis));
             }

@@ -48,7 +48,7 @@ void GraspTrial::Options::Validate() const {
 
 struct GraspTrial::Impl {
   TriangleMesh mesh;
-  hand::CollisionMesh collision_mesh;
+  meshing::CollisionMesh collision_mesh;
   quality::GraspExecutor executor;
   Impl(const hand::HandModel& hand, const TriangleMesh& m, const quality::GraspExecutor::Options& o)
       : mesh(m), collision_mesh(m), executor(hand, collision_mesh, o) {}

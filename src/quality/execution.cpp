@@ -115,7 +115,8 @@ void GraspExecutor::Options::Validate() const {
   closer.Validate();
 }
 
-GraspExecutor::GraspExecutor(const hand::HandModel& hand, const hand::CollisionMesh& object, Options options)
+GraspExecutor::GraspExecutor(const hand::HandModel& hand, const meshing::CollisionMesh& object,
+                             Options options)
     : hand_(hand), object_(object), options_(std::move(options)) {
   options_.Validate();
   for (const auto& [name, values] : hand.preshapes()) {

@@ -35,7 +35,7 @@ void GraspEvaluator::Options::Validate() const {
   execution.Validate();
 }
 
-GraspEvaluator::GraspEvaluator(const hand::HandModel& hand, const hand::CollisionMesh& object,
+GraspEvaluator::GraspEvaluator(const hand::HandModel& hand, const meshing::CollisionMesh& object,
                                const Eigen::Vector3d& centre, double lambda, Options options)
     : hand_(hand),
       centre_(centre),

@@ -6,7 +6,7 @@
 
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/random.hpp"
-#include "vhgrasp/hand/collision.hpp"
+#include "vhgrasp/meshing/collision_mesh.hpp"
 
 namespace vhgrasp::sim {
 
@@ -50,7 +50,7 @@ DistanceStats DistanceToMesh(const Eigen::Matrix3Xd& points, const TriangleMesh&
   DistanceStats d;
   d.count = static_cast<int>(points.cols());
   if (d.count == 0) return d;
-  const hand::CollisionMesh target(mesh);
+  const meshing::CollisionMesh target(mesh);
   double sum = 0.0, sum2 = 0.0;
   for (Eigen::Index i = 0; i < points.cols(); ++i) {
     const double e = target.PointDistance(points.col(i)).distance_m;

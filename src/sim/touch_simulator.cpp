@@ -69,7 +69,7 @@ TouchOutcome TouchSimulator::Touch(const exploration::TouchTarget& target) const
     }
     if (a.dot(n) < 0.0) table_limit = height / -a.dot(n);
   }
-  const hand::LinkDistance d0 = mesh_.PointDistance(start);
+  const meshing::SurfaceDistance d0 = mesh_.PointDistance(start);
   out.steps = 1;
   if (d0.distance_m - r <= o.contact_tolerance_m || meshing::WindingNumber(mesh_.mesh(), start) > 0.5) {
     out.result = TouchResult::kStartsInside;
@@ -78,12 +78,12 @@ TouchOutcome TouchSimulator::Touch(const exploration::TouchTarget& target) const
   }
   double t = 0.0;
   double gap = d0.distance_m - r;
-  hand::LinkDistance d = d0;
+  meshing::SurfaceDistance d = d0;
   const double limit = std::min(o.max_travel_m, table_limit);
   while (true) {
     if (gap <= o.contact_tolerance_m) {
       out.result = TouchResult::kTouched;
-      out.contact.point = d.point_on_object;
+      out.contact.point = d.point_on_mesh;
       out.contact.normal = mesh_.FaceNormal(d.face);
       out.contact.link = "fingertip";
       break;

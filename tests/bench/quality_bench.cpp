@@ -51,7 +51,7 @@ struct Fixture {
       vhgrasp::hand::HandModel::Load(std::string(VHGRASP_DATA_DIR) + "/hands/armar6.json");
   Eigen::Vector3d centre{0, 0, 0.0305};
   vhgrasp::TriangleMesh mesh = Cylinder(0.03, 0.2, centre, 128, 62);  // 16 128 faces
-  vhgrasp::hand::CollisionMesh object{mesh};
+  vhgrasp::meshing::CollisionMesh object{mesh};
   double lambda = vhgrasp::quality::TorqueScale(mesh, centre);
 };
 

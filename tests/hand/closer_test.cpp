@@ -17,6 +17,8 @@
 namespace vhgrasp::hand {
 namespace {
 
+using meshing::CollisionMesh;
+
 const std::filesystem::path kHands = std::filesystem::path(VHGRASP_DATA_DIR) / "hands";
 
 double Lambda(const TriangleMesh& m, const Eigen::Vector3d& o) { return quality::TorqueScale(m, o); }

@@ -39,7 +39,7 @@ using testing::Mug;
 /// by the linear program (the planners used the hull), and all pairwise distinct.
 void ExpectReclosedInForceClosure(const hand::HandModel& hand, const TriangleMesh& mesh,
                                   const std::vector<Grasp>& grasps, const std::string& what) {
-  const hand::CollisionMesh object(mesh);
+  const meshing::CollisionMesh object(mesh);
   const hand::HandCollision collision(hand, object);
   const Eigen::Vector3d o = meshing::VolumeCentroid(mesh);
   const double lambda = quality::TorqueScale(mesh, o);
@@ -243,7 +243,7 @@ TEST(Planning, BestEpsilonGraspOnACylinderSucceedsOnTheTrueMesh) {
   const Eigen::Matrix3f up =
       Eigen::AngleAxisf(-std::numbers::pi_v<float> / 2, Eigen::Vector3f::UnitY()).toRotationMatrix();
   truth.vertices = (up * truth.vertices).colwise() + Eigen::Vector3f(0, 0, 0.07F);
-  const hand::CollisionMesh object(truth);
+  const meshing::CollisionMesh object(truth);
   const Eigen::Vector3d o = meshing::VolumeCentroid(truth);
   quality::GraspEvaluator::Options eo;
   eo.preshape = kept.front().preshape;

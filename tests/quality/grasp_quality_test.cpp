@@ -19,7 +19,7 @@ struct Scene {
   hand::HandModel hand = hand::HandModel::Load(kHands / "armar6.json");
   Eigen::Vector3d centre{0, 0, 0.0305};
   TriangleMesh mesh = testing::CylinderMeshX(0.03, 0.2, centre);
-  hand::CollisionMesh object{mesh};
+  meshing::CollisionMesh object{mesh};
   double lambda = TorqueScale(mesh, centre);
 };
 
@@ -63,7 +63,7 @@ TEST(GraspEvaluator, AHandInsideAClosedMeshStartsInCollision) {
   // The five-finger hand at the centre of a closed 40 cm cube crosses no surface: only the inside test sees
   // it, and no free start exists within 10 cm.
   const TriangleMesh cube = testing::BoxMesh(Eigen::Vector3d::Constant(0.40));
-  const hand::CollisionMesh object(cube);
+  const meshing::CollisionMesh object(cube);
   const GraspQuality q =
       GraspEvaluator(s.hand, object, Eigen::Vector3d::Zero(), TorqueScale(cube, Eigen::Vector3d::Zero()), {})
           .Evaluate(Eigen::Isometry3d::Identity());
@@ -74,7 +74,7 @@ TEST(GraspEvaluator, AHandInsideAClosedMeshStartsInCollision) {
   // The same cube with a face missing is not closed: no inside test, so the hand reads free there.
   TriangleMesh open = cube;
   open.faces.conservativeResize(3, open.faces.cols() - 2);
-  const hand::CollisionMesh open_object(open);
+  const meshing::CollisionMesh open_object(open);
   EXPECT_FALSE(GraspExecutor(s.hand, open_object, {}).inside_test());
   EXPECT_TRUE(GraspExecutor(s.hand, object, {}).inside_test());
 }
@@ -138,7 +138,7 @@ TEST(GraspEvaluator, AStartThatCannotBeFreedWithinTenCentimetresIsAFailure) {
   // A 6 cm wide, 30 cm long bar through the palm along the approach: backing off 10 cm never frees the open
   // hand (it crosses the bar's sides all the way).
   const TriangleMesh bar = testing::BoxMesh(Eigen::Vector3d(0.06, 0.06, 0.30));
-  const hand::CollisionMesh object(bar);
+  const meshing::CollisionMesh object(bar);
   const GraspQuality q =
       GraspEvaluator(s.hand, object, Eigen::Vector3d::Zero(), TorqueScale(bar, Eigen::Vector3d::Zero()), {})
           .Evaluate(Eigen::Isometry3d::Identity());

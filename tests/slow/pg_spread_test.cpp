@@ -20,7 +20,7 @@ TEST(GraspEvaluatorStatistics, PgSpreadOverSeedsIsWhatBinomialSamplingPredicts) 
       hand::HandModel::Load(std::filesystem::path(VHGRASP_DATA_DIR) / "hands" / "armar6.json");
   const Eigen::Vector3d centre(0, 0, 0.0305);
   const TriangleMesh mesh = testing::CylinderMeshX(0.03, 0.2, centre);
-  const hand::CollisionMesh object(mesh);
+  const meshing::CollisionMesh object(mesh);
   const double lambda = TorqueScale(mesh, centre);
   const Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
   constexpr int kSeeds = 10;

@@ -58,7 +58,7 @@ class Closer {
   /// must stay above n·p + d = 0 (a table): a start below it is starts_in_collision; while closing a link
   /// may slide along it, and where the motion would take a link below it, the joints up to that link stop
   /// (as at the object, distal joints keep closing). A touch of the table is not a contact.
-  ClosingResult Close(const CollisionMesh& object, const Eigen::Isometry3d& T_object_tcp,
+  ClosingResult Close(const meshing::CollisionMesh& object, const Eigen::Isometry3d& T_object_tcp,
                       const std::optional<Eigen::Vector4d>& obstacle_plane = std::nullopt) const;
 
  private:

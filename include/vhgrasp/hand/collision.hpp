@@ -4,10 +4,10 @@
 /// filtering.
 
 #include <Eigen/Geometry>
-#include <memory>
 
 #include "vhgrasp/core/triangle_mesh.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
+#include "vhgrasp/meshing/collision_mesh.hpp"
 
 namespace vhgrasp::hand {
 
@@ -23,35 +23,11 @@ struct LinkDistance {
   bool exact = true;
 };
 
-/// An object mesh prepared once for queries (an FCL OBBRSS bounding-volume hierarchy) with its face normals.
-/// Immutable; queries from several threads are safe.
-class CollisionMesh {
- public:
-  /// Throws InvalidArgument for a mesh without faces or with bad indices.
-  explicit CollisionMesh(const TriangleMesh& mesh);
-  ~CollisionMesh();
-  CollisionMesh(const CollisionMesh&);
-  CollisionMesh& operator=(const CollisionMesh&);
-
-  const TriangleMesh& mesh() const;
-  /// Unit normal of face f by the right-hand rule (outward for an outward-facing mesh).
-  Eigen::Vector3d FaceNormal(int face) const;
-  /// Distance from a point to the surface (unsigned: a point inside a closed mesh has a positive distance
-  /// too), with the nearest surface point and its face. Thread-safe.
-  LinkDistance PointDistance(const Eigen::Vector3d& point) const;
-
-  struct Impl;
-  const Impl& impl() const { return *impl_; }
-
- private:
-  std::shared_ptr<const Impl> impl_;
-};
-
 /// Queries for one hand against one object. Poses are the hand base link's frame in the object's frame.
 /// Const and thread-safe.
 class HandCollision {
  public:
-  HandCollision(const HandModel& hand, const CollisionMesh& object);
+  HandCollision(const HandModel& hand, const meshing::CollisionMesh& object);
 
   /// Whether any link intersects the object.
   bool InCollision(const Eigen::Isometry3d& T_object_base, const Eigen::VectorXd& joint_values) const;
@@ -80,14 +56,14 @@ class HandCollision {
                             const Eigen::VectorXd& joint_values, const StepQuery& query,
                             double& last_distance_m, int* queries = nullptr) const;
   /// Distance from a point (object frame) to the object, with the nearest object point and face.
-  LinkDistance PointDistance(const Eigen::Vector3d& point) const;
+  meshing::SurfaceDistance PointDistance(const Eigen::Vector3d& point) const;
   /// Whether any link reaches below the plane n·p + d < 0 (n unit, in the object frame), e.g. the table.
   bool BelowPlane(const Eigen::Vector4d& plane, const Eigen::Isometry3d& T_object_base,
                   const Eigen::VectorXd& joint_values) const;
 
  private:
   const HandModel& hand_;
-  const CollisionMesh& object_;
+  const meshing::CollisionMesh& object_;
 };
 
 /// Signed distance of one link's geometry (T_frame_link: the link frame) from the plane n·p + d = 0 (n unit,

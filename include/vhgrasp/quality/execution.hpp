@@ -77,7 +77,7 @@ class GraspExecutor {
 
   /// object: the mesh in its own frame. A closed (watertight) mesh also counts a hand inside it as in
   /// collision; an open one is tested at its surface only (inside_test() says which).
-  GraspExecutor(const hand::HandModel& hand, const hand::CollisionMesh& object, Options options);
+  GraspExecutor(const hand::HandModel& hand, const meshing::CollisionMesh& object, Options options);
   const Options& options() const { return options_; }
   bool inside_test() const { return inside_test_; }
 
@@ -94,7 +94,7 @@ class GraspExecutor {
 
  private:
   const hand::HandModel& hand_;
-  const hand::CollisionMesh& object_;
+  const meshing::CollisionMesh& object_;
   Options options_;
   std::map<std::string, hand::Closer> closers_;
   bool inside_test_ = false;

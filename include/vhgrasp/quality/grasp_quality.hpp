@@ -48,7 +48,7 @@ class GraspEvaluator {
   };
 
   /// centre: the object's volume centroid o; lambda: the torque scale (TorqueScale of the mesh about o).
-  GraspEvaluator(const hand::HandModel& hand, const hand::CollisionMesh& object,
+  GraspEvaluator(const hand::HandModel& hand, const meshing::CollisionMesh& object,
                  const Eigen::Vector3d& centre, double lambda, Options options);
 
   /// T_object_tcp: the grasp's TCP frame G in the object's frame. table: (n, d) in the object frame, the

@@ -11,7 +11,7 @@
 #include "vhgrasp/core/contact.hpp"
 #include "vhgrasp/core/triangle_mesh.hpp"
 #include "vhgrasp/exploration/touch_explorer.hpp"
-#include "vhgrasp/hand/collision.hpp"
+#include "vhgrasp/meshing/collision_mesh.hpp"
 
 namespace vhgrasp::sim {
 
@@ -64,7 +64,7 @@ class TouchSimulator {
 
  private:
   Options options_;
-  hand::CollisionMesh mesh_;
+  meshing::CollisionMesh mesh_;
 };
 
 }  // namespace vhgrasp::sim

@@ -1,0 +1,90 @@
+#pragma once
+// The FCL side of meshing::CollisionMesh, shared by its point queries and the hand's link queries
+// (src/hand/collision.cpp): the hierarchy, and the mesh-shape distance traversal with a closed-form capsule
+// leaf.
+
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/math/bv/OBBRSS.h>
+#include <fcl/narrowphase/collision_object.h>
+#include <fcl/narrowphase/detail/gjk_solver_indep.h>
+#include <fcl/narrowphase/detail/traversal/distance/mesh_shape_distance_traversal_node.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <limits>
+#include <memory>
+#include <type_traits>
+
+#include "vhgrasp/core/closest_points.hpp"
+#include "vhgrasp/meshing/collision_mesh.hpp"
+
+namespace vhgrasp::meshing {
+
+struct CollisionMesh::Impl {
+  TriangleMesh mesh;
+  Eigen::Matrix3Xd normals;
+  std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>> bvh;
+  /// The mesh as a collision object at the identity, made once: constructing one walks every vertex to
+  /// compute its bounding box, which cost more than the queries themselves when done per query.
+  std::shared_ptr<const fcl::CollisionObjectd> object;
+};
+
+namespace detail {
+
+/// FCL's own GJK solver with one leaf test replaced: a capsule against a triangle is the distance between
+/// the capsule's segment and the triangle, in closed form (core/closest_points), less the radius. GJK took
+/// 2–3 µs per triangle for it here, and a finger near a dense mesh visits hundreds of triangles per query.
+struct LeafSolver : fcl::detail::GJKSolver_indep<double> {
+  template <typename Shape>
+  bool shapeTriangleDistance(const Shape& shape, const fcl::Transform3d& T_shape, const fcl::Vector3d& p1,
+                             const fcl::Vector3d& p2, const fcl::Vector3d& p3, const fcl::Transform3d& T_mesh,
+                             double* distance, fcl::Vector3d* on_shape, fcl::Vector3d* on_triangle) const {
+    if constexpr (std::is_same_v<Shape, fcl::Capsuled>) {
+      const Eigen::Vector3d half = T_shape.linear().col(2) * (0.5 * shape.lz);
+      const ClosestPoints c = ClosestPointsSegmentTriangle(
+          T_shape.translation() - half, T_shape.translation() + half, T_mesh * p1, T_mesh * p2, T_mesh * p3);
+      *distance = c.distance - shape.radius;
+      const Eigen::Vector3d toward = c.distance > 0.0
+                                         ? Eigen::Vector3d((c.on_second - c.on_first) / c.distance)
+                                         : Eigen::Vector3d::Zero();
+      if (on_shape) *on_shape = c.on_first + shape.radius * toward;
+      if (on_triangle) *on_triangle = c.on_second;
+      return *distance > 0.0;
+    } else {
+      return GJKSolver_indep::shapeTriangleDistance(shape, T_shape, p1, p2, p3, T_mesh, distance, on_shape,
+                                                    on_triangle);
+    }
+  }
+  /// The same with the triangle given in the frame the shape is placed in (FCL's unoriented nodes).
+  template <typename Shape>
+  bool shapeTriangleDistance(const Shape& shape, const fcl::Transform3d& T_shape, const fcl::Vector3d& p1,
+                             const fcl::Vector3d& p2, const fcl::Vector3d& p3, double* distance,
+                             fcl::Vector3d* on_shape, fcl::Vector3d* on_triangle) const {
+    return shapeTriangleDistance(shape, T_shape, p1, p2, p3, fcl::Transform3d::Identity(), distance, on_shape,
+                                 on_triangle);
+  }
+};
+
+/// Distance between the mesh (at the identity) and one shape, by FCL's OBBRSS traversal with LeafSolver.
+/// relative_error = e > 0 lets the search skip every subtree whose bounding volume is at least
+/// min_distance / (1 + e) away, so the reported d satisfies d / (1 + e) ≤ true ≤ d. (FCL's request carries
+/// rel_err and abs_err but its mesh–shape initialize() leaves them at 0 in the node, and the node prunes only
+/// when both tolerances allow it, so they are set on the node here, abs_err at infinity.)
+template <typename Shape>
+fcl::DistanceResultd MeshShapeDistance(const CollisionMesh::Impl& mesh, const Shape& shape,
+                                       const fcl::Transform3d& T_shape, double relative_error) {
+  const LeafSolver solver;
+  const fcl::DistanceRequestd request(/*enable_nearest_points=*/true);
+  fcl::DistanceResultd result;
+  fcl::detail::MeshShapeDistanceTraversalNodeOBBRSS<Shape, LeafSolver> node;
+  fcl::detail::initialize(node, *mesh.bvh, fcl::Transform3d::Identity(), shape, T_shape, &solver, request,
+                          result);
+  if (relative_error > 0.0) {
+    node.rel_err = relative_error;
+    node.abs_err = std::numeric_limits<double>::infinity();
+  }
+  fcl::detail::distance(&node);
+  return result;
+}
+
+}  // namespace detail
+}  // namespace vhgrasp::meshing
