@@ -26,6 +26,7 @@
 #include "vhgrasp/io/contacts_io.hpp"
 #include "vhgrasp/io/grasps_io.hpp"
 #include "vhgrasp/io/mesh_io.hpp"
+#include "vhgrasp/meshing/collision_mesh.hpp"
 #include "vhgrasp/meshing/decimate.hpp"
 #include "vhgrasp/meshing/marching_cubes.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"
