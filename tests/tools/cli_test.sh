@@ -465,8 +465,8 @@ run = json.load(open(os.path.join(d, "run.json")))
 assert run["format"] == "vhgrasp.eval_run/1" and run["trials_run"] == 1 and run["hand"] == "parallel_jaw"
 # The code version is the commit the tools were built from (taken at build time, not at configure time).
 try:
-    head = subprocess.run(["git", "-C", os.path.dirname(os.path.abspath(sys.argv[2])), "rev-parse", "--short=12",
-                           "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
+    head = subprocess.run(["git", "-C", os.path.dirname(os.path.abspath(sys.argv[2])), "describe", "--always",
+                           "--abbrev=12"], capture_output=True, text=True, check=True).stdout.strip()
 except (OSError, subprocess.CalledProcessError):
     head = ""  # not a git checkout: the project version alone
 assert run["code_version"].startswith("0.") and head in run["code_version"], (run["code_version"], head)
