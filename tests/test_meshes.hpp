@@ -100,6 +100,17 @@ inline TriangleMesh MeshOf(const Insideness& f, const Eigen::AlignedBox3d& box, 
   return mc.Run(field, box, seed).mesh;
 }
 
+/// Two separate 5 cm cubes, 20 cm apart along x, in one mesh: two components.
+inline TriangleMesh TwoBoxes() {
+  TriangleMesh two = BoxMesh({0.05, 0.05, 0.05});
+  const TriangleMesh other = BoxMesh({0.05, 0.05, 0.05}, {0.2, 0, 0});
+  two.vertices.conservativeResize(3, 16);
+  two.vertices.rightCols(8) = other.vertices;
+  two.faces.conservativeResize(3, 24);
+  two.faces.rightCols(12) = other.faces.array() + 8;
+  return two;
+}
+
 /// A one-column seed matrix for MeshOf.
 inline Eigen::Matrix3Xd SeedAt(double x, double y, double z) {
   Eigen::Matrix3Xd s(3, 1);

@@ -54,12 +54,7 @@ TEST(Skeleton, RejectsAnOpenMeshAndSeveralComponentsClearly) {
   TriangleMesh open = testing::BoxMesh({0.05, 0.05, 0.05});
   open.faces.conservativeResize(3, 11);
   ExpectThrowWith<InvalidArgument>([&] { Skeletonizer().Run(open); }, {"not closed (11 faces, 3 boundary"});
-  TriangleMesh two = testing::BoxMesh({0.05, 0.05, 0.05});
-  const TriangleMesh other = testing::BoxMesh({0.05, 0.05, 0.05}, {0.2, 0, 0});
-  two.vertices.conservativeResize(3, 16);
-  two.vertices.rightCols(8) = other.vertices;
-  two.faces.conservativeResize(3, 24);
-  two.faces.rightCols(12) = other.faces.array() + 8;
+  const TriangleMesh two = testing::TwoBoxes();
   ExpectThrowWith<InvalidArgument>([&] { Skeletonizer().Run(two); }, {"2 components; it needs exactly one"});
 }
 

@@ -128,12 +128,7 @@ TEST(SurfacePlanner, SameSeedSameGraspsWhateverTheThreadCount) {
 
 TEST(SkeletonPlanner, PassesTheSkeletonizersRefusalOn) {
   // The pipeline then falls back to the surface planner.
-  TriangleMesh two = testing::BoxMesh({0.05, 0.05, 0.05});
-  const TriangleMesh other = testing::BoxMesh({0.05, 0.05, 0.05}, {0.2, 0, 0});
-  two.vertices.conservativeResize(3, 16);
-  two.vertices.rightCols(8) = other.vertices;
-  two.faces.conservativeResize(3, 24);
-  two.faces.rightCols(12) = other.faces.array() + 8;
+  const TriangleMesh two = testing::TwoBoxes();
   ExpectThrowWith<InvalidArgument>([&] { SkeletonPlanner(Hand("armar6"), {}).Plan(two); }, {"2 components"});
 }
 
