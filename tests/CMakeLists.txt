@@ -32,9 +32,10 @@ add_executable(vhgrasp_tests
   sim/world_test.cpp
   exploration/touch_planner_test.cpp
 )
-# src/: the header-only private worker pool is tested directly (core/worker_pool_test.cpp).
+# src/: the header-only private worker pool is tested directly (core/worker_pool_test.cpp), and so are the
+# closed-form FCL bounds of src/meshing/fcl_mesh.hpp, against FCL's own distances (hence fcl).
 target_include_directories(vhgrasp_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(vhgrasp_tests PRIVATE vhgrasp::vhgrasp GTest::gtest GTest::gtest_main)
+target_link_libraries(vhgrasp_tests PRIVATE vhgrasp::vhgrasp fcl GTest::gtest GTest::gtest_main)
 target_compile_options(vhgrasp_tests PRIVATE -Wall -Wextra)
 target_compile_definitions(vhgrasp_tests PRIVATE
   VHGRASP_DATA_DIR="${PROJECT_SOURCE_DIR}/data"

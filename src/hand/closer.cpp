@@ -266,7 +266,9 @@ ClosingResult Closer::Close(const meshing::CollisionMesh& object, const Eigen::I
   }
   result.joint_values = q;
 
-  // Contacts of every link within the contact distance, over the real overlap.
+  // Contacts of every link within the contact distance, over the real overlap. The point queries below look
+  // only as far as a sample can be and still count (kSlack keeps one exactly at the limit).
+  constexpr double kSlack = 1e-9;
   const auto poses = hand_.LinkPoses(q);
   for (std::size_t l = 0; l < links.size(); ++l) {
     if (links[l].shapes.empty()) continue;
@@ -290,7 +292,10 @@ ClosingResult Closer::Close(const meshing::CollisionMesh& object, const Eigen::I
       for (int i = 0; i < samples; ++i) {
         const double z = (static_cast<double>(i) / (samples - 1) - 0.5) * shape.length_m;
         const Eigen::Vector3d axis_point = T * Eigen::Vector3d(0.0, 0.0, z);
-        const meshing::SurfaceDistance s = collision.PointDistance(axis_point);
+        // Bounded: only a surface near enough to count is looked for (most samples of a link touching at
+        // one point have none, and the bound lets the search stop at the hierarchy's top).
+        const meshing::SurfaceDistance s = collision.PointDistance(
+            axis_point, shape.radius_m + d.distance_m + o.contact_distance_m + kSlack);
         ++result.distance_queries;
         if (s.face < 0 || s.distance_m - shape.radius_m > d.distance_m + o.contact_distance_m) continue;
         line.push_back(
@@ -326,7 +331,8 @@ ClosingResult Closer::Close(const meshing::CollisionMesh& object, const Eigen::I
             local(axis) = sign * 0.5 * shape.size(axis);
             local(u_axis) = (static_cast<double>(i) / (n - 1) - 0.5) * shape.size(u_axis);
             local(v_axis) = (static_cast<double>(k) / (n - 1) - 0.5) * shape.size(v_axis);
-            const meshing::SurfaceDistance s = collision.PointDistance(T * local);
+            const meshing::SurfaceDistance s =
+                collision.PointDistance(T * local, d.distance_m + o.contact_distance_m + kSlack);
             ++result.distance_queries;
             if (s.distance_m <= d.distance_m + o.contact_distance_m && s.face >= 0 &&
                 object.FaceNormal(s.face).dot(pad_normal) < -0.8) {

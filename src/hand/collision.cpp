@@ -139,8 +139,9 @@ LinkDistance HandCollision::StepDistance(int link, const Eigen::Isometry3d& T_ob
   return d;
 }
 
-meshing::SurfaceDistance HandCollision::PointDistance(const Eigen::Vector3d& point) const {
-  return object_.PointDistance(point);
+meshing::SurfaceDistance HandCollision::PointDistance(const Eigen::Vector3d& point,
+                                                      double max_distance_m) const {
+  return object_.PointDistance(point, max_distance_m);
 }
 
 bool HandCollision::BelowPlane(const Eigen::Vector4d& plane, const Eigen::Isometry3d& T_object_base,

@@ -3,6 +3,8 @@
 #include <fcl/geometry/shape/capsule.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <vector>
 
 #include "meshing/fcl_mesh.hpp"
@@ -58,16 +60,23 @@ CollisionMesh& CollisionMesh::operator=(const CollisionMesh&) = default;
 const TriangleMesh& CollisionMesh::mesh() const { return impl_->mesh; }
 Eigen::Vector3d CollisionMesh::FaceNormal(int face) const { return impl_->normals.col(face); }
 
-SurfaceDistance CollisionMesh::PointDistance(const Eigen::Vector3d& point) const {
+SurfaceDistance CollisionMesh::PointDistance(const Eigen::Vector3d& point, double max_distance_m) const {
   // A point is a capsule of no length: the traversal with the closed-form segment–triangle leaf test. (FCL's
   // generic distance with a tiny sphere for the point went through GJK, which reported a collision with a
   // nonsense nearest point for every query on some decimated meshes: a point 7 cm off a 6 × 8 × 12 cm box's
   // 3000-face mesh read "colliding".)
+  if (std::isnan(max_distance_m))
+    throw InvalidArgument("CollisionMesh::PointDistance: max_distance_m is NaN");
   constexpr double kRadius = 1e-9;
   fcl::Transform3d T = fcl::Transform3d::Identity();
   T.translation() = point;
-  const fcl::DistanceResultd result = detail::MeshShapeDistance(*impl_, fcl::Capsuled(kRadius, 0.0), T, 0.0);
+  const fcl::DistanceResultd result =
+      detail::MeshShapeDistance(*impl_, fcl::Capsuled(kRadius, 0.0), T, 0.0, max_distance_m - kRadius);
   SurfaceDistance d;
+  if (result.b1 < 0) {
+    d.distance_m = std::numeric_limits<double>::infinity();
+    return d;
+  }
   d.distance_m = std::max(0.0, result.min_distance + kRadius);
   d.point_on_mesh = result.nearest_points[0];
   d.face = result.b1;

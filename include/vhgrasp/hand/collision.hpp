@@ -4,6 +4,7 @@
 /// filtering.
 
 #include <Eigen/Geometry>
+#include <limits>
 
 #include "vhgrasp/core/triangle_mesh.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
@@ -55,8 +56,10 @@ class HandCollision {
   LinkDistance StepDistance(int link, const Eigen::Isometry3d& T_object_base,
                             const Eigen::VectorXd& joint_values, const StepQuery& query,
                             double& last_distance_m, int* queries = nullptr) const;
-  /// Distance from a point (object frame) to the object, with the nearest object point and face.
-  meshing::SurfaceDistance PointDistance(const Eigen::Vector3d& point) const;
+  /// Distance from a point (object frame) to the object, with the nearest object point and face; with
+  /// max_distance_m, only within that (meshing::CollisionMesh::PointDistance).
+  meshing::SurfaceDistance PointDistance(
+      const Eigen::Vector3d& point, double max_distance_m = std::numeric_limits<double>::infinity()) const;
   /// Whether any link reaches below the plane n·p + d < 0 (n unit, in the object frame), e.g. the table.
   bool BelowPlane(const Eigen::Vector4d& plane, const Eigen::Isometry3d& T_object_base,
                   const Eigen::VectorXd& joint_values) const;

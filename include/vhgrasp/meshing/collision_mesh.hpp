@@ -5,6 +5,7 @@
 /// distances the simulator measures.
 
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 
 #include "vhgrasp/core/triangle_mesh.hpp"
@@ -32,7 +33,11 @@ class CollisionMesh {
   /// takes the mean of its corners' normals.
   Eigen::Vector3d FaceNormal(int face) const;
   /// Distance from a point to the surface, with the nearest surface point and its face. Thread-safe.
-  SurfaceDistance PointDistance(const Eigen::Vector3d& point) const;
+  /// With max_distance_m, only a surface nearer than that is looked for, which is far cheaper when the
+  /// point is farther (the search skips every part of the mesh beyond it): nothing found gives
+  /// face = −1 and distance_m = +∞; what is found is the unbounded query's answer.
+  SurfaceDistance PointDistance(const Eigen::Vector3d& point,
+                                double max_distance_m = std::numeric_limits<double>::infinity()) const;
 
   /// The FCL hierarchy (src/meshing/fcl_mesh.hpp), for the hand's link queries.
   struct Impl;
