@@ -7,6 +7,7 @@ add_library(vhgrasp SHARED
   core/point_cloud.cpp
   core/random.cpp
   core/sampling.cpp
+  core/thread_pool.cpp
   core/timer.cpp
   core/triangle_mesh.cpp
   hand/closer.cpp

@@ -5,6 +5,7 @@ add_executable(vhgrasp_tests
   core/closest_points_test.cpp
   core/core_test.cpp
   core/worker_pool_test.cpp
+  core/thread_pool_test.cpp
   hand/closer_test.cpp
   hand/collision_test.cpp
   hand/hand_model_test.cpp

@@ -91,7 +91,6 @@ inline TriangleMesh MeshOf(const Insideness& f, const Eigen::AlignedBox3d& box, 
                            double res = 0.004) {
   meshing::MarchingCubes::Options o;
   o.resolution_m = res;
-  o.threads = 1;
   const meshing::MarchingCubes mc(o);
   const meshing::BatchField field = [&](const Eigen::Matrix3Xd& points, Eigen::VectorXd& values) {
     values.resize(points.cols());

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vhgrasp/core/error.hpp"
+#include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/core/timer.hpp"
 #include "vhgrasp/io/cloud_io.hpp"
 #include "vhgrasp/perception/segmenter.hpp"
@@ -88,6 +89,23 @@ inline std::filesystem::path HandFile(const std::string& name_or_path) {
   std::error_code ec;
   if (fs::exists(name_or_path, ec)) return name_or_path;
   return FindDataFile(fs::path("hands") / (name_or_path + ".json"));
+}
+
+/// --threads: the workers of the run's one ThreadPool (MakePool); `what` says what they run.
+inline CLI::Option* AddThreadsOption(CLI::App& app, int& threads, const std::string& what) {
+  return app
+      .add_option("--threads", threads,
+                  what + " (0: every CPU this process may use); results do not depend on it")
+      ->capture_default_str();
+}
+
+/// The run's worker pool for --threads; InvalidArgument naming the flag for a count outside [0, 1024].
+inline std::unique_ptr<ThreadPool> MakePool(int threads) {
+  if (threads < 0 || threads > 1024) {
+    throw InvalidArgument("--threads = " + std::to_string(threads) +
+                          "; must be in [0, 1024] (0: every CPU this process may use)");
+  }
+  return std::make_unique<ThreadPool>(threads);
 }
 
 inline nlohmann::ordered_json ToJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }

@@ -93,7 +93,8 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "output folder (created; an unfinished run in it is resumed)")->required();
   app.add_option("--hand", hand_name, "a shipped hand (armar6, parallel_jaw) or a hand file")
       ->capture_default_str();
-  app.add_option("--threads", threads, "trials run at once (0: the CPUs this process may use); same results")
+  vhgrasp::cli::AddThreadsOption(app, threads,
+                                 "trials run at once, one per worker; a lone trial's stages on all")
       ->capture_default_str();
   app.add_option("--perturbations", o.truth.perturbations, "ground truth: perturbed grasps per P_G (N)")
       ->capture_default_str();
@@ -123,8 +124,7 @@ int main(int argc, char** argv) {
         method_tokens.push_back(m);
       }
     }
-    if (threads < 0)
-      throw vhgrasp::InvalidArgument("--threads = " + std::to_string(threads) + "; must be >= 0");
+    const auto pool = vhgrasp::cli::MakePool(threads);
     if (o.truth.perturbations < 1 || o.truth.perturbations > 10000)
       throw vhgrasp::InvalidArgument("--perturbations = " + std::to_string(o.truth.perturbations) +
                                      "; must be in [1, 10000]");
@@ -147,7 +147,7 @@ int main(int argc, char** argv) {
     const auto progress = [&](const eval::Progress& p) { bar.Update(p.done, p.total); };
     vhgrasp::sim::ObjectLibrary::Options library;
     const eval::RunReport report =
-        eval::RunEvaluation(evaluator, objects, library, out_dir, threads, progress);
+        eval::RunEvaluation(evaluator, objects, library, out_dir, pool.get(), progress);
 
     // run.json: what made these files.
     nlohmann::ordered_json run;

@@ -83,9 +83,8 @@ int main(int argc, char** argv) {
   app.add_option("--margin_m", m.margin_m, "grid margin around the object [m]; 0: automatic")
       ->capture_default_str();
   app.add_flag("--full_grid", full_grid, "evaluate every grid vertex instead of tracking the surface (slow)");
-  app.add_option("--threads", m.threads, "threads for GP evaluations; 0: all cores")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 4096));
+  int threads = 0;
+  vhgrasp::cli::AddThreadsOption(app, threads, "threads for the GP evaluations");
   int touch_targets = 0;
   app.add_option("--touch_targets", touch_targets,
                  "also list the K best places to touch next (S2: highest GP variance on the side the sensor, "
@@ -98,6 +97,7 @@ int main(int argc, char** argv) {
       throw vhgrasp::InvalidArgument("give OBJECT or --scene SCENE");
     g.kernel = vhgrasp::gpis::ParseKernelType(kernel);
     m.track_surface = !full_grid;
+    const auto pool = vhgrasp::cli::MakePool(threads);
     s1.Apply();
     apply_free_space();
     po.segmenter.Validate();  // the shared counts (--reduced_points, --normal_neighbors) are S1's options
@@ -142,7 +142,7 @@ int main(int argc, char** argv) {
       po.exploration.touches = 0;
       vhgrasp::pipeline::RunArgs args;
       args.contacts_C = contacts;
-      args.threads = m.threads;
+      args.pool = pool.get();
       const auto hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile("armar6"));  // S1–S3 use none
       vhgrasp::pipeline::Estimate e = vhgrasp::pipeline::Pipeline(hand, po).Perceive(input.cloud, args);
       model = std::move(e.exploration.model);
@@ -154,7 +154,7 @@ int main(int argc, char** argv) {
       scene_report = e.scene.Report();
     }
     const vhgrasp::meshing::MarchingCubes marching(m);
-    const auto meshed = marching.Run(*model);
+    const auto meshed = marching.Run(*model, pool.get());
     vhgrasp::TriangleMesh mesh = meshed.mesh;  // in F until it is written
     if (mesh.num_faces() == 0) {               // nothing to write or to grasp: an error, as --help says
       throw vhgrasp::FormatError(

@@ -43,14 +43,15 @@ int main(int argc, char** argv) {
          "--resolution_m", o.resolution_m,
          "marching-cubes spacing [m]; 0: largest side / 25 or thinnest part / 2.5, within [1.5, 5] mm")
       ->capture_default_str();
-  app.add_option("--threads", o.threads, "threads (0: all cores); the objects do not depend on it")
-      ->capture_default_str();
+  int threads = 0;
+  vhgrasp::cli::AddThreadsOption(app, threads, "objects made at once");
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-objects", vhgrasp::cli::kBadInput, [&] {
     namespace fs = std::filesystem;
     for (const std::string& k : kinds) o.kinds.push_back(vhgrasp::sim::ParseObjectKind(k));
     const vhgrasp::sim::ObjectGenerator generator(o);
+    const auto pool = vhgrasp::cli::MakePool(threads);
     std::error_code ec;
     fs::create_directories(out_dir, ec);
     if (ec) throw vhgrasp::IoError(out_dir, "cannot create the folder: " + ec.message());
@@ -62,7 +63,7 @@ int main(int argc, char** argv) {
     constexpr int kChunk = 16;
     for (int start = 0; start < count; start += kChunk) {
       const int n = std::min(kChunk, count - start);
-      for (auto& g : generator.GenerateMany(first + start, n, seed)) {
+      for (auto& g : generator.GenerateMany(first + start, n, seed, pool.get())) {
         const std::string file = g.name + ".ply";
         vhgrasp::io::WriteMeshPly(fs::path(out_dir) / file, g.mesh);
         nlohmann::ordered_json dims = nlohmann::ordered_json::object();

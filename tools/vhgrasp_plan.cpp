@@ -62,8 +62,8 @@ int main(int argc, char** argv) {
   app.add_option("--seed", args.seed, "seed of the surface planner's samples")
       ->check(vhgrasp::cli::kNoSign)
       ->capture_default_str();
-  app.add_option("--threads", args.threads, "threads for every stage; 0: all cores (same result)")
-      ->capture_default_str();
+  int threads = 0;
+  vhgrasp::cli::AddThreadsOption(app, threads, "threads for every stage");
   const vhgrasp::cli::SegmenterOptions s1(app, o.segmenter);
   const auto apply_free_space = vhgrasp::cli::AddFreeSpaceOption(app, o.segmenter);
   app.add_option("--method", method,
@@ -126,7 +126,8 @@ int main(int argc, char** argv) {
       rest = comma == std::string_view::npos ? std::string_view() : rest.substr(comma + 1);
     }
     if (top < 1) throw vhgrasp::InvalidArgument("--top must be >= 1");
-    if (args.threads < 0) throw vhgrasp::InvalidArgument("--threads must be >= 0");
+    const auto pool = vhgrasp::cli::MakePool(threads);
+    args.pool = pool.get();
     if (!quiet)
       args.progress = [](std::string_view stage) { std::cerr << "vhgrasp-plan: " << stage << "\n"; };
     const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile(hand_name));

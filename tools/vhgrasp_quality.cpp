@@ -53,8 +53,8 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.seed, "seed of the perturbations")
       ->check(vhgrasp::cli::kNoSign)
       ->capture_default_str();
-  app.add_option("--threads", o.threads, "threads over perturbations; 0: all cores (same result)")
-      ->capture_default_str();
+  int threads = 0;
+  vhgrasp::cli::AddThreadsOption(app, threads, "threads over the perturbations");
   app.add_flag("--json", json, "print {\"grasps\": [...]} as JSON");
   bool quiet = false;
   app.add_flag("--quiet", quiet, "no progress on stderr");
@@ -125,6 +125,7 @@ int main(int argc, char** argv) {
     const double lambda = vhgrasp::quality::TorqueScale(mesh, centre);
     // One evaluator per preshape: each grasp closes from its own (design §6 `preshape`; "open" without one).
     o.Validate();  // an option error is a usage error (exit 1), not the grasps file's
+    const auto pool = vhgrasp::cli::MakePool(threads);
     std::map<std::string, vhgrasp::quality::GraspEvaluator> evaluators;
     for (std::size_t i = 0; i < grasps.preshapes.size(); ++i) {
       const std::string& p = grasps.preshapes[i];
@@ -153,7 +154,7 @@ int main(int argc, char** argv) {
         << "  #  preshape   contacts  closed  epsilon    P_G    stop        approach_m  start_in_collision\n";
     for (std::size_t i = 0; i < grasps.poses.size(); ++i) {
       const Eigen::Isometry3d T_object_tcp = T_object_frame * grasps.poses[i];
-      const auto q = evaluators.at(grasps.preshapes[i]).Evaluate(T_object_tcp);
+      const auto q = evaluators.at(grasps.preshapes[i]).Evaluate(T_object_tcp, std::nullopt, pool.get());
       if (!export_path.empty()) {
         vhgrasp::TriangleMesh closed = hand.GeometryMesh(q.closing.joint_values);
         const Eigen::Isometry3d T_object_base = T_object_tcp * hand.tcp().inverse();

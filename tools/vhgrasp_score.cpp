@@ -45,9 +45,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, vhgrasp::gpis::Gpis::kMaxRows / 4));  // a point with its normal is 4 rows
   app.add_flag("--exact", exact,
                "evaluate the GPIS and the distances at every voxel (slow) instead of caching");
-  app.add_option("--threads", threads, "threads; 0: all cores (same result)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 4096));
+  vhgrasp::cli::AddThreadsOption(app, threads, "threads for the views and the network");
   app.add_flag("--json", json, "print {\"grasps\": [{\"index\", \"p_g\"}], ...} as JSON");
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
@@ -79,9 +77,8 @@ int main(int argc, char** argv) {
         throw vhgrasp::FormatError(object_path, "", std::string("cannot fit a surface: ") + e.what());
       }
     }();
-    vhgrasp::meshing::MarchingCubes::Options mo;
-    mo.threads = threads;
-    const auto mesh = vhgrasp::meshing::MarchingCubes(mo).Run(model).mesh;
+    const auto pool = vhgrasp::cli::MakePool(threads);
+    const auto mesh = vhgrasp::meshing::MarchingCubes().Run(model, pool.get()).mesh;
     const Eigen::Vector3d o = vhgrasp::meshing::VolumeCentroid(mesh);
     Eigen::Matrix3Xd observed(3, cloud.size() + static_cast<Eigen::Index>(contacts.size()));
     observed.leftCols(cloud.size()) = cloud.points.cast<double>();
@@ -89,8 +86,7 @@ int main(int argc, char** argv) {
       observed.col(cloud.size() + static_cast<Eigen::Index>(i)) = contacts[i].point;
     vhgrasp::features::VoxelView::Options vo;
     vo.fast = !exact;
-    vo.threads = threads;
-    const vhgrasp::features::VoxelView view(model, observed, o, vo);
+    const vhgrasp::features::VoxelView view(model, observed, o, vo, pool.get());
     std::vector<Eigen::Isometry3d> poses_F;
     for (const auto& p : grasps.poses) poses_F.push_back(grasps.frame == "W" ? p : T_FC * p);
     const int n = static_cast<int>(poses_F.size());
@@ -98,11 +94,11 @@ int main(int argc, char** argv) {
     vhgrasp::nn::Tensor pose({std::max(n, 1), 12});
     std::vector<float> p_g;
     if (n > 0) {
-      view.Compute(poses_F, voxels.data(), pose.data());
+      view.Compute(poses_F, voxels.data(), pose.data(), pool.get());
       vhgrasp::nn::Workspace ws;
       vhgrasp::nn::Tensor out;
       vhgrasp::nn::Network::RunOptions ro;
-      ro.threads = threads;
+      ro.pool = pool.get();
       net.Run({&voxels, &pose}, out, ws, ro);
       p_g.assign(out.data(), out.data() + out.size());
     }

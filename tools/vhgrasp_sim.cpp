@@ -185,8 +185,7 @@ int main(int argc, char** argv) {
   app.add_option("--error_samples", so.error_samples,
                  "true-surface samples for the estimate's error after each touch (0: skip)")
       ->capture_default_str();
-  app.add_option("--threads", threads, "threads (0: all cores); results do not depend on it")
-      ->capture_default_str();
+  vhgrasp::cli::AddThreadsOption(app, threads, "threads for rendering and every stage");
   const auto apply_free_space = vhgrasp::cli::AddFreeSpaceOption(app, po.segmenter);
   app.add_option("--free_space_rows", po.exploration.gpis.free_space_rows,
                  "S3: most free-space rows a fit adds (those the first fit contradicts)")
@@ -201,16 +200,14 @@ int main(int argc, char** argv) {
     o.camera.noise = sim::ParseDepthNoiseModel(noise);
     apply_free_space();
     const auto pcd_encoding = vhgrasp::io::ParsePcdEncoding(encoding);
-    if (threads < 0)
-      throw vhgrasp::InvalidArgument("--threads = " + std::to_string(threads) + "; must be >= 0");
-    o.camera.threads = threads;
+    const auto pool = vhgrasp::cli::MakePool(threads);
     const sim::SceneSimulator simulator(o);
     // S1-S3 need no hand; the pipeline is built with the default one.
     const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile("armar6"));
     const pipeline::Pipeline perception(hand, po);
     const sim::SimObject object = sim::ObjectLibrary(lib).Load(mesh_path);
     pipeline::RunArgs args;
-    args.threads = threads;
+    args.pool = pool.get();
     const pipeline::SimulatedPerception p =
         pipeline::PerceiveSimulatedScene(perception, simulator, object, seed, so, args);
     const sim::SimulatedScene& scene = p.scene;

@@ -11,6 +11,7 @@
 #include "vhgrasp/core/point_cloud.hpp"
 #include "vhgrasp/core/random.hpp"
 #include "vhgrasp/core/sampling.hpp"
+#include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/core/timer.hpp"
 #include "vhgrasp/core/triangle_mesh.hpp"
 #include "vhgrasp/exploration/touch_explorer.hpp"

@@ -1,11 +1,11 @@
 #pragma once
-// Private: the one worker pool of the library. Work item i always runs the same computation whatever the
-// thread count, so results that are written per item are deterministic.
+// Private: the library's loops over the caller's ThreadPool. Work item i always runs the same computation
+// whatever the thread count, so results that are written per item are deterministic.
 
 #include <algorithm>
-#include <exception>
 #include <thread>
-#include <vector>
+
+#include "vhgrasp/core/thread_pool.hpp"
 
 #if defined(__linux__)
 #include <sched.h>
@@ -27,38 +27,18 @@ inline int AvailableCpus() {
   return cpus;
 }
 
-/// Workers to use: `threads` (0 or less: every CPU this process may run on), at most `items`, at least 1.
-inline int ResolveThreads(int threads, long long items) {
-  const int wanted = threads > 0 ? threads : AvailableCpus();
-  return static_cast<int>(std::max<long long>(1, std::min<long long>(wanted, items)));
-}
-
-/// Runs fn(worker, i) for every i in [0, count), worker t taking i = t, t + workers, ... The first exception
-/// (of the lowest worker) is rethrown after every worker has stopped. One worker runs on the calling thread.
+/// Runs fn(worker, i) for every i in [0, count) on pool (see ThreadPool::ParallelFor), or on the calling
+/// thread, worker 0, in order, when there is none.
 template <class Fn>
-void ParallelFor(long long count, int threads, Fn&& fn) {
-  if (count <= 0) return;
-  const int workers = ResolveThreads(threads, count);
-  if (workers == 1) {  // no threads, and nothing allocated
-    for (long long i = 0; i < count; ++i) fn(0, i);
+void ParallelFor(const ThreadPool* pool, long long count, Fn&& fn) {
+  if (pool != nullptr) {
+    pool->ParallelFor(count, fn);
     return;
   }
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(workers));
-  const auto work = [&](int t) {
-    try {
-      for (long long i = t; i < count; i += workers) fn(t, i);
-    } catch (...) {
-      errors[static_cast<std::size_t>(t)] = std::current_exception();
-    }
-  };
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(workers - 1));
-  for (int t = 1; t < workers; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (auto& th : pool) th.join();
-  for (const auto& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
+  for (long long i = 0; i < count; ++i) fn(0, i);
 }
+
+/// The workers a loop on pool may use: pool's threads, 1 without one (for per-worker scratch).
+inline int Workers(const ThreadPool* pool) { return pool != nullptr ? pool->threads() : 1; }
 
 }  // namespace vhgrasp::detail

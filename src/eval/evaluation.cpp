@@ -15,7 +15,6 @@
 #include <optional>
 #include <set>
 #include <sstream>
-#include <thread>
 
 #include "core/parallel.hpp"
 #include "vhgrasp/core/error.hpp"
@@ -255,7 +254,8 @@ std::string Outcomes(const planning::PlannerResult& r) {
 
 }  // namespace
 
-TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int touches, int threads) const {
+TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int touches,
+                                const ThreadPool* pool) const {
   const Options& o = options_;
   TrialResult r;
   r.timings.object = object.name;
@@ -287,12 +287,11 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
   po.exploration.touches = touches;
   po.method = scoring::Method::kBaseline;
   const pipeline::Pipeline pipe(hand_, po);
-  sim::SceneSimulator::Options simo = o.simulator;
-  simo.camera.threads = threads;
+  const sim::SceneSimulator::Options& simo = o.simulator;
   pipeline::SimulationOptions so = o.simulation;
   so.error_samples = 0;
   pipeline::RunArgs args;
-  args.threads = threads;
+  args.pool = pool;
   std::string stage = "sim";
   args.progress = [&](std::string_view s) { stage = std::string(s.substr(0, 2)); };
 
@@ -332,15 +331,16 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
   const double lambda = quality::TorqueScale(scene.truth_C, centre);
   const Eigen::Isometry3d& T_CW = plan.scene.T_CW;
   std::vector<double> p_g(static_cast<std::size_t>(n), -1.0);
-  const auto label = [&](int i, int label_threads) {
+  // On pool: the oracle's labels as its items (each evaluation's perturbations then run inside one), the
+  // pick's perturbations over the pool.
+  const auto label = [&](int i) {
     if (p_g[static_cast<std::size_t>(i)] >= 0.0) return;  // computed once per trial, shared by the methods
     const Grasp& g = candidates[static_cast<std::size_t>(i)];
     quality::GraspEvaluator::Options eo = o.truth;
     eo.seed = Rng(seed, 1'000'000ULL + static_cast<std::uint64_t>(i)).NextU64();
-    eo.threads = label_threads;
     eo.preshape = g.preshape;
     const quality::GraspEvaluator evaluator(hand_, truth, centre, lambda, eo);
-    p_g[static_cast<std::size_t>(i)] = evaluator.Evaluate(T_CW * g.pose_W, scene.table_C).p_g;
+    p_g[static_cast<std::size_t>(i)] = evaluator.Evaluate(T_CW * g.pose_W, scene.table_C, pool).p_g;
   };
   const auto time_ms = [](auto&& fn) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -354,7 +354,7 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
     int pick = 0;
     if (m == Method::kOracle) {
       const double ms = time_ms(
-          [&] { detail::ParallelFor(n, threads, [&](int, long long i) { label(static_cast<int>(i), 1); }); });
+          [&] { detail::ParallelFor(pool, n, [&](int, long long i) { label(static_cast<int>(i)); }); });
       r.timings.stages.Add(name + "_truth", ms);
       int good = 0;
       for (int i = 0; i < n; ++i) {
@@ -378,7 +378,7 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
           pick = i;  // first best
       }
       row.score = scores[static_cast<std::size_t>(pick)];
-      r.timings.stages.Add(name + "_truth", time_ms([&] { label(pick, threads); }));
+      r.timings.stages.Add(name + "_truth", time_ms([&] { label(pick); }));
     }
     row.p_g = p_g[static_cast<std::size_t>(pick)];
     row.success = row.p_g >= o.success_p_g;
@@ -563,13 +563,11 @@ std::vector<TrialRow> ReadTrials(const fs::path& path) {
 }
 
 RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject>& objects,
-                        const sim::ObjectLibrary::Options& library, const fs::path& out_dir, int threads,
-                        const std::function<void(const Progress&)>& progress) {
+                        const sim::ObjectLibrary::Options& library, const fs::path& out_dir,
+                        const ThreadPool* pool, const std::function<void(const Progress&)>& progress) {
   const Evaluator::Options& o = evaluator.options();
   const auto t0 = std::chrono::steady_clock::now();
   if (objects.empty()) throw InvalidArgument("RunEvaluation: no objects");
-  if (threads < 0)
-    throw InvalidArgument("RunEvaluation: threads = " + std::to_string(threads) + "; must be >= 0");
   std::set<std::string> names;
   for (const EvalObject& obj : objects) {
     if (!names.insert(obj.name).second)
@@ -692,9 +690,11 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
     cache[oi] = obj;
     return obj;
   };
-  const int workers =
-      detail::ResolveThreads(threads, static_cast<long long>(std::max<std::size_t>(1, pending.size())));
-  const int inner_threads = workers > 1 ? 1 : threads;
+  // One puller per worker takes the next pending trial (trials differ in cost by 50×: a fixed schedule
+  // would leave workers idle); the rows do not depend on which worker ran a trial. A trial run inside a
+  // puller runs its stages on that worker alone (the pool's nested loops); a lone trial gets the pool.
+  const int workers = static_cast<int>(std::min<long long>(
+      detail::Workers(pool), static_cast<long long>(std::max<std::size_t>(1, pending.size()))));
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
   std::vector<std::exception_ptr> errors(static_cast<std::size_t>(workers));
@@ -705,7 +705,7 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
         if (i >= pending.size()) return;
         const Work& item = pending[i];
         const auto object = object_of(item.object);
-        TrialResult result = evaluator.RunTrial(*object, item.trial, item.touches, inner_threads);
+        TrialResult result = evaluator.RunTrial(*object, item.trial, item.touches, pool);
         std::lock_guard<std::mutex> lock(mutex);
         const Key key{object->name, item.trial, item.touches};
         // Timings first: a trial whose rows are in trials.csv is done; its timing rows are best effort.
@@ -731,10 +731,11 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
       stop = true;
     }
   };
-  std::vector<std::thread> pool;
-  for (int w = 1; w < workers; ++w) pool.emplace_back(work, w);
-  work(0);
-  for (auto& th : pool) th.join();
+  if (workers == 1) {
+    work(0);
+  } else {
+    detail::ParallelFor(pool, workers, [&](int, long long w) { work(static_cast<int>(w)); });
+  }
   for (const auto& e : errors) {
     if (e) std::rethrow_exception(e);
   }

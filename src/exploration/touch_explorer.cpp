@@ -33,7 +33,8 @@ ExplorationResult TouchExplorer::Run(const PointCloud& visual, const PointCloud&
                                      const Eigen::Vector3d& sensor_origin,
                                      const std::optional<Eigen::Vector4d>& table_plane,
                                      const std::vector<Contact>& earlier, const TouchFunction& touch,
-                                     const std::vector<gpis::FreeSpacePoint>& free_space) const {
+                                     const std::vector<gpis::FreeSpacePoint>& free_space,
+                                     const ThreadPool* pool) const {
   const Options& o = options_;
   ExplorationResult r;
   r.contacts = earlier;
@@ -53,7 +54,7 @@ ExplorationResult TouchExplorer::Run(const PointCloud& visual, const PointCloud&
     {
       ScopedTimer t(r.timings, "mesh");
       const bool plan_follows = static_cast<int>(r.contacts.size() - earlier.size()) < o.touches;
-      r.mesh = (plan_follows ? mc_planned : mc_last).Run(*r.model).mesh;
+      r.mesh = (plan_follows ? mc_planned : mc_last).Run(*r.model, pool).mesh;
     }
     if (o.on_fit) o.on_fit(static_cast<int>(r.contacts.size() - earlier.size()), *r.model, r.mesh);
   };

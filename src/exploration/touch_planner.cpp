@@ -44,7 +44,7 @@ std::vector<TouchTarget> TouchPlanner::Plan(const gpis::Model& model, const Tria
   const Eigen::Matrix3Xd x = surface.vertices.cast<double>();
   Eigen::Matrix3Xd gradient;
   Eigen::VectorXd variance;
-  model.PredictBatch(x, nullptr, &gradient, surface.has_scalar() ? nullptr : &variance, 1);
+  model.PredictBatch(x, nullptr, &gradient, surface.has_scalar() ? nullptr : &variance);
   if (surface.has_scalar()) variance = surface.vertex_scalar.cast<double>();
 
   // Seen: near any observed point or touch (brute force over a coarse hash would be faster; the sets are

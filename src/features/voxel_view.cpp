@@ -205,7 +205,7 @@ struct VoxelView::Impl {
 };
 
 VoxelView::VoxelView(const gpis::Model& model, const Eigen::Matrix3Xd& observed,
-                     const Eigen::Vector3d& centre, Options options)
+                     const Eigen::Vector3d& centre, Options options, const ThreadPool* pool)
     : model_(model), centre_(centre), options_(options) {
   options_.Validate();
   if (observed.cols() == 0) throw InvalidArgument("VoxelView: no observed surface point");
@@ -230,14 +230,14 @@ VoxelView::VoxelView(const gpis::Model& model, const Eigen::Matrix3Xd& observed,
     Eigen::Matrix3Xd nodes(3, impl->field_grid.Nodes());
     for (long i = 0; i < impl->field_grid.Nodes(); ++i) nodes.col(i) = impl->field_grid.Node(i);
     Eigen::VectorXd mean;
-    model.PredictBatch(nodes, &mean, nullptr, nullptr, options_.threads);
+    model.PredictBatch(nodes, &mean, nullptr, nullptr, pool);
     impl->field.resize(static_cast<std::size_t>(mean.size()));
     for (Eigen::Index i = 0; i < mean.size(); ++i)
       impl->field[static_cast<std::size_t>(i)] = static_cast<float>(std::clamp(mean(i), -1.0, 1.0));
     impl->nearest_grid = MakeGrid(box, options_.distance_resolution_m);
     impl->nearest.resize(static_cast<std::size_t>(impl->nearest_grid.Nodes()));
     const Impl& im = *impl;
-    detail::ParallelFor(im.nearest_grid.Nodes(), options_.threads, [&](int, long long i) {
+    detail::ParallelFor(pool, im.nearest_grid.Nodes(), [&](int, long long i) {
       const Eigen::Vector3d p = im.nearest_grid.Node(i);
       pcl::PointXYZ q(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
       std::vector<int> index(1);
@@ -353,7 +353,8 @@ std::array<float, VoxelView::kPoseFeatures> VoxelView::PoseFeatures(const Eigen:
   return f;
 }
 
-void VoxelView::Compute(const std::vector<Eigen::Isometry3d>& grasps, float* voxels, float* pose) const {
+void VoxelView::Compute(const std::vector<Eigen::Isometry3d>& grasps, float* voxels, float* pose,
+                        const ThreadPool* pool) const {
   const Impl& im = *impl_;
   const double clamp = options_.distance_clamp_m;
   constexpr int kPerChannel = kCells * kCells * kCells;
@@ -370,9 +371,9 @@ void VoxelView::Compute(const std::vector<Eigen::Isometry3d>& grasps, float* vox
         }
       }
       Eigen::VectorXd mean;
-      model_.PredictBatch(points, &mean, nullptr, nullptr, options_.threads);
+      model_.PredictBatch(points, &mean, nullptr, nullptr, pool);
       float* out = voxels + g * kFloatsPerView;
-      detail::ParallelFor(kPerChannel, options_.threads, [&](int, long long i) {
+      detail::ParallelFor(pool, kPerChannel, [&](int, long long i) {
         out[i] = static_cast<float>(std::clamp(mean(i), -1.0, 1.0));
         out[kPerChannel + i] = static_cast<float>(std::min(im.NearestDistance(points.col(i)), clamp) / clamp);
       });
@@ -382,98 +383,97 @@ void VoxelView::Compute(const std::vector<Eigen::Isometry3d>& grasps, float* vox
   // One task per (grasp, depth slice): fine enough to spread one grasp over the threads.
   const double s = options_.side_m / kCells;
   const double half = 0.5 * (kCells - 1);
-  detail::ParallelFor(
-      static_cast<long long>(grasps.size()) * kCells, options_.threads, [&](int, long long task) {
-        const std::size_t g = static_cast<std::size_t>(task / kCells);
-        const int d = static_cast<int>(task % kCells);
-        float* out = voxels + g * kFloatsPerView;
-        const Eigen::Matrix3d& R = grasps[g].linear();
-        const Eigen::Vector3d step_w = s * R.col(0), step_h = s * R.col(1);
-        // The voxel centres of the slice, walked incrementally (VoxelCentre is the reference).
-        const Eigen::Vector3d slice =
-            grasps[g].translation() - half * step_w - half * step_h + (d - half) * s * R.col(2);
-        Eigen::Vector3i cell = Eigen::Vector3i::Zero();
-        Eigen::Vector3d t = Eigen::Vector3d::Zero();
-        const Grid& fg = im.field_grid;
-        const Grid& ng = im.nearest_grid;
-        const long fsy = fg.n.x(), fsz = static_cast<long>(fg.n.x()) * fg.n.y();
-        RowCells field_cells, near_cells;
-        // The nearest observed points of a cell's 8 corners (base: its lowest node) are the candidates; the
-        // exact distance to them. True when all 8 corners have one.
-        const auto nearest_of_corners = [&](const Grid& grid, const std::vector<int>& nearest, long base,
-                                            const Eigen::Vector3d& p, double& best) {
-          bool all = true;
-          for (long o : grid.CornerOffsets()) {
-            const int n = nearest[static_cast<std::size_t>(base + o)];
-            if (n < 0) {
-              all = false;
-              continue;
-            }
-            best = std::min(best, (im.observed.col(n) - p).squaredNorm());
-          }
-          return all;
-        };
-        for (int h = 0; h < kCells; ++h) {
-          const Eigen::Vector3d row = slice + h * step_h;
-          LocateRow(fg, row, step_w, field_cells);
-          LocateRow(ng, row, step_w, near_cells);
-          float* out0 = out + (static_cast<long>(d) * kCells + h) * kCells;
-          float* out1 = out0 + kPerChannel;
-          for (int w = 0; w < kCells; ++w) {
-            const auto k = static_cast<std::size_t>(w);
-            if (!field_cells.inside[k]) {
-              out0[w] = static_cast<float>(std::clamp(model_.Mean(row + w * step_w), -1.0, 1.0));
-              continue;
-            }
-            const float* f = im.field.data() + field_cells.base[k];
-            const double tx = field_cells.tx[k], ty = field_cells.ty[k], tz = field_cells.tz[k];
-            const double x0 = f[0] + tx * (f[1] - f[0]);
-            const double x1 = f[fsy] + tx * (f[fsy + 1] - f[fsy]);
-            const double x2 = f[fsz] + tx * (f[fsz + 1] - f[fsz]);
-            const double x3 = f[fsz + fsy] + tx * (f[fsz + fsy + 1] - f[fsz + fsy]);
-            const double y0 = x0 + ty * (x1 - x0);
-            const double y1 = x2 + ty * (x3 - x2);
-            out0[w] = static_cast<float>(y0 + tz * (y1 - y0));
-          }
-          for (int w = 0; w < kCells; ++w) {
-            const auto k = static_cast<std::size_t>(w);
-            const Eigen::Vector3d p = row + w * step_w;
-            // Near the points the nearest one changes within a coarse cell, so there the bands' finer corners
-            // give the candidates: the finest band whose 8 corners all have a point within its radius;
-            // elsewhere the coarse grid's. The level map says which, except in cells where it varies.
-            double best = std::numeric_limits<double>::infinity();
-            double distance;
-            if (!near_cells.inside[k]) {
-              distance = im.NearestDistance(p);
-            } else {
-              const long coarse = near_cells.base[k];
-              const signed char level = im.level[static_cast<std::size_t>(coarse)];
-              if (level == 2) {
-                const auto n = static_cast<std::size_t>(coarse);
-                for (int q = im.far_begin[n]; q < im.far_begin[n + 1]; ++q)
-                  best = std::min(
-                      best, (im.observed.col(im.far_points[static_cast<std::size_t>(q)]) - p).squaredNorm());
-              } else if (level >= 0 && im.bands[static_cast<std::size_t>(level)].grid.Locate(p, cell, t)) {
-                // (The level map only names a band whose grid covers the whole cell: Locate succeeds.)
-                const Impl::Band& band = im.bands[static_cast<std::size_t>(level)];
-                nearest_of_corners(band.grid, band.nearest, band.grid.Index(cell.x(), cell.y(), cell.z()), p,
-                                   best);
-              } else {
-                bool found = false;
-                for (const Impl::Band& band : im.bands) {
-                  if (!found && band.grid.Locate(p, cell, t)) {
-                    found = nearest_of_corners(band.grid, band.nearest,
-                                               band.grid.Index(cell.x(), cell.y(), cell.z()), p, best);
-                  }
-                }
-                if (!found) nearest_of_corners(ng, im.nearest, coarse, p, best);
-              }
-              distance = std::sqrt(best);
-            }
-            out1[w] = static_cast<float>(std::min(distance, clamp) / clamp);
-          }
+  detail::ParallelFor(pool, static_cast<long long>(grasps.size()) * kCells, [&](int, long long task) {
+    const std::size_t g = static_cast<std::size_t>(task / kCells);
+    const int d = static_cast<int>(task % kCells);
+    float* out = voxels + g * kFloatsPerView;
+    const Eigen::Matrix3d& R = grasps[g].linear();
+    const Eigen::Vector3d step_w = s * R.col(0), step_h = s * R.col(1);
+    // The voxel centres of the slice, walked incrementally (VoxelCentre is the reference).
+    const Eigen::Vector3d slice =
+        grasps[g].translation() - half * step_w - half * step_h + (d - half) * s * R.col(2);
+    Eigen::Vector3i cell = Eigen::Vector3i::Zero();
+    Eigen::Vector3d t = Eigen::Vector3d::Zero();
+    const Grid& fg = im.field_grid;
+    const Grid& ng = im.nearest_grid;
+    const long fsy = fg.n.x(), fsz = static_cast<long>(fg.n.x()) * fg.n.y();
+    RowCells field_cells, near_cells;
+    // The nearest observed points of a cell's 8 corners (base: its lowest node) are the candidates; the
+    // exact distance to them. True when all 8 corners have one.
+    const auto nearest_of_corners = [&](const Grid& grid, const std::vector<int>& nearest, long base,
+                                        const Eigen::Vector3d& p, double& best) {
+      bool all = true;
+      for (long o : grid.CornerOffsets()) {
+        const int n = nearest[static_cast<std::size_t>(base + o)];
+        if (n < 0) {
+          all = false;
+          continue;
         }
-      });
+        best = std::min(best, (im.observed.col(n) - p).squaredNorm());
+      }
+      return all;
+    };
+    for (int h = 0; h < kCells; ++h) {
+      const Eigen::Vector3d row = slice + h * step_h;
+      LocateRow(fg, row, step_w, field_cells);
+      LocateRow(ng, row, step_w, near_cells);
+      float* out0 = out + (static_cast<long>(d) * kCells + h) * kCells;
+      float* out1 = out0 + kPerChannel;
+      for (int w = 0; w < kCells; ++w) {
+        const auto k = static_cast<std::size_t>(w);
+        if (!field_cells.inside[k]) {
+          out0[w] = static_cast<float>(std::clamp(model_.Mean(row + w * step_w), -1.0, 1.0));
+          continue;
+        }
+        const float* f = im.field.data() + field_cells.base[k];
+        const double tx = field_cells.tx[k], ty = field_cells.ty[k], tz = field_cells.tz[k];
+        const double x0 = f[0] + tx * (f[1] - f[0]);
+        const double x1 = f[fsy] + tx * (f[fsy + 1] - f[fsy]);
+        const double x2 = f[fsz] + tx * (f[fsz + 1] - f[fsz]);
+        const double x3 = f[fsz + fsy] + tx * (f[fsz + fsy + 1] - f[fsz + fsy]);
+        const double y0 = x0 + ty * (x1 - x0);
+        const double y1 = x2 + ty * (x3 - x2);
+        out0[w] = static_cast<float>(y0 + tz * (y1 - y0));
+      }
+      for (int w = 0; w < kCells; ++w) {
+        const auto k = static_cast<std::size_t>(w);
+        const Eigen::Vector3d p = row + w * step_w;
+        // Near the points the nearest one changes within a coarse cell, so there the bands' finer corners
+        // give the candidates: the finest band whose 8 corners all have a point within its radius;
+        // elsewhere the coarse grid's. The level map says which, except in cells where it varies.
+        double best = std::numeric_limits<double>::infinity();
+        double distance;
+        if (!near_cells.inside[k]) {
+          distance = im.NearestDistance(p);
+        } else {
+          const long coarse = near_cells.base[k];
+          const signed char level = im.level[static_cast<std::size_t>(coarse)];
+          if (level == 2) {
+            const auto n = static_cast<std::size_t>(coarse);
+            for (int q = im.far_begin[n]; q < im.far_begin[n + 1]; ++q)
+              best = std::min(
+                  best, (im.observed.col(im.far_points[static_cast<std::size_t>(q)]) - p).squaredNorm());
+          } else if (level >= 0 && im.bands[static_cast<std::size_t>(level)].grid.Locate(p, cell, t)) {
+            // (The level map only names a band whose grid covers the whole cell: Locate succeeds.)
+            const Impl::Band& band = im.bands[static_cast<std::size_t>(level)];
+            nearest_of_corners(band.grid, band.nearest, band.grid.Index(cell.x(), cell.y(), cell.z()), p,
+                               best);
+          } else {
+            bool found = false;
+            for (const Impl::Band& band : im.bands) {
+              if (!found && band.grid.Locate(p, cell, t)) {
+                found = nearest_of_corners(band.grid, band.nearest,
+                                           band.grid.Index(cell.x(), cell.y(), cell.z()), p, best);
+              }
+            }
+            if (!found) nearest_of_corners(ng, im.nearest, coarse, p, best);
+          }
+          distance = std::sqrt(best);
+        }
+        out1[w] = static_cast<float>(std::min(distance, clamp) / clamp);
+      }
+    }
+  });
 }
 
 }  // namespace vhgrasp::features

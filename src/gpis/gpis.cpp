@@ -531,7 +531,7 @@ double Model::Mean(const Eigen::Vector3d& x) const {
 }
 
 void Model::PredictBatch(const Eigen::Matrix3Xd& points, Eigen::VectorXd* mean, Eigen::Matrix3Xd* gradient,
-                         Eigen::VectorXd* variance, int threads) const {
+                         Eigen::VectorXd* variance, const ThreadPool* pool) const {
   const Eigen::Index m = points.cols();
   const Eigen::Index n = alpha_.size();
   if (mean) mean->resize(m);
@@ -543,7 +543,7 @@ void Model::PredictBatch(const Eigen::Matrix3Xd& points, Eigen::VectorXd* mean, 
   kernel_.Radial(0.0, k0, g1, g2);
   const Eigen::Index chunks = (m + kChunk - 1) / kChunk;
   if (!variance) {  // mean and gradient alone: summed site by site, no products over the chunk
-    detail::ParallelFor(chunks, detail::ResolveThreads(threads, chunks), [&](int, long long chunk) {
+    detail::ParallelFor(pool, chunks, [&](int, long long chunk) {
       const Eigen::Index begin = static_cast<Eigen::Index>(chunk) * kChunk;
       const Eigen::Index end = std::min(begin + kChunk, m);
       for (Eigen::Index i = begin; i < end; ++i) {
@@ -596,10 +596,10 @@ void Model::PredictBatch(const Eigen::Matrix3Xd& points, Eigen::VectorXd* mean, 
     }
   };
   // One scratch pair per worker, reused over its chunks.
-  const int workers = detail::ResolveThreads(threads, chunks);
+  const int workers = detail::Workers(pool);
   std::vector<Eigen::MatrixXd> kstar(static_cast<std::size_t>(workers));
   std::vector<Eigen::MatrixXd> gstar(static_cast<std::size_t>(workers));
-  detail::ParallelFor(chunks, workers, [&](int t, long long chunk) {
+  detail::ParallelFor(pool, chunks, [&](int t, long long chunk) {
     run_chunk(static_cast<Eigen::Index>(chunk), kstar[static_cast<std::size_t>(t)],
               gstar[static_cast<std::size_t>(t)]);
   });

@@ -339,7 +339,7 @@ MeshingResult MarchingCubes::Run(const BatchField& field, const Eigen::AlignedBo
   return result;
 }
 
-MeshingResult MarchingCubes::Run(const gpis::Model& model) const {
+MeshingResult MarchingCubes::Run(const gpis::Model& model, const ThreadPool* pool) const {
   const Options& o = options_;
   // Surface observations (value 0) seed the tracking and bound the object.
   std::vector<Eigen::Vector3d> surface;
@@ -353,7 +353,7 @@ MeshingResult MarchingCubes::Run(const gpis::Model& model) const {
     radius = std::max(radius, (surface[i] - model.centre()).norm());
   }
   const BatchField field = [&](const Eigen::Matrix3Xd& points, Eigen::VectorXd& values) {
-    model.PredictBatch(points, &values, nullptr, nullptr, o.threads);
+    model.PredictBatch(points, &values, nullptr, nullptr, pool);
   };
   double margin = o.margin_m > 0.0 ? o.margin_m : 0.5 * radius + 2.0 * o.resolution_m;
   for (int attempt = 0;; ++attempt) {
@@ -370,7 +370,7 @@ MeshingResult MarchingCubes::Run(const gpis::Model& model) const {
     if (!o.vertex_variance) return result;
     ScopedTimer timer(result.timings, "variance");
     Eigen::VectorXd variance;
-    model.PredictBatch(result.mesh.vertices.cast<double>(), nullptr, nullptr, &variance, o.threads);
+    model.PredictBatch(result.mesh.vertices.cast<double>(), nullptr, nullptr, &variance, pool);
     result.mesh.vertex_scalar = variance.cast<float>();
     result.mesh.scalar_name = "variance";
     timer.Stop();  // before result is returned, or the entry would miss it

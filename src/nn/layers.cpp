@@ -310,22 +310,19 @@ Relaid Relay(const Layer& l, const Tensor& x, Tensor& buffer, std::vector<int>& 
   return r;
 }
 
-/// ParallelFor, on the pool's threads when there is one.
+/// On the pool's workers when there is one and threads > 1, else on the calling thread.
 template <class Fn>
-void For(vhgrasp::detail::WorkerPool* pool, long long count, int threads, Fn&& fn) {
-  if (pool != nullptr && threads > 1) {
-    pool->Run(count, threads, fn);
-  } else {
-    vhgrasp::detail::ParallelFor(count, threads, fn);
-  }
+void For(const vhgrasp::ThreadPool* pool, long long count, int threads, Fn&& fn) {
+  vhgrasp::detail::ParallelFor(threads > 1 ? pool : nullptr, count, fn);
 }
 
 /// For, each worker taking one contiguous range of [0, count) instead of every workers-th item: neighbouring
 /// items write neighbouring outputs (rows of a few floats), which interleaved workers would share cache
 /// lines of. Each item's computation is the same either way.
 template <class Fn>
-void ForRanges(vhgrasp::detail::WorkerPool* pool, long long count, int threads, Fn&& fn) {
-  const int workers = vhgrasp::detail::ResolveThreads(threads, count);
+void ForRanges(const vhgrasp::ThreadPool* pool, long long count, int threads, Fn&& fn) {
+  const int workers =
+      pool != nullptr && threads > 1 ? static_cast<int>(std::min<long long>(pool->threads(), count)) : 1;
   For(pool, workers, workers, [&](int worker, long long range) {
     const long long end = count * (range + 1) / workers;
     for (long long i = count * range / workers; i < end; ++i) fn(worker, i);
@@ -335,7 +332,7 @@ void ForRanges(vhgrasp::detail::WorkerPool* pool, long long count, int threads, 
 /// A direct convolution: every task is one tile (kernels.hpp) — a block of output channels × a run of outputs
 /// along x of one output row. No im2col panel: the tile reads the re-laid input where it lies.
 void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& packed, const SimdKernel& kern,
-              Scratch& scratch, int threads, vhgrasp::detail::WorkerPool* pool, Activation activation,
+              Scratch& scratch, int threads, const vhgrasp::ThreadPool* pool, Activation activation,
               float negative_slope) {
   const int n = x.dim(0), C = x.dim(1);
   const int OC = out.dim(1), OD = out.dim(2), OH = out.dim(3), OW = out.dim(4);
@@ -389,14 +386,13 @@ void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& pa
   });
 }
 
-/// Whether a loop of `work` elementary steps is worth spreading over threads: on the pool's threads (woken in
-/// about a microsecond) from a few tens of microseconds of work; on threads started for the loop (tens of
-/// microseconds each) only from about a millisecond.
-bool WorthThreads(const vhgrasp::detail::WorkerPool* pool, long long work) {
-  return work >= (pool != nullptr ? (1LL << 15) : (1LL << 21));
+/// Whether a loop of `work` elementary steps is worth spreading over the pool's threads (woken in about a
+/// microsecond): from a few tens of microseconds of work.
+bool WorthThreads(const vhgrasp::ThreadPool* pool, long long work) {
+  return pool != nullptr && work >= (1LL << 15);
 }
 
-void PoolFast(const Layer& l, const Tensor& x, Tensor& out, int threads, vhgrasp::detail::WorkerPool* pool) {
+void PoolFast(const Layer& l, const Tensor& x, Tensor& out, int threads, const vhgrasp::ThreadPool* pool) {
   const int n = x.dim(0), C = x.dim(1), D = x.dim(2), H = x.dim(3), W = x.dim(4);
   const int OD = out.dim(2), OH = out.dim(3), OW = out.dim(4);
   constexpr int kRow = 1024;  // rows up to this long take the two-stage path
@@ -455,7 +451,7 @@ void PoolFast(const Layer& l, const Tensor& x, Tensor& out, int threads, vhgrasp
 }  // namespace
 
 void RunFast(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& out, const PackedConv* packed,
-             const SimdKernel& kernel, Scratch& scratch, int threads, vhgrasp::detail::WorkerPool* pool,
+             const SimdKernel& kernel, Scratch& scratch, int threads, const vhgrasp::ThreadPool* pool,
              Activation activation, float negative_slope) {
   const Tensor& x = *inputs[0];
   const int n = x.dim(0);

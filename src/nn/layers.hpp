@@ -4,8 +4,8 @@
 
 #include <vector>
 
-#include "core/worker_pool.hpp"
 #include "nn/kernels.hpp"
+#include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/nn/network.hpp"
 
 namespace vhgrasp::nn::detail {
@@ -44,11 +44,11 @@ std::vector<int> OutputShape(const Layer& layer, const std::vector<std::vector<i
 void RunReference(const Layer& layer, const std::vector<const Tensor*>& inputs, Tensor& output);
 /// Fast kernels; packed is needed for conv3d. activation (conv3d only) is applied to the convolution's
 /// outputs as they are stored, in place of a ReLU or LeakyReLU layer that follows it (negative_slope for the
-/// latter). pool, when given, runs the parallel loops on threads that stay alive between calls (else threads
-/// are started per loop); the results are the same either way and whatever the thread count.
+/// latter). pool, when given and threads > 1, runs the parallel loops (else the calling thread does); the
+/// results are the same either way and whatever the thread count.
 void RunFast(const Layer& layer, const std::vector<const Tensor*>& inputs, Tensor& output,
              const PackedConv* packed, const SimdKernel& kernel, Scratch& scratch, int threads,
-             vhgrasp::detail::WorkerPool* pool = nullptr, Activation activation = Activation::kNone,
+             const vhgrasp::ThreadPool* pool = nullptr, Activation activation = Activation::kNone,
              float negative_slope = 0.0F);
 
 }  // namespace vhgrasp::nn::detail

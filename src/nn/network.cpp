@@ -34,8 +34,6 @@ struct Workspace::Buffers {
   /// the sample's inputs.
   std::vector<Buffers> workers;
   std::vector<Tensor> sample_inputs;
-  /// Threads kept between calls (starting them per layer cost as much as a layer of one sample).
-  std::unique_ptr<vhgrasp::detail::WorkerPool> pool;
 
   /// Floats held by these buffers and their workers'.
   std::size_t AllocatedFloats() const {
@@ -240,11 +238,9 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
     }
     graph_inputs[i] = &norm;
   }
-  const int threads = vhgrasp::detail::ResolveThreads(options.threads, 1LL << 30);
-  if (options.path == Path::kFast && threads > 1 && (!buf.pool || buf.pool->workers() != threads))
-    buf.pool = std::make_unique<vhgrasp::detail::WorkerPool>(threads);
+  const ThreadPool* pool = options.pool;
   if (options.path == Path::kReference || n <= 1) {
-    RunGraph(graph_inputs, buf, options.path, threads, 0, layers_.size());
+    RunGraph(graph_inputs, buf, options.path, pool, 0, layers_.size());
     output = buf.activations[static_cast<std::size_t>(output_index_)];
     return;
   }
@@ -261,7 +257,7 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
     buf.shape.insert(buf.shape.end(), layers_[li].output_shape.begin(), layers_[li].output_shape.end());
     buf.activations[li].Resize(buf.shape);
   }
-  const int workers = vhgrasp::detail::ResolveThreads(options.threads, n);
+  const int workers = static_cast<int>(std::min<long long>(vhgrasp::detail::Workers(pool), n));
   if (buf.workers.size() < static_cast<std::size_t>(workers))
     buf.workers.resize(static_cast<std::size_t>(workers));
   const auto per_sample = [&](int worker, long long b) {
@@ -278,26 +274,20 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
       std::copy(from, from + t.size(), t.data());
       sample[i] = &t;
     }
-    RunGraph(sample, wb, Path::kFast, 1, 0, split);
+    RunGraph(sample, wb, Path::kFast, nullptr, 0, split);
     for (std::size_t li : gathered_) {
       const Tensor& y = wb.activations[li];
       std::copy(y.data(), y.data() + y.size(),
                 buf.activations[li].data() + static_cast<std::size_t>(b) * y.size());
     }
   };
-  if (split > 0) {
-    if (buf.pool && workers > 1) {
-      buf.pool->Run(n, workers, per_sample);
-    } else {
-      vhgrasp::detail::ParallelFor(n, workers, per_sample);
-    }
-  }
-  RunGraph(graph_inputs, buf, Path::kFast, threads, split, layers_.size());
+  if (split > 0) vhgrasp::detail::ParallelFor(pool, n, per_sample);
+  RunGraph(graph_inputs, buf, Path::kFast, pool, split, layers_.size());
   output = buf.activations[static_cast<std::size_t>(output_index_)];
 }
 
 void Network::RunGraph(const std::vector<const Tensor*>& graph_inputs, Workspace::Buffers& buf, Path path,
-                       int threads, std::size_t begin, std::size_t end) const {
+                       const ThreadPool* pool, std::size_t begin, std::size_t end) const {
   buf.activations.resize(layers_.size());
   std::vector<const Tensor*>& args = buf.args;
   for (std::size_t li = begin; li < end; ++li) {
@@ -316,7 +306,7 @@ void Network::RunGraph(const std::vector<const Tensor*>& graph_inputs, Workspace
     const auto& pc = packed_->conv[li];
     const Layer* act = fused >= 0 ? &layers_[static_cast<std::size_t>(fused)] : nullptr;
     detail::RunFast(l, args, buf.activations[act ? static_cast<std::size_t>(fused) : li], pc ? &*pc : nullptr,
-                    *packed_->kernel, buf.scratch, threads, threads > 1 ? buf.pool.get() : nullptr,
+                    *packed_->kernel, buf.scratch, vhgrasp::detail::Workers(pool), pool,
                     !act                                 ? detail::Activation::kNone
                     : act->kind == LayerKind::kLeakyReLU ? detail::Activation::kLeakyReLU
                                                          : detail::Activation::kReLU,

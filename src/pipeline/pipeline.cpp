@@ -42,8 +42,6 @@ std::vector<Contact> Estimate::ContactsInCloudFrame() const { return Transformed
 
 Estimate Pipeline::Perceive(const PointCloud& scene_C, const RunArgs& args) const {
   const Options& o = options_;
-  if (args.threads < 0)
-    throw InvalidArgument("RunArgs::threads = " + std::to_string(args.threads) + "; must be >= 0");
   if (o.exploration.touches > 0 && !args.touch_C) {
     throw InvalidArgument("Pipeline::Perceive: " + std::to_string(o.exploration.touches) +
                           " touches asked for (exploration.touches) but no touch function given");
@@ -63,7 +61,6 @@ Estimate Pipeline::Perceive(const PointCloud& scene_C, const RunArgs& args) cons
 
   // The explorer works in W; the touch function in C (what a robot driver or the simulator knows).
   exploration::TouchExplorer::Options explore = o.exploration;
-  explore.meshing.threads = args.threads;
   // S2's targets come from the estimate above the table, as S4's grasps do.
   if (o.cut_at_table && !explore.meshing.solid_above)
     explore.meshing.solid_above = Eigen::Vector4d(0, 0, 1, 0);
@@ -86,9 +83,9 @@ Estimate Pipeline::Perceive(const PointCloud& scene_C, const RunArgs& args) cons
   stage("S3 GPIS fit");
   {
     try {
-      e.exploration = exploration::TouchExplorer(explore).Run(e.scene.reduced_W, e.scene.object_W,
-                                                              T_WC.translation(), Eigen::Vector4d(0, 0, 1, 0),
-                                                              earlier_W, touch_W, e.scene.free_space_W);
+      e.exploration = exploration::TouchExplorer(explore).Run(
+          e.scene.reduced_W, e.scene.object_W, T_WC.translation(), Eigen::Vector4d(0, 0, 1, 0), earlier_W,
+          touch_W, e.scene.free_space_W, args.pool);
     } catch (const InvalidArgument& err) {
       // The options were valid (checked at construction): it is the segmented object that cannot be fitted.
       const Eigen::Vector3d e_W = e.scene.extent_W();
@@ -121,10 +118,9 @@ PlanResult Pipeline::Candidates(Estimate estimate, const RunArgs& args) const {
   {
     ScopedTimer t(r.timings, "S4_mesh");
     meshing::MarchingCubes::Options mc = o.meshing;
-    mc.threads = args.threads;
     mc.vertex_variance = false;  // S4-S7 do not read it (the glb export computes it)
     if (o.cut_at_table && !mc.solid_above) mc.solid_above = Eigen::Vector4d(0.0, 0.0, 1.0, 0.0);
-    r.mesh_W = meshing::MarchingCubes(mc).Run(model).mesh;
+    r.mesh_W = meshing::MarchingCubes(mc).Run(model, args.pool).mesh;
     r.planning_mesh_W = meshing::Decimate(r.mesh_W, o.planning_max_faces);
   }
   // One trial for both planners; the table, z = 0 of W: hypotheses into it are dropped before closing (S5
@@ -139,10 +135,9 @@ PlanResult Pipeline::Candidates(Estimate estimate, const RunArgs& args) const {
     ScopedTimer t(r.timings, "S4_skeleton");
     planning::SkeletonPlanner::Options so = o.skeleton;
     so.hypotheses = o.hypotheses;
-    so.threads = args.threads;
     if (!so.reach) so.reach = o.filter;  // try only approaches S5 keeps
     try {
-      r.skeleton = planning::SkeletonPlanner(hand_, so).Plan(trial);
+      r.skeleton = planning::SkeletonPlanner(hand_, so).Plan(trial, nullptr, args.pool);
       grasps.insert(grasps.end(), r.skeleton.grasps.begin(), r.skeleton.grasps.end());
     } catch (const Error& e) {
       r.notes.push_back(std::string("skeleton planner failed (") + e.what() +
@@ -155,10 +150,9 @@ PlanResult Pipeline::Candidates(Estimate estimate, const RunArgs& args) const {
     ScopedTimer t(r.timings, "S4_surface");
     planning::SurfacePlanner::Options so = o.surface;
     so.hypotheses = o.hypotheses;
-    so.threads = args.threads;
     so.seed = args.seed;
     if (!so.reach) so.reach = o.filter;  // sample only approaches S5 keeps
-    r.surface = planning::SurfacePlanner(hand_, so).Plan(trial);
+    r.surface = planning::SurfacePlanner(hand_, so).Plan(trial, args.pool);
     grasps.insert(grasps.end(), r.surface.grasps.begin(), r.surface.grasps.end());
   }
   stage("S5 filter");

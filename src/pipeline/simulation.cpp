@@ -24,7 +24,7 @@ SimulatedPerception PerceiveSimulatedScene(const Pipeline& pipeline, const sim::
                           std::to_string(args.contacts_C.size()));
   }
   SimulatedPerception p;
-  p.scene = simulator.Run(object, seed);
+  p.scene = simulator.Run(object, seed, args.pool);
   const sim::TouchSimulator toucher = sim::SceneTouchSimulator(p.scene, options.touch);
   std::optional<sim::EstimateErrorMeter> meter;
   if (options.error_samples > 0) meter.emplace(p.scene, options.error_samples, seed);

@@ -19,7 +19,7 @@ inline bool Closed(TrialOutcome outcome) {
 /// grasps that are distinct from those kept before, in index order, until `wanted` are kept (0: no limit) or
 /// max_closed hypotheses were closed (0: no limit). Every outcome is counted in result.outcomes,
 /// result.attempts and result.closed, the kept grasps in result.kept_by_preshape.
-inline void CollectInOrder(int count, int wanted, int threads, double min_separation_m,
+inline void CollectInOrder(int count, int wanted, const ThreadPool* pool, double min_separation_m,
                            double min_separation_rad, const std::function<GraspTrial::Result(int)>& make,
                            PlannerResult& result, int max_closed = 0) {
   constexpr int kBlock = 16;  // fixed: the kept set must not depend on the thread count
@@ -32,7 +32,7 @@ inline void CollectInOrder(int count, int wanted, int threads, double min_separa
     if (done()) break;
     const int n = std::min(kBlock, count - begin);
     block.assign(static_cast<std::size_t>(n), GraspTrial::Result{});
-    vhgrasp::detail::ParallelFor(n, threads, [&](int, long long k) {
+    vhgrasp::detail::ParallelFor(pool, n, [&](int, long long k) {
       block[static_cast<std::size_t>(k)] = make(begin + static_cast<int>(k));
     });
     for (GraspTrial::Result& r : block) {

@@ -111,12 +111,13 @@ SkeletonPlanner::SkeletonPlanner(const hand::HandModel& hand, Options options)
   if (options_.power_max_m == 0.0) options_.power_max_m = 0.75 * aperture;
 }
 
-PlannerResult SkeletonPlanner::Plan(const TriangleMesh& mesh) const {
+PlannerResult SkeletonPlanner::Plan(const TriangleMesh& mesh, const ThreadPool* pool) const {
   const GraspTrial trial(hand_, mesh, options_.trial);
-  return Plan(trial);
+  return Plan(trial, nullptr, pool);
 }
 
-PlannerResult SkeletonPlanner::Plan(const GraspTrial& trial, const meshing::Skeleton* given) const {
+PlannerResult SkeletonPlanner::Plan(const GraspTrial& trial, const meshing::Skeleton* given,
+                                    const ThreadPool* pool) const {
   const Options& o = options_;
   PlannerResult result;
   ScopedTimer total(result.timings, "total");
@@ -281,7 +282,7 @@ PlannerResult SkeletonPlanner::Plan(const GraspTrial& trial, const meshing::Skel
       const Candidate& c = candidates[static_cast<std::size_t>(i)];
       return trial.Run(c.target, c.R, c.preshape, "skeleton");
     };
-    detail::CollectInOrder(static_cast<int>(candidates.size()), o.hypotheses, o.threads, o.min_separation_m,
+    detail::CollectInOrder(static_cast<int>(candidates.size()), o.hypotheses, pool, o.min_separation_m,
                            o.min_separation_rad, make, result);
   }
   result.notes.push_back("skeleton " + std::to_string(n) + " vertices (" + std::to_string(branches) +

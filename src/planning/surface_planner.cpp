@@ -115,12 +115,12 @@ SurfacePlanner::SurfacePlanner(const hand::HandModel& hand, Options options)
   for (const std::string& name : preshapes_) hand_.Preshape(name);  // throws for an unknown preshape
 }
 
-PlannerResult SurfacePlanner::Plan(const TriangleMesh& mesh) const {
+PlannerResult SurfacePlanner::Plan(const TriangleMesh& mesh, const ThreadPool* pool) const {
   const GraspTrial trial(hand_, mesh, options_.trial);
-  return Plan(trial);
+  return Plan(trial, pool);
 }
 
-PlannerResult SurfacePlanner::Plan(const GraspTrial& trial) const {
+PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* pool) const {
   const Options& o = options_;
   PlannerResult result;
   ScopedTimer total(result.timings, "total");
@@ -206,8 +206,8 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial) const {
     const std::string& preshape = preshapes_[(preshape0 + static_cast<std::uint64_t>(k)) % npre];
     return trial.Run(p, R, preshape, "surface");
   };
-  detail::CollectInOrder(o.max_attempts, o.hypotheses, o.threads, o.min_separation_m, o.min_separation_rad,
-                         make, result, o.max_closings);
+  detail::CollectInOrder(o.max_attempts, o.hypotheses, pool, o.min_separation_m, o.min_separation_rad, make,
+                         result, o.max_closings);
   if (static_cast<int>(result.grasps.size()) < o.hypotheses) {
     result.notes.push_back(result.closed >= o.max_closings
                                ? "closing budget (max_closings " + std::to_string(o.max_closings) +

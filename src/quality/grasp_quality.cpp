@@ -31,7 +31,6 @@ void GraspEvaluator::Options::Validate() const {
     throw InvalidArgument("GraspEvaluator::Options::rotation_range_deg = " + FormatValue(rotation_range_deg) +
                           "; must be in [0, 90]");
   }
-  if (threads < 0) throw InvalidArgument("GraspEvaluator::Options::threads must be >= 0");
   execution.Validate();
 }
 
@@ -49,7 +48,8 @@ GraspEvaluator::GraspEvaluator(const hand::HandModel& hand, const meshing::Colli
 }
 
 GraspQuality GraspEvaluator::Evaluate(const Eigen::Isometry3d& T_object_tcp,
-                                      const std::optional<Eigen::Vector4d>& table) const {
+                                      const std::optional<Eigen::Vector4d>& table,
+                                      const ThreadPool* pool) const {
   const Options& o = options_;
   GraspQuality q;
   const Execution nominal = executor_.Execute(T_object_tcp, o.preshape, table);
@@ -90,7 +90,7 @@ GraspQuality GraspEvaluator::Evaluate(const Eigen::Isometry3d& T_object_tcp,
     if (!e.executed() || e.closing.starts_in_collision || e.closing.contacts.empty()) return;
     out.closed = LinearProgramTest(ContactWrenches(e.closing.contacts, centre_, lambda_, hand_.friction()));
   };
-  detail::ParallelFor(o.perturbations, o.threads, [&](int, long long i) { run(static_cast<int>(i)); });
+  detail::ParallelFor(pool, o.perturbations, [&](int, long long i) { run(static_cast<int>(i)); });
   q.samples = o.perturbations;
   for (const Outcome& out : outcomes) {
     q.closed += out.closed;

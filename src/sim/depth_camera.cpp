@@ -55,8 +55,6 @@ void DepthCamera::Options::Validate() const {
     throw InvalidArgument("DepthCamera::Options::grazing_dropout_deg = " + FormatValue(grazing_dropout_deg) +
                           "; must be > 0 (>= 90: no dropout)");
   }
-  if (threads < 0)
-    throw InvalidArgument("DepthCamera::Options::threads = " + std::to_string(threads) + "; must be >= 0");
 }
 
 DepthCamera::DepthCamera() : DepthCamera(Options{}) {}
@@ -90,7 +88,7 @@ double DepthCamera::Quantize(double depth_m) const {
 }
 
 DepthFrame DepthCamera::Render(const std::vector<TriangleMesh>& meshes_W, const Eigen::Isometry3d& T_WC,
-                               std::uint64_t seed) const {
+                               std::uint64_t seed, const ThreadPool* pool) const {
   const PinholeCamera& cam = options_.camera;
   DepthFrame frame;
   const auto start = std::chrono::steady_clock::now();
@@ -134,7 +132,7 @@ DepthFrame DepthCamera::Render(const std::vector<TriangleMesh>& meshes_W, const 
   const Eigen::Matrix3d R = T_WC.linear();
   const Eigen::Vector3d origin = T_WC.translation();
   const double max_incidence = options_.grazing_dropout_deg * M_PI / 180.0;
-  detail::ParallelFor(cam.height, options_.threads, [&](int, long long v) {
+  detail::ParallelFor(pool, cam.height, [&](int, long long v) {
     Row& row = rows[static_cast<std::size_t>(v)];
     Rng rng(seed, static_cast<std::uint64_t>(v));
     RTCIntersectContext context;

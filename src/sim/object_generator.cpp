@@ -290,10 +290,6 @@ void ObjectGenerator::Options::Validate() const {
     throw InvalidArgument("ObjectGenerator::Options::max_faces = " + std::to_string(max_faces) +
                           "; must be >= 100");
   }
-  if (threads < 0) {
-    throw InvalidArgument("ObjectGenerator::Options::threads = " + std::to_string(threads) +
-                          "; must be >= 0");
-  }
 }
 
 ObjectGenerator::ObjectGenerator() : ObjectGenerator(Options{}) {}
@@ -322,7 +318,6 @@ GeneratedObject ObjectGenerator::Generate(std::uint64_t seed, int index, ObjectK
   meshing::MarchingCubes::Options mc;
   mc.resolution_m = res;
   mc.track_surface = false;
-  mc.threads = 1;
   mc.keep_largest_component = true;
   const Sdf& sdf = shape.sdf;
   const meshing::BatchField field = [&sdf](const Eigen::Matrix3Xd& points, Eigen::VectorXd& values) {
@@ -348,13 +343,14 @@ GeneratedObject ObjectGenerator::Generate(std::uint64_t seed, int index, ObjectK
   return out;
 }
 
-std::vector<GeneratedObject> ObjectGenerator::GenerateMany(int first, int count, std::uint64_t seed) const {
+std::vector<GeneratedObject> ObjectGenerator::GenerateMany(int first, int count, std::uint64_t seed,
+                                                           const ThreadPool* pool) const {
   if (count < 0 || first < 0) {
     throw InvalidArgument("ObjectGenerator::GenerateMany: first = " + std::to_string(first) +
                           ", count = " + std::to_string(count) + "; both must be >= 0");
   }
   std::vector<GeneratedObject> out(static_cast<std::size_t>(count));
-  detail::ParallelFor(count, options_.threads, [&](int, long long i) {
+  detail::ParallelFor(pool, count, [&](int, long long i) {
     out[static_cast<std::size_t>(i)] = Generate(seed, first + static_cast<int>(i));
   });
   return out;

@@ -24,7 +24,8 @@ SceneSimulator::SceneSimulator(Options options) : options_(std::move(options)) {
 
 Eigen::Isometry3d SimulatedScene::T_C_object() const { return T_SC.inverse() * placed.T_S_object; }
 
-SimulatedScene SceneSimulator::Run(const SimObject& object, std::uint64_t seed) const {
+SimulatedScene SceneSimulator::Run(const SimObject& object, std::uint64_t seed,
+                                   const ThreadPool* pool) const {
   const Options& o = options_;
   SimulatedScene s;
   s.object_name = object.name;
@@ -58,7 +59,7 @@ SimulatedScene SceneSimulator::Run(const SimObject& object, std::uint64_t seed) 
     ScopedTimer t(s.timings, "render");
     const std::vector<TriangleMesh> meshes = {s.placed.mesh_S,
                                               TableTopMesh(o.table_size_x_m, o.table_size_y_m)};
-    s.frame = DepthCamera(o.camera).Render(meshes, s.T_SC, Rng(seed, 2).NextU64());
+    s.frame = DepthCamera(o.camera).Render(meshes, s.T_SC, Rng(seed, 2).NextU64(), pool);
   }
   const Eigen::Isometry3d T_CS = s.T_SC.inverse();
   s.truth_C = s.placed.mesh_S;

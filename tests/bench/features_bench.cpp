@@ -40,9 +40,10 @@ const Scene& Get() {
 
 void BM_VoxelViewCache(benchmark::State& state) {
   const Scene& sc = Get();
-  vhgrasp::features::VoxelView::Options o;
-  o.threads = static_cast<int>(state.range(0));
-  for (auto _ : state) benchmark::DoNotOptimize(vhgrasp::features::VoxelView(sc.model, sc.observed, sc.o, o));
+  const vhgrasp::ThreadPool pool(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(vhgrasp::features::VoxelView(sc.model, sc.observed, sc.o, {}, &pool));
+  }
 }
 BENCHMARK(BM_VoxelViewCache)
     ->Arg(1)
@@ -55,11 +56,11 @@ void BM_VoxelViews100(benchmark::State& state) {
   const Scene& sc = Get();
   vhgrasp::features::VoxelView::Options o;
   o.fast = state.range(0) == 1;
-  o.threads = static_cast<int>(state.range(1));
-  const vhgrasp::features::VoxelView view(sc.model, sc.observed, sc.o, o);
+  const vhgrasp::ThreadPool pool(static_cast<int>(state.range(1)));
+  const vhgrasp::features::VoxelView view(sc.model, sc.observed, sc.o, o, &pool);
   std::vector<float> voxels(sc.grasps.size() * vhgrasp::features::VoxelView::kFloatsPerView);
   std::vector<float> pose(sc.grasps.size() * 12);
-  for (auto _ : state) view.Compute(sc.grasps, voxels.data(), pose.data());
+  for (auto _ : state) view.Compute(sc.grasps, voxels.data(), pose.data(), &pool);
   state.counters["views_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * 100, benchmark::Counter::kIsRate);
   state.SetLabel(o.fast ? "fast" : "exact");

@@ -55,8 +55,8 @@ void BM_GpisPredictBatch(benchmark::State& state) {
   for (Eigen::Index i = 0; i < x.cols(); ++i) x.col(i) = rng.Uniform(0.0, 0.25) * rng.UnitVector();
   Eigen::VectorXd mean;
   Eigen::VectorXd variance;
-  const int threads = static_cast<int>(state.range(0));
-  for (auto _ : state) model.PredictBatch(x, &mean, nullptr, &variance, threads);
+  const vhgrasp::ThreadPool pool(static_cast<int>(state.range(0)));
+  for (auto _ : state) model.PredictBatch(x, &mean, nullptr, &variance, &pool);
   state.SetItemsProcessed(state.iterations() * x.cols());
 }
 BENCHMARK(BM_GpisPredictBatch)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -67,19 +67,18 @@ void BM_GpisPredictMeanOnly(benchmark::State& state) {
   Eigen::Matrix3Xd x(3, 32768);
   for (Eigen::Index i = 0; i < x.cols(); ++i) x.col(i) = rng.Uniform(0.0, 0.25) * rng.UnitVector();
   Eigen::VectorXd mean;
-  for (auto _ : state) model.PredictBatch(x, &mean, nullptr, nullptr, 1);
+  for (auto _ : state) model.PredictBatch(x, &mean, nullptr, nullptr);
   state.SetItemsProcessed(state.iterations() * x.cols());
 }
 BENCHMARK(BM_GpisPredictMeanOnly)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_MeshGpis5mm(benchmark::State& state) {
   const auto model = vhgrasp::gpis::Gpis().Fit(FrontHalf(100), BackTouches(5));
-  vhgrasp::meshing::MarchingCubes::Options o;
-  o.threads = static_cast<int>(state.range(0));
-  const vhgrasp::meshing::MarchingCubes mc(o);
+  const vhgrasp::ThreadPool pool(static_cast<int>(state.range(0)));
+  const vhgrasp::meshing::MarchingCubes mc;
   long long faces = 0;
   for (auto _ : state) {
-    const auto result = mc.Run(model);
+    const auto result = mc.Run(model, &pool);
     faces = result.mesh.num_faces();
     benchmark::DoNotOptimize(result);
   }

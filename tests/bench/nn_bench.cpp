@@ -7,7 +7,7 @@ namespace {
 
 void BM_NetworkForward(benchmark::State& state) {
   const int batch = static_cast<int>(state.range(0));
-  const int threads = static_cast<int>(state.range(1));
+  const vhgrasp::ThreadPool pool(static_cast<int>(state.range(1)));
   static const vhgrasp::nn::Network net = vhgrasp::testing::DesignNetwork(1);
   vhgrasp::Rng rng(3);
   const vhgrasp::nn::Tensor voxels = vhgrasp::testing::RandomTensor({batch, 2, 32, 32, 32}, rng);
@@ -15,7 +15,7 @@ void BM_NetworkForward(benchmark::State& state) {
   vhgrasp::nn::Workspace ws;
   vhgrasp::nn::Tensor out;
   vhgrasp::nn::Network::RunOptions o;
-  o.threads = threads;
+  o.pool = &pool;
   net.Run({&voxels, &pose}, out, ws, o);  // warm the workspace
   for (auto _ : state) {
     net.Run({&voxels, &pose}, out, ws, o);

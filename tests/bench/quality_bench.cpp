@@ -93,11 +93,10 @@ BENCHMARK(BM_ForceClosure)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_PG30(benchmark::State& state) {
   const Fixture& f = Get();
-  vhgrasp::quality::GraspEvaluator::Options o;
-  o.threads = static_cast<int>(state.range(0));
-  const vhgrasp::quality::GraspEvaluator evaluator(f.hand, f.object, f.centre, f.lambda, o);
+  const vhgrasp::ThreadPool pool(static_cast<int>(state.range(0)));
+  const vhgrasp::quality::GraspEvaluator evaluator(f.hand, f.object, f.centre, f.lambda, {});
   double p_g = 0.0;
-  for (auto _ : state) p_g = evaluator.Evaluate(Eigen::Isometry3d::Identity()).p_g;
+  for (auto _ : state) p_g = evaluator.Evaluate(Eigen::Isometry3d::Identity(), std::nullopt, &pool).p_g;
   state.counters["p_g"] = p_g;
 }
 BENCHMARK(BM_PG30)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -24,11 +24,10 @@ void BM_SimRender640x480(benchmark::State& state) {
   const std::vector<vhgrasp::TriangleMesh> meshes = {placed.mesh_S, vhgrasp::sim::TableTopMesh(1.2, 0.8)};
   vhgrasp::Rng rng(1);
   const Eigen::Isometry3d T_SC = vhgrasp::sim::CameraPlacement{}.Sample(Eigen::Vector3d(0, 0, 0.1), rng);
-  vhgrasp::sim::DepthCamera::Options o;
-  o.threads = static_cast<int>(state.range(0));
-  const vhgrasp::sim::DepthCamera camera(o);
+  const vhgrasp::ThreadPool pool(static_cast<int>(state.range(0)));
+  const vhgrasp::sim::DepthCamera camera;
   std::size_t points = 0;
-  for (auto _ : state) points = camera.Render(meshes, T_SC, 7).cloud_C.size();
+  for (auto _ : state) points = camera.Render(meshes, T_SC, 7, &pool).cloud_C.size();
   state.counters["points"] = static_cast<double>(points);
   state.counters["faces"] = static_cast<double>(placed.mesh_S.num_faces());
 }
@@ -36,9 +35,8 @@ BENCHMARK(BM_SimRender640x480)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->U
 
 void BM_SimScene(benchmark::State& state) {
   // Render, S1, and k touches with the GPIS refitted after each, as vhgrasp-sim runs them.
-  vhgrasp::sim::SceneSimulator::Options o;
-  o.camera.threads = static_cast<int>(state.range(1));
-  const vhgrasp::sim::SceneSimulator simulator(o);
+  const vhgrasp::sim::SceneSimulator simulator;
+  const vhgrasp::ThreadPool pool(static_cast<int>(state.range(1)));
   vhgrasp::pipeline::Pipeline::Options po;
   po.exploration.touches = static_cast<int>(state.range(0));
   static const vhgrasp::hand::HandModel hand =
@@ -47,7 +45,7 @@ void BM_SimScene(benchmark::State& state) {
   vhgrasp::pipeline::SimulationOptions so;
   so.error_samples = 0;
   vhgrasp::pipeline::RunArgs args;
-  args.threads = static_cast<int>(state.range(1));
+  args.pool = &pool;
   std::size_t touches = 0;
   for (auto _ : state)
     touches = vhgrasp::pipeline::PerceiveSimulatedScene(pipeline, simulator, Drill(), 3, so, args)

@@ -111,7 +111,8 @@ TEST(Evaluation, AKilledRunResumesToTheSameCsvForAnyThreadCount) {
   o.trials = 3;
   const Evaluator evaluator(Jaw(), o);
   // Uninterrupted, two trials at a time.
-  const RunReport whole = RunEvaluation(evaluator, objects, {}, dir / "a", 2);
+  const ThreadPool pool(2);
+  const RunReport whole = RunEvaluation(evaluator, objects, {}, dir / "a", &pool);
   EXPECT_EQ(whole.trials_total, 3);
   EXPECT_EQ(whole.trials_run, 3);
   const std::string expected = testing::ReadText(dir / "a" / "trials.csv");
@@ -127,7 +128,7 @@ TEST(Evaluation, AKilledRunResumesToTheSameCsvForAnyThreadCount) {
   // Killed after its first trial (the progress callback stands in for kill -9), with half a row written
   // after it, as a write cut short leaves it; then resumed on one thread.
   struct Killed {};
-  EXPECT_THROW(RunEvaluation(evaluator, objects, {}, dir / "b", 1,
+  EXPECT_THROW(RunEvaluation(evaluator, objects, {}, dir / "b", nullptr,
                              [](const Progress& p) {
                                if (p.run_here == 1) throw Killed{};
                              }),
@@ -136,16 +137,16 @@ TEST(Evaluation, AKilledRunResumesToTheSameCsvForAnyThreadCount) {
     std::ofstream cut(dir / "b" / "trials.csv", std::ios::app);
     cut << "cylinder,1,0,baseline,0,0.5";
   }
-  const RunReport resumed = RunEvaluation(evaluator, objects, {}, dir / "b", 1);
+  const RunReport resumed = RunEvaluation(evaluator, objects, {}, dir / "b", nullptr);
   EXPECT_EQ(resumed.trials_resumed, 1);
   EXPECT_EQ(resumed.trials_run, 2);
   EXPECT_EQ(testing::ReadText(dir / "b" / "trials.csv"), expected);
   // A finished folder reruns nothing; more trials extend it.
-  EXPECT_EQ(RunEvaluation(evaluator, objects, {}, dir / "b", 1).trials_run, 0);
+  EXPECT_EQ(RunEvaluation(evaluator, objects, {}, dir / "b", nullptr).trials_run, 0);
   // A folder made with other options is refused, not mixed.
   Evaluator::Options other = o;
   other.seed = 2;
-  ExpectThrowWith<IoError>([&] { RunEvaluation(Evaluator(Jaw(), other), objects, {}, dir / "b", 1); },
+  ExpectThrowWith<IoError>([&] { RunEvaluation(Evaluator(Jaw(), other), objects, {}, dir / "b", nullptr); },
                            {"other options", "another --out"});
 }
 

@@ -188,8 +188,9 @@ TEST(Gpis, BatchedPathAgreesWithSinglePointsAndIgnoresTheThreadCount) {
     x.col(i) = Eigen::Vector3d(0, 0, 0.05) + rng.Uniform(0.0, 0.6) * rng.UnitVector();
   Eigen::VectorXd m1, v1, m2, v2;
   Eigen::Matrix3Xd g1, g2;
-  model.PredictBatch(x, &m1, &g1, &v1, 1);
-  model.PredictBatch(x, &m2, &g2, &v2, 2);
+  const ThreadPool pool(2);
+  model.PredictBatch(x, &m1, &g1, &v1);
+  model.PredictBatch(x, &m2, &g2, &v2, &pool);
   EXPECT_EQ(m1, m2);  // bitwise: fixed chunks
   EXPECT_EQ(g1, g2);
   EXPECT_EQ(v1, v2);
@@ -225,8 +226,9 @@ TEST(Gpis, MeanAndGradientWithoutVarianceAgreeWithTheFullCrossCovariance) {
           Eigen::Vector3d(0.1, 0, 0.05) + rng.Uniform(0.0, 1.5 * model.served_radius_m()) * rng.UnitVector();
     Eigen::VectorXd mean, mean_alone;
     Eigen::Matrix3Xd gradient;
-    model.PredictBatch(x, &mean, &gradient, nullptr, 2);
-    model.PredictBatch(x, &mean_alone, nullptr, nullptr, 1);
+    const ThreadPool pool(2);
+    model.PredictBatch(x, &mean, &gradient, nullptr, &pool);
+    model.PredictBatch(x, &mean_alone, nullptr, nullptr);
     int far = 0;
     for (int i = 0; i < 400; ++i) {
       const Prediction p = model.Predict(x.col(i));

@@ -107,7 +107,9 @@ TEST(CollisionMesh, ClosedFormShapeBoundsHoldTheShapeAndNothingMuchBeyond) {
           (q - Eigen::Vector3d(0.0, 0.0, std::clamp(q.z(), -0.5 * length, 0.5 * length))).norm();
       if (std::abs(off_axis - radius) > 1e-3 * radius) {
         EXPECT_EQ(cb->rss.contain(T * q), off_axis < radius) << q.transpose();
-        if (off_axis < radius) EXPECT_TRUE(cb->obb.contain(T * q)) << q.transpose();
+        if (off_axis < radius) {
+          EXPECT_TRUE(cb->obb.contain(T * q)) << q.transpose();
+        }
       }
       EXPECT_TRUE(sb->rss.contain(T * (0.999 * sphere.radius * dir)));
       EXPECT_FALSE(sb->rss.contain(T * (1.001 * sphere.radius * dir)));

@@ -40,8 +40,9 @@ TEST(NnAllocation, ARepeatedForwardPassAllocatesNothing) {
       const std::vector<const Tensor*> inputs = {&voxels, &pose};
       Workspace ws;
       Tensor out;
+      const ThreadPool pool(threads);
       Network::RunOptions options;
-      options.threads = threads;
+      options.pool = &pool;
       net.Run(inputs, out, ws, options);  // the first call sizes the workspace
       const long before = g_allocations.load();
       net.Run(inputs, out, ws, options);

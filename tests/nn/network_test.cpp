@@ -12,6 +12,12 @@
 namespace vhgrasp::nn {
 namespace {
 
+/// The pool for a worker count in these tests: none for 1, one shared pool of 2.
+const ThreadPool* Workers(int threads) {
+  static const ThreadPool two(2);
+  return threads > 1 ? &two : nullptr;
+}
+
 using testing::ExpectThrowWith;
 using testing::RandomTensor;
 
@@ -118,12 +124,12 @@ TEST(Nn, ASamplesResultDoesNotDependOnItsBatch) {
   Workspace ws;
   for (const int threads : {1, 2}) {
     Tensor many;
-    net.Run({&x}, many, ws, {Path::kFast, threads});
+    net.Run({&x}, many, ws, {Path::kFast, Workers(threads)});
     for (int b = 0; b < 19; ++b) {
       Tensor one({1, 2, 10, 10, 10});
       std::copy(x.data() + b * one.size(), x.data() + (b + 1) * one.size(), one.data());
       Tensor alone;
-      net.Run({&one}, alone, ws, {Path::kFast, 1});
+      net.Run({&one}, alone, ws, {Path::kFast, Workers(1)});
       for (int o = 0; o < 37; ++o) {
         ASSERT_EQ(alone[static_cast<std::size_t>(o)], many[static_cast<std::size_t>(b * 37 + o)])
             << "sample " << b << ", output " << o << ", " << threads << " threads";
@@ -151,15 +157,15 @@ TEST(Nn, ActivationsFusedIntoConvolutionsMatchTheReference) {
   Workspace ws;
   Tensor ref;
   Tensor fast;
-  net.Run({&x}, ref, ws, {Path::kReference, 1});
-  net.Run({&x}, fast, ws, {Path::kFast, 2});
+  net.Run({&x}, ref, ws, {Path::kReference, Workers(1)});
+  net.Run({&x}, fast, ws, {Path::kFast, Workers(2)});
   EXPECT_LE(RelativeError(fast, ref), 1e-4);
   std::size_t negative = 0;
   for (std::size_t i = 0; i < ref.size(); ++i) negative += ref[i] == 0.0F ? 1 : 0;
   EXPECT_GT(negative, ref.size() / 10);  // the output's ReLU did cut
   const Tensor one = RandomTensor({1, 2, 9, 8, 7}, rng);
-  net.Run({&one}, ref, ws, {Path::kReference, 1});
-  net.Run({&one}, fast, ws, {Path::kFast, 2});
+  net.Run({&one}, ref, ws, {Path::kReference, Workers(1)});
+  net.Run({&one}, fast, ws, {Path::kFast, Workers(2)});
   EXPECT_LE(RelativeError(fast, ref), 1e-4);
 }
 
@@ -251,9 +257,9 @@ TEST(Nn, DesignNetworkRunsFastAsTheReferenceWhateverTheThreads) {
   Tensor ref;
   Tensor one;
   Tensor two;
-  net.Run({&voxels, &pose}, ref, ws, {Path::kReference, 1});
-  net.Run({&voxels, &pose}, one, ws, {Path::kFast, 1});
-  net.Run({&voxels, &pose}, two, ws, {Path::kFast, 2});
+  net.Run({&voxels, &pose}, ref, ws, {Path::kReference, Workers(1)});
+  net.Run({&voxels, &pose}, one, ws, {Path::kFast, Workers(1)});
+  net.Run({&voxels, &pose}, two, ws, {Path::kFast, Workers(2)});
   ASSERT_EQ(ref.shape(), (std::vector<int>{3, 1}));
   EXPECT_LE(RelativeError(one, ref), 1e-4);
   for (std::size_t i = 0; i < one.size(); ++i) {

@@ -26,19 +26,18 @@ const hand::HandModel& Armar6() {
   return hand;
 }
 
-/// One scene per thread count, shared by the scene tests (about a second each).
+/// One scene per pool size (0: every CPU), shared by the scene tests (about a second each).
 const SimulatedPerception& CylinderScene(int threads = 0) {
   static std::map<int, SimulatedPerception> scenes;
   auto it = scenes.find(threads);
   if (it == scenes.end()) {
     Pipeline::Options o;
     o.exploration.touches = 3;
-    sim::SceneSimulator::Options so;
-    so.camera.threads = threads;
+    const ThreadPool pool(threads);
     RunArgs args;
-    args.threads = threads;
+    args.pool = &pool;
     it = scenes
-             .emplace(threads, PerceiveSimulatedScene(Pipeline(Armar6(), o), sim::SceneSimulator(so),
+             .emplace(threads, PerceiveSimulatedScene(Pipeline(Armar6(), o), sim::SceneSimulator(),
                                                       CylinderObject(), 4, SimulationOptions{}, args))
              .first;
   }

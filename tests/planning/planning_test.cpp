@@ -111,10 +111,9 @@ TEST(SurfacePlanner, SameSeedSameGraspsWhateverTheThreadCount) {
   const TriangleMesh mesh = Can();
   SurfacePlanner::Options o;
   o.hypotheses = 3;
-  o.threads = 1;
   const PlannerResult one = SurfacePlanner(hand, o).Plan(mesh);
-  o.threads = 2;
-  const PlannerResult two = SurfacePlanner(hand, o).Plan(mesh);
+  const ThreadPool pool(2);
+  const PlannerResult two = SurfacePlanner(hand, o).Plan(mesh, &pool);
   o.seed = 2;
   const PlannerResult other = SurfacePlanner(hand, o).Plan(mesh);
   ASSERT_EQ(one.grasps.size(), two.grasps.size());
@@ -287,10 +286,10 @@ TEST(TableTop, SmallLowAndTallObjectsGetGraspsWhoseHandStaysAboveTheTable) {
     o.hypotheses = 10;
     o.reach = GeometricFilter::Options{};
     o.trial.obstacle_plane = Eigen::Vector4d(0, 0, 1, 0);
-    o.threads = 2;
+    const ThreadPool pool(2);
     for (const Object& object : objects) {
       const std::string what = hand_name + " on the " + object.name;
-      const PlannerResult r = SurfacePlanner(hand, o).Plan(object.mesh);
+      const PlannerResult r = SurfacePlanner(hand, o).Plan(object.mesh, &pool);
       const FilterResult kept = GeometricFilter(hand, {}).Run(r.grasps);
       // The jaw opens 8 cm: a box lying flat is wider than that both ways and too low for a side grasp.
       const bool possible = !(hand_name == "parallel_jaw" && object.name.find("box") != std::string::npos);
@@ -317,10 +316,9 @@ TEST(TableTop, SamplingWithTheReachConeGivesTheSameCandidatesForAnyThreadCount) 
   o.hypotheses = 6;
   o.reach = GeometricFilter::Options{};
   o.trial.obstacle_plane = Eigen::Vector4d(0, 0, 1, 0);
-  o.threads = 1;
   const PlannerResult one = SurfacePlanner(hand, o).Plan(Box());
-  o.threads = 2;
-  const PlannerResult two = SurfacePlanner(hand, o).Plan(Box());
+  const ThreadPool pool(3);  // more workers than this machine's 2 CPUs too
+  const PlannerResult two = SurfacePlanner(hand, o).Plan(Box(), &pool);
   ASSERT_EQ(one.grasps.size(), 6U) << one.Report();
   ASSERT_EQ(one.grasps.size(), two.grasps.size());
   EXPECT_EQ(one.attempts, two.attempts);

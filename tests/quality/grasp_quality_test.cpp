@@ -25,13 +25,10 @@ struct Scene {
 
 TEST(GraspEvaluator, GoodCylinderGraspIsClosedAndItsPgDoesNotDependOnThreads) {
   const Scene s;
-  GraspEvaluator::Options o;
-  o.threads = 1;
-  const GraspQuality one =
-      GraspEvaluator(s.hand, s.object, s.centre, s.lambda, o).Evaluate(Eigen::Isometry3d::Identity());
-  o.threads = 2;
-  const GraspQuality two =
-      GraspEvaluator(s.hand, s.object, s.centre, s.lambda, o).Evaluate(Eigen::Isometry3d::Identity());
+  const GraspEvaluator evaluator(s.hand, s.object, s.centre, s.lambda, GraspEvaluator::Options{});
+  const GraspQuality one = evaluator.Evaluate(Eigen::Isometry3d::Identity());
+  const ThreadPool pool(2);
+  const GraspQuality two = evaluator.Evaluate(Eigen::Isometry3d::Identity(), std::nullopt, &pool);
   EXPECT_TRUE(one.force_closure);
   EXPECT_GT(one.epsilon, 0.0);
   EXPECT_EQ(one.samples, 30);
@@ -84,13 +81,13 @@ TEST(GraspEvaluator, TheGuardedMoveMakesTheResultInsensitiveToTheStandOff) {
   // The palm under the cylinder (axis x, bottom at z = 0.0005), approaching up (+z); G anywhere within 2 cm
   // before or behind the touch: the hand closes at the same place.
   GraspEvaluator::Options o;
-  o.threads = 2;
   const GraspEvaluator evaluator(s.hand, s.object, s.centre, s.lambda, o);
+  const ThreadPool pool(2);
   std::vector<double> p_g;
   for (double standoff : {-0.01, -0.005, 0.0, 0.005, 0.01}) {
     Eigen::Isometry3d G = Eigen::Isometry3d::Identity();
     G.translation().z() = standoff;
-    const GraspQuality q = evaluator.Evaluate(G);
+    const GraspQuality q = evaluator.Evaluate(G, std::nullopt, &pool);
     EXPECT_EQ(q.stop, StopReason::kObject) << standoff;
     EXPECT_TRUE(q.force_closure) << standoff;
     p_g.push_back(q.p_g);
@@ -102,8 +99,8 @@ TEST(GraspEvaluator, TheGuardedMoveMakesTheResultInsensitiveToTheStandOff) {
   EXPECT_GE(p_g[2], 0.9);
   // With ±5° of rotation about the contacts' centroid as well (the option; the paper perturbs the position).
   o.rotation_range_deg = 5.0;
-  const GraspQuality rotated =
-      GraspEvaluator(s.hand, s.object, s.centre, s.lambda, o).Evaluate(Eigen::Isometry3d::Identity());
+  const GraspQuality rotated = GraspEvaluator(s.hand, s.object, s.centre, s.lambda, o)
+                                   .Evaluate(Eigen::Isometry3d::Identity(), std::nullopt, &pool);
   std::cout << "[ info ] side power grasp, 6 cm cylinder: P_G " << p_g[0] << " " << p_g[1] << " " << p_g[2]
             << " " << p_g[3] << " " << p_g[4] << " over stand-offs -1 ... +1 cm; with ±5° rotation "
             << rotated.p_g << "\n";

@@ -170,12 +170,9 @@ TEST(ObjectGenerator, PrimitivesHaveTheirAnalyticVolumes) {
 }
 
 TEST(ObjectGenerator, ObjectIOfSeedSIsTheSameWhateverElseIsMade) {
-  ObjectGenerator::Options one_thread;
-  one_thread.threads = 1;
-  ObjectGenerator::Options two_threads;
-  two_threads.threads = 2;
-  const auto a = ObjectGenerator(one_thread).GenerateMany(0, 4, 11);
-  const auto b = ObjectGenerator(two_threads).GenerateMany(2, 2, 11);
+  const ThreadPool pool(2);
+  const auto a = ObjectGenerator().GenerateMany(0, 4, 11);
+  const auto b = ObjectGenerator().GenerateMany(2, 2, 11, &pool);
   ASSERT_EQ(a.size(), 4u);
   for (int i = 0; i < 2; ++i) {
     EXPECT_EQ(a[2 + i].name, b[i].name);

@@ -121,18 +121,15 @@ TEST(DepthCamera, GrazingReturnsAreDroppedAndTheFrameIsTheSameForAnyThreadCount)
   keep.grazing_dropout_deg = 90.0;
   EXPECT_GT(DepthCamera(keep).Render({floor}, T_WC, 1).cloud_C.size(), dropped.cloud_C.size());
 
-  DepthCamera::Options one;
-  one.threads = 1;
-  DepthCamera::Options two;
-  two.threads = 2;
   const std::vector<TriangleMesh> scene = {
       BoxMesh(Eigen::Vector3d(0.1, 0.1, 0.1), Eigen::Vector3d(0, 0, 0.05)), TableTopMesh(1.2, 0.8)};
   const Eigen::Isometry3d cam = LookAt(Eigen::Vector3d(-0.8, 0.1, 0.6), Eigen::Vector3d(0, 0, 0.05));
-  const DepthFrame a = DepthCamera(one).Render(scene, cam, 42);
-  const DepthFrame b = DepthCamera(two).Render(scene, cam, 42);
+  const ThreadPool pool(2);
+  const DepthFrame a = DepthCamera().Render(scene, cam, 42);
+  const DepthFrame b = DepthCamera().Render(scene, cam, 42, &pool);
   EXPECT_EQ(a.cloud_C.points, b.cloud_C.points);
   EXPECT_EQ(a.mesh_index, b.mesh_index);
-  EXPECT_NE(DepthCamera(one).Render(scene, cam, 43).cloud_C.points, a.cloud_C.points);
+  EXPECT_NE(DepthCamera().Render(scene, cam, 43).cloud_C.points, a.cloud_C.points);
 }
 
 TEST(DepthCamera, BadOptionsAndMeshesAreRefused) {

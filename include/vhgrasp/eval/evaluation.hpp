@@ -16,6 +16,7 @@
 #include <string_view>
 #include <vector>
 
+#include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
 #include "vhgrasp/pipeline/pipeline.hpp"
 #include "vhgrasp/pipeline/simulation.hpp"
@@ -139,9 +140,10 @@ class Evaluator {
 
   /// One trial: the scene, S1–S5 once, each method's pick labelled on the true mesh. A scene where S1 finds
   /// nothing, the surface cannot be estimated or no candidate survives is a failure of every method, with
-  /// its stage and reason: never an exception (programming errors aside). threads: for the stages inside
-  /// (0: the CPUs of the affinity mask); the result does not depend on it.
-  TrialResult RunTrial(const sim::SimObject& object, int trial, int touches, int threads = 1) const;
+  /// its stage and reason: never an exception (programming errors aside). pool: runs the stages' loops
+  /// (none: the calling thread); the result does not depend on it.
+  TrialResult RunTrial(const sim::SimObject& object, int trial, int touches,
+                       const ThreadPool* pool = nullptr) const;
 
  private:
   const hand::HandModel& hand_;
@@ -165,16 +167,17 @@ struct RunReport {
   double wall_s = 0.0;
 };
 
-/// Runs every object × trial × touch count not yet in out_dir/trials.csv, `threads` trials at a time (each on
-/// one thread), appending each finished trial's rows (trials.csv, timings.csv) in one write and fsync, so a
-/// killed run loses at most the trials in flight; rows of a trial left incomplete are dropped on resume.
-/// When all are done both files are rewritten in a fixed order (objects as given, trial, touches, method):
-/// the same seed gives the same trials.csv for any thread count. out_dir/config.json records the options that
-/// decide the rows; a folder holding another configuration is refused (IoError naming it). Objects are
-/// loaded with `library` on first use. progress is called after every trial, from one thread at a time.
+/// Runs every object × trial × touch count not yet in out_dir/trials.csv, one trial per worker of pool at a
+/// time (none: one at a time on the calling thread; a lone trial gets the whole pool), appending each
+/// finished trial's rows (trials.csv, timings.csv) in one write and fsync, so a killed run loses at most the
+/// trials in flight; rows of a trial left incomplete are dropped on resume. When all are done both files are
+/// rewritten in a fixed order (objects as given, trial, touches, method): the same seed gives the same
+/// trials.csv for any thread count. out_dir/config.json records the options that decide the rows; a folder
+/// holding another configuration is refused (IoError naming it). Objects are loaded with `library` on first
+/// use. progress is called after every trial, from one thread at a time.
 RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject>& objects,
                         const sim::ObjectLibrary::Options& library, const std::filesystem::path& out_dir,
-                        int threads, const std::function<void(const Progress&)>& progress = {});
+                        const ThreadPool* pool, const std::function<void(const Progress&)>& progress = {});
 
 /// Reads a trials.csv (its header as written here). Throws FormatError naming the line and the column.
 std::vector<TrialRow> ReadTrials(const std::filesystem::path& path);

@@ -7,6 +7,7 @@
 #include <memory>
 #include <vector>
 
+#include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/gpis/gpis.hpp"
 
 namespace vhgrasp::features {
@@ -46,21 +47,22 @@ class VoxelView {
     /// Fast path: the cached region is the observations' bounding box grown by this much; voxels outside it
     /// are evaluated exactly (0: side·√3/2 + 0.05 m, which covers a grasp within 5 cm of the object) [m].
     double cache_margin_m = 0.0;
-    int threads = 0;  ///< 0: all cores; results do not depend on it
     void Validate() const;
   };
 
   /// model: a fitted GPIS in some frame F (W in the pipeline); observed: every observed surface point in F;
   /// centre: the object centre o in F. Throws InvalidArgument for no observed point or invalid options.
+  /// pool: builds the fast path's cache (none: the calling thread); nothing depends on it.
   VoxelView(const gpis::Model& model, const Eigen::Matrix3Xd& observed, const Eigen::Vector3d& centre,
-            Options options);
+            Options options, const ThreadPool* pool = nullptr);
   ~VoxelView();
   VoxelView(const VoxelView&) = delete;
   VoxelView& operator=(const VoxelView&) = delete;
 
   /// Views of the grasps (TCP poses in F): writes grasps.size() × kFloatsPerView floats to voxels and
-  /// grasps.size() × 12 to pose, in grasp order.
-  void Compute(const std::vector<Eigen::Isometry3d>& grasps, float* voxels, float* pose) const;
+  /// grasps.size() × 12 to pose, in grasp order. pool: as the constructor's.
+  void Compute(const std::vector<Eigen::Isometry3d>& grasps, float* voxels, float* pose,
+               const ThreadPool* pool = nullptr) const;
 
   /// The 12 pose numbers of a grasp (T_OG's top three rows, row-major).
   std::array<float, kPoseFeatures> PoseFeatures(const Eigen::Isometry3d& grasp) const;

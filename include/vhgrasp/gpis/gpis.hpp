@@ -12,6 +12,7 @@
 
 #include "vhgrasp/core/contact.hpp"
 #include "vhgrasp/core/point_cloud.hpp"
+#include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/gpis/kernel.hpp"
 
 namespace vhgrasp::gpis {
@@ -151,12 +152,12 @@ class Model {
   Prediction Predict(const Eigen::Vector3d& x) const;
   /// Posterior mean only (cheaper: summed site by site, no cross-covariance and no variance solve).
   double Mean(const Eigen::Vector3d& x) const;
-  /// Batched query, the fast path, over fixed chunks of points spread over threads (0: the CPUs of the
-  /// process's affinity mask): with a variance, blocked products of the chunk's cross-covariance; without,
-  /// the mean and gradient summed site by site (about 4 times faster). Results do not depend on the thread
-  /// count. Pass nullptr for unwanted outputs.
+  /// Batched query, the fast path, over fixed chunks of points spread over pool's workers (none: the
+  /// calling thread): with a variance, blocked products of the chunk's cross-covariance; without, the mean
+  /// and gradient summed site by site (about 4 times faster). Results do not depend on the pool. Pass
+  /// nullptr for unwanted outputs.
   void PredictBatch(const Eigen::Matrix3Xd& points, Eigen::VectorXd* mean, Eigen::Matrix3Xd* gradient,
-                    Eigen::VectorXd* variance, int threads = 0) const;
+                    Eigen::VectorXd* variance, const ThreadPool* pool = nullptr) const;
 
   const FitReport& report() const { return report_; }
   const Kernel& kernel() const { return kernel_; }

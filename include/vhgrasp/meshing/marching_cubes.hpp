@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/core/timer.hpp"
 #include "vhgrasp/core/triangle_mesh.hpp"
 #include "vhgrasp/gpis/gpis.hpp"
@@ -53,8 +54,6 @@ class MarchingCubes {
     /// field becomes min(f, 50 m⁻¹ · (n·p + d)), so the surface is cut there and closed by a flat cap. The
     /// pipeline gives the table (nothing of the object is below it; a one-view GPIS extends under it).
     std::optional<Eigen::Vector4d> solid_above;
-    /// Threads for the GPIS evaluations (0: the CPUs of the process's affinity mask).
-    int threads = 0;
     /// Run(model) only: the GP variance at every vertex (vertex_scalar). It costs O(rows²) per vertex, most
     /// of the meshing of a scene's GPIS (785 of 895 ms, tabletop_box_cylinder, 2026-12-17); false leaves
     /// vertex_scalar empty, for callers that do not read it.
@@ -70,8 +69,8 @@ class MarchingCubes {
   /// Meshes a fitted GPIS around its surface observations, seeded at them, with the GP variance per vertex
   /// (unless Options::vertex_variance is false).
   /// Throws Error when the surface still reaches the grid's border after growing it, or the grid is too
-  /// large.
-  MeshingResult Run(const gpis::Model& model) const;
+  /// large. pool: runs the GPIS evaluations (none: the calling thread); the mesh does not depend on it.
+  MeshingResult Run(const gpis::Model& model, const ThreadPool* pool = nullptr) const;
 
   /// Meshes field over box. seeds: points on or near the surface (used when tracking). Throws Error when the
   /// surface reaches the box's border (the mesh could not close).

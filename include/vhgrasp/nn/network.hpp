@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/nn/tensor.hpp"
 
 namespace vhgrasp::nn {
@@ -111,8 +112,9 @@ class Network {
 
   struct RunOptions {
     Path path = Path::kFast;
-    /// Threads within one call (0: all cores); results do not depend on it.
-    int threads = 1;
+    /// The workers within one call, owned by the caller (none: the calling thread); results do not depend
+    /// on it.
+    const ThreadPool* pool = nullptr;
   };
   /// Runs a batch: one tensor per input, in inputs() order, each N × its shape (the same N). output gets
   /// N × output_shape(). Throws InvalidArgument for missing inputs or wrong shapes.
@@ -132,7 +134,7 @@ class Network {
   /// Runs layers [begin, end) on graph_inputs (normalized), reading earlier layers' outputs from and leaving
   /// the activations in buf.
   void RunGraph(const std::vector<const Tensor*>& graph_inputs, Workspace::Buffers& buf, Path path,
-                int threads, std::size_t begin, std::size_t end) const;
+                const ThreadPool* pool, std::size_t begin, std::size_t end) const;
   /// Per layer: indices of its inputs (−1 − k for graph input k, else a layer index).
   std::vector<std::vector<int>> sources_;
   int output_index_ = -1;

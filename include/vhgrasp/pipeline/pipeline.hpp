@@ -15,6 +15,7 @@
 #include "vhgrasp/core/contact.hpp"
 #include "vhgrasp/core/grasp.hpp"
 #include "vhgrasp/core/point_cloud.hpp"
+#include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/core/timer.hpp"
 #include "vhgrasp/core/triangle_mesh.hpp"
 #include "vhgrasp/exploration/touch_explorer.hpp"
@@ -57,7 +58,8 @@ struct PlanResult : Estimate {
 };
 
 /// What one run is given besides the cloud: the touches known before (for example read from a file), the
-/// touch callback that makes new ones, and the run's seed and threads. Nothing here is kept by the Pipeline.
+/// touch callback that makes new ones, and the run's seed and worker pool. Nothing here is kept by the
+/// Pipeline.
 struct RunArgs {
   /// Touches made before the run, in the cloud frame C (outward normals optional).
   std::vector<Contact> contacts_C;
@@ -68,8 +70,9 @@ struct RunArgs {
   /// Seed of every random choice of the run (the surface planner's samples); the same seed gives the same
   /// result.
   std::uint64_t seed = 1;
-  /// Threads for every stage (0: the CPUs this process may run on); the result does not depend on it.
-  int threads = 0;
+  /// The workers of every stage's loops, owned by the caller (one pool for many runs); none: every stage
+  /// runs on the calling thread. The result does not depend on it.
+  const ThreadPool* pool = nullptr;
   /// Called with the stage's name ("S1 segmentation", "S2 touch 1", "S3 GPIS fit", ...) as each stage
   /// starts; may be empty. For progress display; called on the calling thread.
   std::function<void(std::string_view stage)> progress;

@@ -37,7 +37,7 @@ struct SimulatedPerception {
 /// Renders the scene of `object` for `seed` and runs the pipeline's S1–S3 on it, the touches made by the
 /// scene's TouchSimulator. args.seed is replaced by `seed`, args.touch_C by the simulator (args.contacts_C
 /// must be empty). Throws NotFoundError (stage "S1") when S1 finds no object in the frame. Deterministic for
-/// a seed, whatever args.threads.
+/// a seed, whatever args.pool; the frame is rendered on args.pool too.
 SimulatedPerception PerceiveSimulatedScene(const Pipeline& pipeline, const sim::SceneSimulator& simulator,
                                            const sim::SimObject& object, std::uint64_t seed,
                                            const SimulationOptions& options, RunArgs args = {});

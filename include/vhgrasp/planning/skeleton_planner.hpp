@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
 #include "vhgrasp/meshing/skeleton.hpp"
 #include "vhgrasp/planning/geometric_filter.hpp"
@@ -53,7 +54,6 @@ class SkeletonPlanner {
     int hypotheses = 50;
     double min_separation_m = 0.005;
     double min_separation_rad = 0.1745;
-    int threads = 0;
     GraspTrial::Options trial;
     void Validate() const;
   };
@@ -63,9 +63,11 @@ class SkeletonPlanner {
 
   /// Plans on a closed single-component mesh. Throws InvalidArgument when the skeleton cannot be computed
   /// (see Skeletonizer::Run); the pipeline then falls back to the surface planner.
-  PlannerResult Plan(const TriangleMesh& mesh) const;
+  /// pool: runs the hypotheses (none: the calling thread); the result does not depend on it.
+  PlannerResult Plan(const TriangleMesh& mesh, const ThreadPool* pool = nullptr) const;
   /// The same with a prepared trial; skeleton given when already computed.
-  PlannerResult Plan(const GraspTrial& trial, const meshing::Skeleton* skeleton = nullptr) const;
+  PlannerResult Plan(const GraspTrial& trial, const meshing::Skeleton* skeleton = nullptr,
+                     const ThreadPool* pool = nullptr) const;
 
  private:
   const hand::HandModel& hand_;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "vhgrasp/core/grasp.hpp"
+#include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/core/timer.hpp"
 #include "vhgrasp/core/triangle_mesh.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
@@ -66,8 +67,6 @@ class SurfacePlanner {
     double min_separation_m = 0.005;
     double min_separation_rad = 0.1745;
     std::uint64_t seed = 1;
-    /// Threads over hypotheses (0: all cores); the result does not depend on it.
-    int threads = 0;
     GraspTrial::Options trial;
     void Validate() const;
   };
@@ -76,10 +75,11 @@ class SurfacePlanner {
   const Options& options() const { return options_; }
 
   /// Plans on mesh (closed, outward-facing, in the planning frame W). Throws InvalidArgument for a mesh
-  /// without faces; the constructor throws for a preshape the hand lacks.
-  PlannerResult Plan(const TriangleMesh& mesh) const;
+  /// without faces; the constructor throws for a preshape the hand lacks. pool: runs the hypotheses (none:
+  /// the calling thread); the result does not depend on it.
+  PlannerResult Plan(const TriangleMesh& mesh, const ThreadPool* pool = nullptr) const;
   /// The same with a trial prepared for the mesh (shared with other planners).
-  PlannerResult Plan(const GraspTrial& trial) const;
+  PlannerResult Plan(const GraspTrial& trial, const ThreadPool* pool = nullptr) const;
 
  private:
   const hand::HandModel& hand_;

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/hand/closer.hpp"
 #include "vhgrasp/quality/execution.hpp"
 #include "vhgrasp/quality/force_closure.hpp"
@@ -42,7 +43,6 @@ class GraspEvaluator {
     double rotation_range_deg = 0.0;  ///< ± per axis (rotation vector); 0: position only, as in the paper
     std::string preshape = "open";    ///< the preshape every execution closes from
     std::uint64_t seed = 1;
-    int threads = 0;  ///< 0: the CPUs of the affinity mask; the result does not depend on it
     GraspExecutor::Options execution;
     void Validate() const;
   };
@@ -52,9 +52,11 @@ class GraspEvaluator {
                  const Eigen::Vector3d& centre, double lambda, Options options);
 
   /// T_object_tcp: the grasp's TCP frame G in the object's frame. table: (n, d) in the object frame, the
-  /// hand stays above n·p + d = 0; it stops a guarded move like the object does.
+  /// hand stays above n·p + d = 0; it stops a guarded move like the object does. pool: runs the
+  /// perturbations (none: the calling thread); the result does not depend on it.
   GraspQuality Evaluate(const Eigen::Isometry3d& T_object_tcp,
-                        const std::optional<Eigen::Vector4d>& table = std::nullopt) const;
+                        const std::optional<Eigen::Vector4d>& table = std::nullopt,
+                        const ThreadPool* pool = nullptr) const;
 
  private:
   const hand::HandModel& hand_;

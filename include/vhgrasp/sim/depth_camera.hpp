@@ -11,6 +11,7 @@
 
 #include "vhgrasp/core/point_cloud.hpp"
 #include "vhgrasp/core/random.hpp"
+#include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/core/triangle_mesh.hpp"
 #include "vhgrasp/sim/camera.hpp"
 
@@ -59,8 +60,6 @@ class DepthCamera {
     /// Returns whose incidence angle (between the ray and the surface normal) exceeds this are dropped, as
     /// the projected pattern is lost at grazing angles [deg]; ≥ 90 disables.
     double grazing_dropout_deg = 80.0;
-    /// Threads for the ray casting (0: the CPUs of the process's affinity mask).
-    int threads = 0;
 
     void Validate() const;
   };
@@ -71,8 +70,9 @@ class DepthCamera {
 
   /// Renders meshes_W (any frame W) seen from the camera at T_WC (optical frame: z forward, y down).
   /// Throws InvalidArgument for a mesh with bad indices or non-finite vertices, Error when Embree fails.
+  /// pool: casts the rows' rays (none: the calling thread); the frame does not depend on it.
   DepthFrame Render(const std::vector<TriangleMesh>& meshes_W, const Eigen::Isometry3d& T_WC,
-                    std::uint64_t seed) const;
+                    std::uint64_t seed, const ThreadPool* pool = nullptr) const;
 
   /// Axial noise standard deviation of the model at depth z [m] and incidence angle θ [rad].
   double AxialSigma(double depth_m, double incidence_rad) const;

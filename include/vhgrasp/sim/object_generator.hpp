@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/core/triangle_mesh.hpp"
 
 namespace vhgrasp::sim {
@@ -56,9 +57,6 @@ class ObjectGenerator {
     double resolution_m = 0.0;
     /// Face budget of each mesh (meshing::Decimate), ≥ 100.
     int max_faces = 6000;
-    /// Threads for Generate(count, ...) (0: the CPUs of the process's affinity mask). Results do not depend
-    /// on it.
-    int threads = 0;
 
     void Validate() const;
   };
@@ -71,8 +69,10 @@ class ObjectGenerator {
   GeneratedObject Generate(std::uint64_t seed, int index) const;
   /// Object `index` of `seed` with its kind forced (dimensions still from the seed).
   GeneratedObject Generate(std::uint64_t seed, int index, ObjectKind kind) const;
-  /// Objects first … first+count−1 of seed, in order, built in parallel (a long run goes in chunks).
-  std::vector<GeneratedObject> GenerateMany(int first, int count, std::uint64_t seed) const;
+  /// Objects first … first+count−1 of seed, in order, one per item of pool (none: the calling thread; a long
+  /// run goes in chunks). Results do not depend on the pool.
+  std::vector<GeneratedObject> GenerateMany(int first, int count, std::uint64_t seed,
+                                            const ThreadPool* pool = nullptr) const;
 
  private:
   Options options_;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/core/timer.hpp"
 #include "vhgrasp/sim/depth_camera.hpp"
 #include "vhgrasp/sim/object_library.hpp"
@@ -51,7 +52,7 @@ class SceneSimulator {
   struct Options {
     TableScene::Options table;
     CameraPlacement camera_placement;
-    DepthCamera::Options camera;  ///< its `threads` render the frame (0: the CPUs of the affinity mask)
+    DepthCamera::Options camera;
     /// The table top's size (a rectangle centred under the object) [m].
     double table_size_x_m = 1.2;
     double table_size_y_m = 0.8;
@@ -62,8 +63,9 @@ class SceneSimulator {
   explicit SceneSimulator(Options options);
   const Options& options() const { return options_; }
 
-  /// Throws what placing and rendering throw (InvalidArgument for a mesh without faces).
-  SimulatedScene Run(const SimObject& object, std::uint64_t seed) const;
+  /// Throws what placing and rendering throw (InvalidArgument for a mesh without faces). pool: renders the
+  /// frame (none: the calling thread); the scene does not depend on it.
+  SimulatedScene Run(const SimObject& object, std::uint64_t seed, const ThreadPool* pool = nullptr) const;
 
  private:
   Options options_;
