@@ -28,9 +28,11 @@ int main(int argc, char** argv) {
   app.add_option("--fy", r.camera.fy, "focal length y [px]")->capture_default_str();
   app.add_option("--cx", r.camera.cx, "principal point x [px]")->capture_default_str();
   app.add_option("--cy", r.camera.cy, "principal point y [px]")->capture_default_str();
-  vhgrasp::cli::AddVector3(app, "--camera_position_W", position,
-                           "camera position in the world frame [m] (default -0.8 0 0.6)");
-  vhgrasp::cli::AddVector3(app, "--look_at_W", look_at, "point the camera looks at [m] (default 0 0 0.05)");
+  // The _W spellings are the flags' earlier names, kept for existing scripts.
+  vhgrasp::cli::AddVector3(app, "--camera_position_S,--camera_position_W", position,
+                           "camera position in the scene's world frame S [m] (default -0.8 0 0.6)");
+  vhgrasp::cli::AddVector3(app, "--look_at_S,--look_at_W", look_at,
+                           "point the camera looks at, in S [m] (default 0 0 0.05)");
   app.add_option("--depth_noise_m", r.depth_noise_m, "Gaussian depth noise, standard deviation [m]")
       ->capture_default_str();
   app.add_option("--outlier_fraction", r.outlier_fraction, "fraction of returns replaced by spurious depths")
@@ -41,14 +43,14 @@ int main(int argc, char** argv) {
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-synth", vhgrasp::cli::kBadInput, [&] {
-    if (position) r.camera_position_W = *position;
-    if (look_at) r.look_at_W = *look_at;
+    if (position) r.camera_position_S = *position;
+    if (look_at) r.look_at_S = *look_at;
     const auto pcd_encoding = vhgrasp::io::ParsePcdEncoding(encoding);
     const auto scene = vhgrasp::sim::PrimitiveScene::TableTop().Render(r);
     vhgrasp::io::WriteCloud(out_path, scene.cloud_C, pcd_encoding);
     std::cout << "wrote " << out_path << ": " << scene.cloud_C.size() << " points (" << scene.outliers
-              << " outliers), camera frame; T_WC =\n"
-              << std::fixed << std::setprecision(4) << scene.T_WC.matrix() << "\n";
+              << " outliers), camera frame; T_SC =\n"
+              << std::fixed << std::setprecision(4) << scene.T_SC.matrix() << "\n";
     return vhgrasp::cli::kSuccess;
   });
 }

@@ -79,7 +79,7 @@ void PrimitiveScene::RenderOptions::Validate() const {
   }
   // The camera must see the scene from within its range (an inf position would render nothing, quietly).
   for (const auto& [name, p] :
-       {std::pair{"camera_position_W", camera_position_W}, std::pair{"look_at_W", look_at_W}}) {
+       {std::pair{"camera_position_S", camera_position_S}, std::pair{"look_at_S", look_at_S}}) {
     if (!p.allFinite() || p.norm() > 100.0) {
       throw InvalidArgument(std::string("RenderOptions::") + name + " = (" + FormatValue(p.x()) + ", " +
                             FormatValue(p.y()) + ", " + FormatValue(p.z()) +
@@ -88,30 +88,30 @@ void PrimitiveScene::RenderOptions::Validate() const {
   }
 }
 
-void PrimitiveScene::AddBox(const Eigen::Isometry3d& pose_W, const Eigen::Vector3d& size_m) {
+void PrimitiveScene::AddBox(const Eigen::Isometry3d& pose_S, const Eigen::Vector3d& size_m) {
   if (!(size_m.array() > 0.0).all()) throw InvalidArgument("PrimitiveScene::AddBox: sides must be > 0");
-  primitives_.push_back({Kind::kBox, pose_W, size_m});
+  primitives_.push_back({Kind::kBox, pose_S, size_m});
 }
 
-void PrimitiveScene::AddCylinder(const Eigen::Isometry3d& pose_W, double radius_m, double height_m) {
+void PrimitiveScene::AddCylinder(const Eigen::Isometry3d& pose_S, double radius_m, double height_m) {
   if (!(radius_m > 0.0) || !(height_m > 0.0)) {
     throw InvalidArgument("PrimitiveScene::AddCylinder: radius and height must be > 0");
   }
-  primitives_.push_back({Kind::kCylinder, pose_W, Eigen::Vector3d(radius_m, radius_m, height_m)});
+  primitives_.push_back({Kind::kCylinder, pose_S, Eigen::Vector3d(radius_m, radius_m, height_m)});
 }
 
-void PrimitiveScene::AddRectangle(const Eigen::Isometry3d& pose_W, double size_x_m, double size_y_m) {
+void PrimitiveScene::AddRectangle(const Eigen::Isometry3d& pose_S, double size_x_m, double size_y_m) {
   if (!(size_x_m > 0.0) || !(size_y_m > 0.0))
     throw InvalidArgument("PrimitiveScene::AddRectangle: sides must be > 0");
-  primitives_.push_back({Kind::kRectangle, pose_W, Eigen::Vector3d(size_x_m, size_y_m, 0.0)});
+  primitives_.push_back({Kind::kRectangle, pose_S, Eigen::Vector3d(size_x_m, size_y_m, 0.0)});
 }
 
-double PrimitiveScene::Intersect(const Eigen::Vector3d& origin_W, const Eigen::Vector3d& direction_W) const {
+double PrimitiveScene::Intersect(const Eigen::Vector3d& origin_S, const Eigen::Vector3d& direction_S) const {
   double best = std::numeric_limits<double>::infinity();
   for (const Primitive& p : primitives_) {
-    const Eigen::Isometry3d inv = p.pose_W.inverse();
-    const Eigen::Vector3d o = inv * origin_W;
-    const Eigen::Vector3d d = inv.linear() * direction_W;
+    const Eigen::Isometry3d inv = p.pose_S.inverse();
+    const Eigen::Vector3d o = inv * origin_S;
+    const Eigen::Vector3d d = inv.linear() * direction_S;
     double t = kNoHit;
     switch (p.kind) {
       case Kind::kBox:
@@ -133,8 +133,8 @@ RenderedScene PrimitiveScene::Render(const RenderOptions& options) const {
   options.Validate();
   const PinholeCamera& cam = options.camera;
   RenderedScene out;
-  out.T_WC = LookAt(options.camera_position_W, options.look_at_W);
-  const Eigen::Matrix3d R = out.T_WC.linear();
+  out.T_SC = LookAt(options.camera_position_S, options.look_at_S);
+  const Eigen::Matrix3d R = out.T_SC.linear();
   Rng rng(options.seed);
   std::vector<Eigen::Vector3f> points;
   points.reserve(static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height));
@@ -142,7 +142,7 @@ RenderedScene PrimitiveScene::Render(const RenderOptions& options) const {
     for (int u = 0; u < cam.width; ++u) {
       // Ray through the pixel with unit optical-axis component, so t is the depth z.
       const Eigen::Vector3d ray_C((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
-      const double t = Intersect(options.camera_position_W, R * ray_C);
+      const double t = Intersect(options.camera_position_S, R * ray_C);
       if (t < cam.min_range_m || t > cam.max_range_m) continue;
       double depth = t;
       if (options.outlier_fraction > 0.0 && rng.Uniform() < options.outlier_fraction) {

@@ -45,8 +45,8 @@ sim::RenderedScene BoxScene(double noise_m, double outliers, bool wall = false) 
     scene.AddRectangle(w, 3.0, 4.0);
   }
   PrimitiveScene::RenderOptions r;
-  r.camera_position_W = Eigen::Vector3d(-0.7, 0.0, 0.55);
-  r.look_at_W = Eigen::Vector3d(0.0, 0.0, wall ? 0.2 : 0.05);
+  r.camera_position_S = Eigen::Vector3d(-0.7, 0.0, 0.55);
+  r.look_at_S = Eigen::Vector3d(0.0, 0.0, wall ? 0.2 : 0.05);
   r.depth_noise_m = noise_m;
   r.outlier_fraction = outliers;
   r.seed = 3;
@@ -70,9 +70,9 @@ sim::RenderedScene* NoisyBox::rendered_ = nullptr;
 SegmentedScene* NoisyBox::scene_ = nullptr;
 
 TEST_F(NoisyBox, TablePlaneIsRecoveredWithin1DegreeAnd2mm) {
-  const Eigen::Isometry3d T_C_world = rendered_->T_WC.inverse();
-  const Eigen::Vector3d n_true = T_C_world.linear() * Eigen::Vector3d::UnitZ();
-  const double d_true = -n_true.dot(T_C_world.translation());
+  const Eigen::Isometry3d T_CS = rendered_->T_SC.inverse();
+  const Eigen::Vector3d n_true = T_CS.linear() * Eigen::Vector3d::UnitZ();
+  const double d_true = -n_true.dot(T_CS.translation());
   const Eigen::Vector3d n = scene_->plane_C.head<3>();
   EXPECT_LT(std::acos(std::min(1.0, n.dot(n_true))) * 180 / std::numbers::pi, 1.0);
   EXPECT_NEAR(scene_->plane_C[3], d_true, 0.002);
@@ -88,17 +88,17 @@ TEST_F(NoisyBox, BoxExtentIsWithin5mm) {
 }
 
 TEST_F(NoisyBox, NormalsPointOutward) {
-  const Eigen::Isometry3d T_world_W = rendered_->T_WC * scene_->T_CW;
+  const Eigen::Isometry3d T_SW = rendered_->T_SC * scene_->T_CW;
   const PointCloud& obj = scene_->object_W;
   ASSERT_GT(obj.size(), 500);
   int good = 0;
   for (Eigen::Index i = 0; i < obj.size(); ++i) {
-    const Eigen::Vector3d local = T_world_W * obj.points.col(i).cast<double>() - kBoxCentre;
+    const Eigen::Vector3d local = T_SW * obj.points.col(i).cast<double>() - kBoxCentre;
     Eigen::Index face = 0;
     (local.array().abs() / (0.5 * kBoxSize.array())).maxCoeff(&face);
     Eigen::Vector3d n_true = Eigen::Vector3d::Zero();
     n_true[face] = local[face] > 0 ? 1.0 : -1.0;
-    good += (T_world_W.linear() * obj.normals.col(i).cast<double>()).dot(n_true) > 0.9;
+    good += (T_SW.linear() * obj.normals.col(i).cast<double>()).dot(n_true) > 0.9;
   }
   EXPECT_GE(good, 0.95 * static_cast<double>(obj.size())) << good << " of " << obj.size();
 }
@@ -121,10 +121,10 @@ TEST_F(NoisyBox, FreeSpaceLiesOutsideTheBoxAndBoundsItsHiddenSide) {
   ASSERT_GT(s.free_space_W.size(), 100u);
   EXPECT_LE(s.free_space_W.size(), static_cast<std::size_t>(Segmenter::Options().free_space_points));
   // In the render world the box is kBoxSize around kBoxCentre, axis-aligned.
-  const Eigen::Isometry3d T_world_W = rendered_->T_WC * s.T_CW;
+  const Eigen::Isometry3d T_SW = rendered_->T_SC * s.T_CW;
   int behind = 0, under = 0;
   for (const auto& f : s.free_space_W) {
-    const Eigen::Vector3d p = T_world_W * f.point;
+    const Eigen::Vector3d p = T_SW * f.point;
     const Eigen::Vector3d outside = ((p - kBoxCentre).cwiseAbs() - 0.5 * kBoxSize).cwiseMax(0.0);
     EXPECT_GT(outside.norm(), 0.0) << "free-space point inside the box: " << p.transpose();
     EXPECT_GT(f.distance_m, 0.0);
@@ -163,7 +163,7 @@ TEST(Segmenter, ChoosesTheTableWhenAWallIsLarger) {
   ASSERT_GE(s.planes.size(), 2u);
   EXPECT_NE(s.chosen_plane, 0);  // the wall is the largest plane
   EXPECT_GT(s.planes[0].inliers, s.planes[static_cast<std::size_t>(s.chosen_plane)].inliers);
-  const Eigen::Vector3d up_C = rendered.T_WC.inverse().linear() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up_C = rendered.T_SC.inverse().linear() * Eigen::Vector3d::UnitZ();
   EXPECT_GT(s.plane_C.head<3>().dot(up_C), 0.999);
   EXPECT_NEAR(s.extent_W().z(), kBoxSize.z(), 0.005);
 }
@@ -172,9 +172,8 @@ TEST(Segmenter, ChoosesTheTableOverTheFloorAndFindsBothObjects) {
   PrimitiveScene::RenderOptions r;
   const auto rendered = PrimitiveScene::TableTop().Render(r);
   const SegmentedScene s = Segmenter().Run(rendered.cloud_C);
-  const Eigen::Isometry3d T_C_world = rendered.T_WC.inverse();
-  EXPECT_NEAR(s.plane_C[3], -(T_C_world.linear() * Eigen::Vector3d::UnitZ()).dot(T_C_world.translation()),
-              0.002);
+  const Eigen::Isometry3d T_CS = rendered.T_SC.inverse();
+  EXPECT_NEAR(s.plane_C[3], -(T_CS.linear() * Eigen::Vector3d::UnitZ()).dot(T_CS.translation()), 0.002);
   EXPECT_EQ(s.clusters.size(), 2u);
 }
 
@@ -200,8 +199,8 @@ TEST_P(FlatBoxOnTheFloor, TheFloorIsTheTableAndEveryTallObjectIsACluster) {
   scene.AddCylinder(At(tall[2].centre.x(), tall[2].centre.y(), tall[2].centre.z()), 0.04, tall[2].height);
   PrimitiveScene::RenderOptions r;
   const double elevation = GetParam() * std::numbers::pi / 180.0;
-  r.camera_position_W = 0.9 * Eigen::Vector3d(-std::cos(elevation), 0.0, std::sin(elevation));
-  r.look_at_W = Eigen::Vector3d(0.05, 0.0, 0.05);
+  r.camera_position_S = 0.9 * Eigen::Vector3d(-std::cos(elevation), 0.0, std::sin(elevation));
+  r.look_at_S = Eigen::Vector3d(0.05, 0.0, 0.05);
   r.depth_noise_m = 0.001;
   r.seed = 2;
   const auto rendered = scene.Render(r);
@@ -223,15 +222,14 @@ TEST_P(FlatBoxOnTheFloor, TheFloorIsTheTableAndEveryTallObjectIsACluster) {
     });
     EXPECT_TRUE(noted);
     // The floor: z = 0 of the world.
-    const Eigen::Isometry3d T_C_world = rendered.T_WC.inverse();
-    EXPECT_GT(s.plane_C.head<3>().dot(T_C_world.linear() * Eigen::Vector3d::UnitZ()), 0.999);
-    EXPECT_NEAR(s.plane_C[3], -(T_C_world.linear() * Eigen::Vector3d::UnitZ()).dot(T_C_world.translation()),
-                0.003);
+    const Eigen::Isometry3d T_CS = rendered.T_SC.inverse();
+    EXPECT_GT(s.plane_C.head<3>().dot(T_CS.linear() * Eigen::Vector3d::UnitZ()), 0.999);
+    EXPECT_NEAR(s.plane_C[3], -(T_CS.linear() * Eigen::Vector3d::UnitZ()).dot(T_CS.translation()), 0.003);
     // Every tall object is a cluster of its own: centroid within 3 cm (horizontally) and height within 2 cm.
     for (const Tall& t : tall) {
       int found = 0;
       for (const ClusterInfo& c : s.clusters) {
-        const Eigen::Vector3d centre = rendered.T_WC * (s.T_CW * c.centroid_W);
+        const Eigen::Vector3d centre = rendered.T_SC * (s.T_CW * c.centroid_W);
         if ((centre - t.centre).head<2>().norm() < 0.03 && std::abs(c.extent_W.z() - t.height) < 0.02)
           ++found;
       }
@@ -259,10 +257,10 @@ TEST(Segmenter, NearestChoiceAndClusterIndexPickTheOtherObject) {
   Segmenter::Options o;
   o.cluster_choice = ClusterChoice::kNearest;
   // The cylinder stands at world (0.02, 0.12, 0.055).
-  o.nearest_to_C = rendered.T_WC.inverse() * Eigen::Vector3d(0.02, 0.12, 0.11);
+  o.nearest_to_C = rendered.T_SC.inverse() * Eigen::Vector3d(0.02, 0.12, 0.11);
   const SegmentedScene s = Segmenter(o).Run(rendered.cloud_C);
   const Eigen::Vector3d centre_world =
-      rendered.T_WC * s.T_CW * s.clusters[static_cast<std::size_t>(s.chosen_cluster)].centroid_W;
+      rendered.T_SC * s.T_CW * s.clusters[static_cast<std::size_t>(s.chosen_cluster)].centroid_W;
   EXPECT_NEAR(centre_world.y(), 0.12, 0.03);
   o.cluster_index = 5;
   ExpectThrowWith<InvalidArgument>([&] { Segmenter(o).Run(rendered.cloud_C); },
@@ -273,11 +271,11 @@ TEST(Segmenter, CropBoxKeepsOnlyWhatIsInside) {
   PrimitiveScene::RenderOptions r;
   const auto rendered = PrimitiveScene::TableTop().Render(r);
   // Keep world y < 0.03 (the box's side of the table, not the cylinder's), expressed as a box in C.
-  const Eigen::Isometry3d T_C_world = rendered.T_WC.inverse();
+  const Eigen::Isometry3d T_CS = rendered.T_SC.inverse();
   Eigen::AlignedBox3d crop_C;
   for (double x : {-0.6, 1.0}) {
     for (double y : {-0.6, 0.03}) {
-      for (double z : {-0.1, 0.5}) crop_C.extend(T_C_world * Eigen::Vector3d(x, y, z));
+      for (double z : {-0.1, 0.5}) crop_C.extend(T_CS * Eigen::Vector3d(x, y, z));
     }
   }
   // The box in C is axis-aligned there, so it also takes some points beyond y = 0.03 in the world; the
@@ -303,7 +301,7 @@ TEST(Segmenter, EmptyTableSaysNothingIsOnIt) {
   PrimitiveScene scene;
   scene.AddRectangle(At(0.1, 0.0, 0.0), 1.2, 1.0);
   PrimitiveScene::RenderOptions r;
-  r.camera_position_W = Eigen::Vector3d(-0.7, 0.0, 0.55);
+  r.camera_position_S = Eigen::Vector3d(-0.7, 0.0, 0.55);
   const auto rendered = scene.Render(r);
   ExpectThrowWith<NotFoundError>([&] { Segmenter().Run(rendered.cloud_C); }, {"S1", "nothing on the table"});
 }
@@ -314,7 +312,7 @@ TEST(Segmenter, SmallScatteredObjectsFormNoCluster) {
   for (int i = 0; i < 8; ++i)
     scene.AddBox(At(-0.2 + 0.06 * i, 0.1 * (i % 2), 0.01), Eigen::Vector3d(0.02, 0.02, 0.02));
   PrimitiveScene::RenderOptions r;
-  r.camera_position_W = Eigen::Vector3d(-0.7, 0.0, 0.55);
+  r.camera_position_S = Eigen::Vector3d(-0.7, 0.0, 0.55);
   const auto rendered = scene.Render(r);
   Segmenter::Options o;
   o.plane_distance_m = 0.005;

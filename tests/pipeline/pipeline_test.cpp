@@ -30,8 +30,8 @@ PointCloud Scene() {
   r.camera.fx = r.camera.fy = 262.5;
   r.camera.cx = 159.5;
   r.camera.cy = 119.5;
-  r.camera_position_W = Eigen::Vector3d(-0.6, 0.0, 0.5);
-  r.look_at_W = Eigen::Vector3d(0, 0, 0.07);
+  r.camera_position_S = Eigen::Vector3d(-0.6, 0.0, 0.5);
+  r.look_at_S = Eigen::Vector3d(0, 0, 0.07);
   r.depth_noise_m = 0.001;
   return s.Render(r).cloud_C;
 }

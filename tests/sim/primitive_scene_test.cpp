@@ -53,10 +53,10 @@ TEST(PrimitiveScene, NoiseFreeRenderLiesOnTheSurfacesAndIsSeeded) {
   ASSERT_GT(out.cloud_C.size(), 64 * 48 / 2);
   for (Eigen::Index i = 0; i < out.cloud_C.size(); ++i) {
     // Re-cast the ray through each point: the first hit must be the point itself.
-    const Eigen::Vector3d p_W = out.T_WC * out.cloud_C.points.col(i).cast<double>();
-    const Eigen::Vector3d o = out.T_WC.translation();
-    const double t = scene.Intersect(o, (p_W - o).normalized());
-    ASSERT_NEAR(t, (p_W - o).norm(), 1e-5);
+    const Eigen::Vector3d p_S = out.T_SC * out.cloud_C.points.col(i).cast<double>();
+    const Eigen::Vector3d o = out.T_SC.translation();
+    const double t = scene.Intersect(o, (p_S - o).normalized());
+    ASSERT_NEAR(t, (p_S - o).norm(), 1e-5);
   }
   r.depth_noise_m = 0.01;
   r.outlier_fraction = 0.1;

@@ -75,8 +75,10 @@ expect_code 1 "$bin/vhgrasp-synth" --out "$tmp/huge.pcd" --width 100000 --height
 grep -q "PinholeCamera::kMaxSidePx" "$tmp/err" || fail "vhgrasp-synth --width message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-synth" --out "$tmp/huge.pcd" --cx 1e30
 grep -q "principal point" "$tmp/err" || fail "vhgrasp-synth --cx message: $(cat "$tmp/err")"
-expect_code 1 "$bin/vhgrasp-synth" --out "$tmp/huge.pcd" --camera_position_W inf 0 0
-grep -q "camera_position_W" "$tmp/err" || fail "vhgrasp-synth --camera_position_W message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-synth" --out "$tmp/huge.pcd" --camera_position_W inf 0 0  # the flag's old name
+grep -q "camera_position_S" "$tmp/err" || fail "vhgrasp-synth --camera_position_W message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-synth" --out "$tmp/huge.pcd" --look_at_S 0 0 1e9
+grep -q "look_at_S" "$tmp/err" || fail "vhgrasp-synth --look_at_S message: $(cat "$tmp/err")"
 [[ ! -e "$tmp/huge.pcd" ]] || fail "vhgrasp-synth wrote a cloud on a usage error"
 # Object counts and indices are bounded: no DBL_MAX in the message, no int overflow.
 expect_code 1 "$bin/vhgrasp-objects" --count -1 --out "$tmp/neg"
