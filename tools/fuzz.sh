@@ -35,7 +35,8 @@ for t in "${targets[@]}"; do
   mkdir -p "$out/corpus_$t"
   case $t in
     vgnn_fuzz)
-      link vgnn_fuzz "${core[@]}" "$(compile "$root/src/nn/tensor.cpp")" "$(compile "$root/src/nn/layers.cpp")" \
+      link vgnn_fuzz "${core[@]}" "$(compile "$root/src/core/thread_pool.cpp")" \
+        "$(compile "$root/src/nn/tensor.cpp")" "$(compile "$root/src/nn/layers.cpp")" \
         "$(compile "$root/src/nn/network.cpp")" "$(compile "$root/src/nn/vgnn_format.cpp")" \
         "$(compile "$root/src/nn/kernels_portable.cpp" -ffp-contract=fast)" \
         "$(compile "$root/src/nn/kernels_avx2.cpp" -mavx2 -mfma -ffp-contract=fast)" \
