@@ -697,8 +697,7 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
       detail::Workers(pool), static_cast<long long>(std::max<std::size_t>(1, pending.size()))));
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(workers));
-  const auto work = [&](int w) {
+  const auto work = [&] {
     try {
       while (!stop) {
         const std::size_t i = next.fetch_add(1);
@@ -727,18 +726,12 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
         }
       }
     } catch (...) {
-      errors[static_cast<std::size_t>(w)] = std::current_exception();
-      stop = true;
+      stop = true;  // the other pullers take no new trial; the loop rethrows the first error
+      throw;
     }
   };
-  if (workers == 1) {
-    work(0);
-  } else {
-    detail::ParallelFor(pool, workers, [&](int, long long w) { work(static_cast<int>(w)); });
-  }
-  for (const auto& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
+  // A lone puller runs on the calling thread, outside any loop of the pool, so its stages get the pool.
+  detail::ParallelFor(pool, workers, [&](int, long long) { work(); });
   // Everything done: the fixed order, whatever the thread count and however often the run was resumed.
   rewrite(all);
   std::vector<TrialRow> rows;

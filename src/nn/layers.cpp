@@ -310,20 +310,13 @@ Relaid Relay(const Layer& l, const Tensor& x, Tensor& buffer, std::vector<int>& 
   return r;
 }
 
-/// On the pool's workers when there is one and threads > 1, else on the calling thread.
+/// ParallelFor on pool (none: the calling thread), each worker taking one contiguous range of [0, count)
+/// instead of every workers-th item: neighbouring items write neighbouring outputs (rows of a few floats),
+/// which interleaved workers would share cache lines of. Each item's computation is the same either way.
 template <class Fn>
-void For(const vhgrasp::ThreadPool* pool, long long count, int threads, Fn&& fn) {
-  vhgrasp::detail::ParallelFor(threads > 1 ? pool : nullptr, count, fn);
-}
-
-/// For, each worker taking one contiguous range of [0, count) instead of every workers-th item: neighbouring
-/// items write neighbouring outputs (rows of a few floats), which interleaved workers would share cache
-/// lines of. Each item's computation is the same either way.
-template <class Fn>
-void ForRanges(const vhgrasp::ThreadPool* pool, long long count, int threads, Fn&& fn) {
-  const int workers =
-      pool != nullptr && threads > 1 ? static_cast<int>(std::min<long long>(pool->threads(), count)) : 1;
-  For(pool, workers, workers, [&](int worker, long long range) {
+void ForRanges(const vhgrasp::ThreadPool* pool, long long count, Fn&& fn) {
+  const int workers = static_cast<int>(std::min<long long>(vhgrasp::detail::Workers(pool), count));
+  vhgrasp::detail::ParallelFor(pool, workers, [&](int worker, long long range) {
     const long long end = count * (range + 1) / workers;
     for (long long i = count * range / workers; i < end; ++i) fn(worker, i);
   });
@@ -332,7 +325,7 @@ void ForRanges(const vhgrasp::ThreadPool* pool, long long count, int threads, Fn
 /// A direct convolution: every task is one tile (kernels.hpp) — a block of output channels × a run of outputs
 /// along x of one output row. No im2col panel: the tile reads the re-laid input where it lies.
 void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& packed, const SimdKernel& kern,
-              Scratch& scratch, int threads, const vhgrasp::ThreadPool* pool, Activation activation,
+              Scratch& scratch, const vhgrasp::ThreadPool* pool, Activation activation,
               float negative_slope) {
   const int n = x.dim(0), C = x.dim(1);
   const int OC = out.dim(1), OD = out.dim(2), OH = out.dim(3), OW = out.dim(4);
@@ -357,7 +350,7 @@ void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& pa
   const int pieces = (OW + kern.max_positions - 1) / kern.max_positions;
   const int blocks = (OC + packed.oc_block - 1) / packed.oc_block;
   const long long tasks = static_cast<long long>(n) * blocks * OD * OH * pieces;
-  ForRanges(pool, tasks, threads, [&](int, long long task) {
+  ForRanges(pool, tasks, [&](int, long long task) {
     const int piece = static_cast<int>(task % pieces);
     long long rest = task / pieces;
     const int oy = static_cast<int>(rest % OH);
@@ -386,19 +379,19 @@ void ConvFast(const Layer& l, const Tensor& x, Tensor& out, const PackedConv& pa
   });
 }
 
-/// Whether a loop of `work` elementary steps is worth spreading over the pool's threads (woken in about a
-/// microsecond): from a few tens of microseconds of work.
-bool WorthThreads(const vhgrasp::ThreadPool* pool, long long work) {
-  return pool != nullptr && work >= (1LL << 15);
+/// pool for a loop of `work` elementary steps when it is worth spreading over the pool's threads (woken in
+/// about a microsecond: from a few tens of microseconds of work), else none.
+const vhgrasp::ThreadPool* WorthThreads(const vhgrasp::ThreadPool* pool, long long work) {
+  return work >= (1LL << 15) ? pool : nullptr;
 }
 
-void PoolFast(const Layer& l, const Tensor& x, Tensor& out, int threads, const vhgrasp::ThreadPool* pool) {
+void PoolFast(const Layer& l, const Tensor& x, Tensor& out, const vhgrasp::ThreadPool* pool) {
   const int n = x.dim(0), C = x.dim(1), D = x.dim(2), H = x.dim(3), W = x.dim(4);
   const int OD = out.dim(2), OH = out.dim(3), OW = out.dim(4);
   constexpr int kRow = 1024;  // rows up to this long take the two-stage path
   const long long elements = static_cast<long long>(n) * C * D * H * W;
-  For(pool, static_cast<long long>(n) * C, WorthThreads(pool, elements) ? threads : 1,
-      [&](int, long long plane) {
+  vhgrasp::detail::ParallelFor(
+      WorthThreads(pool, elements), static_cast<long long>(n) * C, [&](int, long long plane) {
         const float* in = x.data() + plane * D * H * W;
         float* o = out.data() + plane * OD * OH * OW;
         alignas(64) float row_max[kRow];
@@ -451,7 +444,7 @@ void PoolFast(const Layer& l, const Tensor& x, Tensor& out, int threads, const v
 }  // namespace
 
 void RunFast(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& out, const PackedConv* packed,
-             const SimdKernel& kernel, Scratch& scratch, int threads, const vhgrasp::ThreadPool* pool,
+             const SimdKernel& kernel, Scratch& scratch, const vhgrasp::ThreadPool* pool,
              Activation activation, float negative_slope) {
   const Tensor& x = *inputs[0];
   const int n = x.dim(0);
@@ -472,11 +465,11 @@ void RunFast(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& o
   switch (l.kind) {
     case LayerKind::kConv3d: {
       if (packed == nullptr) throw InvalidArgument("RunFast: conv3d needs packed weights");
-      ConvFast(l, x, out, *packed, kernel, scratch, threads, pool, activation, negative_slope);
+      ConvFast(l, x, out, *packed, kernel, scratch, pool, activation, negative_slope);
       return;
     }
     case LayerKind::kMaxPool3d:
-      PoolFast(l, x, out, threads, pool);
+      PoolFast(l, x, out, pool);
       return;
     case LayerKind::kDense: {
       const int F = x.dim(1);
@@ -490,25 +483,24 @@ void RunFast(const Layer& l, const std::vector<const Tensor*>& inputs, Tensor& o
       const long long row_blocks = (O + rows - 1) / rows;
       const long long groups = (n + kGroup - 1) / kGroup;
       const long long macs = static_cast<long long>(n) * O * F;
-      ForRanges(pool, row_blocks * groups, WorthThreads(pool, macs / 2) ? threads : 1,
-                [&](int, long long task) {
-                  const int r0 = static_cast<int>(task % row_blocks) * rows;
-                  const int s_begin = static_cast<int>(task / row_blocks) * kGroup;
-                  const int s_end = std::min(n, s_begin + kGroup);
-                  const int r = std::min(rows, O - r0);
-                  for (int s0 = s_begin; s0 < s_end; s0 += samples) {
-                    DenseTile t;
-                    t.n = F;
-                    t.weights = l.weight.data() + static_cast<std::size_t>(r0) * F;
-                    t.weight_stride = F;
-                    t.in = in + static_cast<std::size_t>(s0) * F;
-                    t.in_stride = F;
-                    t.bias = l.bias.size() ? l.bias.data() + r0 : nullptr;
-                    t.out = o + static_cast<std::size_t>(s0) * O + r0;
-                    t.out_stride = O;
-                    kernel.dense_tile[r][std::min(samples, s_end - s0)](t);
-                  }
-                });
+      ForRanges(WorthThreads(pool, macs / 2), row_blocks * groups, [&](int, long long task) {
+        const int r0 = static_cast<int>(task % row_blocks) * rows;
+        const int s_begin = static_cast<int>(task / row_blocks) * kGroup;
+        const int s_end = std::min(n, s_begin + kGroup);
+        const int r = std::min(rows, O - r0);
+        for (int s0 = s_begin; s0 < s_end; s0 += samples) {
+          DenseTile t;
+          t.n = F;
+          t.weights = l.weight.data() + static_cast<std::size_t>(r0) * F;
+          t.weight_stride = F;
+          t.in = in + static_cast<std::size_t>(s0) * F;
+          t.in_stride = F;
+          t.bias = l.bias.size() ? l.bias.data() + r0 : nullptr;
+          t.out = o + static_cast<std::size_t>(s0) * O + r0;
+          t.out_stride = O;
+          kernel.dense_tile[r][std::min(samples, s_end - s0)](t);
+        }
+      });
       return;
     }
     case LayerKind::kReLU:

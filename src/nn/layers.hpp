@@ -44,10 +44,10 @@ std::vector<int> OutputShape(const Layer& layer, const std::vector<std::vector<i
 void RunReference(const Layer& layer, const std::vector<const Tensor*>& inputs, Tensor& output);
 /// Fast kernels; packed is needed for conv3d. activation (conv3d only) is applied to the convolution's
 /// outputs as they are stored, in place of a ReLU or LeakyReLU layer that follows it (negative_slope for the
-/// latter). pool, when given and threads > 1, runs the parallel loops (else the calling thread does); the
+/// latter). pool, when given, runs the parallel loops worth spreading (else the calling thread does); the
 /// results are the same either way and whatever the thread count.
 void RunFast(const Layer& layer, const std::vector<const Tensor*>& inputs, Tensor& output,
-             const PackedConv* packed, const SimdKernel& kernel, Scratch& scratch, int threads,
+             const PackedConv* packed, const SimdKernel& kernel, Scratch& scratch,
              const vhgrasp::ThreadPool* pool = nullptr, Activation activation = Activation::kNone,
              float negative_slope = 0.0F);
 

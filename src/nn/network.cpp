@@ -306,7 +306,7 @@ void Network::RunGraph(const std::vector<const Tensor*>& graph_inputs, Workspace
     const auto& pc = packed_->conv[li];
     const Layer* act = fused >= 0 ? &layers_[static_cast<std::size_t>(fused)] : nullptr;
     detail::RunFast(l, args, buf.activations[act ? static_cast<std::size_t>(fused) : li], pc ? &*pc : nullptr,
-                    *packed_->kernel, buf.scratch, vhgrasp::detail::Workers(pool), pool,
+                    *packed_->kernel, buf.scratch, pool,
                     !act                                 ? detail::Activation::kNone
                     : act->kind == LayerKind::kLeakyReLU ? detail::Activation::kLeakyReLU
                                                          : detail::Activation::kReLU,
@@ -331,7 +331,7 @@ void RunLayer(const Layer& layer, const std::vector<const Tensor*>& inputs, Tens
   std::optional<detail::PackedConv> packed;
   if (layer.kind == LayerKind::kConv3d) packed = detail::PackConv(layer, kernel);
   detail::Scratch scratch;
-  detail::RunFast(layer, inputs, output, packed ? &*packed : nullptr, kernel, scratch, 1);
+  detail::RunFast(layer, inputs, output, packed ? &*packed : nullptr, kernel, scratch);
 }
 
 }  // namespace vhgrasp::nn
