@@ -106,6 +106,24 @@ Closer::Closer(const HandModel& hand, Options options) : hand_(hand), options_(s
       link_reach_m_[l][k] = reach;
     }
   }
+  // A bounding sphere per link (its shapes' centre and the farthest shape point from it), for the
+  // self-collision broad phase.
+  link_centre_.assign(hand_.links().size(), Eigen::Vector3d::Zero());
+  link_radius_m_.assign(hand_.links().size(), 0.0);
+  for (std::size_t l = 0; l < hand_.links().size(); ++l) {
+    const auto& shapes = hand_.links()[l].shapes;
+    if (shapes.empty()) continue;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const Shape& s : shapes) centre += s.pose.translation();
+    centre /= static_cast<double>(shapes.size());
+    double radius = 0.0;
+    for (const Shape& s : shapes)
+      radius = std::max(radius, (s.pose.translation() - centre).norm() + ShapeRadius(s));
+    link_centre_[l] = centre;
+    link_radius_m_[l] = radius;
+  }
+  self_pairs_ = SelfCollisionPairs(hand_, hand_.JointValues(hand_.Preshape(options_.preshape)),
+                                   options_.contact_distance_m);
 }
 
 ClosingResult Closer::Close(const meshing::CollisionMesh& object, const Eigen::Isometry3d& T_object_tcp,
@@ -201,8 +219,64 @@ ClosingResult Closer::Close(const meshing::CollisionMesh& object, const Eigen::I
       }
       if (touched) continue;
       // Conservative advancement, stopping just inside the contact distance.
-      const double step = std::min({(bound[limiting] - 0.5 * o.contact_distance_m) / speed[limiting],
-                                    o.max_step_rad / max_ratio, actuator.closed - v});
+      double step = std::min({(bound[limiting] - 0.5 * o.contact_distance_m) / speed[limiting],
+                              o.max_step_rad / max_ratio, actuator.closed - v});
+      // Links of other chains are kept apart the same way: within the contact distance a pair blocks both
+      // chains up to its links (no object contact); farther, it bounds the step by its distance over the sum
+      // of the two links' speed bounds. A pair whose bounding spheres allow the step already costs no exact
+      // distance (most pairs, most steps).
+      if (!self_pairs_.empty()) {
+        const auto poses = hand_.LinkPoses(q);
+        // Where every joint still moving is revolute about one common axis u (the fingers of a hand whose
+        // knuckles are parallel), each link moves in its plane normal to u: its extent along u never changes,
+        // and two links whose extents along u are apart by more than the contact distance can never meet
+        // (two neighbouring fingers), however fast they move.
+        std::optional<Eigen::Vector3d> u;
+        bool planar = true;
+        for (const auto& [j, r] : actuator.joints) {
+          const auto ju = static_cast<std::size_t>(j);
+          if (!moving(ju)) continue;
+          const Joint& joint = joints[ju];
+          const Eigen::Vector3d axis = poses[static_cast<std::size_t>(joint.child)].linear() * joint.axis;
+          if (joint.type != Joint::Type::kRevolute || (u && u->cross(axis).norm() > 1e-9)) {
+            planar = false;
+            break;
+          }
+          if (!u) u = axis;
+        }
+        std::vector<std::pair<double, double>> extent;  // per link, [min, max] of u·p over its shapes
+        if (planar && u) {
+          extent.resize(links.size());
+          for (std::size_t l = 0; l < links.size(); ++l) {
+            extent[l] = {
+                LinkPlaneDistance(links[l], Eigen::Vector4d(u->x(), u->y(), u->z(), 0.0), poses[l]),
+                -LinkPlaneDistance(links[l], Eigen::Vector4d(-u->x(), -u->y(), -u->z(), 0.0), poses[l])};
+          }
+        }
+        bool self_blocked = false;
+        for (const auto& [pa, pb] : self_pairs_) {
+          const auto a_l = static_cast<std::size_t>(pa);
+          const auto b_l = static_cast<std::size_t>(pb);
+          const double closing_speed = speed[a_l] + speed[b_l];
+          if (closing_speed == 0.0) continue;
+          if (!extent.empty() && std::max(extent[a_l].first - extent[b_l].second,
+                                          extent[b_l].first - extent[a_l].second) > o.contact_distance_m) {
+            continue;
+          }
+          const double apart = (poses[a_l] * link_centre_[a_l] - poses[b_l] * link_centre_[b_l]).norm() -
+                               link_radius_m_[a_l] - link_radius_m_[b_l];
+          if ((apart - 0.5 * o.contact_distance_m) / closing_speed >= step) continue;
+          const double d = LinkLinkDistance(links[a_l], poses[a_l], links[b_l], poses[b_l]);
+          if (d <= o.contact_distance_m) {
+            for (int j : chains[a_l]) frozen[static_cast<std::size_t>(j)] = 1;
+            for (int j : chains[b_l]) frozen[static_cast<std::size_t>(j)] = 1;
+            self_blocked = true;
+            continue;
+          }
+          step = std::min(step, (d - 0.5 * o.contact_distance_m) / closing_speed);
+        }
+        if (self_blocked) continue;
+      }
       double dv = std::max(step, 1e-7);
       const auto advanced = [&](double by) {
         Eigen::VectorXd next = q;
@@ -265,6 +339,7 @@ ClosingResult Closer::Close(const meshing::CollisionMesh& object, const Eigen::I
     }
   }
   result.joint_values = q;
+  result.self_distance_m = SelfDistance(hand_, self_pairs_, hand_.LinkPoses(q));
 
   // Contacts of every link within the contact distance, over the real overlap. The point queries below look
   // only as far as a sample can be and still count (kSlack keeps one exactly at the limit).

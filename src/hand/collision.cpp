@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "meshing/fcl_mesh.hpp"
+#include "vhgrasp/core/closest_points.hpp"
 #include "vhgrasp/core/error.hpp"
 
 namespace vhgrasp::hand {
@@ -177,6 +178,101 @@ double LinkPlaneDistance(const Link& link, const Eigen::Vector4d& plane,
     lowest = std::min(lowest, d);
   }
   return lowest;
+}
+
+namespace {
+
+/// A sphere or a capsule as its axis segment (a sphere's is a point) and radius, in the frame of T.
+bool RoundAxis(const Shape& s, const Eigen::Isometry3d& T, Eigen::Vector3d& p0, Eigen::Vector3d& p1) {
+  if (s.type != Shape::Type::kSphere && s.type != Shape::Type::kCapsule) return false;
+  const double half = s.type == Shape::Type::kCapsule ? 0.5 * s.length_m : 0.0;
+  p0 = T * Eigen::Vector3d(0.0, 0.0, -half);
+  p1 = T * Eigen::Vector3d(0.0, 0.0, half);
+  return true;
+}
+
+double ShapeShapeDistance(const Shape& a, const Eigen::Isometry3d& T_a, const Shape& b,
+                          const Eigen::Isometry3d& T_b) {
+  Eigen::Vector3d a0, a1, b0, b1;
+  if (RoundAxis(a, T_a, a0, a1) && RoundAxis(b, T_b, b0, b1)) {
+    return ClosestPointsSegmentSegment(a0, a1, b0, b1).distance - a.radius_m - b.radius_m;
+  }
+  const fcl::CollisionObjectd oa(MakeGeometry(a), fcl::Transform3d(T_a.matrix()));
+  const fcl::CollisionObjectd ob(MakeGeometry(b), fcl::Transform3d(T_b.matrix()));
+  fcl::DistanceRequestd request;
+  request.enable_nearest_points = false;
+  request.gjk_solver_type = fcl::GST_INDEP;
+  fcl::DistanceResultd result;
+  const double d = fcl::distance(&oa, &ob, request, result);
+  if (d > 0.0) return d;
+  // They meet: GJK says only that; the depth comes from the collision query's contacts (EPA).
+  fcl::CollisionRequestd contact_request(1, true);
+  fcl::CollisionResultd contacts;
+  fcl::collide(&oa, &ob, contact_request, contacts);
+  double depth = 0.0;
+  for (std::size_t i = 0; i < contacts.numContacts(); ++i) {
+    depth = std::max(depth, contacts.getContact(i).penetration_depth);
+  }
+  return -depth;
+}
+
+}  // namespace
+
+double LinkLinkDistance(const Link& a, const Eigen::Isometry3d& T_frame_a, const Link& b,
+                        const Eigen::Isometry3d& T_frame_b) {
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const Shape& sa : a.shapes) {
+    for (const Shape& sb : b.shapes) {
+      nearest = std::min(nearest, ShapeShapeDistance(sa, T_frame_a * sa.pose, sb, T_frame_b * sb.pose));
+    }
+  }
+  return nearest;
+}
+
+std::vector<std::pair<int, int>> SelfCollisionPairs(const HandModel& hand,
+                                                    const Eigen::VectorXd& joint_values,
+                                                    double min_distance_m) {
+  const auto& links = hand.links();
+  const auto poses = hand.LinkPoses(joint_values);
+  std::vector<std::vector<int>> chains(links.size());
+  for (std::size_t l = 0; l < links.size(); ++l) chains[l] = hand.JointChain(static_cast<int>(l));
+  std::vector<std::pair<int, int>> pairs;
+  for (std::size_t a = 0; a < links.size(); ++a) {
+    for (std::size_t b = a + 1; b < links.size(); ++b) {
+      if (links[a].shapes.empty() || links[b].shapes.empty()) continue;
+      const bool shared = std::any_of(chains[a].begin(), chains[a].end(), [&](int j) {
+        return std::find(chains[b].begin(), chains[b].end(), j) != chains[b].end();
+      });
+      // Adjacent links (a joint's parent and child: the palm and a proximal phalanx) meet at the joint by
+      // design and are not checked, as in an SRDF's "Adjacent" rule.
+      const bool adjacent = std::any_of(hand.joints().begin(), hand.joints().end(), [&](const Joint& j) {
+        return (j.parent == static_cast<int>(a) && j.child == static_cast<int>(b)) ||
+               (j.parent == static_cast<int>(b) && j.child == static_cast<int>(a));
+      });
+      if (shared || adjacent) continue;
+      if (LinkLinkDistance(links[a], poses[a], links[b], poses[b]) > min_distance_m) {
+        pairs.emplace_back(static_cast<int>(a), static_cast<int>(b));
+      }
+    }
+  }
+  return pairs;
+}
+
+double SelfDistance(const HandModel& hand, const std::vector<std::pair<int, int>>& pairs,
+                    const std::vector<Eigen::Isometry3d>& link_poses, int* closest) {
+  double nearest = std::numeric_limits<double>::infinity();
+  if (closest != nullptr) *closest = -1;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const auto [a, b] = pairs[i];
+    const double d =
+        LinkLinkDistance(hand.links()[static_cast<std::size_t>(a)], link_poses[static_cast<std::size_t>(a)],
+                         hand.links()[static_cast<std::size_t>(b)], link_poses[static_cast<std::size_t>(b)]);
+    if (d < nearest) {
+      nearest = d;
+      if (closest != nullptr) *closest = static_cast<int>(i);
+    }
+  }
+  return nearest;
 }
 
 bool HandBelowPlane(const HandModel& hand, const Eigen::Vector4d& plane,

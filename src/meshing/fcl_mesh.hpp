@@ -34,18 +34,27 @@ struct CollisionMesh::Impl {
 
 namespace detail {
 
-/// FCL's own GJK solver with one leaf test replaced: a capsule against a triangle is the distance between
-/// the capsule's segment and the triangle, in closed form (core/closest_points), less the radius. GJK took
-/// 2–3 µs per triangle for it here, and a finger near a dense mesh visits hundreds of triangles per query.
+/// FCL's own GJK solver with two leaf tests replaced: a capsule (a sphere) against a triangle is the distance
+/// between the capsule's segment (the sphere's centre) and the triangle, in closed form
+/// (core/closest_points), less the radius. GJK took 2–3 µs per triangle for it here, and a finger near a
+/// dense mesh visits hundreds of triangles per query.
 struct LeafSolver : fcl::detail::GJKSolver_indep<double> {
   template <typename Shape>
   bool shapeTriangleDistance(const Shape& shape, const fcl::Transform3d& T_shape, const fcl::Vector3d& p1,
                              const fcl::Vector3d& p2, const fcl::Vector3d& p3, const fcl::Transform3d& T_mesh,
                              double* distance, fcl::Vector3d* on_shape, fcl::Vector3d* on_triangle) const {
-    if constexpr (std::is_same_v<Shape, fcl::Capsuled>) {
-      const Eigen::Vector3d half = T_shape.linear().col(2) * (0.5 * shape.lz);
-      const ClosestPoints c = ClosestPointsSegmentTriangle(
-          T_shape.translation() - half, T_shape.translation() + half, T_mesh * p1, T_mesh * p2, T_mesh * p3);
+    if constexpr (std::is_same_v<Shape, fcl::Capsuled> || std::is_same_v<Shape, fcl::Sphered>) {
+      // A sphere too: FCL 0.7's sphere–triangle test returns the sphere's nearest point in the sphere's own
+      // frame, not the query's (a fingertip touching at (−2, 0.4, 2) cm got (0.35, 0, −0.35) cm), which put
+      // contact normals at mesh edges 45° off.
+      ClosestPoints c;
+      if constexpr (std::is_same_v<Shape, fcl::Capsuled>) {
+        const Eigen::Vector3d half = T_shape.linear().col(2) * (0.5 * shape.lz);
+        c = ClosestPointsSegmentTriangle(T_shape.translation() - half, T_shape.translation() + half,
+                                         T_mesh * p1, T_mesh * p2, T_mesh * p3);
+      } else {
+        c = ClosestPointsPointTriangle(T_shape.translation(), T_mesh * p1, T_mesh * p2, T_mesh * p3);
+      }
       *distance = c.distance - shape.radius;
       const Eigen::Vector3d toward = c.distance > 0.0
                                          ? Eigen::Vector3d((c.on_second - c.on_first) / c.distance)

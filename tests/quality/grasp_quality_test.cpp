@@ -130,6 +130,50 @@ TEST(GraspEvaluator, TheTableStopsTheMoveAndOptionsAreChecked) {
   EXPECT_THROW(GraspEvaluator(s.hand, s.object, s.centre, s.lambda, bad), InvalidArgument);
 }
 
+TEST(GraspEvaluator, ATopGraspAcrossAStandingBoxTouchesOverTheOverlapAndSucceeds) {
+  // A 8 × 6 × 12 cm box standing on a table (z = 0), grasped from above across its 6 cm side: the palm lands
+  // on the 8 × 6 top, the fingers and the thumb close on the two 8 × 12 faces.
+  const hand::HandModel hand = hand::HandModel::Load(kHands / "armar6.json");
+  const Eigen::Vector3d centre(0, 0, 0.06);
+  const TriangleMesh box = testing::BoxMesh(Eigen::Vector3d(0.08, 0.06, 0.12), centre);
+  const meshing::CollisionMesh object(box);
+  Eigen::Isometry3d G = Eigen::Isometry3d::Identity();
+  G.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();  // z down
+  G.translation() = Eigen::Vector3d(0, 0, 0.12);
+  const Eigen::Vector4d table(0, 0, 1, 0);
+  const ThreadPool pool(2);
+  const GraspQuality q =
+      GraspEvaluator(hand, object, centre, TorqueScale(box, centre), {}).Evaluate(G, table, &pool);
+  EXPECT_EQ(q.stop, StopReason::kObject);
+  ASSERT_TRUE(q.force_closure);
+  // Contacts over the overlap: the palm's on the top face are the corners of its overlap with it (at
+  // least three, spread over the face), not one nearest point; every contact lies on the box's surface
+  // with that face's outward normal.
+  std::vector<Eigen::Vector3d> palm;
+  int sides = 0;
+  for (const Contact& c : q.closing.contacts) {
+    ASSERT_TRUE(c.normal.has_value());
+    if (c.link == "palm") {
+      EXPECT_NEAR(c.point.z(), 0.12, 1e-6);
+      EXPECT_GT(c.normal->z(), 0.99);
+      palm.push_back(c.point);
+    } else if (std::abs(std::abs(c.point.y()) - 0.03) < 1e-6) {
+      EXPECT_GT(std::abs(c.normal->y()), 0.99) << c.link;
+      ++sides;
+    }
+  }
+  ASSERT_GE(palm.size(), 3u);
+  double spread = 0.0;
+  for (const auto& a : palm) {
+    for (const auto& b : palm) spread = std::max(spread, (a - b).norm());
+  }
+  EXPECT_GT(spread, 0.04);  // across most of the 8 × 6 top
+  EXPECT_GE(sides, 2);
+  std::cout << "[ info ] top grasp across a standing 8 x 6 x 12 cm box: P_G " << q.p_g << ", "
+            << q.closing.contacts.size() << " contacts (" << palm.size() << " of the palm)\n";
+  EXPECT_GE(q.p_g, 0.8);
+}
+
 TEST(GraspEvaluator, AStartThatCannotBeFreedWithinTenCentimetresIsAFailure) {
   const Scene s;
   // A 6 cm wide, 30 cm long bar through the palm along the approach: backing off 10 cm never frees the open

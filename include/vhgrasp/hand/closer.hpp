@@ -3,8 +3,10 @@
 /// Closing a hand on an object until contact, with adaptive underactuation (design §5 "Hand and closing").
 
 #include <Eigen/Geometry>
+#include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "vhgrasp/core/contact.hpp"
@@ -19,6 +21,10 @@ struct ClosingResult {
   std::vector<double> actuator_values;  ///< at the end
   Eigen::VectorXd joint_values;
   std::vector<Contact> contacts;  ///< on the object, object frame, outward normals from the mesh, link names
+  /// The smallest distance between two links the closing keeps apart (SelfCollisionPairs) at the end [m];
+  /// +∞ for a hand without such pairs. A chain blocked by another stops between half the contact distance
+  /// and all of it from it, so this is never below contact_distance_m / 2 (less rounding).
+  double self_distance_m = std::numeric_limits<double>::infinity();
   int distance_queries = 0;
 };
 
@@ -27,7 +33,10 @@ struct ClosingResult {
 /// distal to it keep closing; an actuator ends when all its joints are blocked or at their limits
 /// (Simox-style adaptive closing). Motion is by conservative advancement: each step is the link's distance to
 /// the object over a bound on its points' speed, capped at max_step_rad, so no contact is stepped over and
-/// the contact angle is found to within the contact distance. Contacts: the nearest object point of every
+/// the contact angle is found to within the contact distance. Links of chains that share no joint (the
+/// thumb and a finger, two fingers: SelfCollisionPairs) are kept apart the same way, a closed-form or
+/// shape–shape distance over the sum of their speed bounds: a chain blocked by another stops like one
+/// blocked by the object, without an object contact. Contacts: the nearest object point of every
 /// link within contact_distance_m; for pads, points sampled over the pad's face and kept where they lie
 /// within that distance, reduced to the corners of their overlap. Const and thread-safe.
 class Closer {
@@ -67,6 +76,11 @@ class Closer {
   /// Per link, per joint of its chain (root first): bound on the distance of the link's geometry from the
   /// joint's axis.
   std::vector<std::vector<double>> link_reach_m_;
+  /// The link pairs kept apart while closing, found at the preshape.
+  std::vector<std::pair<int, int>> self_pairs_;
+  /// Per link, a bounding sphere of its shapes: centre in the link frame, radius.
+  std::vector<Eigen::Vector3d> link_centre_;
+  std::vector<double> link_radius_m_;
 };
 
 }  // namespace vhgrasp::hand

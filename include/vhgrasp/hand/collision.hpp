@@ -5,6 +5,8 @@
 
 #include <Eigen/Geometry>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "vhgrasp/core/triangle_mesh.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
@@ -74,6 +76,27 @@ class HandCollision {
 /// reaches below it. A link without shapes is infinitely far.
 double LinkPlaneDistance(const Link& link, const Eigen::Vector4d& plane,
                          const Eigen::Isometry3d& T_frame_link);
+
+/// Signed distance between two links' geometry (T_frame_a, T_frame_b: the link frames in one frame): the
+/// smallest over their shape pairs; < 0 where they interpenetrate (minus the penetration depth). Spheres and
+/// capsules in closed form (their axes' distance less both radii); pairs with a box or a cylinder through
+/// FCL's GJK, and its EPA penetration depth when they meet. A link without shapes is infinitely far.
+double LinkLinkDistance(const Link& a, const Eigen::Isometry3d& T_frame_a, const Link& b,
+                        const Eigen::Isometry3d& T_frame_b);
+
+/// The pairs of links (first < second) a closing keeps apart (design §5, self-collision): both have
+/// shapes, their joint chains share no joint (different fingers, the thumb and a finger, a distal phalanx
+/// and the palm: they move independently), they are not a joint's parent and child (a proximal phalanx
+/// meets the palm at its joint by design), and they are farther apart than min_distance_m at joint_values
+/// (the preshape: links that start touching are the hand's design, not a collision).
+std::vector<std::pair<int, int>> SelfCollisionPairs(const HandModel& hand,
+                                                    const Eigen::VectorXd& joint_values,
+                                                    double min_distance_m);
+
+/// The smallest LinkLinkDistance over the pairs at these joint values (+∞ for no pairs); *closest, when
+/// given, is set to the index of that pair (−1 for none).
+double SelfDistance(const HandModel& hand, const std::vector<std::pair<int, int>>& pairs,
+                    const std::vector<Eigen::Isometry3d>& link_poses, int* closest = nullptr);
 
 /// Whether any link of the hand at T_frame_base with these joint values reaches below the plane n·p + d < 0
 /// (n unit, in the same frame), e.g. the table. Needs no object. Thread-safe.
