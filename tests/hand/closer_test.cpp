@@ -303,8 +303,8 @@ TEST(Closer, NoClosingEndsWithLinksOfDifferentChainsInterpenetrating) {
   EXPECT_GE(closings, 60);
   // The check is not idle: in some closings a chain was stopped by another (the jaw's pads in free air
   // stop short of each other; without the check they end touching). The five-finger hand's thumb never
-  // reaches its fingers (8.8 mm at the closest on a 0.2 rad grid over all ten joints); AThumbLongEnough... below is
-  // the case of a hand whose thumb does.
+  // reaches its fingers (8.8 mm at the closest on a 0.2 rad grid over all ten joints); AThumbLongEnough...
+  // below is the case of a hand whose thumb does.
   EXPECT_GE(blocked, 4);
 }
 
