@@ -168,7 +168,8 @@ class SegmenterOptions {
   SegmenterOptions(CLI::App& app, perception::Segmenter::Options& o)
       : o_(o),
         choice_(perception::ToString(o.cluster_choice)),
-        segmentation_(perception::ToString(o.segmentation)) {
+        segmentation_(perception::ToString(o.segmentation)),
+        merge_occluded_(o.merge_occluded ? "on" : "off") {
     app.add_option(
         "--cluster,--cluster_index", o.cluster_index,
         "S1: take this cluster (0-based, as vhgrasp-segment lists them, largest first) instead of the "
@@ -226,6 +227,15 @@ class SegmenterOptions {
     app.add_option("--lccp_concavity_tolerance_deg", o.lccp_concavity_tolerance_deg,
                    "S1, lccp: junctions concave by less than this still join patches [deg]")
         ->capture_default_str();
+    app.add_option(
+           "--merge_occluded", merge_occluded_,
+           "S1: join clusters that are parts of one object seen on either side of a nearer one (both on "
+           "the table, tops at one height, the gap between them hidden by a third cluster): on or off")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"on", "off"}));
+    app.add_option("--occlusion_max_gap_m", o.occlusion_max_gap_m,
+                   "S1: widest gap between the parts --merge_occluded joins [m]")
+        ->capture_default_str();
     app.add_option("--object_leaf_m", o.object_leaf_m,
                    "S1: keep one object point per cube of this side before smoothing [m]; 0 keeps all")
         ->capture_default_str();
@@ -250,6 +260,7 @@ class SegmenterOptions {
   void Apply() const {
     o_.cluster_choice = perception::ParseClusterChoice(choice_);
     o_.segmentation = perception::ParseSegmentation(segmentation_);
+    o_.merge_occluded = merge_occluded_ == "on";
     if (nearest_) o_.nearest_to_C = *nearest_;
     if (!crop_.empty()) {
       o_.crop_box_C = Eigen::AlignedBox3d(Eigen::Vector3d(crop_[0], crop_[1], crop_[2]),
@@ -261,6 +272,7 @@ class SegmenterOptions {
   perception::Segmenter::Options& o_;
   std::string choice_;
   std::string segmentation_;
+  std::string merge_occluded_;
   std::optional<Eigen::Vector3d> nearest_;
   std::vector<double> crop_;
 };

@@ -237,6 +237,14 @@ void Segmenter::Options::Validate() const {
                           "; must be in [0, " + std::to_string(gpis::Gpis::kMaxFreeSpacePoints) + "]");
   }
   positive("free_space_min_distance_m", free_space_min_distance_m);
+  if (!(occlusion_max_gap_m > 0.0 && occlusion_max_gap_m <= 2.0)) {
+    throw InvalidArgument("Segmenter::Options::occlusion_max_gap_m = " + FormatValue(occlusion_max_gap_m) +
+                          "; must be in (0, 2]");
+  }
+  if (!(occlusion_rest_height_m >= 0.0 && occlusion_rest_height_m <= 0.5)) {
+    throw InvalidArgument("Segmenter::Options::occlusion_rest_height_m = " +
+                          FormatValue(occlusion_rest_height_m) + "; must be in [0, 0.5]");
+  }
   if (!(lccp_concavity_tolerance_deg >= 0.0 && lccp_concavity_tolerance_deg < 90.0)) {
     throw InvalidArgument("Segmenter::Options::lccp_concavity_tolerance_deg = " +
                           FormatValue(lccp_concavity_tolerance_deg) + "; must be in [0, 90)");
@@ -509,6 +517,14 @@ void ChooseTable(Work& w) {
   w.out.counts.emplace_back("above_table", table.points_above);
 }
 
+/// Largest first; ties by first index, so the order never depends on the sort's stability.
+void SortClusters(std::vector<pcl::PointIndices>& clusters) {
+  std::sort(clusters.begin(), clusters.end(), [](const pcl::PointIndices& a, const pcl::PointIndices& b) {
+    if (a.indices.size() != b.indices.size()) return a.indices.size() > b.indices.size();
+    return a.indices.front() < b.indices.front();
+  });
+}
+
 /// 6. Clusters of the points above the table, Euclidean or LCCP; largest first.
 void ExtractClusters(Work& w) {
   ScopedTimer timer(w.out.timings, "clusters");
@@ -540,11 +556,7 @@ void ExtractClusters(Work& w) {
       clusters.push_back(std::move(c));
     }
   }
-  // Largest first; ties by first index, so the order never depends on the sort's stability.
-  std::sort(clusters.begin(), clusters.end(), [](const pcl::PointIndices& a, const pcl::PointIndices& b) {
-    if (a.indices.size() != b.indices.size()) return a.indices.size() > b.indices.size();
-    return a.indices.front() < b.indices.front();
-  });
+  SortClusters(clusters);
   w.out.counts.emplace_back("clusters", clusters.size());
   if (clusters.empty()) {
     throw NotFoundError("S1",
@@ -556,6 +568,161 @@ void ExtractClusters(Work& w) {
                                  : std::string("LCCP")) +
                             ")");
   }
+}
+
+/// 6b. Parts of one object seen on either side of a nearer one (an occluder). Two clusters are one object
+/// when both rest on the table, their tops are at the same height, and every point of the gap between them
+/// (the segment joining their nearest points, beyond 1.5 cm of either end) is hidden from the sensor by a
+/// point of a third cluster at least 1 cm nearer. Where the camera saw the table, the floor or nothing
+/// through the gap, they stay apart: that gap is seen empty or unknown. No connectivity-based clustering
+/// joins such parts (mOSD's occluded scenes: BENCHMARKS.md "S1 on labelled real scenes").
+void MergeOccludedParts(Work& w) {
+  const auto& o = w.o;
+  if (!o.merge_occluded || w.clusters.size() < 3) return;
+  ScopedTimer timer(w.out.timings, "occlusion_merge");
+  const Cloud& ds = *w.ds;
+  const Eigen::Vector4d plane = w.out.planes[static_cast<std::size_t>(w.out.chosen_plane)].coefficients;
+  const Eigen::Vector3d sensor = w.sensor.cast<double>();
+  const auto point = [&](int i) { return ds[static_cast<std::size_t>(i)].getVector3fMap().cast<double>(); };
+  const auto height = [&](const Eigen::Vector3d& p) { return plane.head<3>().dot(p) + plane[3]; };
+  const std::size_t n = w.clusters.size();
+  std::vector<int> label(ds.size(), -1);
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+  std::vector<double> bottom(n, std::numeric_limits<double>::infinity());
+  std::vector<double> top(n, -std::numeric_limits<double>::infinity());
+  for (std::size_t c = 0; c < n; ++c) {
+    for (int i : w.clusters[c].indices) {
+      label[static_cast<std::size_t>(i)] = static_cast<int>(c);
+      const Eigen::Vector3d p = point(i);
+      axis += p - sensor;
+      bottom[c] = std::min(bottom[c], height(p));
+      top[c] = std::max(top[c], height(p));
+    }
+  }
+  axis.normalize();
+  // A z-buffer of every downsampled point (table, clusters, the rest): per cone of directions from the
+  // sensor, the nearest point's range and its cluster (−1: none).
+  const Eigen::Vector3d ax = axis.unitOrthogonal();
+  const Eigen::Vector3d ay = axis.cross(ax);
+  // The cone: one voxel at the nearest point's range (a near occluder's voxels are farther apart in angle
+  // than a far one's); a gap point is looked up in its cell and the eight around it.
+  double nearest_range = std::numeric_limits<double>::infinity();
+  for (const auto& q : ds.points) {
+    const Eigen::Vector3d p = q.getVector3fMap().cast<double>();
+    if (p.allFinite()) nearest_range = std::min(nearest_range, (p - sensor).norm());
+  }
+  const double cone = std::max(0.002, o.voxel_leaf_m / std::max(nearest_range, 0.1));
+  const auto cell = [&](const Eigen::Vector3d& p) -> std::optional<std::pair<long long, long long>> {
+    const Eigen::Vector3d d = p - sensor;
+    const double z = d.dot(axis);
+    if (!(z > 1e-6)) return std::nullopt;
+    return std::make_pair(static_cast<long long>(std::floor(d.dot(ax) / z / cone)),
+                          static_cast<long long>(std::floor(d.dot(ay) / z / cone)));
+  };
+  std::map<std::pair<long long, long long>, std::pair<double, int>> nearest;
+  for (std::size_t i = 0; i < ds.size(); ++i) {
+    const Eigen::Vector3d p = point(static_cast<int>(i));
+    if (!p.allFinite()) continue;
+    if (const auto c = cell(p)) {
+      const double range = (p - sensor).norm();
+      auto [it, fresh] = nearest.emplace(*c, std::make_pair(range, label[i]));
+      if (!fresh && range < it->second.first) it->second = {range, label[i]};
+    }
+  }
+  // What the sensor saw along the ray through a gap point: a third cluster in front of it (hidden), a
+  // return behind it (the ray passed: seen empty), or neither (no return nearby, as in a depth camera's
+  // shadow beside an occluder; a return at its depth; the parts themselves; the table in front).
+  enum class Seen { kHidden, kEmpty, kUnknown };
+  const auto seen = [&](const Eigen::Vector3d& p, std::size_t a, std::size_t b) {
+    const auto c = cell(p);
+    if (!c) return Seen::kUnknown;
+    std::optional<std::pair<double, int>> front;
+    for (long long du = -1; du <= 1; ++du) {
+      for (long long dv = -1; dv <= 1; ++dv) {
+        const auto it = nearest.find({c->first + du, c->second + dv});
+        if (it != nearest.end() && (!front || it->second.first < front->first)) front = it->second;
+      }
+    }
+    if (!front) return Seen::kUnknown;
+    const auto [range, by] = *front;
+    if (by == static_cast<int>(a) || by == static_cast<int>(b)) return Seen::kUnknown;
+    const double r = (p - sensor).norm();
+    if (range > r + 0.01) return Seen::kEmpty;
+    if (range < r - 0.01 && by >= 0) return Seen::kHidden;
+    return Seen::kUnknown;
+  };
+  std::vector<std::size_t> parent(n);
+  std::iota(parent.begin(), parent.end(), std::size_t{0});
+  const auto root = [&](std::size_t c) {
+    while (parent[c] != c) c = parent[c] = parent[parent[c]];
+    return c;
+  };
+  constexpr double kEndM = 0.015, kStepM = 0.005;
+  int merged = 0;
+  for (std::size_t a = 0; a < n; ++a) {
+    if (bottom[a] > o.occlusion_rest_height_m) continue;
+    // The gap is measured in the middle third of the parts' height: near the table, table points in front
+    // of a gap sample are hardly nearer than it, and near the tops the parts' outlines differ most.
+    const auto middle = [&](std::size_t c) {
+      auto band = std::make_shared<pcl::Indices>();
+      for (int i : w.clusters[c].indices) {
+        const double h = height(point(i));
+        if (h >= top[c] / 3.0 && h <= 2.0 * top[c] / 3.0) band->push_back(i);
+      }
+      return band;
+    };
+    const auto band_a = middle(a);
+    if (band_a->empty()) continue;
+    pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+    tree.setInputCloud(w.ds, band_a);
+    for (std::size_t b = a + 1; b < n; ++b) {
+      if (bottom[b] > o.occlusion_rest_height_m || root(a) == root(b)) continue;
+      if (std::abs(top[a] - top[b]) > std::max(0.015, 0.1 * std::max(top[a], top[b]))) continue;
+      // The nearest pair of points of the two.
+      double best = std::numeric_limits<double>::infinity();
+      Eigen::Vector3d pa = Eigen::Vector3d::Zero(), pb = Eigen::Vector3d::Zero();
+      pcl::Indices k(1);
+      std::vector<float> d2(1);
+      const auto band_b = middle(b);
+      for (int i : *band_b) {
+        if (tree.nearestKSearch(ds[static_cast<std::size_t>(i)], 1, k, d2) == 1 && d2[0] < best) {
+          best = d2[0];
+          pa = point(k[0]);
+          pb = point(i);
+        }
+      }
+      const double gap = std::sqrt(best);
+      if (!(gap >= 2.0 * kEndM + kStepM && gap <= o.occlusion_max_gap_m)) continue;
+      // One object: nothing of the gap seen empty, and at least half of it hidden behind a third cluster.
+      int hidden = 0, samples = 0;
+      bool empty = false;
+      for (double t = kEndM; t <= gap - kEndM && !empty; t += kStepM) {
+        const Seen v = seen(pa + (t / gap) * (pb - pa), a, b);
+        ++samples;
+        hidden += v == Seen::kHidden ? 1 : 0;
+        empty = v == Seen::kEmpty;
+      }
+      if (empty || 2 * hidden < samples) continue;
+      parent[root(b)] = root(a);
+      ++merged;
+    }
+  }
+  if (merged == 0) return;
+  std::map<std::size_t, pcl::PointIndices> joined;
+  for (std::size_t c = 0; c < n; ++c) {
+    auto& into = joined[root(c)].indices;
+    into.insert(into.end(), w.clusters[c].indices.begin(), w.clusters[c].indices.end());
+  }
+  w.clusters.clear();
+  for (auto& [r, c] : joined) {
+    std::sort(c.indices.begin(), c.indices.end());
+    w.clusters.push_back(std::move(c));
+  }
+  SortClusters(w.clusters);
+  w.out.notes.push_back(std::to_string(merged) +
+                        " pair(s) of clusters joined: parts of one object on either side " +
+                        "of an occluder (occlusion_merge)");
+  w.out.counts.emplace_back("clusters_after_occlusion_merge", w.clusters.size());
 }
 
 /// 7. The object's cluster.
@@ -948,6 +1115,7 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
   PointsAbovePlanes(w);
   ChooseTable(w);
   ExtractClusters(w);
+  MergeOccludedParts(w);
   ChooseCluster(w);
   GatherObject(w);
   RemoveOutliers(w);

@@ -242,6 +242,54 @@ TEST_P(FlatBoxOnTheFloor, TheFloorIsTheTableAndEveryTallObjectIsACluster) {
 
 INSTANTIATE_TEST_SUITE_P(CameraElevationDeg, FlatBoxOnTheFloor, ::testing::Values(45.0, 60.0));
 
+TEST(Segmenter, PartsOfABoxOnEitherSideOfAnOccluderAreOneClusterAndASeenGapIsNot) {
+  // A long low box (30 × 8 × 7 cm) behind a tall cylinder that hides its middle from a camera 20° above the
+  // table: the box is seen in two parts. Beside it, two boxes of one height with a gap the camera sees the
+  // table through: they stay two objects.
+  PrimitiveScene scene;
+  scene.AddRectangle(At(0.1, 0.1, 0.0), 0.6, 1.0);
+  scene.AddBox(At(0.16, 0.0, 0.035), Eigen::Vector3d(0.08, 0.30, 0.07));  // the occluded box
+  scene.AddCylinder(At(0.0, 0.0, 0.125), 0.04, 0.25);                     // the occluder
+  scene.AddBox(At(0.1, 0.27, 0.035), Eigen::Vector3d(0.06, 0.1, 0.07));   // two boxes, a seen gap
+  scene.AddBox(At(0.1, 0.43, 0.035), Eigen::Vector3d(0.06, 0.1, 0.07));
+  PrimitiveScene::RenderOptions r;
+  const double elevation = 20.0 * std::numbers::pi / 180.0;
+  r.camera_position_S =
+      Eigen::Vector3d(0.1, 0.0, 0.0) + 0.9 * Eigen::Vector3d(-std::cos(elevation), 0.0, std::sin(elevation));
+  r.look_at_S = Eigen::Vector3d(0.1, 0.12, 0.05);
+  r.depth_noise_m = 0.001;
+  r.seed = 3;
+  const auto rendered = scene.Render(r);
+  const auto boxes_at = [&](const SegmentedScene& s, double y, double length) {
+    int found = 0;
+    for (const ClusterInfo& c : s.clusters) {
+      const Eigen::Vector3d centre = rendered.T_SC * (s.T_CW * c.centroid_W);
+      const Eigen::Vector3d extent = (rendered.T_SC.linear() * s.T_CW.linear() * c.extent_W).cwiseAbs();
+      if (std::abs(centre.y() - y) < 0.03 && std::abs(extent.y() - length) < 0.03) ++found;
+    }
+    return found;
+  };
+  for (const Segmentation segmentation : {Segmentation::kEuclidean, Segmentation::kLccp}) {
+    SCOPED_TRACE(std::string(ToString(segmentation)));
+    Segmenter::Options o;
+    o.segmentation = segmentation;
+    o.merge_occluded = false;
+    const SegmentedScene apart = Segmenter(o).Run(rendered.cloud_C);
+    // Without the step the occluded box is two clusters (else this scene tests nothing).
+    EXPECT_EQ(boxes_at(apart, 0.0, 0.30), 0);
+    o.merge_occluded = true;
+    const SegmentedScene s = Segmenter(o).Run(rendered.cloud_C);
+    EXPECT_EQ(boxes_at(s, 0.0, 0.30), 1);
+    EXPECT_EQ(s.clusters.size() + 1, apart.clusters.size());
+    EXPECT_EQ(boxes_at(s, 0.27, 0.1), 1);
+    EXPECT_EQ(boxes_at(s, 0.43, 0.1), 1);
+    const bool noted = std::any_of(s.notes.begin(), s.notes.end(), [](const std::string& n) {
+      return n.find("occlusion_merge") != std::string::npos;
+    });
+    EXPECT_TRUE(noted);
+  }
+}
+
 TEST(Segmenter, SupportFractionIsValidated) {
   Segmenter::Options o;
   o.support_fraction = 0.0;
@@ -249,6 +297,12 @@ TEST(Segmenter, SupportFractionIsValidated) {
   o = {};
   o.up_C = Eigen::Vector3d(std::nan(""), 0.0, 0.0);
   ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; }, {"up_C", "must be finite"});
+  o = {};
+  o.occlusion_max_gap_m = 0.0;
+  ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; }, {"occlusion_max_gap_m = 0", "(0, 2]"});
+  o = {};
+  o.occlusion_rest_height_m = -0.01;
+  ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; }, {"occlusion_rest_height_m = -0.01", "[0, 0.5]"});
 }
 
 TEST(Segmenter, NearestChoiceAndClusterIndexPickTheOtherObject) {

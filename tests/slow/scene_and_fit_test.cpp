@@ -65,7 +65,8 @@ TEST(MosdLabelledScenes, DefaultSegmentationRecallsTheObjects) {
   EXPECT_GE(recall("boxes"), 13.0 / 13.0);
   EXPECT_GE(recall("cylindric"), 12.0 / 13.0);
   EXPECT_GE(recall("stacked"), 7.0 / 7.0);
-  EXPECT_GE(recall("occluded"), 3.0 / 6.0);  // the target is 75 %: an occluded object is seen in two parts
+  EXPECT_GE(recall("occluded"),
+            5.0 / 6.0);  // the target is 75 %; parts on either side of an occluder are joined
   EXPECT_GE(recall("mixed"), 7.0 / 7.0);
 }
 

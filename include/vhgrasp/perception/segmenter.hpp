@@ -88,10 +88,10 @@ struct SegmentedScene {
 /// the table: the plane most nearly perpendicular to "up" that has points above it and is a support —
 /// among near-parallel planes the one closest to the sensor (a table wins over the floor), unless it is the
 /// top of an object resting on a lower plane (see support_fraction); clusters of the points above it
-/// (Euclidean or LCCP); the chosen cluster gathered again at full resolution; statistical outlier removal;
-/// moving-least-squares smoothing with normals oriented toward the sensor origin; the scene frame W;
-/// farthest-point reduction; the free space seen around the object. Thread-safe: Run is const and keeps no
-/// state.
+/// (Euclidean or LCCP); parts of one object on either side of an occluder joined; the chosen cluster gathered
+/// again at full resolution; statistical outlier removal; moving-least-squares smoothing with normals
+/// oriented toward the sensor origin; the scene frame W; farthest-point reduction; the free space seen around
+/// the object. Thread-safe: Run is const and keeps no state.
 class Segmenter {
  public:
   struct Options {
@@ -141,6 +141,13 @@ class Segmenter {
     /// LCCP: two supervoxels are in one patch when their junction is convex or concave by less than this
     /// [deg].
     double lccp_concavity_tolerance_deg = 15.0;
+    /// Join clusters that are parts of one object seen on either side of a nearer one: both rest on the
+    /// table (their lowest point within occlusion_rest_height_m of it), their tops are at one height (within
+    /// 1.5 cm or 10 %), they are 3.5 cm to occlusion_max_gap_m apart, and every point of the gap between
+    /// them is hidden from the sensor by a third cluster at least 1 cm nearer.
+    bool merge_occluded = true;
+    double occlusion_max_gap_m = 0.25;
+    double occlusion_rest_height_m = 0.02;
     /// How to choose the object among the clusters.
     ClusterChoice cluster_choice = ClusterChoice::kLargest;
     /// For ClusterChoice::kNearest: the point in C [m].
