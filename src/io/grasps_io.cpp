@@ -95,8 +95,13 @@ GraspsFile ReadGrasps(const fs::path& path) {
 
 Truth ReadTruth(const fs::path& path) {
   const json doc = Load(path);
-  if (!doc.is_object() || doc.value("format", "") != "vhgrasp.truth/1") {
-    throw FormatError(path, "format", "expected \"vhgrasp.truth/1\"");
+  // Compared as JSON: value("format", "") threw nlohmann's type_error for a format that is not a string
+  // (found by tools/fuzz.sh: {"format": [[1, 0, 0, 0.1], ...]}).
+  if (!doc.is_object() || !doc.contains("format") || doc["format"] != "vhgrasp.truth/1") {
+    throw FormatError(
+        path, "format",
+        "expected \"vhgrasp.truth/1\", found " +
+            (doc.is_object() && doc.contains("format") ? doc["format"].dump() : std::string("none")));
   }
   Truth truth;
   if (!doc.contains("mesh") || !doc["mesh"].is_string())

@@ -108,6 +108,12 @@ TEST(GraspsIo, TruthResolvesTheMeshBesideItAndChecksTheScale) {
     "T_C_object": [[1,0,0,0],[0,1,0,0],[0,0,1,1],[0,0,0,1]]})");
   ExpectThrowWith<FormatError>([&] { ReadTruth(dir / "s2.json"); },
                                {"s2.json: scale", "(0, 1000]", "1e+300"});
+  // Found by tools/fuzz.sh (text_fuzz): a format that is not a string threw nlohmann's type_error.
+  WriteText(dir / "f.json", R"({"format": [[1, 0, 0, 0.1], [0, 1, 0, 0.2], [0, 0, 1, 0.3], [0, 0, 0, 1]]})");
+  ExpectThrowWith<FormatError>([&] { ReadTruth(dir / "f.json"); },
+                               {"f.json: format", "expected \"vhgrasp.truth/1\"", "found [[1"});
+  WriteText(dir / "n.json", R"({"mesh": "o.ply"})");
+  ExpectThrowWith<FormatError>([&] { ReadTruth(dir / "n.json"); }, {"n.json: format", "found none"});
 }
 
 TEST(Truth, WritesAndReadsBack) {
