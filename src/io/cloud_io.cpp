@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -303,7 +304,14 @@ void ValidatePly(const fs::path& path) {
       }
       continue;
     }
-    if (tokens.empty() || tokens[0] == "comment" || tokens[0] == "obj_info") continue;
+    if (tokens.empty()) continue;
+    // PCL's reader asserts (aborts) on an indented obj_info line (found by tools/fuzz.sh's cloud_fuzz), and
+    // the format puts every keyword at the start of its line.
+    if (std::isspace(static_cast<unsigned char>(line.front())) != 0) {
+      throw FormatError(path, LineWhere(line_number),
+                        "expected a header keyword at the start of the line, found " + Quoted(line));
+    }
+    if (tokens[0] == "comment" || tokens[0] == "obj_info") continue;
     if (tokens[0] == "end_header") {
       has_end = true;
       break;

@@ -226,6 +226,17 @@ TEST(CloudIo, PlyDefectsAreFormatErrors) {
   ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "a.ply"); }, {"line 9", "expected 3 values"});
   WriteText(dir / "m.ply", "plx\n");
   ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "m.ply"); }, {"line 1", "expected the PLY magic"});
+  // Found by tools/fuzz.sh (cloud_fuzz): PCL's reader aborts (an assert) on an indented obj_info line.
+  WriteText(dir / "i.ply",
+            "ply\nformat ascii 1.0\n obj_info x\nelement vertex 1\nproperty float x\nproperty float y\n"
+            "property float z\nend_header\n1 2 3\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "i.ply"); },
+                               {"i.ply: line 3", "header keyword at the start of the line", "' obj_info x'"});
+  // The same line unindented is read.
+  WriteText(dir / "o.ply",
+            "ply\nformat ascii 1.0\nobj_info x\nelement vertex 1\nproperty float x\nproperty float y\n"
+            "property float z\nend_header\n1 2 3\n");
+  EXPECT_EQ(ReadCloud(dir / "o.ply").cloud.size(), 1);
 }
 
 TEST(AtomicWrite, FailedWriteLeavesNeitherTargetNorTemporary) {
