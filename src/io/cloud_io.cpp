@@ -167,6 +167,12 @@ std::string ValidatePcd(const fs::path& path) {
       throw FormatError(path, where("TYPE"),
                         "field " + fields[k] + ": expected F, I or U, found " + Quoted(type));
     }
+    // PCL has no 1- or 2-byte float; given one it sized a buffer from garbage (found by tools/fuzz.sh).
+    if (type == "F" && *size != 4 && *size != 8) {
+      throw FormatError(
+          path, where("SIZE"),
+          "field " + fields[k] + " of TYPE F: expected SIZE 4 or 8, found " + Quoted(header["SIZE"][k]));
+    }
     if (!count || *count < 1) {
       throw FormatError(
           path, where("COUNT"),

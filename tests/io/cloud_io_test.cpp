@@ -214,6 +214,16 @@ TEST(CloudIo, UnknownExtensionIsAFormatError) {
   ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "c.xyz"); }, {"'.xyz'", "expected .pcd or .ply"});
 }
 
+TEST(CloudIo, AFloatFieldOfTwoBytesIsAFormatError) {
+  // Found by tools/fuzz.sh (cloud_fuzz): PCL sized a buffer from garbage for SIZE 2 with TYPE F.
+  TempDir dir;
+  WriteText(dir / "f.pcd",
+            "VERSION 0.7\nFIELDS x y z\nSIZE 2 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+            "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "f.pcd"); },
+                               {"f.pcd: line 3 (SIZE)", "field x of TYPE F", "expected SIZE 4 or 8", "'2'"});
+}
+
 TEST(CloudIo, PlyDefectsAreFormatErrors) {
   TempDir dir;
   WriteCloud(dir / "t.ply", SampleCloud(false, false));
