@@ -207,7 +207,13 @@ std::string ValidatePcd(const fs::path& path) {
   };
   const long long width = single("WIDTH");
   const long long height = single("HEIGHT");
-  long long points = width * height;
+  long long points = 0;
+  // The product overflowed for a HEIGHT of 7e18 (found by tools/fuzz.sh); no file holds that many points.
+  if (__builtin_mul_overflow(width, height, &points)) {
+    throw FormatError(path, where("HEIGHT"),
+                      "WIDTH × HEIGHT = " + header["WIDTH"][0] + " × " + header["HEIGHT"][0] +
+                          " points: more than any file holds");
+  }
   if (header.count("POINTS")) {
     points = single("POINTS");
     if (points != width * height) {

@@ -222,6 +222,13 @@ TEST(CloudIo, AFloatFieldOfTwoBytesIsAFormatError) {
             "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2 3\n");
   ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "f.pcd"); },
                                {"f.pcd: line 3 (SIZE)", "field x of TYPE F", "expected SIZE 4 or 8", "'2'"});
+  // Found the same way: WIDTH × HEIGHT overflowed a 64-bit integer.
+  WriteText(dir / "h.pcd",
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\n"
+            "HEIGHT 7015607419526039320\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n1 2 3\n");
+  ExpectThrowWith<FormatError>(
+      [&] { ReadCloud(dir / "h.pcd"); },
+      {"h.pcd: line 7 (HEIGHT)", "3 × 7015607419526039320", "more than any file holds"});
 }
 
 TEST(CloudIo, PlyDefectsAreFormatErrors) {
