@@ -259,18 +259,13 @@ std::vector<std::pair<int, int>> SelfCollisionPairs(const HandModel& hand,
 }
 
 double SelfDistance(const HandModel& hand, const std::vector<std::pair<int, int>>& pairs,
-                    const std::vector<Eigen::Isometry3d>& link_poses, int* closest) {
+                    const std::vector<Eigen::Isometry3d>& link_poses) {
   double nearest = std::numeric_limits<double>::infinity();
-  if (closest != nullptr) *closest = -1;
-  for (std::size_t i = 0; i < pairs.size(); ++i) {
-    const auto [a, b] = pairs[i];
-    const double d =
+  for (const auto& [a, b] : pairs) {
+    nearest = std::min(
+        nearest,
         LinkLinkDistance(hand.links()[static_cast<std::size_t>(a)], link_poses[static_cast<std::size_t>(a)],
-                         hand.links()[static_cast<std::size_t>(b)], link_poses[static_cast<std::size_t>(b)]);
-    if (d < nearest) {
-      nearest = d;
-      if (closest != nullptr) *closest = static_cast<int>(i);
-    }
+                         hand.links()[static_cast<std::size_t>(b)], link_poses[static_cast<std::size_t>(b)]));
   }
   return nearest;
 }

@@ -517,6 +517,26 @@ void ChooseTable(Work& w) {
   w.out.counts.emplace_back("above_table", table.points_above);
 }
 
+/// Directions from the sensor binned into small cones about an axis: the cells of a z-buffer (the free-space
+/// step's and the occlusion merge's). A point on or behind the sensor's plane normal to the axis has none.
+class ViewCones {
+ public:
+  using Cell = std::pair<long long, long long>;
+  ViewCones(const Eigen::Vector3d& sensor, const Eigen::Vector3d& axis, double cone_rad)
+      : sensor_(sensor), axis_(axis), ax_(axis.unitOrthogonal()), ay_(axis.cross(ax_)), cone_(cone_rad) {}
+  std::optional<Cell> Of(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d d = p - sensor_;
+    const double z = d.dot(axis_);
+    if (!(z > 1e-6)) return std::nullopt;
+    return Cell(static_cast<long long>(std::floor(d.dot(ax_) / z / cone_)),
+                static_cast<long long>(std::floor(d.dot(ay_) / z / cone_)));
+  }
+
+ private:
+  Eigen::Vector3d sensor_, axis_, ax_, ay_;
+  double cone_;
+};
+
 /// Largest first; ties by first index, so the order never depends on the sort's stability.
 void SortClusters(std::vector<pcl::PointIndices>& clusters) {
   std::sort(clusters.begin(), clusters.end(), [](const pcl::PointIndices& a, const pcl::PointIndices& b) {
@@ -571,10 +591,11 @@ void ExtractClusters(Work& w) {
 }
 
 /// 6b. Parts of one object seen on either side of a nearer one (an occluder). Two clusters are one object
-/// when both rest on the table, their tops are at the same height, and every point of the gap between them
-/// (the segment joining their nearest points, beyond 1.5 cm of either end) is hidden from the sensor by a
-/// point of a third cluster at least 1 cm nearer. Where the camera saw the table, the floor or nothing
-/// through the gap, they stay apart: that gap is seen empty or unknown. No connectivity-based clustering
+/// when both rest on the table, their tops are at the same height, and the gap between them (the segment
+/// joining their nearest points in the middle third of their height, beyond 1.5 cm of either end) is nowhere
+/// seen empty (no return behind it) and at least half of it is hidden from the sensor by a point of a third
+/// cluster at least 1 cm nearer (half: a depth camera sees nothing in the shadow beside an occluder). Where
+/// the camera saw the table or the floor through the gap, they stay apart. No connectivity-based clustering
 /// joins such parts (mOSD's occluded scenes: BENCHMARKS.md "S1 on labelled real scenes").
 void MergeOccludedParts(Work& w) {
   const auto& o = w.o;
@@ -601,29 +622,20 @@ void MergeOccludedParts(Work& w) {
   }
   axis.normalize();
   // A z-buffer of every downsampled point (table, clusters, the rest): per cone of directions from the
-  // sensor, the nearest point's range and its cluster (−1: none).
-  const Eigen::Vector3d ax = axis.unitOrthogonal();
-  const Eigen::Vector3d ay = axis.cross(ax);
-  // The cone: one voxel at the nearest point's range (a near occluder's voxels are farther apart in angle
-  // than a far one's); a gap point is looked up in its cell and the eight around it.
+  // sensor, the nearest point's range and its cluster (−1: none). The cone: one voxel at the nearest point's
+  // range (a near occluder's voxels are farther apart in angle than a far one's); a gap point is looked up in
+  // its cell and the eight around it.
   double nearest_range = std::numeric_limits<double>::infinity();
   for (const auto& q : ds.points) {
     const Eigen::Vector3d p = q.getVector3fMap().cast<double>();
     if (p.allFinite()) nearest_range = std::min(nearest_range, (p - sensor).norm());
   }
-  const double cone = std::max(0.002, o.voxel_leaf_m / std::max(nearest_range, 0.1));
-  const auto cell = [&](const Eigen::Vector3d& p) -> std::optional<std::pair<long long, long long>> {
-    const Eigen::Vector3d d = p - sensor;
-    const double z = d.dot(axis);
-    if (!(z > 1e-6)) return std::nullopt;
-    return std::make_pair(static_cast<long long>(std::floor(d.dot(ax) / z / cone)),
-                          static_cast<long long>(std::floor(d.dot(ay) / z / cone)));
-  };
-  std::map<std::pair<long long, long long>, std::pair<double, int>> nearest;
+  const ViewCones cones(sensor, axis, std::max(0.002, o.voxel_leaf_m / std::max(nearest_range, 0.1)));
+  std::map<ViewCones::Cell, std::pair<double, int>> nearest;
   for (std::size_t i = 0; i < ds.size(); ++i) {
     const Eigen::Vector3d p = point(static_cast<int>(i));
     if (!p.allFinite()) continue;
-    if (const auto c = cell(p)) {
+    if (const auto c = cones.Of(p)) {
       const double range = (p - sensor).norm();
       auto [it, fresh] = nearest.emplace(*c, std::make_pair(range, label[i]));
       if (!fresh && range < it->second.first) it->second = {range, label[i]};
@@ -634,7 +646,7 @@ void MergeOccludedParts(Work& w) {
   // shadow beside an occluder; a return at its depth; the parts themselves; the table in front).
   enum class Seen { kHidden, kEmpty, kUnknown };
   const auto seen = [&](const Eigen::Vector3d& p, std::size_t a, std::size_t b) {
-    const auto c = cell(p);
+    const auto c = cones.Of(p);
     if (!c) return Seen::kUnknown;
     std::optional<std::pair<double, int>> front;
     for (long long du = -1; du <= 1; ++du) {
@@ -657,24 +669,22 @@ void MergeOccludedParts(Work& w) {
     while (parent[c] != c) c = parent[c] = parent[parent[c]];
     return c;
   };
+  // The gap is measured in the middle third of the parts' height: near the table, table points in front of
+  // a gap sample are hardly nearer than it, and near the tops the parts' outlines differ most.
+  std::vector<std::shared_ptr<pcl::Indices>> middle(n);
+  for (std::size_t c = 0; c < n; ++c) {
+    middle[c] = std::make_shared<pcl::Indices>();
+    for (int i : w.clusters[c].indices) {
+      const double h = height(point(i));
+      if (h >= top[c] / 3.0 && h <= 2.0 * top[c] / 3.0) middle[c]->push_back(i);
+    }
+  }
   constexpr double kEndM = 0.015, kStepM = 0.005;
   int merged = 0;
   for (std::size_t a = 0; a < n; ++a) {
-    if (bottom[a] > o.occlusion_rest_height_m) continue;
-    // The gap is measured in the middle third of the parts' height: near the table, table points in front
-    // of a gap sample are hardly nearer than it, and near the tops the parts' outlines differ most.
-    const auto middle = [&](std::size_t c) {
-      auto band = std::make_shared<pcl::Indices>();
-      for (int i : w.clusters[c].indices) {
-        const double h = height(point(i));
-        if (h >= top[c] / 3.0 && h <= 2.0 * top[c] / 3.0) band->push_back(i);
-      }
-      return band;
-    };
-    const auto band_a = middle(a);
-    if (band_a->empty()) continue;
+    if (bottom[a] > o.occlusion_rest_height_m || middle[a]->empty()) continue;
     pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-    tree.setInputCloud(w.ds, band_a);
+    tree.setInputCloud(w.ds, middle[a]);
     for (std::size_t b = a + 1; b < n; ++b) {
       if (bottom[b] > o.occlusion_rest_height_m || root(a) == root(b)) continue;
       if (std::abs(top[a] - top[b]) > std::max(0.015, 0.1 * std::max(top[a], top[b]))) continue;
@@ -683,8 +693,7 @@ void MergeOccludedParts(Work& w) {
       Eigen::Vector3d pa = Eigen::Vector3d::Zero(), pb = Eigen::Vector3d::Zero();
       pcl::Indices k(1);
       std::vector<float> d2(1);
-      const auto band_b = middle(b);
-      for (int i : *band_b) {
+      for (int i : *middle[b]) {
         if (tree.nearestKSearch(ds[static_cast<std::size_t>(i)], 1, k, d2) == 1 && d2[0] < best) {
           best = d2[0];
           pa = point(k[0]);
@@ -1025,28 +1034,20 @@ void FreeSpace(Work& w) {
   // A z-buffer of the object as the sensor saw it: per small cone of directions, the nearest object point's
   // range. A candidate behind it is not known to be free (a ray through it hit the object first; so does any
   // ray of a spurious depth return behind the object).
-  const Eigen::Vector3d axis = (out.object_W.points.cast<double>().rowwise().mean() - sensor_W).normalized();
-  const Eigen::Vector3d ax = axis.unitOrthogonal();
-  const Eigen::Vector3d ay = axis.cross(ax);
-  const double cone = 0.006;  // rad: ~4 mm at 0.7 m, about two object points across
-  const auto cell = [&](const Eigen::Vector3d& p) -> std::optional<std::pair<long long, long long>> {
-    const Eigen::Vector3d d = p - sensor_W;
-    const double z = d.dot(axis);
-    if (!(z > 1e-6)) return std::nullopt;
-    return std::make_pair(static_cast<long long>(std::floor(d.dot(ax) / z / cone)),
-                          static_cast<long long>(std::floor(d.dot(ay) / z / cone)));
-  };
-  std::map<std::pair<long long, long long>, double> nearest_range;
+  // The cone: 6 mrad, ~4 mm at 0.7 m, about two object points across.
+  const ViewCones cones(sensor_W,
+                        (out.object_W.points.cast<double>().rowwise().mean() - sensor_W).normalized(), 0.006);
+  std::map<ViewCones::Cell, double> nearest_range;
   for (Eigen::Index i = 0; i < out.object_W.size(); ++i) {
     const Eigen::Vector3d p = out.object_W.points.col(i).cast<double>();
-    if (const auto c = cell(p)) {
+    if (const auto c = cones.Of(p)) {
       const double range = (p - sensor_W).norm();
       auto [it, fresh] = nearest_range.emplace(*c, range);
       if (!fresh) it->second = std::min(it->second, range);
     }
   }
   const auto occluded = [&](const Eigen::Vector3d& p) {
-    const auto c = cell(p);
+    const auto c = cones.Of(p);
     if (!c) return false;
     const auto it = nearest_range.find(*c);
     return it != nearest_range.end() && it->second < (p - sensor_W).norm() - 0.005;

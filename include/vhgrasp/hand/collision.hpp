@@ -93,10 +93,9 @@ std::vector<std::pair<int, int>> SelfCollisionPairs(const HandModel& hand,
                                                     const Eigen::VectorXd& joint_values,
                                                     double min_distance_m);
 
-/// The smallest LinkLinkDistance over the pairs at these joint values (+∞ for no pairs); *closest, when
-/// given, is set to the index of that pair (−1 for none).
+/// The smallest LinkLinkDistance over the pairs at these link poses (HandModel::LinkPoses; +∞ for no pairs).
 double SelfDistance(const HandModel& hand, const std::vector<std::pair<int, int>>& pairs,
-                    const std::vector<Eigen::Isometry3d>& link_poses, int* closest = nullptr);
+                    const std::vector<Eigen::Isometry3d>& link_poses);
 
 /// Whether any link of the hand at T_frame_base with these joint values reaches below the plane n·p + d < 0
 /// (n unit, in the same frame), e.g. the table. Needs no object. Thread-safe.

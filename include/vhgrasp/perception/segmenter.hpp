@@ -143,8 +143,8 @@ class Segmenter {
     double lccp_concavity_tolerance_deg = 15.0;
     /// Join clusters that are parts of one object seen on either side of a nearer one: both rest on the
     /// table (their lowest point within occlusion_rest_height_m of it), their tops are at one height (within
-    /// 1.5 cm or 10 %), they are 3.5 cm to occlusion_max_gap_m apart, and every point of the gap between
-    /// them is hidden from the sensor by a third cluster at least 1 cm nearer.
+    /// 1.5 cm or 10 %), they are 3.5 cm to occlusion_max_gap_m apart, and the gap between them is nowhere
+    /// seen empty and at least half of it is hidden from the sensor by a third cluster at least 1 cm nearer.
     bool merge_occluded = true;
     double occlusion_max_gap_m = 0.25;
     double occlusion_rest_height_m = 0.02;
