@@ -110,6 +110,37 @@ std::string CheckAsciiRows(const fs::path& path, std::istream& in, std::size_t r
 // --- PCD
 // -------------------------------------------------------------------------------------------------------
 
+/// PCL's header parser does not stop at DATA: it goes on reading lines as header lines (from the data's
+/// first bytes) while they are empty, comments or VERSION, and applies any other keyword it meets there,
+/// while the data are read from after the DATA line. A FIELDS, SIZE, COUNT or POINTS line there crashed it
+/// (found by tools/fuzz.sh): refuses the lines PCL would apply.
+void RefuseHeaderLinesAfterData(const fs::path& path, std::streamoff data_start, std::size_t data_line) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(data_start);
+  static const std::vector<std::string_view> kApplied = {"FIELDS", "COLUMNS", "SIZE",      "TYPE",   "COUNT",
+                                                         "WIDTH",  "HEIGHT",  "VIEWPOINT", "POINTS", "DATA"};
+  std::string line;
+  std::size_t line_number = data_line;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (line.empty()) continue;
+    // PCL takes the line's keyword with operator>>, which splits at any white space.
+    const auto begin =
+        std::find_if_not(line.begin(), line.end(), [](unsigned char c) { return std::isspace(c); });
+    const auto end = std::find_if(begin, line.end(), [](unsigned char c) { return std::isspace(c); });
+    const std::string_view word(line.data() + (begin - line.begin()), static_cast<std::size_t>(end - begin));
+    if (word.starts_with("#") || word.starts_with("VERSION")) continue;
+    for (const std::string_view keyword : kApplied) {
+      if (word.starts_with(keyword)) {
+        throw FormatError(path, LineWhere(line_number),
+                          "a header line (" + Quoted(word) + ") after the DATA line of line " +
+                              std::to_string(data_line) + ": PCL would read it as part of the header");
+      }
+    }
+    return;
+  }
+}
+
 /// Validates a PCD header and the size of its data, so that every defect gets a message naming the place
 /// before PCL (whose own diagnostics go to the console) reads the file.
 /// Returns a warning for data the header does not account for (read as the header says), else "".
@@ -132,6 +163,24 @@ std::string ValidatePcd(const fs::path& path) {
                         "expected a PCD header keyword (VERSION, FIELDS, SIZE, TYPE, COUNT, WIDTH, HEIGHT, "
                         "VIEWPOINT, POINTS, DATA), found " +
                             Quoted(tokens[0]));
+    }
+    // The format fixes the order of the header lines, and PCL reads them in sequence (a second FIELDS after
+    // SIZE resized the fields but not the sizes): each keyword at most once, in that order.
+    if (header.count(key)) {
+      throw FormatError(
+          path, LineWhere(line_number),
+          "a second " + key + " line (the first is line " + std::to_string(header_line[key]) + ")");
+    }
+    const auto rank = [&](const std::string& k) {
+      return std::find(kKeys.begin(), kKeys.end(), k) - kKeys.begin();
+    };
+    for (const auto& [seen, seen_line] : header_line) {
+      if (rank(seen) > rank(key)) {
+        throw FormatError(path, LineWhere(line_number),
+                          key + " after " + seen + " (line " + std::to_string(seen_line) +
+                              "): a PCD header's lines come in the order VERSION, FIELDS, SIZE, TYPE, COUNT, "
+                              "WIDTH, HEIGHT, VIEWPOINT, POINTS, DATA");
+      }
     }
     header[key] = std::vector<std::string>(tokens.begin() + 1, tokens.end());
     header_line[key] = line_number;
@@ -234,6 +283,7 @@ std::string ValidatePcd(const fs::path& path) {
   if (points == 0) throw FormatError(path, where("POINTS"), "the cloud holds no points");
 
   const std::streamoff data_start = in.tellg();
+  RefuseHeaderLinesAfterData(path, data_start, line_number);
   const auto available = static_cast<std::uintmax_t>(data_start < 0 ? 0 : file_size - data_start);
   const auto needed = static_cast<std::uintmax_t>(points) * point_bytes;
   if (encoding == "ascii") {
@@ -374,6 +424,7 @@ void ValidatePly(const fs::path& path) {
     return;
   }
   const std::streamoff data_start = in.tellg();
+  RefuseHeaderLinesAfterData(path, data_start, line_number);
   const auto available = static_cast<std::uintmax_t>(data_start < 0 ? 0 : file_size - data_start);
   const auto needed = static_cast<std::uintmax_t>(vertices) * vertex_bytes;
   if (available < needed) {
@@ -563,16 +614,22 @@ CloudReadResult ReadCloud(const fs::path& path) {
   Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
   int status = 0;
   std::string warning;
+  // The validators let through only what PCL reads as they do; an exception from PCL all the same (a case
+  // they miss) is still an error naming the file, not a terminate.
+  const auto read_with_pcl = [&](auto&& reader) {
+    int version = 0;
+    try {
+      status = reader.read(path.string(), blob, origin, orientation, version);
+    } catch (const std::exception& e) {
+      throw FormatError(path, "", std::string("PCL failed reading the cloud: ") + e.what());
+    }
+  };
   if (ext == ".pcd") {
     warning = ValidatePcd(path);
-    int version = 0;
-    pcl::PCDReader reader;
-    status = reader.read(path.string(), blob, origin, orientation, version);
+    read_with_pcl(pcl::PCDReader());
   } else if (ext == ".ply") {
     ValidatePly(path);
-    int version = 0;
-    pcl::PLYReader reader;
-    status = reader.read(path.string(), blob, origin, orientation, version);
+    read_with_pcl(pcl::PLYReader());
   } else {
     throw FormatError(path, "", "unknown cloud file extension " + Quoted(ext) + "; expected .pcd or .ply");
   }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 #include "test_util.hpp"
@@ -229,6 +230,45 @@ TEST(CloudIo, AFloatFieldOfTwoBytesIsAFormatError) {
   ExpectThrowWith<FormatError>(
       [&] { ReadCloud(dir / "h.pcd"); },
       {"h.pcd: line 7 (HEIGHT)", "3 × 7015607419526039320", "more than any file holds"});
+}
+
+TEST(CloudIo, HeaderLinesAfterDataAndRepeatedOrMisorderedKeywordsAreFormatErrors) {
+  // Found by tools/fuzz.sh (cloud_fuzz): PCL's header parser reads on past DATA and applies a FIELDS, SIZE,
+  // COUNT or POINTS line it finds at the start of the data; these crashed it (out of bounds, a 12 GB
+  // allocation) while the data were read from after the DATA line.
+  TempDir dir;
+  const std::string head =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\n"
+      "DATA binary\n";
+  std::string body(24, '\0');
+  const float values[6] = {1, 2, 3, 4, 5, 6};
+  std::memcpy(body.data(), values, sizeof(values));
+  for (const std::string after :
+       {"SIZE 8 8 8\n", "COUNT 1000000 1 1\n", "POINTS 3000000000\n", "\n#c\nFIELDS x\n"}) {
+    WriteText(dir / "a.pcd", head + after + body);
+    const std::string line = after[0] == '\n' ? "line 12" : "line 10";
+    ExpectThrowWith<FormatError>(
+        [&] { ReadCloud(dir / "a.pcd"); },
+        {"a.pcd: " + line, "after the DATA line of line 9", "read it as part of the header"});
+  }
+  // Data whose first line only looks like a comment is read as PCL reads it: from after the DATA line.
+  std::string hash_body = body;
+  hash_body[0] = '#';
+  WriteText(dir / "h.pcd", head + hash_body);
+  const CloudReadResult r = ReadCloud(dir / "h.pcd");
+  ASSERT_EQ(r.cloud.size(), 2);
+  EXPECT_EQ(r.cloud.points(2, 1), 6.0F);
+  // Each keyword once, in the format's order.
+  WriteText(dir / "d.pcd",
+            "VERSION 0.7\nFIELDS x y z w\nSIZE 4 4 4 4\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\n"
+            "HEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "d.pcd"); },
+                               {"d.pcd: line 4", "a second FIELDS line (the first is line 2)"});
+  WriteText(
+      dir / "o.pcd",
+      "VERSION 0.7\nFIELDS x y z\nTYPE F F F\nSIZE 4 4 4\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "o.pcd"); },
+                               {"o.pcd: line 4", "SIZE after TYPE (line 3)"});
 }
 
 TEST(CloudIo, PlyDefectsAreFormatErrors) {
