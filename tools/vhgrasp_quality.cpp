@@ -157,7 +157,8 @@ int main(int argc, char** argv) {
       const auto q = evaluators.at(grasps.preshapes[i]).Evaluate(T_object_tcp, std::nullopt, pool.get());
       if (!export_path.empty()) {
         vhgrasp::TriangleMesh closed = hand.GeometryMesh(q.closing.joint_values);
-        const Eigen::Isometry3d T_object_base = T_object_tcp * hand.tcp().inverse();
+        // Where the execution closed the hand (after the guarded approach).
+        const Eigen::Isometry3d T_object_base = q.closing.T_object_tcp * hand.tcp().inverse();
         closed.vertices =
             (T_object_base.cast<float>() * closed.vertices.colwise().homogeneous()).topRows<3>();
         const Eigen::Vector4f colour = q.closing.starts_in_collision ? Eigen::Vector4f(1.0F, 0.6F, 0.0F, 0.6F)

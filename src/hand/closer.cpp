@@ -78,6 +78,10 @@ void Closer::Options::Validate() const {
     throw InvalidArgument("Closer::Options::far_relative_error = " + FormatValue(far_relative_error) +
                           "; must be in [0, 10]");
   }
+  if (wrist_lift_m && !(*wrist_lift_m >= 0.0 && *wrist_lift_m <= 0.1)) {
+    throw InvalidArgument("Closer::Options::wrist_lift_m = " + FormatValue(*wrist_lift_m) +
+                          "; must be in [0, 0.1]");
+  }
   if (pad_samples < 2) {
     throw InvalidArgument("Closer::Options::pad_samples = " + std::to_string(pad_samples) + "; must be >= 2");
   }
@@ -130,8 +134,11 @@ ClosingResult Closer::Close(const meshing::CollisionMesh& object, const Eigen::I
                             const std::optional<Eigen::Vector4d>& obstacle_plane) const {
   const Options& o = options_;
   const HandCollision collision(hand_, object);
-  const Eigen::Isometry3d T_object_base = T_object_tcp * hand_.tcp().inverse();
+  Eigen::Isometry3d T_object_base = T_object_tcp * hand_.tcp().inverse();
+  const double max_lift = obstacle_plane ? o.wrist_lift_m.value_or(hand_.wrist_lift_m()) : 0.0;
+  double lifted = 0.0;
   ClosingResult result;
+  result.T_object_tcp = T_object_tcp;
   result.actuator_values = hand_.Preshape(o.preshape);
   Eigen::VectorXd q = hand_.JointValues(result.actuator_values);
   if (collision.InCollision(T_object_base, q) ||
@@ -150,32 +157,49 @@ ClosingResult Closer::Close(const meshing::CollisionMesh& object, const Eigen::I
   std::vector<std::optional<LinkDistance>> exact(links.size());
   std::vector<double> last_distance(links.size(), std::numeric_limits<double>::quiet_NaN());
   const HandCollision::StepQuery step_query{o.far_distance_m, o.far_relative_error, o.contact_distance_m};
-  for (std::size_t a = 0; a < hand_.actuators().size(); ++a) {
-    const Actuator& actuator = hand_.actuators()[a];
-    std::vector<char> frozen(joints.size(), 0);
-    std::vector<double> ratio(joints.size(), 0.0);
-    double max_ratio = 0.0;
-    for (const auto& [j, r] : actuator.joints) {
+  // Every actuator closes at once, as Simox closes the actors of an end effector together: each step advances
+  // the value of every actuator that still has a joint moving by the same amount (capped at its `closed`). A
+  // chain's closing does not depend on another's, except through self-collision and the wrist's lift, which
+  // moves them all.
+  const auto& actuators = hand_.actuators();
+  std::vector<double> ratio(joints.size(), 0.0);
+  std::vector<int> actuator_of(joints.size(), -1);
+  double max_ratio = 0.0;
+  for (std::size_t a = 0; a < actuators.size(); ++a) {
+    for (const auto& [j, r] : actuators[a].joints) {
       ratio[static_cast<std::size_t>(j)] = r;
+      actuator_of[static_cast<std::size_t>(j)] = static_cast<int>(a);
       max_ratio = std::max(max_ratio, std::abs(r));
     }
-    if (max_ratio == 0.0) continue;
-    double& v = result.actuator_values[a];
-    const auto moving = [&](std::size_t j) {
-      if (ratio[j] == 0.0 || frozen[j]) return false;
-      const Joint& joint = joints[j];
-      const double next = ratio[j] > 0 ? joint.upper : joint.lower;  // the limit it moves toward
-      return std::abs(q(static_cast<Eigen::Index>(j)) - next) > 1e-12;
-    };
-    // Lower bounds on each link's distance to the object: a fresh query, or the last one minus how far the
-    // link can have moved since. Only the link that limits the next step is queried, so far-away links cost
-    // nothing.
-    std::vector<double> bound(links.size(), -1.0);  // < 0: unknown
-    std::vector<char> fresh(links.size(), 0);
-    std::vector<double> speed(links.size(), 0.0);
-    for (int iteration = 0; iteration < 10000 && v < actuator.closed; ++iteration) {
-      // Speed bound of every link per unit of actuator value, from the joints of this actuator still moving.
+  }
+  std::vector<double>& values = result.actuator_values;
+  std::vector<char> frozen(joints.size(), 0);
+  const auto moving = [&](std::size_t j) {
+    if (ratio[j] == 0.0 || frozen[j]) return false;
+    if (!(values[static_cast<std::size_t>(actuator_of[j])] <
+          actuators[static_cast<std::size_t>(actuator_of[j])].closed)) {
+      return false;
+    }
+    const Joint& joint = joints[j];
+    const double next = ratio[j] > 0 ? joint.upper : joint.lower;  // the limit it moves toward
+    return std::abs(q(static_cast<Eigen::Index>(j)) - next) > 1e-12;
+  };
+  // Lower bounds on each link's distance to the object: a fresh query, or the last one minus how far the
+  // link can have moved since. Only the link that limits the next step is queried, so far-away links cost
+  // nothing.
+  std::vector<double> bound(links.size(), -1.0);  // < 0: unknown
+  std::vector<char> fresh(links.size(), 0);
+  std::vector<double> speed(links.size(), 0.0);
+  std::vector<char> advancing(actuators.size(), 0);  // the actuators with a joint still moving
+  {
+    const int max_iterations = 10000 * static_cast<int>(std::max<std::size_t>(1, actuators.size()));
+    for (int iteration = 0; iteration < max_iterations && max_ratio > 0.0; ++iteration) {
+      // Speed bound of every link per unit of actuator value, from the joints still moving.
       bool any = false;
+      std::fill(advancing.begin(), advancing.end(), 0);
+      for (std::size_t j = 0; j < joints.size(); ++j) {
+        if (moving(j)) advancing[static_cast<std::size_t>(actuator_of[j])] = 1;
+      }
       for (std::size_t l = 0; l < links.size(); ++l) {
         speed[l] = 0.0;
         if (links[l].shapes.empty()) continue;
@@ -219,8 +243,11 @@ ClosingResult Closer::Close(const meshing::CollisionMesh& object, const Eigen::I
       }
       if (touched) continue;
       // Conservative advancement, stopping just inside the contact distance.
-      double step = std::min({(bound[limiting] - 0.5 * o.contact_distance_m) / speed[limiting],
-                              o.max_step_rad / max_ratio, actuator.closed - v});
+      double step = std::min((bound[limiting] - 0.5 * o.contact_distance_m) / speed[limiting],
+                             o.max_step_rad / max_ratio);
+      for (std::size_t a = 0; a < actuators.size(); ++a) {
+        if (advancing[a]) step = std::min(step, actuators[a].closed - values[a]);
+      }
       // Links of other chains are kept apart the same way: within the contact distance a pair blocks both
       // chains up to its links (no object contact); farther, it bounds the step by its distance over the sum
       // of the two links' speed bounds. A pair whose bounding spheres allow the step already costs no exact
@@ -233,8 +260,7 @@ ClosingResult Closer::Close(const meshing::CollisionMesh& object, const Eigen::I
         // (two neighbouring fingers), however fast they move.
         std::optional<Eigen::Vector3d> u;
         bool planar = true;
-        for (const auto& [j, r] : actuator.joints) {
-          const auto ju = static_cast<std::size_t>(j);
+        for (std::size_t ju = 0; ju < joints.size(); ++ju) {
           if (!moving(ju)) continue;
           const Joint& joint = joints[ju];
           const Eigen::Vector3d axis = poses[static_cast<std::size_t>(joint.child)].linear() * joint.axis;
@@ -280,11 +306,19 @@ ClosingResult Closer::Close(const meshing::CollisionMesh& object, const Eigen::I
       double dv = std::max(step, 1e-7);
       const auto advanced = [&](double by) {
         Eigen::VectorXd next = q;
-        for (const auto& [j, r] : actuator.joints) {
-          const auto ju = static_cast<std::size_t>(j);
-          if (!frozen[ju]) next(j) = std::clamp(r * (v + by), joints[ju].lower, joints[ju].upper);
+        for (std::size_t j = 0; j < joints.size(); ++j) {
+          if (ratio[j] == 0.0 || frozen[j]) continue;
+          const auto a = static_cast<std::size_t>(actuator_of[j]);
+          if (!advancing[a]) continue;
+          next(static_cast<Eigen::Index>(j)) = std::clamp(
+              ratio[j] * std::min(values[a] + by, actuators[a].closed), joints[j].lower, joints[j].upper);
         }
         return next;
+      };
+      const auto advance_values = [&](double by) {
+        for (std::size_t a = 0; a < actuators.size(); ++a) {
+          if (advancing[a]) values[a] = std::min(values[a] + by, actuators[a].closed);
+        }
       };
       Eigen::VectorXd next = advanced(dv);
       if (obstacle_plane) {
@@ -305,8 +339,60 @@ ClosingResult Closer::Close(const meshing::CollisionMesh& object, const Eigen::I
           }
           return worst;
         };
+        // The compliant wrist: where this step takes a link below the plane by `depth`, the hand rises by as
+        // much (a shorter step where that is over kMaxLiftStep) when the lift budget allows and no link comes
+        // within a quarter of the contact distance of the object (every link moves by the rise: those whose
+        // bounds do not clear it are queried where they end). A link touching the object's side slides along
+        // it.
+        const auto RaiseWrist = [&](double lowest) {
+          constexpr double kMaxLiftStep = 0.005;
+          const Eigen::Vector3d n = obstacle_plane->head<3>().normalized();
+          double by = dv;
+          Eigen::VectorXd raised_q = next;
+          double rise = -lowest + 0.25 * o.contact_distance_m;
+          for (int k = 0; k < 20 && rise > kMaxLiftStep; ++k) {
+            by *= 0.5;
+            raised_q = advanced(by);
+            double low = 0.0;
+            lowest_link(raised_q, low);
+            rise = std::max(0.0, -low) + 0.25 * o.contact_distance_m;
+          }
+          if (rise > kMaxLiftStep || lifted + rise > max_lift) return false;
+          Eigen::Isometry3d raised = T_object_base;
+          raised.translation() += rise * n;
+          std::vector<std::optional<LinkDistance>> after(links.size());
+          for (std::size_t l = 0; l < links.size(); ++l) {
+            if (links[l].shapes.empty()) continue;
+            const double moved = speed[l] * by + rise;
+            if (bound[l] >= 0.0 && bound[l] - moved >= 0.5 * o.contact_distance_m) continue;
+            after[l] = collision.StepDistance(static_cast<int>(l), raised, raised_q, step_query,
+                                              last_distance[l], &result.distance_queries);
+            if (after[l]->distance_m < 0.25 * o.contact_distance_m) return false;
+          }
+          T_object_base = raised;
+          lifted += rise;
+          advance_values(by);
+          q = raised_q;
+          for (std::size_t l = 0; l < links.size(); ++l) {
+            if (after[l]) {
+              bound[l] = after[l]->distance_m;
+              fresh[l] = 1;
+              if (after[l]->exact) {
+                exact[l] = after[l];
+              } else {
+                exact[l].reset();
+              }
+            } else {
+              bound[l] = bound[l] < 0.0 ? -1.0 : std::max(0.0, bound[l] - (speed[l] * by + rise));
+              fresh[l] = 0;
+              exact[l].reset();
+            }
+          }
+          return true;
+        };
         double lowest = 0.0;
         std::size_t worst = lowest_link(next, lowest);
+        if (lowest < 0.0 && lifted < max_lift && RaiseWrist(lowest)) continue;
         if (lowest < 0.0) {
           double lo = 0.0, hi = dv;
           for (int k = 0; k < 30 && hi - lo > 1e-7; ++k) {
@@ -328,7 +414,7 @@ ClosingResult Closer::Close(const meshing::CollisionMesh& object, const Eigen::I
           next = advanced(dv);
         }
       }
-      v += dv;
+      advance_values(dv);
       q = next;
       for (std::size_t l = 0; l < links.size(); ++l) {
         if (speed[l] == 0.0) continue;
@@ -339,6 +425,8 @@ ClosingResult Closer::Close(const meshing::CollisionMesh& object, const Eigen::I
     }
   }
   result.joint_values = q;
+  result.wrist_lift_m = lifted;
+  result.T_object_tcp = T_object_base * hand_.tcp();
   result.self_distance_m = SelfDistance(hand_, self_pairs_, hand_.LinkPoses(q));
 
   // Contacts of every link within the contact distance, over the real overlap. The point queries below look

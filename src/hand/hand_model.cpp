@@ -278,6 +278,8 @@ HandModel HandModel::Parse(const std::string& text, const std::string& source) {
   const json& tcp = r.Require(doc, "", "tcp");
   h.tcp_ = r.Pose(tcp, "tcp");
   if (doc.contains("aperture_m")) h.aperture_m_ = r.Length(doc["aperture_m"], "aperture_m");
+  if (doc.contains("wrist_lift_m"))
+    h.wrist_lift_m_ = r.InRange(doc["wrist_lift_m"], "wrist_lift_m", 0.0, 0.1, "m");
   const json& preshapes = r.Require(doc, "", "preshapes");
   if (!preshapes.is_object()) r.Fail("preshapes", "expected {\"name\": {\"actuator\": value, ...}, ...}");
   for (const auto& [name, values] : preshapes.items()) {

@@ -151,7 +151,7 @@ GraspTrial::Result GraspTrial::Run(const Eigen::Vector3d& target, const Eigen::M
     return result;
   }
   const hand::ClosingResult& closing = e.closing;
-  const Eigen::Isometry3d& T_tcp = e.T_object_tcp;
+  const Eigen::Isometry3d& T_tcp = closing.T_object_tcp;  // raised where the wrist yielded
   Grasp& g = result.grasp;
   g.pose_W = T_tcp;
   g.hand = hand_.name();

@@ -189,6 +189,7 @@ Execution GraspExecutor::Execute(const Eigen::Isometry3d& G, const std::string& 
       e.stop = StopReason::kStartBlocked;
       e.start_back_m = o.max_start_m;
       e.closing.starts_in_collision = true;
+      e.closing.T_object_tcp = e.T_object_tcp;
       return e;
     }
   }

@@ -2,10 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <set>
 
@@ -159,6 +162,58 @@ TEST(Closer, FiveFingerHandAroundACylinderFromTheSideTouchesWithThreeFingersAndC
   const ClosingResult again = Closer(hand).Close(object, Eigen::Isometry3d::Identity());
   EXPECT_EQ(again.joint_values, r.joint_values);
   EXPECT_EQ(again.contacts.size(), r.contacts.size());
+}
+
+TEST(Closer, TheActuatorsCloseTogetherSoTheirOrderInTheFileDoesNotMatter) {
+  // The five-finger hand with its two actuators listed in the other order: every closing ends in the same
+  // joint values (all actuators advance at once), also where the wrist's lift couples the chains (a top grasp
+  // on a lying cylinder whose fingertips press the table), and the lift is the same.
+  const std::string text = testing::ReadText(kHands / "armar6.json");
+  nlohmann::json swapped = nlohmann::json::parse(text);
+  std::swap(swapped["actuators"][0], swapped["actuators"][1]);
+  const HandModel hand = HandModel::Parse(text, "armar6.json");
+  const HandModel other = HandModel::Parse(swapped.dump(), "swapped.json");
+  ASSERT_EQ(other.actuators()[0].name, "thumb");
+  const TriangleMesh side = testing::CylinderMeshX(0.03, 0.2, Eigen::Vector3d(0, 0, 0.0305));
+  const TriangleMesh low = testing::CylinderMeshX(0.025, 0.15, Eigen::Vector3d(0, 0, 0.025));
+  Eigen::Isometry3d top = Eigen::Isometry3d::Identity();
+  top.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  top.translation() = Eigen::Vector3d(0, 0, 0.1);
+  struct Case {
+    const TriangleMesh* mesh;
+    Eigen::Isometry3d T;
+    std::optional<Eigen::Vector4d> table;
+    std::string preshape;
+  };
+  int lifted = 0;
+  for (const Case& c : {Case{&side, Eigen::Isometry3d::Identity(), std::nullopt, "open"},
+                        Case{&low, top, Eigen::Vector4d(0, 0, 1, 0), "precision"},
+                        Case{&low, top, Eigen::Vector4d(0, 0, 1, 0), "power"}}) {
+    Closer::Options o;
+    o.preshape = c.preshape;
+    const CollisionMesh object(*c.mesh);
+    // Lower the top grasp until the fingertips reach the table, as the guarded approach would.
+    Eigen::Isometry3d T = c.T;
+    if (c.table) {
+      while (
+          !HandBelowPlane(hand, *c.table,
+                          T * Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.001)) * hand.tcp().inverse(),
+                          hand.JointValues(hand.Preshape(c.preshape))) &&
+          !HandCollision(hand, object)
+               .InCollision(T * Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.001)) * hand.tcp().inverse(),
+                            hand.JointValues(hand.Preshape(c.preshape)))) {
+        T = T * Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.001));
+      }
+    }
+    const ClosingResult a = Closer(hand, o).Close(object, T, c.table);
+    const ClosingResult b = Closer(other, o).Close(object, T, c.table);
+    ASSERT_FALSE(a.starts_in_collision);
+    EXPECT_LT((a.joint_values - b.joint_values).cwiseAbs().maxCoeff(), 1e-12) << c.preshape;
+    EXPECT_NEAR(a.wrist_lift_m, b.wrist_lift_m, 1e-12) << c.preshape;
+    EXPECT_EQ(a.contacts.size(), b.contacts.size()) << c.preshape;
+    lifted += a.wrist_lift_m > 0.001;
+  }
+  EXPECT_GE(lifted, 1);  // the case the order could change
 }
 
 TEST(Closer, FreeAirClosesFullyWithoutContactsAndAPoseInsideStartsInCollision) {

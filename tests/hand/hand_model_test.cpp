@@ -25,6 +25,7 @@ TEST(HandModel, ShippedHandsLoadAndDescribeThemselves) {
   EXPECT_EQ(armar.friction().model, ContactModel::kPoint);
   EXPECT_DOUBLE_EQ(armar.friction().mu, 0.5);
   EXPECT_TRUE(armar.preshapes().count("power"));
+  EXPECT_DOUBLE_EQ(armar.wrist_lift_m(), 0.03);
   const HandModel jaw = HandModel::Load(kHands / "parallel_jaw.json");
   EXPECT_EQ(jaw.friction().model, ContactModel::kSoftFinger);
   EXPECT_TRUE(jaw.links()[1].is_pad);
@@ -87,6 +88,13 @@ std::string Minimal(const std::string& joints_override = "",
 
 TEST(HandModel, BadFilesNameTheFileAndTheField) {
   EXPECT_NO_THROW(HandModel::Parse(Minimal(), "t.json"));
+  EXPECT_EQ(HandModel::Parse(Minimal(), "t.json").wrist_lift_m(), 0.0);  // absent: the wrist holds
+  {
+    std::string lifting = Minimal();
+    lifting.insert(lifting.find('{') + 1, R"("wrist_lift_m": 0.5, )");
+    ExpectThrowWith<FormatError>([&] { HandModel::Parse(lifting, "t.json"); },
+                                 {"t.json", "wrist_lift_m", "[0, 0.1] m", "0.5"});
+  }
   ExpectThrowWith<FormatError>([] { HandModel::Parse("{", "t.json"); }, {"t.json", "not valid JSON"});
   // Found by tools/fuzz.sh (text_fuzz): a number too large for a double threw nlohmann's out_of_range.
   ExpectThrowWith<FormatError>([] { HandModel::Parse("55e851h, 0", "t.json"); },

@@ -4,11 +4,13 @@
 
 #include <cmath>
 #include <iostream>
+#include <map>
 #include <numbers>
 
 #include "test_meshes.hpp"
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
+#include "vhgrasp/hand/collision.hpp"
 
 namespace vhgrasp::quality {
 namespace {
@@ -172,6 +174,60 @@ TEST(GraspEvaluator, ATopGraspAcrossAStandingBoxTouchesOverTheOverlapAndSucceeds
   std::cout << "[ info ] top grasp across a standing 8 x 6 x 12 cm box: P_G " << q.p_g << ", "
             << q.closing.contacts.size() << " contacts (" << palm.size() << " of the palm)\n";
   EXPECT_GE(q.p_g, 0.8);
+}
+
+TEST(GraspEvaluator, ACompliantWristLetsTheFingertipsSlideAlongTheTableToALowCylinder) {
+  // A 5 cm cylinder lying on the table, grasped from above across it in the half-closed precision preshape.
+  // The guarded approach stops where the fingertips reach the table, and curling pushes them into it: a
+  // wrist that holds stops them there, one that yields (HandModel::wrist_lift_m) lets the hand rise as they
+  // curl, so they slide inward along the table onto the cylinder's lower half.
+  const hand::HandModel hand = hand::HandModel::Load(kHands / "armar6.json");
+  const Eigen::Vector3d centre(0, 0, 0.025);
+  const TriangleMesh cylinder = testing::CylinderMeshX(0.025, 0.15, centre);
+  const meshing::CollisionMesh object(cylinder);
+  Eigen::Isometry3d G = Eigen::Isometry3d::Identity();
+  G.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();  // z down
+  G.translation() = Eigen::Vector3d(0, 0, 0.05);
+  const Eigen::Vector4d table(0, 0, 1, 0);
+  const ThreadPool pool(2);
+  std::map<double, GraspQuality> by_lift;
+  for (const double lift : {0.0, 0.03}) {
+    GraspEvaluator::Options o;
+    o.preshape = "precision";
+    o.execution.closer.wrist_lift_m = lift;
+    const GraspQuality q =
+        GraspEvaluator(hand, object, centre, TorqueScale(cylinder, centre), o).Evaluate(G, table, &pool);
+    std::cout << "[ info ] top grasp on a lying 5 cm cylinder, wrist lift up to " << lift << " m: rose "
+              << q.closing.wrist_lift_m << " m, " << q.closing.contacts.size() << " contacts, P_G " << q.p_g
+              << "\n";
+    // The hand ends above the table and out of the object, raised by the lift along the table's normal.
+    const auto poses = hand.LinkPoses(q.closing.joint_values);
+    const Eigen::Isometry3d T_base = q.closing.T_object_tcp * hand.tcp().inverse();
+    for (std::size_t l = 0; l < hand.links().size(); ++l) {
+      if (hand.links()[l].shapes.empty()) continue;
+      EXPECT_GE(hand::LinkPlaneDistance(hand.links()[l], table, T_base * poses[l]), 0.0)
+          << hand.links()[l].name;
+    }
+    EXPECT_FALSE(hand::HandCollision(hand, object).InCollision(T_base, q.closing.joint_values));
+    EXPECT_TRUE(q.closing.T_object_tcp.linear().isApprox(G.linear(), 1e-12));  // the lift only translates
+    by_lift.emplace(lift, q);
+  }
+  const GraspQuality& holding = by_lift.at(0.0);
+  const GraspQuality& yielding = by_lift.at(0.03);
+  EXPECT_EQ(holding.stop, StopReason::kTable);
+  EXPECT_EQ(holding.closing.wrist_lift_m, 0.0);
+  EXPECT_FALSE(holding.force_closure);
+  // Both start where the approach stopped; the yielding hand ends higher by exactly its lift.
+  EXPECT_NEAR(
+      yielding.closing.T_object_tcp.translation().z() - holding.closing.T_object_tcp.translation().z(),
+      yielding.closing.wrist_lift_m, 1e-9);
+  EXPECT_GT(yielding.closing.wrist_lift_m, 0.005);
+  EXPECT_LE(yielding.closing.wrist_lift_m, 0.03 + 1e-12);
+  ASSERT_TRUE(yielding.force_closure);
+  int lower_half = 0;
+  for (const Contact& c : yielding.closing.contacts) lower_half += c.link != "palm" && c.point.z() < 0.025;
+  EXPECT_GE(lower_half, 2);
+  EXPECT_GE(yielding.p_g, 0.8);
 }
 
 TEST(GraspEvaluator, AStartThatCannotBeFreedWithinTenCentimetresIsAFailure) {

@@ -26,6 +26,10 @@ struct ClosingResult {
   /// and all of it from it, so this is never below contact_distance_m / 2 (less rounding).
   double self_distance_m = std::numeric_limits<double>::infinity();
   int distance_queries = 0;
+  /// How far the wrist yielded along the obstacle plane's normal while closing (HandModel::wrist_lift_m) [m].
+  double wrist_lift_m = 0.0;
+  /// The TCP at the end, object frame: the start raised by wrist_lift_m along the plane's normal.
+  Eigen::Isometry3d T_object_tcp = Eigen::Isometry3d::Identity();
 };
 
 /// Closes every actuator from the preshape toward `closed`. Each joint follows its actuator until a link it
@@ -57,6 +61,9 @@ class Closer {
     double far_relative_error = 0.5;
     int pad_samples = 5;  ///< samples per side of a pad's face
     std::string preshape = "open";
+    /// The most the wrist may yield upward near the obstacle plane [m], in [0, 0.1]; unset: the hand's
+    /// HandModel::wrist_lift_m.
+    std::optional<double> wrist_lift_m;
     void Validate() const;
   };
 
@@ -65,8 +72,10 @@ class Closer {
 
   /// T_object_tcp: the TCP frame in the object's frame. obstacle_plane: (n, d) in the object frame, the hand
   /// must stay above n·p + d = 0 (a table): a start below it is starts_in_collision; while closing a link
-  /// may slide along it, and where the motion would take a link below it, the joints up to that link stop
-  /// (as at the object, distal joints keep closing). A touch of the table is not a contact.
+  /// may slide along it, and where the motion would take a link below it, the hand rises along the plane's
+  /// normal instead (a compliant wrist, up to wrist_lift_m in all, in steps of at most 5 mm that take no link
+  /// into the object), and beyond that the joints up to that link stop (as at the object, distal joints
+  /// keep closing). A touch of the table is not a contact.
   ClosingResult Close(const meshing::CollisionMesh& object, const Eigen::Isometry3d& T_object_tcp,
                       const std::optional<Eigen::Vector4d>& obstacle_plane = std::nullopt) const;
 

@@ -77,6 +77,11 @@ class HandModel {
   /// The widest object the hand is meant to close around [m] (file field `aperture_m`; 0 when the file has
   /// none). Planners scale their size thresholds with it.
   double aperture_m() const { return aperture_m_; }
+  /// How far the wrist yields upward while the hand closes near a table [m] (file field `wrist_lift_m`, in
+  /// [0, 0.1]; 0 when absent: the wrist holds, as in the paper's simulation). A compliant arm lets a
+  /// fingertip pressed on the table slide inward along it instead of stopping: Closer raises the hand along
+  /// the table's normal, by at most this much in all.
+  double wrist_lift_m() const { return wrist_lift_m_; }
   /// Preshape name → actuator values (one per actuator, in actuator order). Always has "open".
   const std::map<std::string, std::vector<double>>& preshapes() const { return preshapes_; }
   std::vector<double> Preshape(const std::string& name) const;
@@ -103,6 +108,7 @@ class HandModel {
   Eigen::Isometry3d tcp_ = Eigen::Isometry3d::Identity();
   FrictionModel friction_;
   double aperture_m_ = 0.0;
+  double wrist_lift_m_ = 0.0;
   std::map<std::string, std::vector<double>> preshapes_;
 };
 

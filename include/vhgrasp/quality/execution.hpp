@@ -48,7 +48,8 @@ struct Execution {
   StopReason stop = StopReason::kStartBlocked;
   double start_back_m = 0.0;         ///< how far behind G the guarded move started
   double approach_distance_m = 0.0;  ///< how far the TCP travelled from there
-  Eigen::Isometry3d T_object_tcp = Eigen::Isometry3d::Identity();  ///< where the fingers closed
+  /// Where the fingers started closing (closing.T_object_tcp: where they ended, raised by the wrist's lift).
+  Eigen::Isometry3d T_object_tcp = Eigen::Isometry3d::Identity();
   hand::ClosingResult closing;  ///< empty (starts_in_collision) when the start was blocked
   bool executed() const { return stop != StopReason::kStartBlocked; }
 };
