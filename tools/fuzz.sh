@@ -19,10 +19,16 @@ mkdir -p "$out/obj"
 flags=(-std=c++20 -O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
        -DEIGEN_MALLOC_ALREADY_ALIGNED=1 -DEIGEN_HAS_CXX17_OVERALIGN=0
        -I"$root/include" -I"$root/src" -I/usr/include/eigen3 -isystem /usr/include/pcl-1.13 -pthread)
+# The newest header: an object older than it is rebuilt (a changed class layout in a stale object overflowed the
+# stack in text_fuzz).
+newest_header=$(find "$root/include" "$root/src" "$root/tests/fuzz" -name '*.hpp' -printf '%T@ %p\n' | sort -n | tail -1 |
+                cut -d' ' -f2-)
 compile() {  # source [extra flags...]
   local src=$1; shift
   local obj="$out/obj/$(basename "${src%.cpp}").o"
-  if [[ ! -f "$obj" || "$src" -nt "$obj" || "$0" -nt "$obj" ]]; then clang++ "${flags[@]}" "$@" -c "$src" -o "$obj"; fi
+  if [[ ! -f "$obj" || "$src" -nt "$obj" || "$0" -nt "$obj" || "$newest_header" -nt "$obj" ]]; then
+    clang++ "${flags[@]}" "$@" -c "$src" -o "$obj"
+  fi
   echo "$obj"
 }
 link() {  # name objects... [-l...]

@@ -357,6 +357,10 @@ void ValidatePly(const fs::path& path) {
   std::size_t vertex_bytes = 0;
   std::vector<std::string> names;
   bool has_end = false;
+  std::string element_name;  // the element whose properties follow
+  long long element_count = 0;
+  std::size_t element_line = 0;
+  int element_properties = 0;
   while (std::getline(in, line)) {
     ++line_number;
     const auto tokens = SplitWhitespace(line);
@@ -374,9 +378,49 @@ void ValidatePly(const fs::path& path) {
                         "expected a header keyword at the start of the line, found " + Quoted(line));
     }
     if (tokens[0] == "comment" || tokens[0] == "obj_info") continue;
+    // PCL ignores a line it does not know and loops over every instance of an element, even one without a
+    // property: "element x 3123709040415" hung it (found by tools/fuzz.sh's cloud_fuzz). Every line is a
+    // keyword of the format, and every element has properties and no more instances than the file has bytes.
+    const auto close_element = [&] {
+      if (element_count > 0 && element_properties == 0) {
+        throw FormatError(path, LineWhere(element_line),
+                          "element '" + element_name + "' has " + std::to_string(element_count) +
+                              " instances but no property");
+      }
+    };
     if (tokens[0] == "end_header") {
+      close_element();
       has_end = true;
       break;
+    }
+    if (tokens[0] != "format" && tokens[0] != "element" && tokens[0] != "property") {
+      throw FormatError(path, LineWhere(line_number),
+                        "expected a PLY header keyword (format, element, property, comment, obj_info, "
+                        "end_header), found " +
+                            Quoted(tokens[0]));
+    }
+    if (tokens[0] == "element") {
+      close_element();
+      const auto n = tokens.size() == 3 ? ParseCount(tokens[2]) : std::nullopt;
+      if (!n) {
+        throw FormatError(path, LineWhere(line_number),
+                          "expected 'element NAME COUNT', found " + Quoted(line));
+      }
+      if (static_cast<std::uintmax_t>(*n) > file_size) {
+        throw FormatError(path, LineWhere(line_number),
+                          "element '" + std::string(tokens[1]) + "': " + std::string(tokens[2]) +
+                              " instances, more than a file of " + std::to_string(file_size) +
+                              " bytes holds");
+      }
+      element_name = tokens[1];
+      element_count = *n;
+      element_line = line_number;
+      element_properties = 0;
+    } else if (tokens[0] == "property") {
+      if (element_line == 0) {
+        throw FormatError(path, LineWhere(line_number), "a property before any element");
+      }
+      ++element_properties;
     }
     if (tokens[0] == "format") {
       format = tokens.size() > 1 ? std::string(tokens[1]) : "";
@@ -424,7 +468,6 @@ void ValidatePly(const fs::path& path) {
     return;
   }
   const std::streamoff data_start = in.tellg();
-  RefuseHeaderLinesAfterData(path, data_start, line_number);
   const auto available = static_cast<std::uintmax_t>(data_start < 0 ? 0 : file_size - data_start);
   const auto needed = static_cast<std::uintmax_t>(vertices) * vertex_bytes;
   if (available < needed) {

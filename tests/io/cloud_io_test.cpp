@@ -289,6 +289,19 @@ TEST(CloudIo, PlyDefectsAreFormatErrors) {
             "property float z\nend_header\n1 2 3\n");
   ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "i.ply"); },
                                {"i.ply: line 3", "header keyword at the start of the line", "' obj_info x'"});
+  // Found the same way: PCL loops over every instance of an element, even one without a property, and ignores
+  // lines it does not know ("element veetrx 3123709040415" hung it).
+  const std::string tail =
+      "element vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n";
+  WriteText(dir / "h.ply", "ply\nformat ascii 1.0\nelement junk 3123709040415\n" + tail);
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "h.ply"); },
+                               {"h.ply: line 3", "element 'junk'", "more than a file of"});
+  WriteText(dir / "e.ply", "ply\nformat ascii 1.0\nelement junk 2\n" + tail);
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "e.ply"); },
+                               {"e.ply: line 3", "element 'junk' has 2 instances but no property"});
+  WriteText(dir / "k.ply", "ply\nformat ascii 1.0\nWIDTH 3\n" + tail);
+  ExpectThrowWith<FormatError>([&] { ReadCloud(dir / "k.ply"); },
+                               {"k.ply: line 3", "expected a PLY header keyword", "'WIDTH'"});
   // The same line unindented is read.
   WriteText(dir / "o.ply",
             "ply\nformat ascii 1.0\nobj_info x\nelement vertex 1\nproperty float x\nproperty float y\n"
