@@ -55,12 +55,20 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   int threads = 0;
   vhgrasp::cli::AddThreadsOption(app, threads, "threads over the perturbations");
-  app.add_flag("--json", json, "print {\"grasps\": [...]} as JSON");
+  app.add_flag("--json", json, "print {\"table\": true|false, \"grasps\": [...]} as JSON");
   bool quiet = false;
   app.add_flag("--quiet", quiet, "no progress on stderr");
   std::size_t top = 0;
   app.add_option("--top", top, "score only the first K grasps of the file (its best, for a plan); 0: all")
       ->check(vhgrasp::cli::kNoSign)
+      ->capture_default_str();
+  std::string table_mode = "on";
+  app.add_option(
+         "--table", table_mode,
+         "with --truth: execute against the truth's table plane (table_C, written by vhgrasp-sim) when "
+         "it has one, as vhgrasp-eval's ground truth does: the guarded approach stops at it, the closing "
+         "keeps the hand above it (the hand file's wrist_lift_m lets it rise); off: no obstacle")
+      ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   std::string export_path;
   app.add_option(
@@ -93,6 +101,7 @@ int main(int argc, char** argv) {
     }
     // Map every pose into the mesh's frame (scaled as the truth says).
     Eigen::Isometry3d T_object_frame = Eigen::Isometry3d::Identity();
+    std::optional<Eigen::Vector4d> table_plane;  // in the mesh's frame
     if (truth) {
       mesh.vertices *= static_cast<float>(truth->scale);
       if (grasps.frame == "object") {
@@ -105,6 +114,13 @@ int main(int argc, char** argv) {
         T_C_frame = *grasps.T_CW;
       }
       T_object_frame = truth->T_C_object.inverse() * T_C_frame;
+      if (truth->table_C && table_mode == "on") {
+        // The plane in the mesh's frame: p_C = T_C_object · p, so n·p_C + d = 0 ⇔ (Rᵀn)·p + (n·t + d) = 0.
+        const Eigen::Vector3d n_C = truth->table_C->head<3>();
+        const Eigen::Vector3d n = truth->T_C_object.linear().transpose() * n_C;
+        table_plane = Eigen::Vector4d(n.x(), n.y(), n.z(),
+                                      (*truth->table_C)(3) + n_C.dot(truth->T_C_object.translation()));
+      }
     } else if (grasps.frame != "object") {
       throw vhgrasp::FormatError(
           grasps_path, "frame",
@@ -144,17 +160,19 @@ int main(int argc, char** argv) {
     vhgrasp::io::SceneExport scene;
     scene.AddMesh("object", mesh, Eigen::Vector4f(0.7F, 0.7F, 0.7F, 1.0F));
     nlohmann::ordered_json out;
+    out["table"] = table_plane.has_value();  // whether the executions had the truth's table in place
     out["grasps"] = nlohmann::ordered_json::array();
     std::ostringstream table;
     table << std::fixed << std::setprecision(4);
     table << "hand " << hand.name() << " (mu " << hand.friction().mu << ", "
           << vhgrasp::ToString(hand.friction().model) << "), object " << mesh_path << " (" << mesh.num_faces()
-          << " faces), " << grasps.poses.size() << " grasps\n";
+          << " faces), " << grasps.poses.size() << " grasps"
+          << (table_plane ? ", executed on the truth's table" : ", no table") << "\n";
     table
         << "  #  preshape   contacts  closed  epsilon    P_G    stop        approach_m  start_in_collision\n";
     for (std::size_t i = 0; i < grasps.poses.size(); ++i) {
       const Eigen::Isometry3d T_object_tcp = T_object_frame * grasps.poses[i];
-      const auto q = evaluators.at(grasps.preshapes[i]).Evaluate(T_object_tcp, std::nullopt, pool.get());
+      const auto q = evaluators.at(grasps.preshapes[i]).Evaluate(T_object_tcp, table_plane, pool.get());
       if (!export_path.empty()) {
         vhgrasp::TriangleMesh closed = hand.GeometryMesh(q.closing.joint_values);
         // Where the execution closed the hand (after the guarded approach).

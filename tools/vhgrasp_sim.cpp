@@ -218,6 +218,7 @@ int main(int argc, char** argv) {
       truth.mesh = fs::absolute(mesh_path);
       truth.scale = object.scale * scene.placed.scale;
       truth.T_C_object = scene.T_C_object();
+      truth.table_C = scene.table_C;
       vhgrasp::io::WriteTruth(truth_path, truth);
     }
     if (json) {

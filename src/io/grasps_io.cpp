@@ -1,5 +1,6 @@
 #include "vhgrasp/io/grasps_io.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -118,6 +119,22 @@ Truth ReadTruth(const fs::path& path) {
   }
   if (!doc.contains("T_C_object")) throw FormatError(path, "T_C_object", "missing");
   truth.T_C_object = Transform(path, doc["T_C_object"], "T_C_object");
+  if (doc.contains("table_C")) {
+    const json& t = doc["table_C"];
+    const auto number = [](const json& v) { return v.is_number() && std::isfinite(v.get<double>()); };
+    if (!t.is_array() || t.size() != 4 || !std::all_of(t.begin(), t.end(), number)) {
+      throw FormatError(path, "table_C",
+                        "expected 4 numbers (nx, ny, nz, d), found " + t.dump().substr(0, 80));
+    }
+    const Eigen::Vector4d plane(t[0].get<double>(), t[1].get<double>(), t[2].get<double>(),
+                                t[3].get<double>());
+    if (std::abs(plane.head<3>().norm() - 1.0) > 1e-3) {
+      throw FormatError(
+          path, "table_C",
+          "expected a unit normal (nx, ny, nz), found one of length " + FormatValue(plane.head<3>().norm()));
+    }
+    truth.table_C = plane;
+  }
   return truth;
 }
 
@@ -196,6 +213,10 @@ void WriteTruth(const std::filesystem::path& path, const Truth& truth) {
   doc["mesh"] = (relative.empty() ? mesh : relative).generic_string();
   doc["scale"] = truth.scale;
   doc["T_C_object"] = Rows(truth.T_C_object);
+  if (truth.table_C) {
+    const Eigen::Vector4d& t = *truth.table_C;
+    doc["table_C"] = {t(0), t(1), t(2), t(3)};
+  }
   const std::string text = doc.dump(2) + "\n";
   WriteBytesAtomically(path, text);
 }

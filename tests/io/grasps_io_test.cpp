@@ -114,6 +114,18 @@ TEST(GraspsIo, TruthResolvesTheMeshBesideItAndChecksTheScale) {
                                {"f.json: format", "expected \"vhgrasp.truth/1\"", "found [[1"});
   WriteText(dir / "n.json", R"({"mesh": "o.ply"})");
   ExpectThrowWith<FormatError>([&] { ReadTruth(dir / "n.json"); }, {"n.json: format", "found none"});
+  // The table plane: optional, 4 finite numbers with a unit normal.
+  EXPECT_FALSE(t.table_C.has_value());
+  const std::string head = R"({"format": "vhgrasp.truth/1", "mesh": "o.ply",
+    "T_C_object": [[1,0,0,0],[0,1,0,0],[0,0,1,1],[0,0,0,1]], "table_C": )";
+  WriteText(dir / "p.json", head + "[0, -0.6, -0.8, 0.75]}");
+  ASSERT_TRUE(ReadTruth(dir / "p.json").table_C.has_value());
+  EXPECT_DOUBLE_EQ((*ReadTruth(dir / "p.json").table_C)(3), 0.75);
+  WriteText(dir / "p2.json", head + "[0, 0, 2, 0.75]}");
+  ExpectThrowWith<FormatError>([&] { ReadTruth(dir / "p2.json"); }, {"p2.json: table_C", "unit normal", "2"});
+  WriteText(dir / "p3.json", head + "[0, 0, 1]}");
+  ExpectThrowWith<FormatError>([&] { ReadTruth(dir / "p3.json"); },
+                               {"p3.json: table_C", "expected 4 numbers"});
 }
 
 TEST(Truth, WritesAndReadsBack) {
@@ -123,11 +135,14 @@ TEST(Truth, WritesAndReadsBack) {
   t.scale = 1.25;
   t.T_C_object.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   t.T_C_object.translation() = Eigen::Vector3d(0.1, -0.2, 0.9);
+  t.table_C = Eigen::Vector4d(0.0, -0.6, -0.8, 0.7);
   WriteTruth(dir / "truth.json", t);
   EXPECT_NE(testing::ReadText(dir / "truth.json").find("\"mesh\": \"meshes/obj.ply\""), std::string::npos);
   const Truth r = ReadTruth(dir / "truth.json");
   EXPECT_EQ(std::filesystem::weakly_canonical(r.mesh), std::filesystem::weakly_canonical(t.mesh));
   EXPECT_EQ(r.scale, 1.25);
+  ASSERT_TRUE(r.table_C.has_value());
+  EXPECT_TRUE(r.table_C->isApprox(*t.table_C, 1e-12));
   EXPECT_TRUE(r.T_C_object.matrix().isApprox(t.T_C_object.matrix(), 1e-15));
 }
 

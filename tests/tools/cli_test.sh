@@ -377,6 +377,9 @@ assert 1 <= len(made) <= 2 and all(t["result"] == "touched" for t in made)
 assert [e["touches"] for e in j["estimate_error"]] == list(range(len(made) + 1))
 t = json.load(open(sys.argv[2]))
 assert t["format"] == "vhgrasp.truth/1" and t["scale"] == 1.0 and t["T_C_object"] == j["T_C_object"]
+# The table plane in C, n up: the camera (C's origin) stands above it.
+n, d = t["table_C"][:3], t["table_C"][3]
+assert abs(sum(x * x for x in n) - 1.0) < 1e-9 and 0.1 < d < 3.0, t["table_C"]
 lines = open(sys.argv[3]).read().split()
 assert lines[0] == "x,y,z" and len(lines) == 1 + len(made), lines
 PY
@@ -388,10 +391,16 @@ expect_code 0 "$bin/vhgrasp-quality" "$obj" --grasps "$tmp/sim_plan.json" --trut
   --perturbations 5 --json --top 3
 python3 - "$tmp/out" <<'PY' || fail "vhgrasp-quality on a simulated scene's truth"
 import json, sys
-g = json.load(open(sys.argv[1]))["grasps"]
-assert 1 <= len(g) <= 3 and all(0.0 <= x["p_g"] <= 1.0 for x in g)
+j = json.load(open(sys.argv[1]))
+g = j["grasps"]
+assert j["table"] is True and 1 <= len(g) <= 3 and all(0.0 <= x["p_g"] <= 1.0 for x in g)
 PY
 cp "$tmp/out" "$tmp/quality_with_mesh.json"
+expect_code 0 "$bin/vhgrasp-quality" "$obj" --grasps "$tmp/sim_plan.json" --truth "$tmp/sim_truth.json" \
+  --perturbations 5 --json --top 3 --table off
+python3 -c 'import json, sys; assert json.load(open(sys.argv[1]))["table"] is False' "$tmp/out" ||
+  fail "vhgrasp-quality --table off"
+expect_code 1 "$bin/vhgrasp-quality" "$obj" --grasps "$tmp/sim_plan.json" --truth "$tmp/sim_truth.json" --table maybe
 # Without OBJECT_MESH the truth's mesh is used (the same result); another mesh than the truth's is refused.
 expect_code 0 "$bin/vhgrasp-quality" --grasps "$tmp/sim_plan.json" --truth "$tmp/sim_truth.json" \
   --perturbations 5 --json --top 3 --quiet

@@ -33,6 +33,9 @@ struct Truth {
   std::filesystem::path mesh;  ///< resolved against the truth file's folder when relative
   double scale = 1.0;
   Eigen::Isometry3d T_C_object = Eigen::Isometry3d::Identity();
+  /// The table the object rests on, in C: (n, d) with n a unit normal pointing up (toward the object's side)
+  /// and n·p + d = 0 (`table_C`, optional: files written before it have none).
+  std::optional<Eigen::Vector4d> table_C;
 };
 
 Truth ReadTruth(const std::filesystem::path& path);
