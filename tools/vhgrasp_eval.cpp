@@ -157,6 +157,7 @@ int main(int argc, char** argv) {
     for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
     run["command"] = command;
     run["hand"] = hand.name();
+    run["wrist_lift_m"] = hand.wrist_lift_m();
     run["seed"] = o.seed;
     run["trials"] = o.trials;
     run["touches"] = o.touches;

@@ -581,6 +581,7 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
   nlohmann::ordered_json config;
   config["format"] = "vhgrasp.eval_config/1";
   config["hand"] = evaluator.hand().name();
+  config["wrist_lift_m"] = evaluator.hand().wrist_lift_m();  // a hand file of the same name may differ in it
   config["seed"] = o.seed;
   std::vector<std::string> method_names;
   for (Method m : o.methods) method_names.emplace_back(ToString(m));

@@ -148,6 +148,13 @@ TEST(Evaluation, AKilledRunResumesToTheSameCsvForAnyThreadCount) {
   other.seed = 2;
   ExpectThrowWith<IoError>([&] { RunEvaluation(Evaluator(Jaw(), other), objects, {}, dir / "b", nullptr); },
                            {"other options", "another --out"});
+  // So is the same hand with another closing model (a compliant wrist).
+  std::string text = testing::ReadText(std::string(VHGRASP_DATA_DIR) + "/hands/parallel_jaw.json");
+  text.insert(text.find('{') + 1, R"("wrist_lift_m": 0.02, )");
+  const hand::HandModel lifting = hand::HandModel::Parse(text, "parallel_jaw.json");
+  ASSERT_EQ(lifting.name(), Jaw().name());
+  ExpectThrowWith<IoError>([&] { RunEvaluation(Evaluator(lifting, o), objects, {}, dir / "b", nullptr); },
+                           {"other options", "wrist_lift_m"});
 }
 
 TEST(Evaluation, WilsonIntervalsAndTheSummaryTables) {
