@@ -191,237 +191,234 @@ ClosingResult Closer::Close(const meshing::CollisionMesh& object, const Eigen::I
   std::vector<char> fresh(links.size(), 0);
   std::vector<double> speed(links.size(), 0.0);
   std::vector<char> advancing(actuators.size(), 0);  // the actuators with a joint still moving
-  {
-    const int max_iterations = 10000 * static_cast<int>(std::max<std::size_t>(1, actuators.size()));
-    for (int iteration = 0; iteration < max_iterations && max_ratio > 0.0; ++iteration) {
-      // Speed bound of every link per unit of actuator value, from the joints still moving.
-      bool any = false;
-      std::fill(advancing.begin(), advancing.end(), 0);
-      for (std::size_t j = 0; j < joints.size(); ++j) {
-        if (moving(j)) advancing[static_cast<std::size_t>(actuator_of[j])] = 1;
+  const int max_iterations = 10000 * static_cast<int>(std::max<std::size_t>(1, actuators.size()));
+  for (int iteration = 0; iteration < max_iterations && max_ratio > 0.0; ++iteration) {
+    // Speed bound of every link per unit of actuator value, from the joints still moving.
+    bool any = false;
+    std::fill(advancing.begin(), advancing.end(), 0);
+    for (std::size_t j = 0; j < joints.size(); ++j) {
+      if (moving(j)) advancing[static_cast<std::size_t>(actuator_of[j])] = 1;
+    }
+    for (std::size_t l = 0; l < links.size(); ++l) {
+      speed[l] = 0.0;
+      if (links[l].shapes.empty()) continue;
+      for (std::size_t k = 0; k < chains[l].size(); ++k) {
+        const auto ju = static_cast<std::size_t>(chains[l][k]);
+        if (!moving(ju)) continue;
+        speed[l] +=
+            std::abs(ratio[ju]) * (joints[ju].type == Joint::Type::kRevolute ? link_reach_m_[l][k] : 1.0);
       }
-      for (std::size_t l = 0; l < links.size(); ++l) {
-        speed[l] = 0.0;
-        if (links[l].shapes.empty()) continue;
-        for (std::size_t k = 0; k < chains[l].size(); ++k) {
-          const auto ju = static_cast<std::size_t>(chains[l][k]);
-          if (!moving(ju)) continue;
-          speed[l] +=
-              std::abs(ratio[ju]) * (joints[ju].type == Joint::Type::kRevolute ? link_reach_m_[l][k] : 1.0);
-        }
-        any = any || speed[l] > 0.0;
-      }
-      if (!any) break;  // every joint blocked or at its limit
-      bool touched = false;
-      std::size_t limiting = 0;
-      for (;;) {
-        // The moving link allowing the smallest step (unknown bounds first).
-        double smallest = std::numeric_limits<double>::infinity();
-        for (std::size_t l = 0; l < links.size(); ++l) {
-          if (speed[l] == 0.0) continue;
-          const double allowed = bound[l] < 0.0 ? -1.0 : (bound[l] - 0.5 * o.contact_distance_m) / speed[l];
-          if (allowed < smallest) {
-            smallest = allowed;
-            limiting = l;
-          }
-        }
-        if (fresh[limiting]) break;
-        // Far links need only a loose bound, which is far cheaper (FCL skips most of a dense mesh); near ones
-        // an exact distance, both for short steps and to decide contact.
-        const LinkDistance d =
-            collision.StepDistance(static_cast<int>(limiting), T_object_base, q, step_query,
-                                   last_distance[limiting], &result.distance_queries);
-        if (d.exact) exact[limiting] = d;
-        bound[limiting] = d.distance_m;
-        fresh[limiting] = 1;
-        if (d.distance_m <= o.contact_distance_m) {
-          // This link touches: it stops the joints up to it; joints distal to it keep closing.
-          for (int j : chains[limiting]) frozen[static_cast<std::size_t>(j)] = 1;
-          touched = true;
-          break;
-        }
-      }
-      if (touched) continue;
-      // Conservative advancement, stopping just inside the contact distance.
-      double step = std::min((bound[limiting] - 0.5 * o.contact_distance_m) / speed[limiting],
-                             o.max_step_rad / max_ratio);
-      for (std::size_t a = 0; a < actuators.size(); ++a) {
-        if (advancing[a]) step = std::min(step, actuators[a].closed - values[a]);
-      }
-      // Links of other chains are kept apart the same way: within the contact distance a pair blocks both
-      // chains up to its links (no object contact); farther, it bounds the step by its distance over the sum
-      // of the two links' speed bounds. A pair whose bounding spheres allow the step already costs no exact
-      // distance (most pairs, most steps).
-      if (!self_pairs_.empty()) {
-        const auto poses = hand_.LinkPoses(q);
-        // Where every joint still moving is revolute about one common axis u (the fingers of a hand whose
-        // knuckles are parallel), each link moves in its plane normal to u: its extent along u never changes,
-        // and two links whose extents along u are apart by more than the contact distance can never meet
-        // (two neighbouring fingers), however fast they move.
-        std::optional<Eigen::Vector3d> u;
-        bool planar = true;
-        for (std::size_t ju = 0; ju < joints.size(); ++ju) {
-          if (!moving(ju)) continue;
-          const Joint& joint = joints[ju];
-          const Eigen::Vector3d axis = poses[static_cast<std::size_t>(joint.child)].linear() * joint.axis;
-          if (joint.type != Joint::Type::kRevolute || (u && u->cross(axis).norm() > 1e-9)) {
-            planar = false;
-            break;
-          }
-          if (!u) u = axis;
-        }
-        std::vector<std::pair<double, double>> extent;  // per link, [min, max] of u·p over its shapes
-        if (planar && u) {
-          extent.resize(links.size());
-          for (std::size_t l = 0; l < links.size(); ++l) {
-            extent[l] = {
-                LinkPlaneDistance(links[l], Eigen::Vector4d(u->x(), u->y(), u->z(), 0.0), poses[l]),
-                -LinkPlaneDistance(links[l], Eigen::Vector4d(-u->x(), -u->y(), -u->z(), 0.0), poses[l])};
-          }
-        }
-        bool self_blocked = false;
-        for (const auto& [pa, pb] : self_pairs_) {
-          const auto a_l = static_cast<std::size_t>(pa);
-          const auto b_l = static_cast<std::size_t>(pb);
-          const double closing_speed = speed[a_l] + speed[b_l];
-          if (closing_speed == 0.0) continue;
-          if (!extent.empty() && std::max(extent[a_l].first - extent[b_l].second,
-                                          extent[b_l].first - extent[a_l].second) > o.contact_distance_m) {
-            continue;
-          }
-          const double apart = (poses[a_l] * link_centre_[a_l] - poses[b_l] * link_centre_[b_l]).norm() -
-                               link_radius_m_[a_l] - link_radius_m_[b_l];
-          if ((apart - 0.5 * o.contact_distance_m) / closing_speed >= step) continue;
-          const double d = LinkLinkDistance(links[a_l], poses[a_l], links[b_l], poses[b_l]);
-          if (d <= o.contact_distance_m) {
-            for (int j : chains[a_l]) frozen[static_cast<std::size_t>(j)] = 1;
-            for (int j : chains[b_l]) frozen[static_cast<std::size_t>(j)] = 1;
-            self_blocked = true;
-            continue;
-          }
-          step = std::min(step, (d - 0.5 * o.contact_distance_m) / closing_speed);
-        }
-        if (self_blocked) continue;
-      }
-      double dv = std::max(step, 1e-7);
-      const auto advanced = [&](double by) {
-        Eigen::VectorXd next = q;
-        for (std::size_t j = 0; j < joints.size(); ++j) {
-          if (ratio[j] == 0.0 || frozen[j]) continue;
-          const auto a = static_cast<std::size_t>(actuator_of[j]);
-          if (!advancing[a]) continue;
-          next(static_cast<Eigen::Index>(j)) = std::clamp(
-              ratio[j] * std::min(values[a] + by, actuators[a].closed), joints[j].lower, joints[j].upper);
-        }
-        return next;
-      };
-      const auto advance_values = [&](double by) {
-        for (std::size_t a = 0; a < actuators.size(); ++a) {
-          if (advancing[a]) values[a] = std::min(values[a] + by, actuators[a].closed);
-        }
-      };
-      Eigen::VectorXd next = advanced(dv);
-      if (obstacle_plane) {
-        // The table is an obstacle too, but not the object: a link may slide along it (a jaw, a fingertip
-        // moving parallel to it) and stops only where the motion would take it below; its touch is no
-        // contact. The step is cut back by bisection to where every link is still above the plane (the
-        // distance is closed form, so this costs no collision queries).
-        const auto lowest_link = [&](const Eigen::VectorXd& qq, double& lowest) {
-          const auto poses = hand_.LinkPoses(qq);
-          std::size_t worst = 0;
-          lowest = std::numeric_limits<double>::infinity();
-          for (std::size_t l = 0; l < links.size(); ++l) {
-            const double h = LinkPlaneDistance(links[l], *obstacle_plane, T_object_base * poses[l]);
-            if (h < lowest) {
-              lowest = h;
-              worst = l;
-            }
-          }
-          return worst;
-        };
-        // The compliant wrist: where this step takes a link below the plane by `depth`, the hand rises by as
-        // much (a shorter step where that is over kMaxLiftStep) when the lift budget allows and no link comes
-        // within a quarter of the contact distance of the object (every link moves by the rise: those whose
-        // bounds do not clear it are queried where they end). A link touching the object's side slides along
-        // it.
-        const auto RaiseWrist = [&](double lowest) {
-          constexpr double kMaxLiftStep = 0.005;
-          const Eigen::Vector3d n = obstacle_plane->head<3>().normalized();
-          double by = dv;
-          Eigen::VectorXd raised_q = next;
-          double rise = -lowest + 0.25 * o.contact_distance_m;
-          for (int k = 0; k < 20 && rise > kMaxLiftStep; ++k) {
-            by *= 0.5;
-            raised_q = advanced(by);
-            double low = 0.0;
-            lowest_link(raised_q, low);
-            rise = std::max(0.0, -low) + 0.25 * o.contact_distance_m;
-          }
-          if (rise > kMaxLiftStep || lifted + rise > max_lift) return false;
-          Eigen::Isometry3d raised = T_object_base;
-          raised.translation() += rise * n;
-          std::vector<std::optional<LinkDistance>> after(links.size());
-          for (std::size_t l = 0; l < links.size(); ++l) {
-            if (links[l].shapes.empty()) continue;
-            const double moved = speed[l] * by + rise;
-            if (bound[l] >= 0.0 && bound[l] - moved >= 0.5 * o.contact_distance_m) continue;
-            after[l] = collision.StepDistance(static_cast<int>(l), raised, raised_q, step_query,
-                                              last_distance[l], &result.distance_queries);
-            if (after[l]->distance_m < 0.25 * o.contact_distance_m) return false;
-          }
-          T_object_base = raised;
-          lifted += rise;
-          advance_values(by);
-          q = raised_q;
-          for (std::size_t l = 0; l < links.size(); ++l) {
-            if (after[l]) {
-              bound[l] = after[l]->distance_m;
-              fresh[l] = 1;
-              if (after[l]->exact) {
-                exact[l] = after[l];
-              } else {
-                exact[l].reset();
-              }
-            } else {
-              bound[l] = bound[l] < 0.0 ? -1.0 : std::max(0.0, bound[l] - (speed[l] * by + rise));
-              fresh[l] = 0;
-              exact[l].reset();
-            }
-          }
-          return true;
-        };
-        double lowest = 0.0;
-        std::size_t worst = lowest_link(next, lowest);
-        if (lowest < 0.0 && lifted < max_lift && RaiseWrist(lowest)) continue;
-        if (lowest < 0.0) {
-          double lo = 0.0, hi = dv;
-          for (int k = 0; k < 30 && hi - lo > 1e-7; ++k) {
-            const double mid = 0.5 * (lo + hi);
-            const std::size_t w = lowest_link(advanced(mid), lowest);
-            if (lowest < 0.0) {
-              hi = mid;
-              worst = w;
-            } else {
-              lo = mid;
-            }
-          }
-          if (lo <= 1e-6) {
-            // Against the table: the joints up to this link stop, distal ones keep closing.
-            for (int j : chains[worst]) frozen[static_cast<std::size_t>(j)] = 1;
-            continue;
-          }
-          dv = lo;
-          next = advanced(dv);
-        }
-      }
-      advance_values(dv);
-      q = next;
+      any = any || speed[l] > 0.0;
+    }
+    if (!any) break;  // every joint blocked or at its limit
+    bool touched = false;
+    std::size_t limiting = 0;
+    for (;;) {
+      // The moving link allowing the smallest step (unknown bounds first).
+      double smallest = std::numeric_limits<double>::infinity();
       for (std::size_t l = 0; l < links.size(); ++l) {
         if (speed[l] == 0.0) continue;
-        bound[l] = bound[l] < 0.0 ? -1.0 : std::max(0.0, bound[l] - speed[l] * dv);
-        fresh[l] = 0;
-        exact[l].reset();
+        const double allowed = bound[l] < 0.0 ? -1.0 : (bound[l] - 0.5 * o.contact_distance_m) / speed[l];
+        if (allowed < smallest) {
+          smallest = allowed;
+          limiting = l;
+        }
       }
+      if (fresh[limiting]) break;
+      // Far links need only a loose bound, which is far cheaper (FCL skips most of a dense mesh); near ones
+      // an exact distance, both for short steps and to decide contact.
+      const LinkDistance d = collision.StepDistance(static_cast<int>(limiting), T_object_base, q, step_query,
+                                                    last_distance[limiting], &result.distance_queries);
+      if (d.exact) exact[limiting] = d;
+      bound[limiting] = d.distance_m;
+      fresh[limiting] = 1;
+      if (d.distance_m <= o.contact_distance_m) {
+        // This link touches: it stops the joints up to it; joints distal to it keep closing.
+        for (int j : chains[limiting]) frozen[static_cast<std::size_t>(j)] = 1;
+        touched = true;
+        break;
+      }
+    }
+    if (touched) continue;
+    // Conservative advancement, stopping just inside the contact distance.
+    double step = std::min((bound[limiting] - 0.5 * o.contact_distance_m) / speed[limiting],
+                           o.max_step_rad / max_ratio);
+    for (std::size_t a = 0; a < actuators.size(); ++a) {
+      if (advancing[a]) step = std::min(step, actuators[a].closed - values[a]);
+    }
+    // Links of other chains are kept apart the same way: within the contact distance a pair blocks both
+    // chains up to its links (no object contact); farther, it bounds the step by its distance over the sum
+    // of the two links' speed bounds. A pair whose bounding spheres allow the step already costs no exact
+    // distance (most pairs, most steps).
+    if (!self_pairs_.empty()) {
+      const auto poses = hand_.LinkPoses(q);
+      // Where every joint still moving is revolute about one common axis u (the fingers of a hand whose
+      // knuckles are parallel), each link moves in its plane normal to u: its extent along u never changes,
+      // and two links whose extents along u are apart by more than the contact distance can never meet
+      // (two neighbouring fingers), however fast they move.
+      std::optional<Eigen::Vector3d> u;
+      bool planar = true;
+      for (std::size_t ju = 0; ju < joints.size(); ++ju) {
+        if (!moving(ju)) continue;
+        const Joint& joint = joints[ju];
+        const Eigen::Vector3d axis = poses[static_cast<std::size_t>(joint.child)].linear() * joint.axis;
+        if (joint.type != Joint::Type::kRevolute || (u && u->cross(axis).norm() > 1e-9)) {
+          planar = false;
+          break;
+        }
+        if (!u) u = axis;
+      }
+      std::vector<std::pair<double, double>> extent;  // per link, [min, max] of u·p over its shapes
+      if (planar && u) {
+        extent.resize(links.size());
+        for (std::size_t l = 0; l < links.size(); ++l) {
+          extent[l] = {
+              LinkPlaneDistance(links[l], Eigen::Vector4d(u->x(), u->y(), u->z(), 0.0), poses[l]),
+              -LinkPlaneDistance(links[l], Eigen::Vector4d(-u->x(), -u->y(), -u->z(), 0.0), poses[l])};
+        }
+      }
+      bool self_blocked = false;
+      for (const auto& [pa, pb] : self_pairs_) {
+        const auto a_l = static_cast<std::size_t>(pa);
+        const auto b_l = static_cast<std::size_t>(pb);
+        const double closing_speed = speed[a_l] + speed[b_l];
+        if (closing_speed == 0.0) continue;
+        if (!extent.empty() && std::max(extent[a_l].first - extent[b_l].second,
+                                        extent[b_l].first - extent[a_l].second) > o.contact_distance_m) {
+          continue;
+        }
+        const double apart = (poses[a_l] * link_centre_[a_l] - poses[b_l] * link_centre_[b_l]).norm() -
+                             link_radius_m_[a_l] - link_radius_m_[b_l];
+        if ((apart - 0.5 * o.contact_distance_m) / closing_speed >= step) continue;
+        const double d = LinkLinkDistance(links[a_l], poses[a_l], links[b_l], poses[b_l]);
+        if (d <= o.contact_distance_m) {
+          for (int j : chains[a_l]) frozen[static_cast<std::size_t>(j)] = 1;
+          for (int j : chains[b_l]) frozen[static_cast<std::size_t>(j)] = 1;
+          self_blocked = true;
+          continue;
+        }
+        step = std::min(step, (d - 0.5 * o.contact_distance_m) / closing_speed);
+      }
+      if (self_blocked) continue;
+    }
+    double dv = std::max(step, 1e-7);
+    const auto advanced = [&](double by) {
+      Eigen::VectorXd next = q;
+      for (std::size_t j = 0; j < joints.size(); ++j) {
+        if (ratio[j] == 0.0 || frozen[j]) continue;
+        const auto a = static_cast<std::size_t>(actuator_of[j]);
+        if (!advancing[a]) continue;
+        next(static_cast<Eigen::Index>(j)) = std::clamp(
+            ratio[j] * std::min(values[a] + by, actuators[a].closed), joints[j].lower, joints[j].upper);
+      }
+      return next;
+    };
+    const auto advance_values = [&](double by) {
+      for (std::size_t a = 0; a < actuators.size(); ++a) {
+        if (advancing[a]) values[a] = std::min(values[a] + by, actuators[a].closed);
+      }
+    };
+    Eigen::VectorXd next = advanced(dv);
+    if (obstacle_plane) {
+      // The table is an obstacle too, but not the object: a link may slide along it (a jaw, a fingertip
+      // moving parallel to it) and stops only where the motion would take it below; its touch is no
+      // contact. The step is cut back by bisection to where every link is still above the plane (the
+      // distance is closed form, so this costs no collision queries).
+      const auto lowest_link = [&](const Eigen::VectorXd& qq, double& lowest) {
+        const auto poses = hand_.LinkPoses(qq);
+        std::size_t worst = 0;
+        lowest = std::numeric_limits<double>::infinity();
+        for (std::size_t l = 0; l < links.size(); ++l) {
+          const double h = LinkPlaneDistance(links[l], *obstacle_plane, T_object_base * poses[l]);
+          if (h < lowest) {
+            lowest = h;
+            worst = l;
+          }
+        }
+        return worst;
+      };
+      // The compliant wrist: where this step takes a link below the plane by `depth`, the hand rises by as
+      // much (a shorter step where that is over kMaxLiftStep) when the lift budget allows and no link comes
+      // within a quarter of the contact distance of the object (every link moves by the rise: those whose
+      // bounds do not clear it are queried where they end). A link touching the object's side slides along
+      // it.
+      const auto RaiseWrist = [&](double lowest) {
+        constexpr double kMaxLiftStep = 0.005;
+        const Eigen::Vector3d n = obstacle_plane->head<3>().normalized();
+        double by = dv;
+        Eigen::VectorXd raised_q = next;
+        double rise = -lowest + 0.25 * o.contact_distance_m;
+        for (int k = 0; k < 20 && rise > kMaxLiftStep; ++k) {
+          by *= 0.5;
+          raised_q = advanced(by);
+          double low = 0.0;
+          lowest_link(raised_q, low);
+          rise = std::max(0.0, -low) + 0.25 * o.contact_distance_m;
+        }
+        if (rise > kMaxLiftStep || lifted + rise > max_lift) return false;
+        Eigen::Isometry3d raised = T_object_base;
+        raised.translation() += rise * n;
+        std::vector<std::optional<LinkDistance>> after(links.size());
+        for (std::size_t l = 0; l < links.size(); ++l) {
+          if (links[l].shapes.empty()) continue;
+          const double moved = speed[l] * by + rise;
+          if (bound[l] >= 0.0 && bound[l] - moved >= 0.5 * o.contact_distance_m) continue;
+          after[l] = collision.StepDistance(static_cast<int>(l), raised, raised_q, step_query,
+                                            last_distance[l], &result.distance_queries);
+          if (after[l]->distance_m < 0.25 * o.contact_distance_m) return false;
+        }
+        T_object_base = raised;
+        lifted += rise;
+        advance_values(by);
+        q = raised_q;
+        for (std::size_t l = 0; l < links.size(); ++l) {
+          if (after[l]) {
+            bound[l] = after[l]->distance_m;
+            fresh[l] = 1;
+            if (after[l]->exact) {
+              exact[l] = after[l];
+            } else {
+              exact[l].reset();
+            }
+          } else {
+            bound[l] = bound[l] < 0.0 ? -1.0 : std::max(0.0, bound[l] - (speed[l] * by + rise));
+            fresh[l] = 0;
+            exact[l].reset();
+          }
+        }
+        return true;
+      };
+      double lowest = 0.0;
+      std::size_t worst = lowest_link(next, lowest);
+      if (lowest < 0.0 && lifted < max_lift && RaiseWrist(lowest)) continue;
+      if (lowest < 0.0) {
+        double lo = 0.0, hi = dv;
+        for (int k = 0; k < 30 && hi - lo > 1e-7; ++k) {
+          const double mid = 0.5 * (lo + hi);
+          const std::size_t w = lowest_link(advanced(mid), lowest);
+          if (lowest < 0.0) {
+            hi = mid;
+            worst = w;
+          } else {
+            lo = mid;
+          }
+        }
+        if (lo <= 1e-6) {
+          // Against the table: the joints up to this link stop, distal ones keep closing.
+          for (int j : chains[worst]) frozen[static_cast<std::size_t>(j)] = 1;
+          continue;
+        }
+        dv = lo;
+        next = advanced(dv);
+      }
+    }
+    advance_values(dv);
+    q = next;
+    for (std::size_t l = 0; l < links.size(); ++l) {
+      if (speed[l] == 0.0) continue;
+      bound[l] = bound[l] < 0.0 ? -1.0 : std::max(0.0, bound[l] - speed[l] * dv);
+      fresh[l] = 0;
+      exact[l].reset();
     }
   }
   result.joint_values = q;

@@ -149,6 +149,7 @@ std::string ValidatePcd(const fs::path& path) {
   const auto file_size = static_cast<std::uintmax_t>(fs::file_size(path));
   std::map<std::string, std::vector<std::string>> header;
   std::map<std::string, std::size_t> header_line;
+  std::string last_key;  // the keyword of the last header line
   static const std::vector<std::string> kKeys = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
                                                  "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
   std::string line;
@@ -171,17 +172,14 @@ std::string ValidatePcd(const fs::path& path) {
           path, LineWhere(line_number),
           "a second " + key + " line (the first is line " + std::to_string(header_line[key]) + ")");
     }
-    const auto rank = [&](const std::string& k) {
-      return std::find(kKeys.begin(), kKeys.end(), k) - kKeys.begin();
-    };
-    for (const auto& [seen, seen_line] : header_line) {
-      if (rank(seen) > rank(key)) {
-        throw FormatError(path, LineWhere(line_number),
-                          key + " after " + seen + " (line " + std::to_string(seen_line) +
-                              "): a PCD header's lines come in the order VERSION, FIELDS, SIZE, TYPE, COUNT, "
-                              "WIDTH, HEIGHT, VIEWPOINT, POINTS, DATA");
-      }
+    const auto rank = std::find(kKeys.begin(), kKeys.end(), key) - kKeys.begin();
+    if (!last_key.empty() && rank < std::find(kKeys.begin(), kKeys.end(), last_key) - kKeys.begin()) {
+      throw FormatError(path, LineWhere(line_number),
+                        key + " after " + last_key + " (line " + std::to_string(header_line[last_key]) +
+                            "): a PCD header's lines come in the order VERSION, FIELDS, SIZE, TYPE, COUNT, "
+                            "WIDTH, HEIGHT, VIEWPOINT, POINTS, DATA");
     }
+    last_key = key;
     header[key] = std::vector<std::string>(tokens.begin() + 1, tokens.end());
     header_line[key] = line_number;
     if (key == "DATA") break;
@@ -361,6 +359,16 @@ void ValidatePly(const fs::path& path) {
   long long element_count = 0;
   std::size_t element_line = 0;
   int element_properties = 0;
+  // PCL ignores a line it does not know and loops over every instance of an element, even one without a
+  // property: "element x 3123709040415" hung it (found by tools/fuzz.sh's cloud_fuzz). Every line is a
+  // keyword of the format, and every element has properties and no more instances than the file has bytes.
+  const auto close_element = [&] {
+    if (element_count > 0 && element_properties == 0) {
+      throw FormatError(path, LineWhere(element_line),
+                        "element '" + element_name + "' has " + std::to_string(element_count) +
+                            " instances but no property");
+    }
+  };
   while (std::getline(in, line)) {
     ++line_number;
     const auto tokens = SplitWhitespace(line);
@@ -378,16 +386,6 @@ void ValidatePly(const fs::path& path) {
                         "expected a header keyword at the start of the line, found " + Quoted(line));
     }
     if (tokens[0] == "comment" || tokens[0] == "obj_info") continue;
-    // PCL ignores a line it does not know and loops over every instance of an element, even one without a
-    // property: "element x 3123709040415" hung it (found by tools/fuzz.sh's cloud_fuzz). Every line is a
-    // keyword of the format, and every element has properties and no more instances than the file has bytes.
-    const auto close_element = [&] {
-      if (element_count > 0 && element_properties == 0) {
-        throw FormatError(path, LineWhere(element_line),
-                          "element '" + element_name + "' has " + std::to_string(element_count) +
-                              " instances but no property");
-      }
-    };
     if (tokens[0] == "end_header") {
       close_element();
       has_end = true;
@@ -416,6 +414,12 @@ void ValidatePly(const fs::path& path) {
       element_count = *n;
       element_line = line_number;
       element_properties = 0;
+      in_vertex = element_name == "vertex";
+      if (in_vertex) {
+        vertices = *n;
+      } else if (vertices < 0) {
+        vertex_first = false;
+      }
     } else if (tokens[0] == "property") {
       if (element_line == 0) {
         throw FormatError(path, LineWhere(line_number), "a property before any element");
@@ -427,17 +431,6 @@ void ValidatePly(const fs::path& path) {
       if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian") {
         throw FormatError(path, LineWhere(line_number),
                           "expected format ascii, binary_little_endian or binary_big_endian");
-      }
-    } else if (tokens[0] == "element") {
-      in_vertex = tokens.size() == 3 && tokens[1] == "vertex";
-      if (in_vertex) {
-        const auto n = ParseCount(tokens[2]);
-        if (!n)
-          throw FormatError(path, LineWhere(line_number),
-                            "expected a vertex count, found " + Quoted(tokens[2]));
-        vertices = *n;
-      } else if (vertices < 0) {
-        vertex_first = false;
       }
     } else if (tokens[0] == "property" && in_vertex) {
       if (tokens.size() >= 2 && tokens[1] == "list") {

@@ -132,6 +132,14 @@ TEST(GraspEvaluator, TheTableStopsTheMoveAndOptionsAreChecked) {
   EXPECT_THROW(GraspEvaluator(s.hand, s.object, s.centre, s.lambda, bad), InvalidArgument);
 }
 
+/// A TCP pose above the table's origin at height z, approaching straight down.
+Eigen::Isometry3d FromAbove(double z) {
+  Eigen::Isometry3d G = Eigen::Isometry3d::Identity();
+  G.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();  // z down
+  G.translation() = Eigen::Vector3d(0, 0, z);
+  return G;
+}
+
 TEST(GraspEvaluator, ATopGraspAcrossAStandingBoxTouchesOverTheOverlapAndSucceeds) {
   // A 8 × 6 × 12 cm box standing on a table (z = 0), grasped from above across its 6 cm side: the palm lands
   // on the 8 × 6 top, the fingers and the thumb close on the two 8 × 12 faces.
@@ -139,9 +147,7 @@ TEST(GraspEvaluator, ATopGraspAcrossAStandingBoxTouchesOverTheOverlapAndSucceeds
   const Eigen::Vector3d centre(0, 0, 0.06);
   const TriangleMesh box = testing::BoxMesh(Eigen::Vector3d(0.08, 0.06, 0.12), centre);
   const meshing::CollisionMesh object(box);
-  Eigen::Isometry3d G = Eigen::Isometry3d::Identity();
-  G.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();  // z down
-  G.translation() = Eigen::Vector3d(0, 0, 0.12);
+  const Eigen::Isometry3d G = FromAbove(0.12);
   const Eigen::Vector4d table(0, 0, 1, 0);
   const ThreadPool pool(2);
   const GraspQuality q =
@@ -185,9 +191,7 @@ TEST(GraspEvaluator, ACompliantWristLetsTheFingertipsSlideAlongTheTableToALowCyl
   const Eigen::Vector3d centre(0, 0, 0.025);
   const TriangleMesh cylinder = testing::CylinderMeshX(0.025, 0.15, centre);
   const meshing::CollisionMesh object(cylinder);
-  Eigen::Isometry3d G = Eigen::Isometry3d::Identity();
-  G.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();  // z down
-  G.translation() = Eigen::Vector3d(0, 0, 0.05);
+  const Eigen::Isometry3d G = FromAbove(0.05);
   const Eigen::Vector4d table(0, 0, 1, 0);
   const ThreadPool pool(2);
   std::map<double, GraspQuality> by_lift;
