@@ -161,21 +161,23 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
     if (rng.Uniform() < top_fraction) {
       const double s = rng.Uniform(footprint.lo.x(), footprint.hi.x());
       const double t = 0.2 * rng.Uniform(footprint.lo.y(), footprint.hi.y());
-      const double tilt = rng.Uniform(0.0, o.top_tilt_max_deg) * std::numbers::pi / 180.0;
-      const double azimuth = rng.Uniform(0.0, 2.0 * std::numbers::pi);
+      const double tilt = rng.Uniform(-o.top_tilt_max_deg, o.top_tilt_max_deg) * std::numbers::pi / 180.0;
       const auto first = static_cast<std::uint64_t>(rng.UniformInt(0, static_cast<std::int64_t>(npre) - 1));
       const Eigen::Vector2d xy = footprint.centre + s * footprint.major + t * footprint.minor;
       const Eigen::Vector3d target(xy.x(), xy.y(), footprint.mid_z);
-      const Eigen::Vector3d z = Eigen::Vector3d(std::sin(tilt) * std::cos(azimuth),
-                                                std::sin(tilt) * std::sin(azimuth), -std::cos(tilt));
-      // The first roll closes across the footprint (the fingers' y along its minor axis), the others follow.
-      const Eigen::Vector3d minor(footprint.minor.x(), footprint.minor.y(), 0.0);
-      const Eigen::Vector3d y0 = (minor - minor.dot(z) * z).normalized();
+      // Straight down, the first roll closing across the footprint (the fingers' y along its minor axis), the
+      // others following; then tilted about the hand's x, the axis its fingers curl about, so one side of the
+      // hand (the fingers or the thumb: the tilt is signed) comes lower. A five-finger hand's thumb is shorter
+      // than its fingers: level, the fingertips reach the table beside a low object while the thumb is still
+      // above it, and a few degrees of tilt let both meet it (a 1.9 cm box: 5–15°).
+      const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+      const Eigen::Vector3d y0(footprint.minor.x(), footprint.minor.y(), 0.0);
       const double roll = 2.0 * std::numbers::pi * k / variants;
       Eigen::Matrix3d R;
-      R.col(2) = z;
-      R.col(1) = std::cos(roll) * y0 + std::sin(roll) * z.cross(y0);
-      R.col(0) = R.col(1).cross(z);
+      R.col(2) = down;
+      R.col(1) = std::cos(roll) * y0 + std::sin(roll) * down.cross(y0);
+      R.col(0) = R.col(1).cross(down);
+      R = R * Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()).toRotationMatrix();
       return trial.Run(target, R, preshapes_[(first + static_cast<std::uint64_t>(k)) % npre], "top");
     }
     const double pick = rng.Uniform() * sum;

@@ -310,6 +310,48 @@ TEST(TableTop, SmallLowAndTallObjectsGetGraspsWhoseHandStaysAboveTheTable) {
   }
 }
 
+TEST(TableTop, ATiltAboutTheCurlingAxisLetsTheFiveFingerHandPinchASpongeFlatOnTheTable) {
+  // A 7.9 x 11.2 x 1.9 cm sponge (the YCB scan's size) lying on the table: straight down, the five-finger
+  // hand's fingertips (9 cm) reach the table beside it while its thumb (7 cm) is still above it, and the wrist
+  // rises with the fingers on the table; tilted a few degrees about the fingers' curling axis, thumb side down,
+  // both meet the sponge's sides. Top hypotheses only, the table as obstacle.
+  const auto hand = Hand("armar6");
+  const TriangleMesh sponge =
+      MeshOf(testing::RoundedBox(Eigen::Vector3d(0.079, 0.112, 0.019), 0.003, {0, 0, 0.0095}),
+             Eigen::AlignedBox3d(Eigen::Vector3d(-0.05, -0.07, -0.01), Eigen::Vector3d(0.05, 0.07, 0.03)),
+             SeedAt(0.0395, 0, 0.0095), 0.003);
+  SurfacePlanner::Options o;
+  o.hypotheses = 10;
+  o.top_fraction = 1.0;
+  o.max_closings = 200;
+  o.trial.obstacle_plane = Eigen::Vector4d(0, 0, 1, 0);
+  const ThreadPool pool(2);
+  const PlannerResult tilted = SurfacePlanner(hand, o).Plan(sponge, &pool);
+  o.top_tilt_max_deg = 0.0;
+  const PlannerResult level = SurfacePlanner(hand, o).Plan(sponge, &pool);
+  EXPECT_EQ(level.grasps.size(), 0U) << "straight down: " << level.Report();
+  ASSERT_EQ(tilted.grasps.size(), 10U) << tilted.Report();
+  // They hold the true sponge: the best P_G over 30 perturbed executions (as the ground truth runs them),
+  // most of them.
+  const meshing::CollisionMesh object(sponge);
+  const Eigen::Vector3d centre = meshing::VolumeCentroid(sponge);
+  int held = 0;
+  for (const Grasp& g : tilted.grasps) {
+    EXPECT_EQ(g.planner, "top");
+    // The approach is tilted from straight down, about the hand's x (the fingers' curling axis) only.
+    const Eigen::Vector3d x = g.pose_W.linear().col(0);
+    EXPECT_NEAR(x.z(), 0.0, 1e-9) << "x " << x.transpose();
+    const double tilt = std::acos(std::clamp(-g.approach_W().z(), -1.0, 1.0));
+    EXPECT_GT(tilt, 1.0 * std::numbers::pi / 180) << "approach " << g.approach_W().transpose();
+    EXPECT_LE(tilt, 20.0 * std::numbers::pi / 180 + 1e-9) << "approach " << g.approach_W().transpose();
+    quality::GraspEvaluator::Options eo;
+    eo.preshape = g.preshape;
+    const quality::GraspEvaluator evaluator(hand, object, centre, quality::TorqueScale(sponge, centre), eo);
+    if (evaluator.Evaluate(g.pose_W, Eigen::Vector4d(0, 0, 1, 0), &pool).p_g >= 0.8) ++held;
+  }
+  EXPECT_GE(held, 5) << tilted.Report();
+}
+
 TEST(TableTop, SamplingWithTheReachConeGivesTheSameCandidatesForAnyThreadCount) {
   const auto hand = Hand("armar6");
   SurfacePlanner::Options o;

@@ -55,9 +55,10 @@ class SurfacePlanner {
     /// preshape of the hand. The report counts the grasps kept per preshape.
     std::vector<std::string> preshapes;
     /// Share of the surface points given to top-down hypotheses instead (planner "top"): aimed at the
-    /// estimate's footprint midline (a random station along its major axis, near its minor centre), the
-    /// approach down tilted by at most top_tilt_max_deg, the rolls starting with the fingers closing across
-    /// the footprint. Low objects (a can lying flat, a sponge) have no side grasp that clears the table;
+    /// estimate's footprint midline (a random station along its major axis, near its minor centre), straight
+    /// down, the rolls starting with the fingers closing across the footprint, each then tilted about the
+    /// hand's x (the fingers' curling axis) by a random signed angle of at most top_tilt_max_deg, so that the
+    /// thumb side or the fingers' side comes lower (a short thumb meets a low object only so). Low objects (a can lying flat, a sponge) have no side grasp that clears the table;
     /// these find their top grasps far more often than random surface points do. 0: none.
     double top_fraction = 0.5;
     double top_tilt_max_deg = 20.0;
