@@ -9,6 +9,10 @@
 
 namespace vhgrasp::planning::detail {
 
+/// Hypotheses CollectInOrder makes in parallel at a time; fixed, so the kept set does not depend on the thread
+/// count.
+inline constexpr int kCollectBlock = 16;
+
 /// Whether a hypothesis with this outcome had its fingers closed (the costly step of a trial).
 inline bool Closed(TrialOutcome outcome) {
   return outcome != TrialOutcome::kNoContact && outcome != TrialOutcome::kStartsInCollision &&
@@ -18,11 +22,15 @@ inline bool Closed(TrialOutcome outcome) {
 /// Runs make(i) for i in [0, count) in blocks of a fixed size, in parallel within a block, and keeps accepted
 /// grasps that are distinct from those kept before, in index order, until `wanted` are kept (0: no limit) or
 /// max_closed hypotheses were closed (0: no limit). Every outcome is counted in result.outcomes,
-/// result.attempts and result.closed, the kept grasps in result.kept_by_preshape.
-inline void CollectInOrder(int count, int wanted, const ThreadPool* pool, double min_separation_m,
-                           double min_separation_rad, const std::function<GraspTrial::Result(int)>& make,
-                           PlannerResult& result, int max_closed = 0) {
-  constexpr int kBlock = 16;  // fixed: the kept set must not depend on the thread count
+/// result.attempts and result.closed, the kept grasps in result.kept_by_preshape. after_block (optional) is
+/// called with each block's first index and its results (outcomes as counted, duplicates marked) once the
+/// block is counted and before the next is made: state it changes for make() changes nothing within a block,
+/// so the result still does not depend on the thread count.
+inline void CollectInOrder(
+    int count, int wanted, const ThreadPool* pool, double min_separation_m, double min_separation_rad,
+    const std::function<GraspTrial::Result(int)>& make, PlannerResult& result, int max_closed = 0,
+    const std::function<void(int, const std::vector<GraspTrial::Result>&)>& after_block = {}) {
+  constexpr int kBlock = kCollectBlock;
   std::vector<GraspTrial::Result> block;
   const auto done = [&] {
     return (wanted > 0 && static_cast<int>(result.grasps.size()) >= wanted) ||
@@ -35,8 +43,10 @@ inline void CollectInOrder(int count, int wanted, const ThreadPool* pool, double
     vhgrasp::detail::ParallelFor(pool, n, [&](int, long long k) {
       block[static_cast<std::size_t>(k)] = make(begin + static_cast<int>(k));
     });
+    int counted = 0;
     for (GraspTrial::Result& r : block) {
       if (done()) break;
+      ++counted;
       ++result.attempts;
       if (Closed(r.outcome)) ++result.closed;
       if (r.outcome == TrialOutcome::kAccepted &&
@@ -46,8 +56,12 @@ inline void CollectInOrder(int count, int wanted, const ThreadPool* pool, double
       ++result.outcomes[std::string(ToString(r.outcome))];
       if (r.outcome == TrialOutcome::kAccepted) {
         ++result.kept_by_preshape[r.grasp.preshape];
-        result.grasps.push_back(std::move(r.grasp));
+        result.grasps.push_back(r.grasp);
       }
+    }
+    if (after_block) {
+      block.resize(static_cast<std::size_t>(counted));
+      after_block(begin, block);
     }
   }
 }

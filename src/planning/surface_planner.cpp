@@ -152,13 +152,39 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
   const double top_fraction = top_reachable ? o.top_fraction : 0.0;
   const int variants = o.roll_samples;
   const auto npre = static_cast<std::uint64_t>(preshapes_.size());
+  // The top share of each block of hypotheses (the one a point's first roll falls in decides for all its
+  // rolls). Adapted between blocks to the two kinds' yields so far: on a low object side hypotheses rarely
+  // clear the table, on a tall one top hypotheses rarely close on anything.
+  std::vector<double> share{top_fraction};
+  const bool adapt = o.adaptive_top_fraction && top_fraction > 0.0 && top_fraction < 1.0;
+  std::vector<char> is_top(static_cast<std::size_t>(o.max_attempts), 0);
+  int closed_top = 0, closed_side = 0, kept_top = 0, kept_side = 0;
+  const auto after_block = [&](int begin, const std::vector<GraspTrial::Result>& block) {
+    for (std::size_t i = 0; i < block.size(); ++i) {
+      const bool top = is_top[static_cast<std::size_t>(begin) + i] != 0;
+      if (detail::Closed(block[i].outcome)) ++(top ? closed_top : closed_side);
+      if (block[i].outcome == TrialOutcome::kAccepted) ++(top ? kept_top : kept_side);
+    }
+    if (!adapt) {
+      share.push_back(top_fraction);
+      return;
+    }
+    // Each kind's yield per closing, with one success and one failure assumed (Laplace), so that neither
+    // starts at zero; its share in proportion, kept within [0.1, 0.9] so that both go on being tried.
+    const double top_yield = (kept_top + 1.0) / (closed_top + 2.0);
+    const double side_yield = (kept_side + 1.0) / (closed_side + 2.0);
+    share.push_back(std::clamp(top_yield / (top_yield + side_yield), 0.1, 0.9));
+  };
   const auto make = [&](int attempt) {
     // One random stream per surface point: point, normal, the first roll and the first preshape; its other
     // rolls follow evenly, each with the next preshape.
     const int point = attempt / variants;
     const int k = attempt % variants;
     Rng rng(o.seed, static_cast<std::uint64_t>(point));
-    if (rng.Uniform() < top_fraction) {
+    const auto first_block = static_cast<std::size_t>(point * variants / detail::kCollectBlock);
+    const bool top = rng.Uniform() < share[std::min(first_block, share.size() - 1)];
+    is_top[static_cast<std::size_t>(attempt)] = top ? 1 : 0;
+    if (top) {
       const double s = rng.Uniform(footprint.lo.x(), footprint.hi.x());
       const double t = 0.2 * rng.Uniform(footprint.lo.y(), footprint.hi.y());
       const double tilt = rng.Uniform(-o.top_tilt_max_deg, o.top_tilt_max_deg) * std::numbers::pi / 180.0;
@@ -209,7 +235,14 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
     return trial.Run(p, R, preshape, "surface");
   };
   detail::CollectInOrder(o.max_attempts, o.hypotheses, pool, o.min_separation_m, o.min_separation_rad, make,
-                         result, o.max_closings);
+                         result, o.max_closings, after_block);
+  if (adapt && share.size() > 1) {
+    std::ostringstream note;
+    note.precision(2);
+    note << "top share " << top_fraction << " -> " << share.back() << " (closed top " << closed_top
+         << ", side " << closed_side << "; kept top " << kept_top << ", side " << kept_side << ")";
+    result.notes.push_back(note.str());
+  }
   if (static_cast<int>(result.grasps.size()) < o.hypotheses) {
     result.notes.push_back(result.closed >= o.max_closings
                                ? "closing budget (max_closings " + std::to_string(o.max_closings) +

@@ -352,6 +352,37 @@ TEST(TableTop, ATiltAboutTheCurlingAxisLetsTheFiveFingerHandPinchASpongeFlatOnTh
   EXPECT_GE(held, 5) << tilted.Report();
 }
 
+TEST(TableTop, OnALowObjectTheTopHypothesesGetTheLargerShareOfTheBudget) {
+  // The sponge-sized box again, top and side hypotheses mixed as by default: side hypotheses of the
+  // five-finger hand rarely clear the table beside a 1.9 cm object, so the adaptive share gives the top ones
+  // more of the same closing budget, and more top grasps are kept than with the share fixed at 0.5.
+  const auto hand = Hand("armar6");
+  const TriangleMesh sponge =
+      MeshOf(testing::RoundedBox(Eigen::Vector3d(0.079, 0.112, 0.019), 0.003, {0, 0, 0.0095}),
+             Eigen::AlignedBox3d(Eigen::Vector3d(-0.05, -0.07, -0.01), Eigen::Vector3d(0.05, 0.07, 0.03)),
+             SeedAt(0.0395, 0, 0.0095), 0.003);
+  SurfacePlanner::Options o;
+  o.hypotheses = 50;
+  o.max_closings = 240;
+  o.reach = GeometricFilter::Options{};
+  o.trial.obstacle_plane = Eigen::Vector4d(0, 0, 1, 0);
+  const ThreadPool pool(2);
+  const auto tops = [](const PlannerResult& r) {
+    return std::count_if(r.grasps.begin(), r.grasps.end(), [](const Grasp& g) { return g.planner == "top"; });
+  };
+  const PlannerResult adaptive = SurfacePlanner(hand, o).Plan(sponge, &pool);
+  o.adaptive_top_fraction = false;
+  const PlannerResult fixed = SurfacePlanner(hand, o).Plan(sponge, &pool);
+  EXPECT_EQ(adaptive.closed, 240) << adaptive.Report();
+  EXPECT_EQ(fixed.closed, 240) << fixed.Report();
+  EXPECT_GT(tops(adaptive), tops(fixed) + 2) << "adaptive: " << adaptive.Report() << "\nfixed: " << fixed.Report();
+  const auto note = std::find_if(adaptive.notes.begin(), adaptive.notes.end(),
+                                 [](const std::string& n) { return n.rfind("top share 0.5 -> ", 0) == 0; });
+  ASSERT_NE(note, adaptive.notes.end()) << adaptive.Report();
+  EXPECT_GT(std::stod(note->substr(17)), 0.6) << *note;
+  for (const std::string& n : fixed.notes) EXPECT_EQ(n.find("top share"), std::string::npos) << n;
+}
+
 TEST(TableTop, SamplingWithTheReachConeGivesTheSameCandidatesForAnyThreadCount) {
   const auto hand = Hand("armar6");
   SurfacePlanner::Options o;

@@ -283,6 +283,10 @@ expect_code 1 "$bin/vhgrasp-plan" "$scene" --max_closings 0
 grep -q "max_closings = 0; must be >= 1" "$tmp/err" || fail "max_closings message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --top_fraction 2
 grep -q "top_fraction = 2; must be in \[0, 1\]" "$tmp/err" || fail "top_fraction message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --top_tilt_max_deg 70
+grep -q "top_tilt_max_deg = 70; must be in \[0, 60\]" "$tmp/err" || fail "top_tilt_max_deg message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --adaptive_top_fraction maybe
+grep -q "adaptive_top_fraction" "$tmp/err" || fail "adaptive_top_fraction message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --preshapes fist
 grep -q "no preshape 'fist' (known: open, power, precision)" "$tmp/err" || fail "preshapes message: $(cat "$tmp/err")"
 expect_code 4 "$bin/vhgrasp-plan" "$scene" --hypotheses 2 --max_attempts 20 --min_quality 10

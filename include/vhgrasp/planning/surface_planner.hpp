@@ -62,6 +62,12 @@ class SurfacePlanner {
     /// these find their top grasps far more often than random surface points do. 0: none.
     double top_fraction = 0.5;
     double top_tilt_max_deg = 20.0;
+    /// Start at top_fraction and, after every block of hypotheses, give the top and the other (side)
+    /// hypotheses shares in proportion to how many of their closings were kept so far (within [0.1, 0.9]): a
+    /// low object's side hypotheses rarely clear the table, a tall one's top hypotheses rarely close on
+    /// anything. Off, or with top_fraction 0 or 1: the share stays top_fraction. Deterministic: the share
+    /// changes only between the fixed blocks hypotheses are evaluated in.
+    bool adaptive_top_fraction = true;
     /// S5's approach limits applied while sampling (the pipeline gives its filter's); none: every face.
     std::optional<GeometricFilter::Options> reach;
     /// Two grasps closer than both of these are the same hypothesis [m], [rad].
