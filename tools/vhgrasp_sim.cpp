@@ -191,7 +191,14 @@ int main(int argc, char** argv) {
                  "S3: most free-space rows a fit adds (those the first fit contradicts)")
       ->capture_default_str();
   app.add_option("--free_space_margin_m", po.exploration.gpis.free_space_margin_m,
-                 "S3: a free-space row says the surface is this far away [m]")
+                 "S3: a free-space row says the surface is this far away, or as far as the observed object "
+                 "or its shadow where that is nearer [m]")
+      ->capture_default_str();
+  std::string shadow = po.segmenter.free_space_shadow ? "on" : "off";
+  app.add_option("--free_space_shadow", shadow,
+                 "S1: a free-space point's distance to the surface is to the observed object or its shadow "
+                 "(the space behind it, where its hidden side is): on; to the observed object only: off")
+      ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
@@ -199,6 +206,7 @@ int main(int argc, char** argv) {
     namespace fs = std::filesystem;
     o.camera.noise = sim::ParseDepthNoiseModel(noise);
     apply_free_space();
+    po.segmenter.free_space_shadow = shadow == "on";
     const auto pcd_encoding = vhgrasp::io::ParsePcdEncoding(encoding);
     const auto pool = vhgrasp::cli::MakePool(threads);
     const sim::SceneSimulator simulator(o);

@@ -400,14 +400,16 @@ Model Gpis::Fit(const PointCloud& visual, const std::vector<Contact>& contacts,
   }
   std::optional<Model> model = assemble(best_length, best_sigma2, best_noise);
   // Free space as an active constraint: the candidates the estimate puts inside the object, or closer to its
-  // surface than free_space_margin_m, become value rows −s·margin (the surface passes at least the margin
-  // in front of them), spread by farthest-point sampling up to free_space_rows, and the model is refitted
-  // once with the same hyper-parameters. Candidates the estimate already leaves outside add nothing.
+  // surface than their claim (free_space_margin_m, or their distance to where the object may be when that is
+  // smaller), become value rows −s·claim (the surface passes at least the claim in front of them), spread by
+  // farthest-point sampling up to free_space_rows, and the model is refitted once with the same
+  // hyper-parameters. Candidates the estimate already leaves outside add nothing.
   if (model && !free_space.empty() && o.free_space_rows > 0) {
     std::vector<Eigen::Vector3d> violated;
     std::vector<double> claims;
     for (const FreeSpacePoint& f : free_space) {
-      // A candidate nearer the observed surface than the margin claims only its own distance.
+      // A candidate nearer the observed surface (or the object's shadow) than the margin claims only its own
+      // distance.
       const double claim = -slope * std::clamp(f.distance_m, 1e-4, o.free_space_margin_m);
       if (model->Mean(f.point) > claim) {
         violated.push_back(f.point);

@@ -955,22 +955,51 @@ void FreeSpace(Work& w) {
   const auto inside = [&](const Eigen::Vector3d& p) {
     return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
   };
-  // Distances to the observed object points.
+  // Distances to where the object may be: its observed points and its shadow, the space behind them (seen
+  // from the sensor) down to the table, which no ray saw and where its hidden side lies. The shadow is
+  // sampled along the rays behind the object's downsampled points, every half cell: a free point's distance
+  // to these bounds its distance to the object's surface from below, up to the samples' spacing.
   auto object = std::make_shared<Cloud>();
   object->resize(static_cast<std::size_t>(out.object_W.size()));
   for (Eigen::Index i = 0; i < out.object_W.size(); ++i)
     (*object)[static_cast<std::size_t>(i)].getVector3fMap() = out.object_W.points.col(i);
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(object);
+  const double step = std::max(0.01, extent.maxCoeff() / 25.0);
+  auto shadow = std::make_shared<Cloud>(*object);
+  if (o.free_space_shadow) {
+    const double half = 0.5 * step;
+    for (auto i : w.clusters[static_cast<std::size_t>(out.chosen_cluster)].indices) {
+      const Eigen::Vector3d p_W = T_WC * (*w.ds)[i].getVector3fMap().cast<double>();
+      const Eigen::Vector3d away = (p_W - sensor_W).normalized();
+      const auto add = [&](const Eigen::Vector3d& q) {
+        pcl::PointXYZ point;
+        point.getVector3fMap() = q.cast<float>();
+        shadow->push_back(point);
+      };
+      for (double t = half;; t += half) {
+        const Eigen::Vector3d q = p_W + t * away;
+        if (q.z() < 0.0 || !inside(q)) break;
+        add(q);
+      }
+      // The object's foot: the table's inliers took the points within the plane distance of it, so below
+      // the lowest seen points the object reaches down to the table.
+      if (p_W.z() < o.plane_distance_m + step) {
+        for (double z = p_W.z() - half; z > 0.0; z -= half) add(Eigen::Vector3d(p_W.x(), p_W.y(), z));
+        add(Eigen::Vector3d(p_W.x(), p_W.y(), 0.0));
+      }
+    }
+  }
+  pcl::KdTreeFLANN<pcl::PointXYZ> observed_tree;
+  observed_tree.setInputCloud(object);
+  pcl::KdTreeFLANN<pcl::PointXYZ> shadow_tree;
+  shadow_tree.setInputCloud(shadow);
   pcl::Indices nn(1);
   std::vector<float> nn_d2(1);
-  // Distance to the nearest observed point, capped (a bounded radius search: an exact nearest-neighbour
+  // Distance to the nearest point of a set, capped (a bounded radius search: an exact nearest-neighbour
   // search from far away visits most of the tree and cost 0.2 s per scene).
-  const auto distance = [&](const Eigen::Vector3d& p) {
+  const auto distance = [&](const pcl::KdTreeFLANN<pcl::PointXYZ>& tree, const Eigen::Vector3d& p,
+                            double cap) {
     const pcl::PointXYZ q(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
-    return tree.radiusSearch(q, kFreeSpaceDistanceCap, nn, nn_d2, 1) >= 1
-               ? std::sqrt(static_cast<double>(nn_d2[0]))
-               : kFreeSpaceDistanceCap;
+    return tree.radiusSearch(q, cap, nn, nn_d2, 1) >= 1 ? std::sqrt(static_cast<double>(nn_d2[0])) : cap;
   };
   Eigen::Matrix3Xf candidates(3, 0);
   std::vector<double> depth_below;  // > 0: an under-table point, its depth
@@ -982,7 +1011,6 @@ void FreeSpace(Work& w) {
   // Rays: from each endpoint toward the sensor, in steps of one cell, while inside the box (distances come
   // later, for the thinned candidates only). The cell is 1 cm, coarser for a large object so that the work
   // stays bounded (a 35 cm cluster of clutter took 2 s at 1 cm).
-  const double step = std::max(0.01, extent.maxCoeff() / 25.0);
   std::unordered_set<long long> walked;  // endpoints: one per cell of the table / object
   const auto first_in_cell = [&](const Eigen::Vector3d& p) {
     const auto key = [&](double v) { return static_cast<long long>(std::floor(v / step)) & 0x1FFFFF; };
@@ -1075,10 +1103,11 @@ void FreeSpace(Work& w) {
       continue;
     }
     if (occluded(p)) continue;
-    const double d = distance(p);
+    const double d = distance(observed_tree, p, kFreeSpaceDistanceCap);
     if (d >= o.free_space_min_distance_m) {
       source.push_back(i);
-      distances.push_back(d);
+      // What the GPIS is told is the surface's distance: to the observed points or the shadow.
+      distances.push_back(o.free_space_shadow ? distance(shadow_tree, p, d) : d);
     }
   }
   Eigen::Matrix3Xf pool(3, static_cast<Eigen::Index>(source.size()));

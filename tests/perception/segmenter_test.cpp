@@ -122,7 +122,13 @@ TEST_F(NoisyBox, FreeSpaceLiesOutsideTheBoxAndBoundsItsHiddenSide) {
   EXPECT_LE(s.free_space_W.size(), static_cast<std::size_t>(Segmenter::Options().free_space_points));
   // In the render world the box is kBoxSize around kBoxCentre, axis-aligned.
   const Eigen::Isometry3d T_SW = rendered_->T_SC * s.T_CW;
-  int behind = 0, under = 0;
+  const auto nearest_observed = [&](const SegmentedScene& scene, const Eigen::Vector3d& q) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < scene.object_W.size(); ++i)
+      nearest = std::min(nearest, (scene.object_W.points.col(i).cast<double>() - q).norm());
+    return nearest;
+  };
+  int behind = 0, under = 0, shortened = 0;
   for (const auto& f : s.free_space_W) {
     const Eigen::Vector3d p = T_SW * f.point;
     const Eigen::Vector3d outside = ((p - kBoxCentre).cwiseAbs() - 0.5 * kBoxSize).cwiseMax(0.0);
@@ -132,16 +138,32 @@ TEST_F(NoisyBox, FreeSpaceLiesOutsideTheBoxAndBoundsItsHiddenSide) {
       ++under;
       EXPECT_NEAR(f.distance_m, 0.02, 1e-9);
     } else {
-      // Its distance is to the nearest observed point.
-      double nearest = std::numeric_limits<double>::infinity();
-      for (Eigen::Index i = 0; i < s.object_W.size(); ++i)
-        nearest = std::min(nearest, (s.object_W.points.col(i).cast<double>() - f.point).norm());
-      EXPECT_NEAR(f.distance_m, std::min(nearest, 0.05), 1e-5);  // capped at 5 cm
-      EXPECT_GE(f.distance_m, Segmenter::Options().free_space_min_distance_m - 1e-6);
+      // Far enough from the observed points; its distance is to them or to the box's shadow, whichever is
+      // nearer, and so never (beyond the shadow samples' 5 mm spacing) more than the true distance to the box.
+      const double nearest = nearest_observed(s, f.point);
+      EXPECT_GE(nearest, Segmenter::Options().free_space_min_distance_m - 1e-6);
+      EXPECT_LE(f.distance_m, std::min(nearest, 0.05) + 1e-5);  // capped at 5 cm
+      EXPECT_LE(f.distance_m, outside.norm() + 0.005) << "at " << p.transpose();
+      shortened += f.distance_m < nearest - 0.005;
     }
     // The camera is at −x: beyond the box's far face, above the table, is the hidden side's free space.
     if (p.x() > kBoxCentre.x() + 0.5 * kBoxSize.x() && p.z() > 0.0 && p.z() < kBoxSize.z() + 0.03) ++behind;
   }
+  EXPECT_GT(shortened, 10) << "points nearer the shadow than the observed points";
+  // Without the shadow the distance is to the observed points (which overstates it beside the hidden side).
+  Segmenter::Options no_shadow;
+  no_shadow.free_space_shadow = false;
+  const SegmentedScene plain = Segmenter(no_shadow).Run(rendered_->cloud_C);
+  ASSERT_EQ(plain.free_space_W.size(), s.free_space_W.size());
+  int overstated = 0;
+  for (const auto& f : plain.free_space_W) {
+    if (f.point.z() < -0.01) continue;
+    EXPECT_NEAR(f.distance_m, std::min(nearest_observed(plain, f.point), 0.05), 1e-5);
+    const Eigen::Vector3d outside =
+        ((T_SW * f.point - kBoxCentre).cwiseAbs() - 0.5 * kBoxSize).cwiseMax(0.0);
+    overstated += f.distance_m > outside.norm() + 0.005;
+  }
+  EXPECT_GT(overstated, 0);
   EXPECT_GT(behind, 15);
   EXPECT_GT(under, 3);
   Segmenter::Options off;

@@ -4,11 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <iostream>
 #include <map>
 
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/sim/object_generator.hpp"
+#include "vhgrasp/sim/object_library.hpp"
 #include "vhgrasp/sim/surface_error.hpp"
 
 namespace vhgrasp::pipeline {
@@ -71,6 +73,53 @@ TEST(SimulatedScene, TouchesGoToTheUnseenSideAndLowerTheErrorThere) {
   // The GP was given no normals (a robot does not sense them), the CSV contacts neither.
   for (const Contact& c : e.exploration.contacts) EXPECT_FALSE(c.normal.has_value());
   for (const Contact& c : p.contacts_C) EXPECT_FALSE(c.normal.has_value());
+}
+
+TEST(SimulatedScene, FreeSpaceBringsTheOneViewEstimateOfGeneratedObjectsCloserToTheTruth) {
+  // A box, a ball and a fruit-like ellipsoid (generated, validation seed 9001), one view, no touch: the
+  // estimate bounded by the free space the camera saw against the paper's one-view estimate, and the free
+  // space's distances to the observed points only (no shadow) against the default (observed points or the
+  // object's shadow). Errors: mean distance of the true surface's unseen side to the estimate.
+  struct Case {
+    sim::ObjectKind kind;
+    double on_m = 0, off_m = 0, no_shadow_m = 0, on_volume = 0, off_volume = 0;
+  };
+  std::vector<Case> cases = {{sim::ObjectKind::kBox}, {sim::ObjectKind::kSphere}, {sim::ObjectKind::kEllipsoid}};
+  const ThreadPool pool(0);
+  RunArgs args;
+  args.pool = &pool;
+  for (Case& c : cases) {
+    const sim::SimObject object = sim::ObjectLibrary().Prepare(
+        sim::ObjectGenerator().Generate(9001, 0, c.kind).mesh, std::string(sim::ToString(c.kind)));
+    const auto error = [&](int free_space_points, bool shadow) {
+      Pipeline::Options o;
+      o.segmenter.free_space_points = free_space_points;
+      o.segmenter.free_space_shadow = shadow;
+      const SimulatedPerception p =
+          PerceiveSimulatedScene(Pipeline(Armar6(), o), sim::SceneSimulator(), object, 2, {}, args);
+      return p.errors.at(0);
+    };
+    const sim::EstimateError on = error(1000, true), off = error(0, true), no_shadow = error(1000, false);
+    c = {c.kind, on.unseen_mean_m, off.unseen_mean_m, no_shadow.unseen_mean_m, on.volume_ratio,
+         off.volume_ratio};
+  }
+  const Case& box = cases[0];
+  const Case& ball = cases[1];
+  const Case& fruit = cases[2];
+  // The box's one-view blob reaches far beyond its hidden faces; the free space takes most of that away.
+  EXPECT_LT(box.on_m, 0.8 * box.off_m) << box.on_m << " vs " << box.off_m;
+  EXPECT_LT(box.on_volume, box.off_volume - 0.2) << box.on_volume << " vs " << box.off_volume;
+  EXPECT_LT(fruit.on_m, fruit.off_m) << fruit.on_m << " vs " << fruit.off_m;
+  // The ball's one-view estimate is nearly right already: beside its silhouette, free space 2 cm from the
+  // observed points is a few millimetres from the hidden side; told the observed distance the fit cuts into
+  // the ball, told the shadow's it stays within a millimetre of the one-view estimate.
+  EXPECT_LT(ball.on_m, ball.off_m + 0.001) << ball.on_m << " vs " << ball.off_m;
+  EXPECT_LT(ball.on_m, ball.no_shadow_m) << ball.on_m << " vs " << ball.no_shadow_m;
+  for (const Case& c : cases) {
+    std::cout << sim::ToString(c.kind) << ": unseen-side error on " << 1000 * c.on_m << " mm, off "
+              << 1000 * c.off_m << " mm, on without the shadow " << 1000 * c.no_shadow_m << " mm; volume "
+              << c.on_volume << " vs " << c.off_volume << "\n";
+  }
 }
 
 TEST(SimulatedScene, TheGroundTruthPutsTheMeshUnderTheObjectPoints) {

@@ -30,7 +30,8 @@ enum class PriorMean {
 /// under the table (perception::SegmentedScene::free_space_W). Gpis::Fit uses those its estimate contradicts.
 struct FreeSpacePoint {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
-  /// To the nearest observed surface point (under the table: the depth), at most 5 cm as S1 gives it [m].
+  /// A lower bound on the distance to the object's surface [m]: as S1 gives it, to the nearest observed
+  /// surface point or point of the object's shadow (under the table: the depth), at most 5 cm.
   double distance_m = 0.0;
 };
 
@@ -96,12 +97,14 @@ class Gpis {
     /// Standard deviation of the outside (and inside) values [f].
     double outside_noise = 0.1;
     /// Free space (Fit's free_space candidates) as an active constraint: after a first fit, the candidates
-    /// it puts inside the object or within free_space_margin_m of its surface become value observations
-    /// −s·free_space_margin_m (at most free_space_rows, spread evenly; in [0, 1000]) and the model is
-    /// refitted once. A value row cannot say "f < 0"; it says "the surface is about the margin away", which
-    /// holds wherever the camera saw free space at least that far from the object.
+    /// it puts inside the object or nearer its surface than their claim, the smaller of free_space_margin_m
+    /// and their distance_m, become value observations −s·claim (at most free_space_rows, spread evenly; in
+    /// [0, 1000]) and the model is refitted once. A value row cannot say "f < 0"; it says "the surface is
+    /// about the claim away", which holds where distance_m bounds the distance to the object from below (S1's:
+    /// to the observed points or the object's shadow). 2 cm: on the validation objects at 0 touches 1 and 3
+    /// cm gave the same mean unseen-side error within 0.5 mm, 1 cm a larger volume (BENCHMARKS.md).
     int free_space_rows = 150;
-    double free_space_margin_m = 0.01;
+    double free_space_margin_m = 0.02;
     /// Standard deviation of those rows, as a distance [m] (s·σ on the value).
     double free_space_noise_m = 0.005;
     /// Outside points, value −1, on a sphere of outside_radius_factor × the object radius (at least 3 cm

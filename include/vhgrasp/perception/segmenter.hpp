@@ -178,6 +178,12 @@ class Segmenter {
     int free_space_points = 1000;
     /// Free-space points closer than this to an observed object point are not used [m].
     double free_space_min_distance_m = 0.01;
+    /// A free-space point's distance (FreeSpacePoint::distance_m, what the GPIS is told of the surface's
+    /// distance) is to the nearest observed object point or point of the object's shadow, the space behind
+    /// the observed points as the sensor saw them, down to the table (sampled every half cell along the rays
+    /// behind the downsampled points), where the hidden side lies; false: to the observed points only (beside
+    /// a silhouette that overstates how far the hidden side is).
+    bool free_space_shadow = true;
     /// Fill SegmentedScene::cluster_of_point (costs a nearest-neighbour query per input point).
     bool label_points = false;
 
