@@ -22,7 +22,7 @@ constexpr double kInsideTolerance = 1e-9;
 
 }  // namespace
 
-HullQuality HullTest(const Eigen::Matrix<double, 6, Eigen::Dynamic>& wrenches) {
+HullQuality HullTest(const Eigen::Matrix<double, 6, Eigen::Dynamic>& wrenches, bool with_volume) {
   HullQuality q;
   const auto n = static_cast<int>(wrenches.cols());
   if (n < 7) {
@@ -53,8 +53,10 @@ HullQuality HullTest(const Eigen::Matrix<double, 6, Eigen::Dynamic>& wrenches) {
     std::string command = flags;
     const int status = qh_new_qhull(qh, 6, n, points.data(), False, command.data(), nullptr, err);
     if (status == 0) {
-      qh_getarea(qh, qh->facet_list);
-      q.volume = qh->totvol;
+      if (with_volume) {
+        qh_getarea(qh, qh->facet_list);
+        q.volume = qh->totvol;
+      }
       double worst = std::numeric_limits<double>::infinity();
       facetT* facet = nullptr;
       q.facets = 0;
@@ -200,7 +202,7 @@ ForceClosureResult EvaluateForceClosure(const std::vector<Contact>& contacts, co
   const auto w = ContactWrenches(contacts, o, lambda, friction);
   ForceClosureResult r;
   r.wrenches = static_cast<int>(w.cols());
-  const HullQuality hull = HullTest(w);
+  const HullQuality hull = HullTest(w, true);
   r.force_closure = hull.force_closure;
   r.epsilon = hull.epsilon;
   r.hull_volume = hull.volume;

@@ -180,6 +180,15 @@ TEST(ForceClosure, HullAndLinearProgramAgreeOnRandomContactSets) {
     friction.mu = rng.Uniform(0.05, 1.2);
     const auto w = ContactWrenches(contacts, Eigen::Vector3d::Zero(), 1 / 0.05, friction);
     const HullQuality hull = HullTest(w);
+    EXPECT_EQ(hull.volume, 0.0);  // not asked for
+    if (total % 50 == 0) {
+      // The volume changes nothing else.
+      const HullQuality with_volume = HullTest(w, true);
+      EXPECT_EQ(with_volume.force_closure, hull.force_closure);
+      EXPECT_EQ(with_volume.epsilon, hull.epsilon);
+      EXPECT_EQ(with_volume.facets, hull.facets);
+      if (hull.force_closure) EXPECT_GT(with_volume.volume, 0.0);
+    }
     double t_star = 0.0;
     const bool lp = LinearProgramTest(w, &t_star);
     ++total;

@@ -15,14 +15,16 @@ namespace vhgrasp::quality {
 struct HullQuality {
   bool force_closure = false;  ///< the origin lies strictly inside the hull of the wrenches
   double epsilon = 0.0;  ///< smallest distance from the origin to a hull facet (L1 ε); 0 when not closed
-  double volume = 0.0;   ///< hull volume (0 when qhull found the wrenches degenerate)
+  double volume = 0.0;   ///< hull volume, when asked for (0 when not, or when the wrenches are degenerate)
   int facets = 0;
   std::string diagnostic;  ///< why there is no hull (degenerate or too few wrenches), else empty
 };
 
 /// Force closure by a 6-D convex hull (reentrant qhull, writes no files). Degenerate, flat or too few
-/// wrenches give "not force closure" with a diagnostic, never an exception. Thread-safe.
-HullQuality HullTest(const Eigen::Matrix<double, 6, Eigen::Dynamic>& wrenches);
+/// wrenches give "not force closure" with a diagnostic, never an exception. Thread-safe. with_volume: also
+/// the hull's volume (every facet's area in 6-D: on a closing's 100 wrenches it cost about as much as the
+/// hull; ε and force closure do not need it).
+HullQuality HullTest(const Eigen::Matrix<double, 6, Eigen::Dynamic>& wrenches, bool with_volume = false);
 
 /// The independent test: the origin is in the interior of the wrenches' convex hull iff they span R⁶ (rank 6,
 /// by SVD) and the linear program max t s.t. Σαᵢwᵢ = 0, Σαᵢ = 1, αᵢ ≥ t has t* > 0 (a
