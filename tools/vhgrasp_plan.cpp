@@ -86,14 +86,16 @@ int main(int argc, char** argv) {
                  "'top'); 0: none")
       ->capture_default_str();
   std::string adaptive_top = o.surface.adaptive_top_fraction ? "on" : "off";
-  app.add_option("--adaptive_top_fraction", adaptive_top,
-                 "surface planner: start at --top_fraction and shift the share between top and side hypotheses "
-                 "toward the kind whose closings are kept more often (within 0.1-0.9): on or off")
+  app.add_option(
+         "--adaptive_top_fraction", adaptive_top,
+         "surface planner: start at --top_fraction and shift the share between top and side hypotheses "
+         "toward the kind whose closings are kept more often (within 0.1-0.9): on or off")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
-  app.add_option("--top_tilt_max_deg", o.surface.top_tilt_max_deg,
-                 "surface planner: top hypotheses tilt about the hand's curling axis by a random signed angle "
-                 "up to this [deg]")
+  app.add_option(
+         "--top_tilt_max_deg", o.surface.top_tilt_max_deg,
+         "surface planner: top hypotheses tilt about the hand's curling axis by a random signed angle "
+         "up to this [deg]")
       ->capture_default_str();
   app.add_option("--preshapes", o.surface.preshapes,
                  "surface planner: preshapes tried (names in the hand file); default: every preshape")

@@ -9,8 +9,8 @@
 
 namespace vhgrasp::planning::detail {
 
-/// Hypotheses CollectInOrder makes in parallel at a time; fixed, so the kept set does not depend on the thread
-/// count.
+/// Hypotheses CollectInOrder makes in parallel at a time; fixed, so the kept set does not depend on the
+/// thread count.
 inline constexpr int kCollectBlock = 16;
 
 /// Whether a hypothesis with this outcome had its fingers closed (the costly step of a trial).

@@ -193,9 +193,9 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
       const Eigen::Vector3d target(xy.x(), xy.y(), footprint.mid_z);
       // Straight down, the first roll closing across the footprint (the fingers' y along its minor axis), the
       // others following; then tilted about the hand's x, the axis its fingers curl about, so one side of the
-      // hand (the fingers or the thumb: the tilt is signed) comes lower. A five-finger hand's thumb is shorter
-      // than its fingers: level, the fingertips reach the table beside a low object while the thumb is still
-      // above it, and a few degrees of tilt let both meet it (a 1.9 cm box: 5–15°).
+      // hand (the fingers or the thumb: the tilt is signed) comes lower. A five-finger hand's thumb is
+      // shorter than its fingers: level, the fingertips reach the table beside a low object while the thumb
+      // is still above it, and a few degrees of tilt let both meet it (a 1.9 cm box: 5–15°).
       const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
       const Eigen::Vector3d y0(footprint.minor.x(), footprint.minor.y(), 0.0);
       const double roll = 2.0 * std::numbers::pi * k / variants;

@@ -139,7 +139,8 @@ TEST_F(NoisyBox, FreeSpaceLiesOutsideTheBoxAndBoundsItsHiddenSide) {
       EXPECT_NEAR(f.distance_m, 0.02, 1e-9);
     } else {
       // Far enough from the observed points; its distance is to them or to the box's shadow, whichever is
-      // nearer, and so never (beyond the shadow samples' 5 mm spacing) more than the true distance to the box.
+      // nearer, and so never (beyond the shadow samples' 5 mm spacing) more than the true distance to the
+      // box.
       const double nearest = nearest_observed(s, f.point);
       EXPECT_GE(nearest, Segmenter::Options().free_space_min_distance_m - 1e-6);
       EXPECT_LE(f.distance_m, std::min(nearest, 0.05) + 1e-5);  // capped at 5 cm
@@ -159,8 +160,7 @@ TEST_F(NoisyBox, FreeSpaceLiesOutsideTheBoxAndBoundsItsHiddenSide) {
   for (const auto& f : plain.free_space_W) {
     if (f.point.z() < -0.01) continue;
     EXPECT_NEAR(f.distance_m, std::min(nearest_observed(plain, f.point), 0.05), 1e-5);
-    const Eigen::Vector3d outside =
-        ((T_SW * f.point - kBoxCentre).cwiseAbs() - 0.5 * kBoxSize).cwiseMax(0.0);
+    const Eigen::Vector3d outside = ((T_SW * f.point - kBoxCentre).cwiseAbs() - 0.5 * kBoxSize).cwiseMax(0.0);
     overstated += f.distance_m > outside.norm() + 0.005;
   }
   EXPECT_GT(overstated, 0);

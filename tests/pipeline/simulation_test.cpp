@@ -84,7 +84,8 @@ TEST(SimulatedScene, FreeSpaceBringsTheOneViewEstimateOfGeneratedObjectsCloserTo
     sim::ObjectKind kind;
     double on_m = 0, off_m = 0, no_shadow_m = 0, on_volume = 0, off_volume = 0;
   };
-  std::vector<Case> cases = {{sim::ObjectKind::kBox}, {sim::ObjectKind::kSphere}, {sim::ObjectKind::kEllipsoid}};
+  std::vector<Case> cases = {
+      {sim::ObjectKind::kBox}, {sim::ObjectKind::kSphere}, {sim::ObjectKind::kEllipsoid}};
   const ThreadPool pool(0);
   RunArgs args;
   args.pool = &pool;
@@ -100,8 +101,8 @@ TEST(SimulatedScene, FreeSpaceBringsTheOneViewEstimateOfGeneratedObjectsCloserTo
       return p.errors.at(0);
     };
     const sim::EstimateError on = error(1000, true), off = error(0, true), no_shadow = error(1000, false);
-    c = {c.kind, on.unseen_mean_m, off.unseen_mean_m, no_shadow.unseen_mean_m, on.volume_ratio,
-         off.volume_ratio};
+    c = {c.kind,          on.unseen_mean_m, off.unseen_mean_m, no_shadow.unseen_mean_m,
+         on.volume_ratio, off.volume_ratio};
   }
   const Case& box = cases[0];
   const Case& ball = cases[1];

@@ -312,9 +312,9 @@ TEST(TableTop, SmallLowAndTallObjectsGetGraspsWhoseHandStaysAboveTheTable) {
 
 TEST(TableTop, ATiltAboutTheCurlingAxisLetsTheFiveFingerHandPinchASpongeFlatOnTheTable) {
   // A 7.9 x 11.2 x 1.9 cm sponge (the YCB scan's size) lying on the table: straight down, the five-finger
-  // hand's fingertips (9 cm) reach the table beside it while its thumb (7 cm) is still above it, and the wrist
-  // rises with the fingers on the table; tilted a few degrees about the fingers' curling axis, thumb side down,
-  // both meet the sponge's sides. Top hypotheses only, the table as obstacle.
+  // hand's fingertips (9 cm) reach the table beside it while its thumb (7 cm) is still above it, and the
+  // wrist rises with the fingers on the table; tilted a few degrees about the fingers' curling axis, thumb
+  // side down, both meet the sponge's sides. Top hypotheses only, the table as obstacle.
   const auto hand = Hand("armar6");
   const TriangleMesh sponge =
       MeshOf(testing::RoundedBox(Eigen::Vector3d(0.079, 0.112, 0.019), 0.003, {0, 0, 0.0095}),
@@ -375,7 +375,8 @@ TEST(TableTop, OnALowObjectTheTopHypothesesGetTheLargerShareOfTheBudget) {
   const PlannerResult fixed = SurfacePlanner(hand, o).Plan(sponge, &pool);
   EXPECT_EQ(adaptive.closed, 240) << adaptive.Report();
   EXPECT_EQ(fixed.closed, 240) << fixed.Report();
-  EXPECT_GT(tops(adaptive), tops(fixed) + 2) << "adaptive: " << adaptive.Report() << "\nfixed: " << fixed.Report();
+  EXPECT_GT(tops(adaptive), tops(fixed) + 2)
+      << "adaptive: " << adaptive.Report() << "\nfixed: " << fixed.Report();
   const auto note = std::find_if(adaptive.notes.begin(), adaptive.notes.end(),
                                  [](const std::string& n) { return n.rfind("top share 0.5 -> ", 0) == 0; });
   ASSERT_NE(note, adaptive.notes.end()) << adaptive.Report();

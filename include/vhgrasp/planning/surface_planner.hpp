@@ -58,8 +58,9 @@ class SurfacePlanner {
     /// estimate's footprint midline (a random station along its major axis, near its minor centre), straight
     /// down, the rolls starting with the fingers closing across the footprint, each then tilted about the
     /// hand's x (the fingers' curling axis) by a random signed angle of at most top_tilt_max_deg, so that the
-    /// thumb side or the fingers' side comes lower (a short thumb meets a low object only so). Low objects (a can lying flat, a sponge) have no side grasp that clears the table;
-    /// these find their top grasps far more often than random surface points do. 0: none.
+    /// thumb side or the fingers' side comes lower (a short thumb meets a low object only so). Low objects (a
+    /// can lying flat, a sponge) have no side grasp that clears the table; these find their top grasps far
+    /// more often than random surface points do. 0: none.
     double top_fraction = 0.5;
     double top_tilt_max_deg = 20.0;
     /// Start at top_fraction and, after every block of hypotheses, give the top and the other (side)
