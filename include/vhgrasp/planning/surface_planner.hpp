@@ -47,7 +47,11 @@ class SurfacePlanner {
     /// Largest number of hypotheses drawn (cheap ones dropped before closing included).
     int max_attempts = 6000;
     /// Largest number of hypotheses closed (the closing budget: the cost of planning).
-    int max_closings = 600;
+    /// 1200: a scene whose hypotheses mostly fail (a low object) spends it, others find their grasps long
+    /// before (the 307 k synthetic scene: 72 closings). From 600, on the validation objects, the five-finger
+    /// oracle 82 → 85 % (the lying banana 5 → 7 of 10, the screwdriver 0 → 1) at about 0.3 s more planning on
+    /// such scenes (EVALUATION.md, session 14).
+    int max_closings = 1200;
     /// Rolls tried at each surface point, evenly spaced from a random start (the hand is not symmetric
     /// about its approach: a roll of 90° may clear the table where another does not).
     int roll_samples = 4;
