@@ -964,17 +964,20 @@ void FreeSpace(Work& w) {
   for (Eigen::Index i = 0; i < out.object_W.size(); ++i)
     (*object)[static_cast<std::size_t>(i)].getVector3fMap() = out.object_W.points.col(i);
   const double step = std::max(0.01, extent.maxCoeff() / 25.0);
-  auto shadow = std::make_shared<Cloud>(*object);
+  pcl::KdTreeFLANN<pcl::PointXYZ> observed_tree;
+  observed_tree.setInputCloud(object);
+  pcl::KdTreeFLANN<pcl::PointXYZ> shadow_tree;  // the observed points and the shadow
   if (o.free_space_shadow) {
+    auto shadow = std::make_shared<Cloud>(*object);
     const double half = 0.5 * step;
+    const auto add = [&](const Eigen::Vector3d& q) {
+      pcl::PointXYZ point;
+      point.getVector3fMap() = q.cast<float>();
+      shadow->push_back(point);
+    };
     for (auto i : w.clusters[static_cast<std::size_t>(out.chosen_cluster)].indices) {
       const Eigen::Vector3d p_W = T_WC * (*w.ds)[i].getVector3fMap().cast<double>();
       const Eigen::Vector3d away = (p_W - sensor_W).normalized();
-      const auto add = [&](const Eigen::Vector3d& q) {
-        pcl::PointXYZ point;
-        point.getVector3fMap() = q.cast<float>();
-        shadow->push_back(point);
-      };
       for (double t = half;; t += half) {
         const Eigen::Vector3d q = p_W + t * away;
         if (q.z() < 0.0 || !inside(q)) break;
@@ -987,11 +990,8 @@ void FreeSpace(Work& w) {
         add(Eigen::Vector3d(p_W.x(), p_W.y(), 0.0));
       }
     }
+    shadow_tree.setInputCloud(shadow);
   }
-  pcl::KdTreeFLANN<pcl::PointXYZ> observed_tree;
-  observed_tree.setInputCloud(object);
-  pcl::KdTreeFLANN<pcl::PointXYZ> shadow_tree;
-  shadow_tree.setInputCloud(shadow);
   pcl::Indices nn(1);
   std::vector<float> nn_d2(1);
   // Distance to the nearest point of a set, capped (a bounded radius search: an exact nearest-neighbour

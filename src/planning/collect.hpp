@@ -23,30 +23,29 @@ inline bool Closed(TrialOutcome outcome) {
 /// grasps that are distinct from those kept before, in index order, until `wanted` are kept (0: no limit) or
 /// max_closed hypotheses were closed (0: no limit). Every outcome is counted in result.outcomes,
 /// result.attempts and result.closed, the kept grasps in result.kept_by_preshape. after_block (optional) is
-/// called with each block's first index and its results (outcomes as counted, duplicates marked) once the
-/// block is counted and before the next is made: state it changes for make() changes nothing within a block,
-/// so the result still does not depend on the thread count.
+/// called with each block's first index and the outcomes counted of it (duplicates marked) before the next
+/// block is made: state it changes for make() changes nothing within a block, so the result still does not
+/// depend on the thread count.
 inline void CollectInOrder(
     int count, int wanted, const ThreadPool* pool, double min_separation_m, double min_separation_rad,
     const std::function<GraspTrial::Result(int)>& make, PlannerResult& result, int max_closed = 0,
-    const std::function<void(int, const std::vector<GraspTrial::Result>&)>& after_block = {}) {
-  constexpr int kBlock = kCollectBlock;
+    const std::function<void(int, const std::vector<TrialOutcome>&)>& after_block = {}) {
   std::vector<GraspTrial::Result> block;
+  std::vector<TrialOutcome> counted;
   const auto done = [&] {
     return (wanted > 0 && static_cast<int>(result.grasps.size()) >= wanted) ||
            (max_closed > 0 && result.closed >= max_closed);
   };
-  for (int begin = 0; begin < count; begin += kBlock) {
+  for (int begin = 0; begin < count; begin += kCollectBlock) {
     if (done()) break;
-    const int n = std::min(kBlock, count - begin);
+    const int n = std::min(kCollectBlock, count - begin);
     block.assign(static_cast<std::size_t>(n), GraspTrial::Result{});
     vhgrasp::detail::ParallelFor(pool, n, [&](int, long long k) {
       block[static_cast<std::size_t>(k)] = make(begin + static_cast<int>(k));
     });
-    int counted = 0;
+    counted.clear();
     for (GraspTrial::Result& r : block) {
       if (done()) break;
-      ++counted;
       ++result.attempts;
       if (Closed(r.outcome)) ++result.closed;
       if (r.outcome == TrialOutcome::kAccepted &&
@@ -54,15 +53,13 @@ inline void CollectInOrder(
         r.outcome = TrialOutcome::kDuplicate;
       }
       ++result.outcomes[std::string(ToString(r.outcome))];
+      counted.push_back(r.outcome);
       if (r.outcome == TrialOutcome::kAccepted) {
         ++result.kept_by_preshape[r.grasp.preshape];
-        result.grasps.push_back(r.grasp);
+        result.grasps.push_back(std::move(r.grasp));
       }
     }
-    if (after_block) {
-      block.resize(static_cast<std::size_t>(counted));
-      after_block(begin, block);
-    }
+    if (after_block) after_block(begin, counted);
   }
 }
 

@@ -159,11 +159,11 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
   const bool adapt = o.adaptive_top_fraction && top_fraction > 0.0 && top_fraction < 1.0;
   std::vector<char> is_top(static_cast<std::size_t>(o.max_attempts), 0);
   int closed_top = 0, closed_side = 0, kept_top = 0, kept_side = 0;
-  const auto after_block = [&](int begin, const std::vector<GraspTrial::Result>& block) {
-    for (std::size_t i = 0; i < block.size(); ++i) {
+  const auto after_block = [&](int begin, const std::vector<TrialOutcome>& outcomes) {
+    for (std::size_t i = 0; i < outcomes.size(); ++i) {
       const bool top = is_top[static_cast<std::size_t>(begin) + i] != 0;
-      if (detail::Closed(block[i].outcome)) ++(top ? closed_top : closed_side);
-      if (block[i].outcome == TrialOutcome::kAccepted) ++(top ? kept_top : kept_side);
+      if (detail::Closed(outcomes[i])) ++(top ? closed_top : closed_side);
+      if (outcomes[i] == TrialOutcome::kAccepted) ++(top ? kept_top : kept_side);
     }
     if (!adapt) {
       share.push_back(top_fraction);

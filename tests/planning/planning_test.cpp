@@ -310,16 +310,22 @@ TEST(TableTop, SmallLowAndTallObjectsGetGraspsWhoseHandStaysAboveTheTable) {
   }
 }
 
-TEST(TableTop, ATiltAboutTheCurlingAxisLetsTheFiveFingerHandPinchASpongeFlatOnTheTable) {
-  // A 7.9 x 11.2 x 1.9 cm sponge (the YCB scan's size) lying on the table: straight down, the five-finger
-  // hand's fingertips (9 cm) reach the table beside it while its thumb (7 cm) is still above it, and the
-  // wrist rises with the fingers on the table; tilted a few degrees about the fingers' curling axis, thumb
-  // side down, both meet the sponge's sides. Top hypotheses only, the table as obstacle.
-  const auto hand = Hand("armar6");
-  const TriangleMesh sponge =
+/// A 7.9 x 11.2 x 1.9 cm sponge (the YCB scan's size, 3 mm edges) lying on the table z = 0.
+const TriangleMesh& Sponge() {
+  static const TriangleMesh sponge =
       MeshOf(testing::RoundedBox(Eigen::Vector3d(0.079, 0.112, 0.019), 0.003, {0, 0, 0.0095}),
              Eigen::AlignedBox3d(Eigen::Vector3d(-0.05, -0.07, -0.01), Eigen::Vector3d(0.05, 0.07, 0.03)),
              SeedAt(0.0395, 0, 0.0095), 0.003);
+  return sponge;
+}
+
+TEST(TableTop, ATiltAboutTheCurlingAxisLetsTheFiveFingerHandPinchASpongeFlatOnTheTable) {
+  // The sponge lying on the table: straight down, the five-finger hand's fingertips (9 cm) reach the table
+  // beside it while its thumb (7 cm) is still above it, and the wrist rises with the fingers on the table;
+  // tilted a few degrees about the fingers' curling axis, thumb side down, both meet the sponge's sides. Top
+  // hypotheses only, the table as obstacle.
+  const auto hand = Hand("armar6");
+  const TriangleMesh& sponge = Sponge();
   SurfacePlanner::Options o;
   o.hypotheses = 10;
   o.top_fraction = 1.0;
@@ -331,8 +337,8 @@ TEST(TableTop, ATiltAboutTheCurlingAxisLetsTheFiveFingerHandPinchASpongeFlatOnTh
   const PlannerResult level = SurfacePlanner(hand, o).Plan(sponge, &pool);
   EXPECT_EQ(level.grasps.size(), 0U) << "straight down: " << level.Report();
   ASSERT_EQ(tilted.grasps.size(), 10U) << tilted.Report();
-  // They hold the true sponge: the best P_G over 30 perturbed executions (as the ground truth runs them),
-  // most of them.
+  // Most hold the true sponge: P_G ≥ 0.8 over 30 perturbed executions (as the ground truth runs them) for at
+  // least half of them.
   const meshing::CollisionMesh object(sponge);
   const Eigen::Vector3d centre = meshing::VolumeCentroid(sponge);
   int held = 0;
@@ -357,10 +363,7 @@ TEST(TableTop, OnALowObjectTheTopHypothesesGetTheLargerShareOfTheBudget) {
   // five-finger hand rarely clear the table beside a 1.9 cm object, so the adaptive share gives the top ones
   // more of the same closing budget, and more top grasps are kept than with the share fixed at 0.5.
   const auto hand = Hand("armar6");
-  const TriangleMesh sponge =
-      MeshOf(testing::RoundedBox(Eigen::Vector3d(0.079, 0.112, 0.019), 0.003, {0, 0, 0.0095}),
-             Eigen::AlignedBox3d(Eigen::Vector3d(-0.05, -0.07, -0.01), Eigen::Vector3d(0.05, 0.07, 0.03)),
-             SeedAt(0.0395, 0, 0.0095), 0.003);
+  const TriangleMesh& sponge = Sponge();
   SurfacePlanner::Options o;
   o.hypotheses = 50;
   o.max_closings = 240;
