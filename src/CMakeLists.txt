@@ -41,6 +41,7 @@ add_library(vhgrasp SHARED
   perception/lccp.cpp
   perception/segmentation_score.cpp
   perception/segmenter.cpp
+  perception/symmetry.cpp
   pipeline/pipeline.cpp
   pipeline/simulation.cpp
   eval/evaluation.cpp

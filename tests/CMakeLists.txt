@@ -23,6 +23,7 @@ add_executable(vhgrasp_tests
   quality/force_closure_test.cpp
   quality/grasp_quality_test.cpp
   perception/segmenter_test.cpp
+  perception/symmetry_test.cpp
   pipeline/pipeline_test.cpp
   pipeline/simulation_test.cpp
   scoring/scorer_test.cpp

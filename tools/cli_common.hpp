@@ -146,18 +146,29 @@ inline CLI::Option* AddVector3(CLI::App& app, const std::string& name, std::opti
       ->type_name("X Y Z");
 }
 
-/// "--free_space on|off": the GPIS's free-space observations (S1 samples them; Segmenter::Options::
-/// free_space_points), on by default. Call the returned function after parsing.
-inline std::function<void()> AddFreeSpaceOption(CLI::App& app, perception::Segmenter::Options& o) {
+/// The one-view estimate's options: "--free_space on|off", the GPIS's free-space observations (S1 samples
+/// them; Segmenter::Options::free_space_points), and "--symmetry on|off", S1's symmetry completion
+/// (Segmenter::Options::symmetry); both on by default, both off: the paper's one-view estimate. Call the
+/// returned function after parsing.
+inline std::function<void()> AddOneViewOptions(CLI::App& app, perception::Segmenter::Options& o) {
   auto text = std::make_shared<std::string>(o.free_space_points > 0 ? "on" : "off");
   app.add_option(
          "--free_space", *text,
          "S1/S3: bound the estimate by the free space the camera saw (rays to the table and the object, "
-         "the table around it, under the table): on, or off (the paper's one-view estimate)")
+         "the table around it, under the table): on, or off")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  auto symmetry = std::make_shared<std::string>(o.symmetry ? "on" : "off");
+  app.add_option("--symmetry", *symmetry,
+                 "S1/S3: guess the hidden side by mirroring the seen one about the vertical planes the free "
+                 "space allows (S1's report names them): on, or off. Both off: the paper's one-view estimate")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   const int points = o.free_space_points > 0 ? o.free_space_points : 150;
-  return [text, &o, points] { o.free_space_points = *text == "on" ? points : 0; };
+  return [text, symmetry, &o, points] {
+    o.free_space_points = *text == "on" ? points : 0;
+    o.symmetry = *symmetry == "on";
+  };
 }
 
 /// The S1 options of every tool that runs the segmenter (vhgrasp-segment, vhgrasp-plan): one list, registered

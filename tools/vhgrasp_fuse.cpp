@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   object_option->excludes(scene_option);
   scene_option->excludes(object_option);
   const vhgrasp::cli::SegmenterOptions s1(app, po.segmenter);  // --reduced_points, --normal_neighbors too
-  const auto apply_free_space = vhgrasp::cli::AddFreeSpaceOption(app, po.segmenter);
+  const auto apply_free_space = vhgrasp::cli::AddOneViewOptions(app, po.segmenter);
   app.add_option("--contacts", contacts_path, "touches: CSV x,y,z[,nx,ny,nz] in the cloud's frame");
   app.add_option("--mesh", mesh_path, "write the mesh (.ply with a 'variance' vertex property, or .glb)");
   app.add_flag("--json", json, "print the result as one JSON object");
@@ -195,6 +195,7 @@ int main(int argc, char** argv) {
                            {"outside_points", r.outside_points},
                            {"inside_points", r.inside_points},
                            {"free_space_points", r.free_space_points},
+                           {"completion_points", r.completion_points},
                            {"merged", r.merged},
                            {"rows", r.rows}};
       j["kernel"] = std::string(vhgrasp::gpis::ToString(r.kernel));
@@ -229,7 +230,7 @@ int main(int argc, char** argv) {
         << "observations  " << r.visual_points << " visual (" << r.visual_normals << " normals), "
         << r.tactile_points << " tactile (" << r.tactile_normals << " normals), " << r.outside_points
         << " outside, " << r.inside_points << " inside, " << r.free_space_points << " free space, "
-        << r.merged << " merged; " << r.rows << " rows\n"
+        << r.completion_points << " completion, " << r.merged << " merged; " << r.rows << " rows\n"
         << "kernel        " << vhgrasp::gpis::ToString(r.kernel) << ", "
         << (r.kernel == vhgrasp::gpis::KernelType::kThinPlate ? "R = " : "l = ") << r.kernel_length_m
         << " m, signal variance " << r.signal_variance << ", slope s = " << r.gradient_slope

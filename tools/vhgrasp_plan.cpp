@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
   int threads = 0;
   vhgrasp::cli::AddThreadsOption(app, threads, "threads for every stage");
   const vhgrasp::cli::SegmenterOptions s1(app, o.segmenter);
-  const auto apply_free_space = vhgrasp::cli::AddFreeSpaceOption(app, o.segmenter);
+  const auto apply_free_space = vhgrasp::cli::AddOneViewOptions(app, o.segmenter);
   app.add_option("--method", method,
                  "S6 scoring: baseline (the planner's epsilon) or dnn (needs a trained model)")
       ->capture_default_str();

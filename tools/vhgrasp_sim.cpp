@@ -49,7 +49,16 @@ nlohmann::ordered_json SceneJson(const sim::SimObject& object, const pipeline::S
   j["T_CW"] = ToJson(e.scene.T_CW);
   j["segmented"] = {{"points", e.scene.object_W.size()},
                     {"reduced", e.scene.reduced_W.size()},
-                    {"free_space", e.scene.free_space_W.size()}};
+                    {"free_space", e.scene.free_space_W.size()},
+                    {"completion", e.scene.completion_W.size()}};
+  nlohmann::ordered_json planes = nlohmann::ordered_json::array();
+  for (const auto& m : e.scene.symmetry_planes) {
+    planes.push_back({{"normal_W", ToJson(m.normal_W)},
+                      {"offset_m", m.offset_m},
+                      {"violation_fraction", m.violation_fraction},
+                      {"used", m.accepted}});
+  }
+  j["symmetry_planes"] = planes;
   nlohmann::ordered_json attempts = nlohmann::ordered_json::array();
   const Eigen::Isometry3d& T_CW = e.scene.T_CW;
   for (std::size_t i = 0; i < e.exploration.attempts.size(); ++i) {
@@ -89,7 +98,7 @@ void PrintTable(const sim::SimObject& object, const pipeline::SimulatedPerceptio
     << " points (" << s.frame.dropped_grazing << " dropped at grazing angles, " << s.frame.out_of_range
     << " out of range)\n";
   o << "S1           " << e.scene.object_W.size() << " object points, " << e.scene.reduced_W.size()
-    << " reduced\n";
+    << " reduced, " << e.scene.completion_W.size() << " completion\n";
   o << "touches      #  result            variance  target_C (m)               contact_C (m)\n";
   const Eigen::Isometry3d& T_CW = e.scene.T_CW;
   for (std::size_t i = 0; i < e.exploration.attempts.size(); ++i) {
@@ -115,6 +124,7 @@ void PrintTable(const sim::SimObject& object, const pipeline::SimulatedPerceptio
       << std::setprecision(3);
   }
   o << vhgrasp::cli::TimingsLine(AllTimings(p)) << "\n";
+  for (const auto& n : e.scene.notes) o << "note (S1)    " << n << "\n";
   for (const auto& n : e.exploration.notes) o << "note         " << n << "\n";
   std::cout << o.str();
 }
@@ -186,13 +196,23 @@ int main(int argc, char** argv) {
                  "true-surface samples for the estimate's error after each touch (0: skip)")
       ->capture_default_str();
   vhgrasp::cli::AddThreadsOption(app, threads, "threads for rendering and every stage");
-  const auto apply_free_space = vhgrasp::cli::AddFreeSpaceOption(app, po.segmenter);
+  const auto apply_free_space = vhgrasp::cli::AddOneViewOptions(app, po.segmenter);
   app.add_option("--free_space_rows", po.exploration.gpis.free_space_rows,
                  "S3: most free-space rows a fit adds (those the first fit contradicts)")
       ->capture_default_str();
   app.add_option("--free_space_margin_m", po.exploration.gpis.free_space_margin_m,
                  "S3: a free-space row says the surface is this far away, or as far as the observed object "
                  "or its shadow where that is nearer [m]")
+      ->capture_default_str();
+  app.add_option("--completion_noise_m", po.exploration.gpis.completion_noise_m,
+                 "S3: standard deviation of the symmetry completion's points [m]")
+      ->capture_default_str();
+  app.add_option("--completion_points", po.segmenter.symmetry_options.max_points,
+                 "S1: most symmetry-completion points (0: none)")
+      ->capture_default_str();
+  app.add_option("--symmetry_max_violation", po.segmenter.symmetry_options.max_violation_fraction,
+                 "S1: a mirror plane is used when at most this fraction of the mirrored object points lie "
+                 "in free space the camera saw")
       ->capture_default_str();
   std::string shadow = po.segmenter.free_space_shadow ? "on" : "off";
   app.add_option("--free_space_shadow", shadow,

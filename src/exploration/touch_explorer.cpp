@@ -34,7 +34,7 @@ ExplorationResult TouchExplorer::Run(const PointCloud& visual, const PointCloud&
                                      const std::optional<Eigen::Vector4d>& table_plane,
                                      const std::vector<Contact>& earlier, const TouchFunction& touch,
                                      const std::vector<gpis::FreeSpacePoint>& free_space,
-                                     const ThreadPool* pool) const {
+                                     const PointCloud& completion, const ThreadPool* pool) const {
   const Options& o = options_;
   ExplorationResult r;
   r.contacts = earlier;
@@ -49,7 +49,7 @@ ExplorationResult TouchExplorer::Run(const PointCloud& visual, const PointCloud&
   const auto fit = [&] {
     {
       ScopedTimer t(r.timings, "fit");
-      r.model.emplace(gp.Fit(visual, r.contacts, free_space));
+      r.model.emplace(gp.Fit(visual, r.contacts, free_space, completion));
     }
     {
       ScopedTimer t(r.timings, "mesh");

@@ -31,6 +31,7 @@ struct Site {
   Eigen::Vector3d gradient;
   double gradient_noise;  // variance per component
   bool tactile;
+  bool completion = false;  ///< a symmetry-completion point (its own noise)
 };
 
 /// The data term of the posterior mean at x, Σᵢ cov(f(x), yᵢ)·αᵢ over the observations y, and, when gradient
@@ -86,10 +87,11 @@ std::string FitReport::Report() const {
   s << "S3: GPIS (" << ToString(kernel) << ", " << (kernel == KernelType::kThinPlate ? "R" : "l") << " = "
     << std::setprecision(3) << kernel_length_m << " m, s = " << gradient_slope << "/m) from " << visual_points
     << " visual points (" << visual_normals << " normals), " << tactile_points << " touches ("
-    << tactile_normals << " normals), " << outside_points << " outside, " << free_space_points
-    << " free-space and " << inside_points << " inside points; " << merged << " duplicates merged; " << rows
-    << " rows; jitter " << jitter << (used_ldlt ? ", LDLT" : "") << "; " << std::fixed << std::setprecision(1)
-    << fit_ms << " ms.";
+    << tactile_normals << " normals), " << completion_points << " completion (" << completion_dropped
+    << " dropped near touches), " << outside_points << " outside, " << free_space_points << " free-space and "
+    << inside_points << " inside points; " << merged << " duplicates merged; " << rows << " rows; jitter "
+    << jitter << (used_ldlt ? ", LDLT" : "") << "; " << std::fixed << std::setprecision(1) << fit_ms
+    << " ms.";
   return s.str();
 }
 
@@ -111,6 +113,13 @@ void Gpis::Options::Validate() const {
           "visual_normal_noise_rad = " + FormatValue(visual_normal_noise_rad) + "; must be >= 0");
   Require(finite_nonneg(tactile_noise_m),
           "tactile_noise_m = " + FormatValue(tactile_noise_m) + "; must be >= 0");
+  Require(finite_nonneg(completion_noise_m),
+          "completion_noise_m = " + FormatValue(completion_noise_m) + "; must be >= 0");
+  Require(finite_nonneg(completion_normal_noise_rad),
+          "completion_normal_noise_rad = " + FormatValue(completion_normal_noise_rad) + "; must be >= 0");
+  Require(
+      finite_nonneg(completion_contact_clearance_m),
+      "completion_contact_clearance_m = " + FormatValue(completion_contact_clearance_m) + "; must be >= 0");
   Require(finite_nonneg(tactile_normal_noise_rad),
           "tactile_normal_noise_rad = " + FormatValue(tactile_normal_noise_rad) + "; must be >= 0");
   Require(finite_nonneg(outside_noise), "outside_noise = " + FormatValue(outside_noise) + "; must be >= 0");
@@ -186,10 +195,11 @@ void FitHyperparameters(KernelType type, double object_radius, const Assemble& a
 }  // namespace
 
 Model Gpis::Fit(const PointCloud& visual, const std::vector<Contact>& contacts,
-                const std::vector<FreeSpacePoint>& free_space) const {
+                const std::vector<FreeSpacePoint>& free_space, const PointCloud& completion) const {
   const auto start = std::chrono::steady_clock::now();
   const Options& o = options_;
   visual.Validate();
+  completion.Validate();
 
   // Surface observations, duplicates merged (the first kept).
   std::vector<Site> surface;
@@ -217,6 +227,24 @@ Model Gpis::Fit(const PointCloud& visual, const std::vector<Contact>& contacts,
   }
   for (std::size_t i = 0; i < contacts.size(); ++i) {
     add(contacts[i].point, contacts[i].normal, true, "contact " + std::to_string(i));
+  }
+  // The completion is a guess: a touch near it says what is there instead.
+  int completion_dropped = 0;
+  const double clearance2 = o.completion_contact_clearance_m * o.completion_contact_clearance_m;
+  for (Eigen::Index i = 0; i < completion.size(); ++i) {
+    const Eigen::Vector3d p = completion.points.col(i).cast<double>();
+    const bool near_contact = std::any_of(contacts.begin(), contacts.end(), [&](const Contact& c) {
+      return (c.point - p).squaredNorm() < clearance2;
+    });
+    if (near_contact) {
+      ++completion_dropped;
+      continue;
+    }
+    std::optional<Eigen::Vector3d> n;
+    if (completion.has_normals()) n = completion.normals.col(i).cast<double>();
+    const std::size_t before = surface.size();
+    add(p, n, false, "completion point " + std::to_string(i));
+    if (surface.size() > before) surface.back().completion = true;
   }
   if (surface.empty()) throw InvalidArgument("Gpis::Fit: no observation (empty cloud and no contacts)");
 
@@ -261,14 +289,22 @@ Model Gpis::Fit(const PointCloud& visual, const std::vector<Contact>& contacts,
   std::vector<Site> sites = surface;
   FitReport counts;
   for (Site& s : sites) {
-    const double sigma = s.tactile ? o.tactile_noise_m : o.visual_noise_m;
-    const double sigma_n = s.tactile ? o.tactile_normal_noise_rad : o.visual_normal_noise_rad;
+    const double sigma =
+        s.tactile ? o.tactile_noise_m : (s.completion ? o.completion_noise_m : o.visual_noise_m);
+    const double sigma_n = s.tactile
+                               ? o.tactile_normal_noise_rad
+                               : (s.completion ? o.completion_normal_noise_rad : o.visual_normal_noise_rad);
     s.value_noise = (slope * sigma) * (slope * sigma);
     s.gradient = -slope * s.gradient;  // ∇f = −s·n
     s.gradient_noise = (slope * sigma_n) * (slope * sigma_n);
-    (s.tactile ? counts.tactile_points : counts.visual_points)++;
-    if (s.has_gradient) (s.tactile ? counts.tactile_normals : counts.visual_normals)++;
+    if (s.completion) {
+      ++counts.completion_points;
+    } else {
+      (s.tactile ? counts.tactile_points : counts.visual_points)++;
+      if (s.has_gradient) (s.tactile ? counts.tactile_normals : counts.visual_normals)++;
+    }
   }
+  counts.completion_dropped = completion_dropped;
   const Eigen::Matrix3Xd sphere = FibonacciSphere(o.outside_points);
   for (int i = 0; i < o.outside_points; ++i) {
     sites.push_back({centre + outside_radius * sphere.col(i), -1.0, o.outside_noise * o.outside_noise, false,

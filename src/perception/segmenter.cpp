@@ -257,6 +257,7 @@ void Segmenter::Options::Validate() const {
     throw InvalidArgument("Segmenter::Options::smoothing_radius_m = " + FormatValue(smoothing_radius_m) +
                           "; must be >= 0 (0 disables smoothing)");
   }
+  symmetry_options.Validate();
   if (normal_neighbors < 3) {
     throw InvalidArgument("Segmenter::Options::normal_neighbors = " + std::to_string(normal_neighbors) +
                           "; must be >= 3");
@@ -1119,6 +1120,25 @@ void FreeSpace(Work& w) {
   out.counts.emplace_back("free_space", out.free_space_W.size());
 }
 
+/// 14. The symmetry completion (Options::symmetry): the z-buffer is every kept point of the scene at full
+/// resolution, in W.
+void Symmetry(Work& w) {
+  const auto& o = w.o;
+  SegmentedScene& out = w.out;
+  if (!o.symmetry) return;
+  ScopedTimer timer(out.timings, "symmetry");
+  const Eigen::Isometry3f T_WC = out.T_CW.inverse().cast<float>();
+  Eigen::Matrix3Xf scene_W(3, static_cast<Eigen::Index>(w.kept.size()));
+  for (std::size_t i = 0; i < w.kept.size(); ++i)
+    scene_W.col(static_cast<Eigen::Index>(i)) = T_WC * w.scene_C.points.col(w.kept[i]);
+  SymmetryCompletion c = CompleteBySymmetry(out.object_W, out.reduced_W, scene_W,
+                                            (T_WC * w.sensor).cast<double>(), o.symmetry_options);
+  out.completion_W = std::move(c.points_W);
+  out.symmetry_planes = std::move(c.planes);
+  out.notes.push_back(std::move(c.note));
+  out.counts.emplace_back("completion", static_cast<std::size_t>(out.completion_W.size()));
+}
+
 }  // namespace
 
 SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
@@ -1153,6 +1173,7 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
   SceneFrame(w);
   Summarize(w);
   FreeSpace(w);
+  Symmetry(w);
   return out;
 }
 

@@ -85,7 +85,7 @@ Estimate Pipeline::Perceive(const PointCloud& scene_C, const RunArgs& args) cons
     try {
       e.exploration = exploration::TouchExplorer(explore).Run(
           e.scene.reduced_W, e.scene.object_W, T_WC.translation(), Eigen::Vector4d(0, 0, 1, 0), earlier_W,
-          touch_W, e.scene.free_space_W, args.pool);
+          touch_W, e.scene.free_space_W, e.scene.completion_W, args.pool);
     } catch (const InvalidArgument& err) {
       // The options were valid (checked at construction): it is the segmented object that cannot be fitted.
       const Eigen::Vector3d e_W = e.scene.extent_W();

@@ -106,17 +106,19 @@ assert set(m) == {"vertices", "faces", "watertight", "components", "area_m2", "v
 assert m["watertight"] is True and m["components"] == 1 and m["volume_m3"] > 0
 PY
 head -c 300 "$tmp/mesh.ply" | grep -q "property float variance" || fail "mesh PLY lacks the variance"
-# --scene: S1 first, then the pipeline's one-view estimate, cut at the table and, with --free_space on (the
-# default), bounded by the free space: its volume is smaller than without, and no vertex is below the table.
+# --scene: S1 first, then the pipeline's one-view estimate, cut at the table and, with --free_space and
+# --symmetry on (the defaults), bounded by the free space and completed by symmetry: its volume is smaller than
+# the paper's (both off), and no vertex is below the table.
 for fs in on off; do
-  expect_code 0 "$bin/vhgrasp-fuse" --scene "$scene" --free_space "$fs" --json --mesh "$tmp/scene_$fs.ply" \
-    --resolution_m 0.006
+  expect_code 0 "$bin/vhgrasp-fuse" --scene "$scene" --free_space "$fs" --symmetry "$fs" --json \
+    --mesh "$tmp/scene_$fs.ply" --resolution_m 0.006
   cp "$tmp/out" "$tmp/scene_$fs.json"
 done
 python3 - "$tmp/scene_on.json" "$tmp/scene_off.json" "$tmp/scene_on.ply" "$tmp/segment.json" <<'PY' ||
 import json, struct, sys
 on, off = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
 assert on["observations"]["free_space_points"] > 0 and off["observations"]["free_space_points"] == 0
+assert on["observations"]["completion_points"] > 0 and off["observations"]["completion_points"] == 0
 assert 0 < on["mesh"]["volume_m3"] < off["mesh"]["volume_m3"], (on["mesh"], off["mesh"])
 data = open(sys.argv[3], "rb").read()
 end = data.index(b"end_header\n") + len(b"end_header\n")
@@ -285,6 +287,8 @@ expect_code 1 "$bin/vhgrasp-plan" "$scene" --top_fraction 2
 grep -q "top_fraction = 2; must be in \[0, 1\]" "$tmp/err" || fail "top_fraction message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --top_tilt_max_deg 70
 grep -q "top_tilt_max_deg = 70; must be in \[0, 60\]" "$tmp/err" || fail "top_tilt_max_deg message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --symmetry maybe
+grep -q "symmetry" "$tmp/err" || fail "symmetry message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --adaptive_top_fraction maybe
 grep -q "adaptive_top_fraction" "$tmp/err" || fail "adaptive_top_fraction message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --preshapes fist

@@ -1,8 +1,9 @@
 #!/usr/bin/python3
-"""The one-view estimate with and without free space (issue 14): vhgrasp-sim on the validation objects.
+"""The one-view estimate against the paper's (issue 14): vhgrasp-sim on the validation objects.
 
 For every object (the 8 validation YCB scans of data/splits/objects.json and N generated objects of the
-validation seeds) and seed, runs `vhgrasp-sim OBJECT --touches 3 --seed S --json --free_space on|off` and
+validation seeds) and seed, runs `vhgrasp-sim OBJECT --touches 3 --seed S --json` twice: "off", the paper's
+estimate (`--free_space off --symmetry off`), and "on", the default options plus those given after `--`; and
 collects, after 0, 1 and 3 touches, the mean distance of the true surface's unseen side to the estimate
 (unseen_mean_m) and the estimate's volume over the true one (volume_ratio). Writes OUT/free_space_error.csv
 and prints markdown tables (per object at 0 touches; means at 0, 1 and 3 touches).
@@ -49,7 +50,8 @@ def main(argv):
                     rows += [r for k, r in done.items() if k[:3] == (name, str(seed), fs)]
                     continue
                 run = subprocess.run([str(bin_dir / "vhgrasp-sim"), str(path), "--touches", "3", "--seed", str(seed),
-                                      "--json", "--free_space", fs, "--threads", "2"] + (extra if fs == "on" else []), capture_output=True, text=True)
+                                      "--json", "--threads", "2"] + (extra if fs == "on" else ["--free_space", "off", "--symmetry", "off"]),
+                                     capture_output=True, text=True)
                 if run.returncode != 0:
                     print(f"{name} seed {seed} {fs}: exit {run.returncode}: {run.stderr.strip()[:200]}", file=sys.stderr)
                     continue

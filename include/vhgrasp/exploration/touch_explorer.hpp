@@ -75,14 +75,15 @@ class TouchExplorer {
   /// visual: the GP's visual observations (points with outward normals); observed: every observed object
   /// point (the planner's "seen" test; may be the same cloud); earlier: contacts known before; all in one
   /// frame with sensor_origin and the table plane (n up); free_space: outside observations every fit takes
-  /// (perception::SegmentedScene::free_space_W); pool: runs the meshing's GPIS evaluations (none: the
-  /// calling thread; nothing depends on it). Throws what gpis::Gpis::Fit throws.
+  /// (perception::SegmentedScene::free_space_W); completion: guessed surface points every fit takes
+  /// (perception::SegmentedScene::completion_W, gpis::Gpis::Fit's completion); pool: runs the meshing's GPIS
+  /// evaluations (none: the calling thread; nothing depends on it). Throws what gpis::Gpis::Fit throws.
   ExplorationResult Run(const PointCloud& visual, const PointCloud& observed,
                         const Eigen::Vector3d& sensor_origin,
                         const std::optional<Eigen::Vector4d>& table_plane,
                         const std::vector<Contact>& earlier, const TouchFunction& touch,
                         const std::vector<gpis::FreeSpacePoint>& free_space = {},
-                        const ThreadPool* pool = nullptr) const;
+                        const PointCloud& completion = {}, const ThreadPool* pool = nullptr) const;
 
  private:
   Options options_;

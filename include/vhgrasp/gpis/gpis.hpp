@@ -44,15 +44,17 @@ struct Prediction {
 
 /// What went into a fit and how it went.
 struct FitReport {
-  int visual_points = 0;      ///< value observations from the visual cloud (after merging)
-  int visual_normals = 0;     ///< of which with a gradient observation
-  int tactile_points = 0;     ///< value observations from contacts (after merging)
-  int tactile_normals = 0;    ///< of which with a gradient observation
-  int outside_points = 0;     ///< value −1
-  int inside_points = 0;      ///< value +1
-  int free_space_points = 0;  ///< free-space candidates the first fit contradicted, value −s·margin
-  int merged = 0;             ///< surface observations dropped as duplicates of an earlier one
-  int rows = 0;               ///< size of the joint covariance matrix
+  int visual_points = 0;       ///< value observations from the visual cloud (after merging)
+  int visual_normals = 0;      ///< of which with a gradient observation
+  int tactile_points = 0;      ///< value observations from contacts (after merging)
+  int tactile_normals = 0;     ///< of which with a gradient observation
+  int completion_points = 0;   ///< symmetry-completion observations (with their normals when given)
+  int completion_dropped = 0;  ///< completion points dropped near a touch
+  int outside_points = 0;      ///< value −1
+  int inside_points = 0;       ///< value +1
+  int free_space_points = 0;   ///< free-space candidates the first fit contradicted, value −s·margin
+  int merged = 0;              ///< surface observations dropped as duplicates of an earlier one
+  int rows = 0;                ///< size of the joint covariance matrix
   KernelType kernel = KernelType::kThinPlate;
   double kernel_length_m = 0.0;  ///< R (thin plate) or ℓ
   double signal_variance = 0.0;
@@ -94,6 +96,11 @@ class Gpis {
     double visual_normal_noise_rad = 0.15;
     double tactile_noise_m = 0.002;
     double tactile_normal_noise_rad = 0.2;
+    /// The symmetry completion's points (Fit's completion) are guesses: a looser fit, and none within
+    /// completion_contact_clearance_m of a touch [m, rad].
+    double completion_noise_m = 0.005;
+    double completion_normal_noise_rad = 0.3;
+    double completion_contact_clearance_m = 0.015;
     /// Standard deviation of the outside (and inside) values [f].
     double outside_noise = 0.1;
     /// Free space (Fit's free_space candidates) as an active constraint: after a first fit, the candidates
@@ -134,9 +141,10 @@ class Gpis {
   /// observation, non-finite input or all points identical, and Error when the covariance cannot be
   /// factorized.
   /// free_space: candidate points known to be outside the object (at most kMaxFreeSpacePoints); see
-  /// Options::free_space_rows.
+  /// Options::free_space_rows. completion: guessed surface points with outward normals (S1's symmetry
+  /// completion), observed with the completion noise.
   Model Fit(const PointCloud& visual, const std::vector<Contact>& contacts = {},
-            const std::vector<FreeSpacePoint>& free_space = {}) const;
+            const std::vector<FreeSpacePoint>& free_space = {}, const PointCloud& completion = {}) const;
 
   /// The most rows (values + 3 per gradient) one fit takes before its free-space rows: 4000 rows factorize in
   /// about 10 s and 128 MB; Fit refuses more (InvalidArgument naming the counts).

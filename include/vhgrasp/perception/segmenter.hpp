@@ -13,6 +13,7 @@
 #include "vhgrasp/core/point_cloud.hpp"
 #include "vhgrasp/core/timer.hpp"
 #include "vhgrasp/gpis/gpis.hpp"
+#include "vhgrasp/perception/symmetry.hpp"
 
 namespace vhgrasp::perception {
 
@@ -70,6 +71,11 @@ struct SegmentedScene {
   /// Free space the camera saw near the object, with each point's distance to the observed surface: the
   /// GPIS's outside observations beyond the paper's sphere (Options::free_space_points; empty when 0).
   std::vector<gpis::FreeSpacePoint> free_space_W;
+  /// The symmetry completion (Options::symmetry): the reduced observations mirrored about the vertical
+  /// planes the free space allows, with normals, in W, for the GPIS's completion rows; empty when off or
+  /// when no plane was accepted. symmetry_planes: the planes tried.
+  PointCloud completion_W;
+  std::vector<MirrorPlane> symmetry_planes;
   /// With Options::label_points: for every point of the input cloud, the index into clusters of the cluster
   /// it belongs to (at full resolution: within a voxel diagonal of a clustered downsampled point, above the
   /// table), or −1. Empty otherwise.
@@ -91,7 +97,7 @@ struct SegmentedScene {
 /// (Euclidean or LCCP); parts of one object on either side of an occluder joined; the chosen cluster gathered
 /// again at full resolution; statistical outlier removal; moving-least-squares smoothing with normals
 /// oriented toward the sensor origin; the scene frame W; farthest-point reduction; the free space seen around
-/// the object. Thread-safe: Run is const and keeps no state.
+/// the object; the symmetry completion. Thread-safe: Run is const and keeps no state.
 class Segmenter {
  public:
   struct Options {
@@ -184,6 +190,10 @@ class Segmenter {
     /// behind the downsampled points), where the hidden side lies; false: to the observed points only (beside
     /// a silhouette that overstates how far the hidden side is).
     bool free_space_shadow = true;
+    /// Guess the hidden side by symmetry (SegmentedScene::completion_W; CompleteBySymmetry): mirror planes
+    /// are tried against every point of the scene; false: no completion (the paper's one-view estimate).
+    bool symmetry = true;
+    SymmetryOptions symmetry_options;
     /// Fill SegmentedScene::cluster_of_point (costs a nearest-neighbour query per input point).
     bool label_points = false;
 
