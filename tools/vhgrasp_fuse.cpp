@@ -27,8 +27,9 @@ int main(int argc, char** argv) {
       "Surface (f > 0 inside) and meshes f = 0 by marching cubes, with the GP variance per vertex.\n"
       "With --scene SCENE instead of OBJECT it runs S1 on the whole scene first (the S1 options as in "
       "vhgrasp-segment) and the estimate is the pipeline's: bounded by the table and, with --free_space on, "
-      "by "
-      "the empty space the camera saw; the mesh is cut at the table. Everything stays in the cloud's frame.\n"
+      "by the empty space the camera saw, and with --symmetry on completed by the seen side's mirror image "
+      "about the symmetry planes that space allows; the mesh is cut at the table. Everything stays in the "
+      "cloud's frame.\n"
       "Exit codes: 0 ok, 1 usage, 2 unreadable or invalid input (or no closed surface), 3 no object "
       "(--scene)."};
   std::string cloud_path;

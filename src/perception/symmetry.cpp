@@ -232,6 +232,7 @@ SymmetryCompletion CompleteBySymmetry(const PointCloud& object_W, const PointClo
       if (f->misalignment <= least + 0.02) best_crossing.push_back(f);
     const Offset* chosen = best_crossing.empty() ? nullptr : best_crossing[best_crossing.size() / 2];
     if (!chosen) return plane;  // no seen surface crosses it: no evidence for the offset
+    plane.crossed = true;
     plane.offset_m = chosen->s;
     plane.violation_fraction = static_cast<double>(chosen->violations) / static_cast<double>(n_probes);
     plane.crossing_misalignment = chosen->misalignment;
@@ -287,8 +288,13 @@ SymmetryCompletion CompleteBySymmetry(const PointCloud& object_W, const PointClo
   note << "symmetry:";
   for (const MirrorPlane& p : out.planes) {
     const double azimuth = std::atan2(p.normal_W.y(), p.normal_W.x()) * 180.0 / std::numbers::pi;
-    note << " plane at " << Fixed(azimuth, 0) << "° offset " << Fixed(p.offset_m * 1000.0, 1) << " mm, "
-         << Fixed(100.0 * p.violation_fraction, 1) << " % seen through, crossing normals "
+    note << " plane at " << Fixed(azimuth, 0) << "° ";
+    if (!p.crossed) {
+      note << "(not used: no offset within the seen surface's span is crossed by enough of its points);";
+      continue;
+    }
+    note << "offset " << Fixed(p.offset_m * 1000.0, 1) << " mm, " << Fixed(100.0 * p.violation_fraction, 1)
+         << " % seen through, crossing normals "
          << Fixed(std::acos(std::min(1.0, p.crossing_misalignment)) * 180.0 / std::numbers::pi, 0)
          << "° to it (" << (p.accepted ? "used" : "not used") << ");";
   }

@@ -377,9 +377,16 @@ expect_code 0 "$bin/vhgrasp-sim" "$obj" --touches 2 --seed 3 --out "$tmp/sim.pcd
 python3 - "$tmp/out" "$tmp/sim_truth.json" "$tmp/sim.csv" <<'PY' || fail "vhgrasp-sim --json, truth or contacts"
 import json, sys
 j = json.load(open(sys.argv[1]))
-assert list(j) == ["object", "placement", "camera", "T_C_object", "T_CW", "segmented", "touches", "estimate_error",
-                   "timings_ms", "notes"], list(j)
+assert list(j) == ["object", "placement", "camera", "T_C_object", "T_CW", "segmented", "symmetry_planes", "touches",
+                   "estimate_error", "timings_ms", "notes"], list(j)
 assert j["camera"]["points"] > 10000 and j["segmented"]["reduced"] == 100
+# The symmetry completion tried the best plane and the one at right angles: vertical, unit normals; the
+# completion has points only when one was used.
+planes = j["symmetry_planes"]
+assert len(planes) == 2 and all(set(p) == {"normal_W", "offset_m", "violation_fraction", "used"} for p in planes)
+assert all(abs(sum(x * x for x in p["normal_W"]) - 1) < 1e-9 and p["normal_W"][2] == 0 for p in planes), planes
+assert abs(sum(a * b for a, b in zip(planes[0]["normal_W"], planes[1]["normal_W"]))) < 1e-9, planes
+assert (j["segmented"]["completion"] > 0) == any(p["used"] for p in planes), (j["segmented"], planes)
 made = [t for t in j["touches"] if t["touched"]]
 assert 1 <= len(made) <= 2 and all(t["result"] == "touched" for t in made)
 assert [e["touches"] for e in j["estimate_error"]] == list(range(len(made) + 1))

@@ -22,6 +22,9 @@ struct MirrorPlane {
   /// Mean |cos| of the angle between the plane's normal and the seen surface's normals where it crosses
   /// the plane (0: at right angles, as on a symmetry plane; 1: no crossing seen).
   double crossing_misalignment = 1.0;
+  /// Some offset within the seen surface's span is crossed by SymmetryOptions::min_crossing_points of its
+  /// points (false: offset_m and the fractions are not measured).
+  bool crossed = false;
   /// violation_fraction and crossing_misalignment within SymmetryOptions' limits.
   bool accepted = false;
 
