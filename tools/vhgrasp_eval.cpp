@@ -100,6 +100,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--hypotheses", o.pipeline.hypotheses, "S4: grasps wanted from each planner")
       ->capture_default_str();
+  app.add_option("--max_closings", o.pipeline.surface.max_closings,
+                 "S4: surface planner hypotheses closed at most per scene (the cost of planning)")
+      ->capture_default_str();
   app.add_option("--success_p_g", o.success_p_g, "success threshold on P_G")->capture_default_str();
   std::string segmentation(vhgrasp::perception::ToString(o.pipeline.segmenter.segmentation));
   app.add_option("--segmentation", segmentation, "S1: euclidean or lccp (see vhgrasp-segment --help)")

@@ -47,11 +47,12 @@ class SurfacePlanner {
     /// Largest number of hypotheses drawn (cheap ones dropped before closing included).
     int max_attempts = 6000;
     /// Largest number of hypotheses closed (the closing budget: the cost of planning).
-    /// 1200: a scene whose hypotheses mostly fail (a low object) spends it, others find their grasps long
-    /// before (the 307 k synthetic scene: 72 closings). From 600, on the validation objects, the five-finger
-    /// oracle 82 → 85 % (the lying banana 5 → 7 of 10, the screwdriver 0 → 1) at about 0.3 s more planning on
-    /// such scenes (EVALUATION.md, session 14).
-    int max_closings = 1200;
+    /// 2400: a scene whose hypotheses mostly fail (a low object) spends it, others find their grasps long
+    /// before (the 307 k synthetic scene: 72 closings). On the validation objects, five-finger hand: from 600
+    /// to 1200 the oracle 82 → 85 % (session 14), from 1200 to 2400 87 → 90 % and the scenes with ≥ 20
+    /// candidates 76 → 83 (the lying banana 2 → 7 of 10), at about 0.65 s more planning on such scenes
+    /// (EVALUATION.md, session 15).
+    int max_closings = 2400;
     /// Rolls tried at each surface point, evenly spaced from a random start (the hand is not symmetric
     /// about its approach: a roll of 90° may clear the table where another does not).
     int roll_samples = 4;
