@@ -50,8 +50,8 @@ class SurfacePlanner {
     /// 2400: a scene whose hypotheses mostly fail (a low object) spends it, others find their grasps long
     /// before (the 307 k synthetic scene: 72 closings). On the validation objects, five-finger hand: from 600
     /// to 1200 the oracle 82 → 85 % (session 14), from 1200 to 2400 87 → 90 % and the scenes with ≥ 20
-    /// candidates 76 → 83 (the lying banana 2 → 7 of 10), at about 0.65 s more planning on such scenes
-    /// (EVALUATION.md, session 15).
+    /// candidates 76 → 83 (the lying banana 2 → 7 of 10), at more planning on such scenes (the sponge's:
+    /// 2.1 → 3.4 s on 2 cores shared with a CI run; EVALUATION.md, session 15).
     int max_closings = 2400;
     /// Rolls tried at each surface point, evenly spaced from a random start (the hand is not symmetric
     /// about its approach: a roll of 90° may clear the table where another does not).
