@@ -19,10 +19,9 @@ nlohmann::ordered_json SceneJson(const vhgrasp::perception::SegmentedScene& s) {
   nlohmann::ordered_json j;
   j["plane"] = {{"normal", ToJson(Eigen::Vector3d(s.plane_C.head<3>()))}, {"d", s.plane_C[3]}};
   j["T_CW"] = ToJson(s.T_CW);
-  j["object"] = {{"points", s.object_W.size()},
-                 {"reduced", s.reduced_W.size()},
-                 {"bbox_min", ToJson(s.bbox_min_W)},
-                 {"bbox_max", ToJson(s.bbox_max_W)},
+  j["object"] = {{"points", s.object_W.size()},         {"reduced", s.reduced_W.size()},
+                 {"free_space", s.free_space_W.size()}, {"completion", s.completion_W.size()},
+                 {"bbox_min", ToJson(s.bbox_min_W)},    {"bbox_max", ToJson(s.bbox_max_W)},
                  {"extent", ToJson(s.extent_W())}};
   j["planes"] = nlohmann::ordered_json::array();
   for (std::size_t k = 0; k < s.planes.size(); ++k) {
@@ -139,6 +138,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--json", json, "print the result as one JSON object instead of a table");
   const vhgrasp::cli::SegmenterOptions s1(app, o);
+  const auto apply_one_view = vhgrasp::cli::AddOneViewOptions(app, o);  // what S1 prepares for the GPIS
   bool labels = false;
   app.add_flag(
       "--labels", labels,
@@ -157,6 +157,7 @@ int main(int argc, char** argv) {
 
   return vhgrasp::cli::Guard("vhgrasp-segment", vhgrasp::cli::kNoObject, [&] {
     s1.Apply();
+    apply_one_view();
     o.label_points = labels;
     score.Validate();
     const auto pcd_encoding = vhgrasp::io::ParsePcdEncoding(encoding);

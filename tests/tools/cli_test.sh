@@ -27,12 +27,21 @@ assert len(table) == 1 and table[0]["rests_on"] == -1 and table[0]["inliers"] > 
 assert set(j["plane"]) == {"normal", "d"}
 assert len(j["T_CW"]) == 4 and all(len(r) == 4 for r in j["T_CW"]) and j["T_CW"][3] == [0, 0, 0, 1]
 o = j["object"]
-assert set(o) == {"points", "reduced", "bbox_min", "bbox_max", "extent"}
-assert o["reduced"] == 100 and o["points"] > 300
+assert set(o) == {"points", "reduced", "free_space", "completion", "bbox_min", "bbox_max", "extent"}
+assert o["reduced"] == 100 and o["points"] > 300 and o["free_space"] > 100 and o["completion"] > 0, o
+assert "symmetry" in j["timings_ms"] and "free_space_rays" in j["timings_ms"], j["timings_ms"]
 assert len(j["clusters"]) == 2 and j["clusters"][0]["points"] >= j["clusters"][1]["points"]
 assert all(0.05 < e < 0.15 for e in o["extent"]), o["extent"]
 PY
 head -c 400 "$tmp/object.pcd" | grep -q "FIELDS x y z normal_x normal_y normal_z" || fail "--out fields"
+# Without what S1 prepares for the GPIS beyond the paper's: no free space, no completion, neither step timed.
+expect_code 0 "$bin/vhgrasp-segment" "$scene" --json --free_space off --symmetry off
+python3 - "$tmp/out" <<'PY' || fail "vhgrasp-segment --free_space off --symmetry off"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["object"]["free_space"] == 0 and j["object"]["completion"] == 0, j["object"]
+assert "symmetry" not in j["timings_ms"] and "free_space_rays" not in j["timings_ms"], j["timings_ms"]
+PY
 head -c 400 "$tmp/object.pcd" | grep -q "VIEWPOINT 0 0 0 1 0 0 0" || fail "--out VIEWPOINT"
 ls -a "$tmp" | grep -q '\.tmp-' && fail "temporary file left behind"
 
