@@ -27,6 +27,13 @@ std::string FormatValue(double value) {
   return ec == std::errc() ? std::string(buffer, end) : std::to_string(value);
 }
 
+std::string FormatFixed(double value, int digits) {
+  char buffer[64];
+  const auto [end, ec] =
+      std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed, digits);
+  return ec == std::errc() ? std::string(buffer, end) : std::to_string(value);
+}
+
 NotFoundError::NotFoundError(std::string stage, const std::string& message)
     : Error(stage + ": " + message), stage_(std::move(stage)) {}
 

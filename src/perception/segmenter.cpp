@@ -160,12 +160,6 @@ std::vector<Eigen::Vector2d> LargestPatchHull(const Cloud& cloud, const pcl::Ind
   return ConvexHull2D(std::move(corners));
 }
 
-std::string Fixed(double v, int digits) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
-
 }  // namespace
 
 std::string_view ToString(ClusterChoice choice) {
@@ -324,8 +318,8 @@ void FilterPoints(Work& w) {
   if (w.kept.empty()) {
     throw NotFoundError("S1", "no point left after dropping non-finite points and cropping (" +
                                   std::to_string(w.scene_C.size()) + " points in, range limit " +
-                                  Fixed(o.max_range_m, 2) + " m" + (o.crop_box_C ? ", crop box set" : "") +
-                                  ")");
+                                  FormatFixed(o.max_range_m, 2) + " m" +
+                                  (o.crop_box_C ? ", crop box set" : "") + ")");
   }
 }
 
@@ -335,7 +329,7 @@ void DownsampleScene(Work& w) {
   double leaf = 0.0;
   w.ds = Downsample(ToPcl(w.scene_C.points, w.kept), w.o.voxel_leaf_m, leaf);
   if (leaf != w.o.voxel_leaf_m) {
-    w.out.notes.push_back("voxel leaf enlarged to " + Fixed(leaf * 1000, 1) +
+    w.out.notes.push_back("voxel leaf enlarged to " + FormatFixed(leaf * 1000, 1) +
                           " mm: the cloud spans too much space");
   }
   w.out.counts.emplace_back("downsampled", w.ds->size());
@@ -395,10 +389,10 @@ void ExtractPlanes(Work& w) {
     w.plane_inliers.push_back(std::move(inliers));
   }
   if (w.out.planes.empty()) {
-    throw NotFoundError("S1", "RANSAC found no plane with at least " + Fixed(o.min_plane_fraction * 100, 1) +
-                                  " % of the " + std::to_string(ds->size()) +
-                                  " downsampled points (inlier distance " +
-                                  Fixed(o.plane_distance_m * 1000, 1) + " mm)");
+    throw NotFoundError("S1", "RANSAC found no plane with at least " +
+                                  FormatFixed(o.min_plane_fraction * 100, 1) + " % of the " +
+                                  std::to_string(ds->size()) + " downsampled points (inlier distance " +
+                                  FormatFixed(o.plane_distance_m * 1000, 1) + " mm)");
   }
 }
 
@@ -452,9 +446,10 @@ std::optional<std::string> RestsOn(const Work& w, std::size_t p, std::size_t l) 
   if (share >= o.support_fraction) return std::nullopt;
   return "plane " + std::to_string(p + 1) + " (" + std::to_string(top.inliers) +
          " inliers) is the top of an object on plane " + std::to_string(l + 1) + ": " +
-         Fixed(height * 100, 1) + " cm above it, over its footprint, and with what stands on it " +
-         Fixed(share * 100, 0) + " % of the points above plane " + std::to_string(l + 1) +
-         " (a support carries at least support_fraction = " + Fixed(o.support_fraction * 100, 0) + " %)";
+         FormatFixed(height * 100, 1) + " cm above it, over its footprint, and with what stands on it " +
+         FormatFixed(share * 100, 0) + " % of the points above plane " + std::to_string(l + 1) +
+         " (a support carries at least support_fraction = " + FormatFixed(o.support_fraction * 100, 0) +
+         " %)";
 }
 
 /// 5. The table: least tilt among planes with enough points above; among near-parallel supports, nearest.
@@ -495,25 +490,25 @@ void ChooseTable(Work& w) {
       throw NotFoundError(
           "S1",
           "nothing on the table: the plane most nearly level (" + std::to_string(level->inliers) +
-              " inliers, tilt " + Fixed(level->tilt_deg, 1) + "° from up) has " +
+              " inliers, tilt " + FormatFixed(level->tilt_deg, 1) + "° from up) has " +
               std::to_string(level->points_above) +
               " points above it, fewer than min_cluster_points = " + std::to_string(o.min_cluster_points));
     }
     std::string found;
     for (const auto& p : planes) {
       found += (found.empty() ? "" : "; ") + std::to_string(p.inliers) + " inliers, tilt " +
-               Fixed(p.tilt_deg, 1) + "°, " + std::to_string(p.points_above) + " points above";
+               FormatFixed(p.tilt_deg, 1) + "°, " + std::to_string(p.points_above) + " points above";
     }
     throw NotFoundError("S1", "no table: none of the " + std::to_string(planes.size()) +
-                                  " planes is within max_tilt_deg = " + Fixed(o.max_tilt_deg, 0) +
+                                  " planes is within max_tilt_deg = " + FormatFixed(o.max_tilt_deg, 0) +
                                   "° of up (" + found + "); is --up_C right?");
   }
   const auto& table = planes[static_cast<std::size_t>(w.out.chosen_plane)];
   w.out.plane_C = table.coefficients;
   w.out.notes.push_back("table: plane " + std::to_string(w.out.chosen_plane + 1) + " of " +
                         std::to_string(planes.size()) + " (" + std::to_string(table.inliers) +
-                        " inliers, tilt " + Fixed(table.tilt_deg, 1) + "° from up, sensor " +
-                        Fixed(table.sensor_height_m, 3) + " m above it)");
+                        " inliers, tilt " + FormatFixed(table.tilt_deg, 1) + "° from up, sensor " +
+                        FormatFixed(table.sensor_height_m, 3) + " m above it)");
   w.out.counts.emplace_back("table_inliers", table.inliers);
   w.out.counts.emplace_back("above_table", table.points_above);
 }
@@ -580,14 +575,14 @@ void ExtractClusters(Work& w) {
   SortClusters(clusters);
   w.out.counts.emplace_back("clusters", clusters.size());
   if (clusters.empty()) {
-    throw NotFoundError("S1",
-                        "no object: the " + std::to_string(above.size()) +
-                            " points above the table form no cluster of at least " +
-                            std::to_string(o.min_cluster_points) + " points (" +
-                            (o.segmentation == Segmentation::kEuclidean
-                                 ? "Euclidean, tolerance " + Fixed(o.cluster_tolerance_m * 1000, 0) + " mm"
-                                 : std::string("LCCP")) +
-                            ")");
+    throw NotFoundError(
+        "S1", "no object: the " + std::to_string(above.size()) +
+                  " points above the table form no cluster of at least " +
+                  std::to_string(o.min_cluster_points) + " points (" +
+                  (o.segmentation == Segmentation::kEuclidean
+                       ? "Euclidean, tolerance " + FormatFixed(o.cluster_tolerance_m * 1000, 0) + " mm"
+                       : std::string("LCCP")) +
+                  ")");
   }
 }
 

@@ -95,14 +95,6 @@ class ZBuffer {
   std::vector<float> range_;
 };
 
-std::string Fixed(double v, int digits) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
-
 }  // namespace
 
 void SymmetryOptions::Validate() const {
@@ -288,14 +280,14 @@ SymmetryCompletion CompleteBySymmetry(const PointCloud& object_W, const PointClo
   note << "symmetry:";
   for (const MirrorPlane& p : out.planes) {
     const double azimuth = std::atan2(p.normal_W.y(), p.normal_W.x()) * 180.0 / std::numbers::pi;
-    note << " plane at " << Fixed(azimuth, 0) << "° ";
+    note << " plane at " << FormatFixed(azimuth, 0) << "° ";
     if (!p.crossed) {
       note << "(not used: no offset within the seen surface's span is crossed by enough of its points);";
       continue;
     }
-    note << "offset " << Fixed(p.offset_m * 1000.0, 1) << " mm, " << Fixed(100.0 * p.violation_fraction, 1)
-         << " % seen through, crossing normals "
-         << Fixed(std::acos(std::min(1.0, p.crossing_misalignment)) * 180.0 / std::numbers::pi, 0)
+    note << "offset " << FormatFixed(p.offset_m * 1000.0, 1) << " mm, "
+         << FormatFixed(100.0 * p.violation_fraction, 1) << " % seen through, crossing normals "
+         << FormatFixed(std::acos(std::min(1.0, p.crossing_misalignment)) * 180.0 / std::numbers::pi, 0)
          << "° to it (" << (p.accepted ? "used" : "not used") << ");";
   }
   if (!points.empty()) {

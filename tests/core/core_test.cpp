@@ -164,6 +164,15 @@ TEST(TriangleMesh, ValidateRejectsFaceIndexOutOfRange) {
   ExpectThrowWith<InvalidArgument>([&] { mesh.Validate(); }, {"face 0", "vertex 3", "[0, 3)"});
 }
 
+TEST(Errors, NumbersAreFormattedShortestOrWithFixedDecimals) {
+  EXPECT_EQ(FormatValue(0.1), "0.1");
+  EXPECT_EQ(FormatValue(-1.0), "-1");
+  EXPECT_EQ(FormatFixed(12.34, 1), "12.3");
+  EXPECT_EQ(FormatFixed(0.0049, 2), "0.00");
+  EXPECT_EQ(FormatFixed(-2.5, 0), "-2");  // round half to even, as printf
+  EXPECT_EQ(FormatFixed(86.0, 0), "86");
+}
+
 TEST(Errors, MessagesNameTheFileThePlaceAndTheLayer) {
   const FormatError f("scene.pcd", "line 12, column 3 (z)", "expected a number, found 'abc'");
   EXPECT_STREQ(f.what(), "scene.pcd: line 12, column 3 (z): expected a number, found 'abc'");

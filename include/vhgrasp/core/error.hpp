@@ -71,5 +71,7 @@ class NotFoundError : public Error {
 /// A number as a message shows it: the shortest text that reads back to the same double ("0.1", "-1",
 /// "1e-09").
 std::string FormatValue(double value);
+/// A number with a fixed count of decimals, as a report shows it ("12.3" for (12.34, 1)).
+std::string FormatFixed(double value, int digits);
 
 }  // namespace vhgrasp
