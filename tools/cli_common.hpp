@@ -171,6 +171,18 @@ inline std::function<void()> AddOneViewOptions(CLI::App& app, perception::Segmen
   };
 }
 
+/// "--segmentation euclidean|lccp" (Segmenter::Options::segmentation): the one text every tool that runs S1
+/// shows. Call the returned function after parsing; it throws InvalidArgument for an unknown name.
+inline std::function<void()> AddSegmentationOption(CLI::App& app, perception::Segmenter::Options& o) {
+  auto text = std::make_shared<std::string>(perception::ToString(o.segmentation));
+  app.add_option(
+         "--segmentation", *text,
+         "S1: how the points above the table are split into objects: euclidean (connected components) "
+         "or lccp (supervoxels + locally convex connected patches: touching objects come apart)")
+      ->capture_default_str();
+  return [text, &o] { o.segmentation = perception::ParseSegmentation(*text); };
+}
+
 /// The S1 options of every tool that runs the segmenter (vhgrasp-segment, vhgrasp-plan): one list, registered
 /// on the app in the constructor; Apply() after parsing converts the text- and list-valued ones. Must outlive
 /// the parse.
@@ -179,8 +191,8 @@ class SegmenterOptions {
   SegmenterOptions(CLI::App& app, perception::Segmenter::Options& o)
       : o_(o),
         choice_(perception::ToString(o.cluster_choice)),
-        segmentation_(perception::ToString(o.segmentation)),
-        merge_occluded_(o.merge_occluded ? "on" : "off") {
+        merge_occluded_(o.merge_occluded ? "on" : "off"),
+        merge_hanging_(o.merge_hanging ? "on" : "off") {
     app.add_option(
         "--cluster,--cluster_index", o.cluster_index,
         "S1: take this cluster (0-based, as vhgrasp-segment lists them, largest first) instead of the "
@@ -195,11 +207,7 @@ class SegmenterOptions {
     app.add_option("--crop_box_C", crop_,
                    "S1: crop box in C before anything else [m]: xmin ymin zmin xmax ymax zmax")
         ->expected(6);
-    app.add_option(
-           "--segmentation", segmentation_,
-           "S1: how the points above the table are split into objects: euclidean (connected components) or "
-           "lccp (supervoxels + locally convex connected patches: touching objects come apart)")
-        ->capture_default_str();
+    apply_segmentation_ = AddSegmentationOption(app, o);
     app.add_option("--max_range_m", o.max_range_m, "S1: drop points farther from the sensor [m]")
         ->capture_default_str();
     app.add_option("--voxel_leaf_m", o.voxel_leaf_m, "S1: voxel size for planes and clustering [m]")
@@ -244,6 +252,13 @@ class SegmenterOptions {
            "the table, tops at one height, the gap between them hidden by a third cluster): on or off")
         ->capture_default_str()
         ->check(CLI::IsMember({"on", "off"}));
+    app.add_option(
+           "--merge_hanging", merge_hanging_,
+           "S1, lccp: join a patch that hangs from the patches it touches (its lowest point above the "
+           "table, little of its bottom on a patch below: a part cut off at a concave junction, as a "
+           "drill's grip), not a box stacked on another: on or off")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"on", "off"}));
     app.add_option("--occlusion_max_gap_m", o.occlusion_max_gap_m,
                    "S1: widest gap between the parts --merge_occluded joins [m]")
         ->capture_default_str();
@@ -270,8 +285,9 @@ class SegmenterOptions {
   /// InvalidArgument for an unknown name.
   void Apply() const {
     o_.cluster_choice = perception::ParseClusterChoice(choice_);
-    o_.segmentation = perception::ParseSegmentation(segmentation_);
+    apply_segmentation_();
     o_.merge_occluded = merge_occluded_ == "on";
+    o_.merge_hanging = merge_hanging_ == "on";
     if (nearest_) o_.nearest_to_C = *nearest_;
     if (!crop_.empty()) {
       o_.crop_box_C = Eigen::AlignedBox3d(Eigen::Vector3d(crop_[0], crop_[1], crop_[2]),
@@ -282,8 +298,9 @@ class SegmenterOptions {
  private:
   perception::Segmenter::Options& o_;
   std::string choice_;
-  std::string segmentation_;
+  std::function<void()> apply_segmentation_;
   std::string merge_occluded_;
+  std::string merge_hanging_;
   std::optional<Eigen::Vector3d> nearest_;
   std::vector<double> crop_;
 };

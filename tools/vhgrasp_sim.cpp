@@ -196,6 +196,7 @@ int main(int argc, char** argv) {
                  "true-surface samples for the estimate's error after each touch (0: skip)")
       ->capture_default_str();
   vhgrasp::cli::AddThreadsOption(app, threads, "threads for rendering and every stage");
+  const auto apply_segmentation = vhgrasp::cli::AddSegmentationOption(app, po.segmenter);
   const auto apply_free_space = vhgrasp::cli::AddOneViewOptions(app, po.segmenter);
   app.add_option("--free_space_rows", po.exploration.gpis.free_space_rows,
                  "S3: most free-space rows a fit adds (those the first fit contradicts)")
@@ -225,6 +226,7 @@ int main(int argc, char** argv) {
   return vhgrasp::cli::Guard("vhgrasp-sim", vhgrasp::cli::kNoObject, [&] {
     namespace fs = std::filesystem;
     o.camera.noise = sim::ParseDepthNoiseModel(noise);
+    apply_segmentation();
     apply_free_space();
     po.segmenter.free_space_shadow = shadow == "on";
     const auto pcd_encoding = vhgrasp::io::ParsePcdEncoding(encoding);

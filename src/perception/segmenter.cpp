@@ -239,6 +239,14 @@ void Segmenter::Options::Validate() const {
     throw InvalidArgument("Segmenter::Options::occlusion_rest_height_m = " +
                           FormatValue(occlusion_rest_height_m) + "; must be in [0, 0.5]");
   }
+  if (!(hanging_rest_height_m >= 0.0 && hanging_rest_height_m <= 0.5)) {
+    throw InvalidArgument("Segmenter::Options::hanging_rest_height_m = " +
+                          FormatValue(hanging_rest_height_m) + "; must be in [0, 0.5]");
+  }
+  if (!(hanging_support_fraction >= 0.0 && hanging_support_fraction <= 1.0)) {
+    throw InvalidArgument("Segmenter::Options::hanging_support_fraction = " +
+                          FormatValue(hanging_support_fraction) + "; must be in [0, 1]");
+  }
   if (!(lccp_concavity_tolerance_deg >= 0.0 && lccp_concavity_tolerance_deg < 90.0)) {
     throw InvalidArgument("Segmenter::Options::lccp_concavity_tolerance_deg = " +
                           FormatValue(lccp_concavity_tolerance_deg) + "; must be in [0, 90)");
@@ -730,6 +738,103 @@ void MergeOccludedParts(Work& w) {
   w.out.counts.emplace_back("clusters_after_occlusion_merge", w.clusters.size());
 }
 
+/// 6c. Parts of one object that LCCP split at a concave junction (a drill's grip from its barrel and its
+/// battery, a bottle's handle): a separate object rests on the table or on another object. A patch whose
+/// lowest point is more than hanging_rest_height_m above the table and of whose lowest centimetre less than
+/// hanging_support_fraction lies on a patch just below it (within 1.5 cm across and 0.3–4 cm down) hangs from
+/// the patches it touches (points within cluster_tolerance_m: never more than Euclidean clustering would
+/// join) and is joined with them. A box stacked on another keeps its
+/// own cluster (its bottom lies on the lower box); a part no single view shows resting is not joined.
+void MergeHangingParts(Work& w) {
+  const auto& o = w.o;
+  if (!o.merge_hanging || o.segmentation != Segmentation::kLccp || w.clusters.size() < 2) return;
+  ScopedTimer timer(w.out.timings, "hanging_merge");
+  const Cloud& ds = *w.ds;
+  const Eigen::Vector4d plane = w.out.planes[static_cast<std::size_t>(w.out.chosen_plane)].coefficients;
+  const Eigen::Vector3d up = plane.head<3>();
+  const auto point = [&](int i) { return ds[static_cast<std::size_t>(i)].getVector3fMap().cast<double>(); };
+  const auto height = [&](const Eigen::Vector3d& p) { return up.dot(p) + plane[3]; };
+  const std::size_t n = w.clusters.size();
+  auto all = std::make_shared<pcl::Indices>();
+  std::vector<int> label(ds.size(), -1);
+  std::vector<double> bottom(n, std::numeric_limits<double>::infinity());
+  for (std::size_t c = 0; c < n; ++c) {
+    for (int i : w.clusters[c].indices) {
+      label[static_cast<std::size_t>(i)] = static_cast<int>(c);
+      all->push_back(i);
+      bottom[c] = std::min(bottom[c], height(point(i)));
+    }
+  }
+  constexpr double kBandM = 0.01, kAcrossM = 0.015, kDownMinM = 0.003, kDownMaxM = 0.04;
+  const double touch_m = o.cluster_tolerance_m;
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(w.ds, all);
+  std::vector<std::set<std::size_t>> touching(n);
+  std::vector<int> band(n, 0);
+  std::map<std::pair<std::size_t, std::size_t>, int> on;  // bottom-band points of a with b just below
+  pcl::Indices k;
+  std::vector<float> d2;
+  const double radius = std::max(std::hypot(kAcrossM, kDownMaxM), touch_m);
+  for (int i : *all) {
+    const std::size_t a = static_cast<std::size_t>(label[static_cast<std::size_t>(i)]);
+    if (bottom[a] <= o.hanging_rest_height_m) continue;  // rests on the table
+    const Eigen::Vector3d p = point(i);
+    const double h = height(p);
+    const bool in_band = h <= bottom[a] + kBandM;
+    band[a] += in_band ? 1 : 0;
+    tree.radiusSearch(ds[static_cast<std::size_t>(i)], radius, k, d2);
+    std::set<std::size_t> below;
+    for (std::size_t j = 0; j < k.size(); ++j) {
+      const std::size_t b = static_cast<std::size_t>(label[static_cast<std::size_t>(k[j])]);
+      if (b == a) continue;
+      if (d2[j] <= touch_m * touch_m) touching[a].insert(b);
+      const Eigen::Vector3d d = point(k[j]) - p;
+      const double down = -up.dot(d);
+      if (in_band && down >= kDownMinM && down <= kDownMaxM && (d + up * down).norm() <= kAcrossM) {
+        below.insert(b);
+      }
+    }
+    for (const std::size_t b : below) ++on[{a, b}];
+  }
+  std::vector<std::size_t> parent(n);
+  std::iota(parent.begin(), parent.end(), std::size_t{0});
+  const auto root = [&](std::size_t c) {
+    while (parent[c] != c) c = parent[c] = parent[parent[c]];
+    return c;
+  };
+  std::vector<std::string> why;
+  for (std::size_t a = 0; a < n; ++a) {
+    if (bottom[a] <= o.hanging_rest_height_m || touching[a].empty() || band[a] == 0) continue;
+    double support = 0.0;
+    for (const std::size_t b : touching[a]) {
+      const auto it = on.find({a, b});
+      if (it != on.end()) support = std::max(support, static_cast<double>(it->second) / band[a]);
+    }
+    if (support >= o.hanging_support_fraction) continue;  // stacked on b
+    for (const std::size_t b : touching[a]) parent[root(b)] = root(a);
+    why.push_back(std::to_string(w.clusters[a].indices.size()) + " points, lowest " +
+                  FormatFixed(bottom[a] * 100, 1) + " cm above the table, " + FormatFixed(support * 100, 0) +
+                  " % of its bottom on a patch below, touching " + std::to_string(touching[a].size()));
+  }
+  if (why.empty()) return;
+  std::map<std::size_t, pcl::PointIndices> joined;
+  for (std::size_t c = 0; c < n; ++c) {
+    auto& into = joined[root(c)].indices;
+    into.insert(into.end(), w.clusters[c].indices.begin(), w.clusters[c].indices.end());
+  }
+  w.clusters.clear();
+  for (auto& [r, c] : joined) {
+    std::sort(c.indices.begin(), c.indices.end());
+    w.clusters.push_back(std::move(c));
+  }
+  SortClusters(w.clusters);
+  std::string note =
+      std::to_string(why.size()) + " hanging patch(es) joined to the patches they touch (hanging_merge): ";
+  for (std::size_t i = 0; i < why.size(); ++i) note += (i ? "; " : "") + why[i];
+  w.out.notes.push_back(note);
+  w.out.counts.emplace_back("clusters_after_hanging_merge", w.clusters.size());
+}
+
 /// 7. The object's cluster.
 void ChooseCluster(Work& w) {
   const auto& o = w.o;
@@ -1161,6 +1266,7 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
   ChooseTable(w);
   ExtractClusters(w);
   MergeOccludedParts(w);
+  MergeHangingParts(w);
   ChooseCluster(w);
   GatherObject(w);
   RemoveOutliers(w);

@@ -312,6 +312,65 @@ TEST(Segmenter, PartsOfABoxOnEitherSideOfAnOccluderAreOneClusterAndASeenGapIsNot
   }
 }
 
+TEST(Segmenter, APartHangingBetweenTwoOthersJoinsThemAndAStackedBoxKeepsItsCluster) {
+  // A drill-like tool lying on its side: a barrel (a 3.4 cm-radius cylinder along x) and a battery (a box as
+  // thick) on the table, joined by a grip (a 2 cm-radius cylinder along y) whose lowest point is 1.4 cm
+  // above it. LCCP cuts the concave junctions; the grip rests on nothing, so the three are one object.
+  // Beside it a 6 cm box stacked on a 10 cm one: two objects, the top box's bottom on the lower one.
+  PrimitiveScene scene;
+  scene.AddRectangle(At(0.0, 0.0, 0.0), 0.6, 0.9);
+  Eigen::Isometry3d barrel = At(0.0, -0.2, 0.034);
+  barrel.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  scene.AddCylinder(barrel, 0.034, 0.16);
+  Eigen::Isometry3d grip = At(0.0, -0.116, 0.034);
+  grip.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  scene.AddCylinder(grip, 0.02, 0.12);
+  scene.AddBox(At(0.0, -0.03, 0.034), Eigen::Vector3d(0.08, 0.07, 0.068));  // the battery
+  scene.AddBox(At(0.0, 0.2, 0.05), Eigen::Vector3d(0.12, 0.12, 0.10));      // the lower box
+  scene.AddBox(At(0.0, 0.2, 0.13), Eigen::Vector3d(0.07, 0.07, 0.06));      // stacked on it
+  PrimitiveScene::RenderOptions r;
+  const double elevation = 45.0 * std::numbers::pi / 180.0;
+  r.camera_position_S = 0.85 * Eigen::Vector3d(-std::cos(elevation), 0.0, std::sin(elevation));
+  r.look_at_S = Eigen::Vector3d(0.0, 0.0, 0.05);
+  r.depth_noise_m = 0.001;
+  r.seed = 5;
+  const auto rendered = scene.Render(r);
+  // Clusters whose centre lies within 4 cm of (x, y) and whose height (W's z is up) within 1.5 cm of
+  // height_m (the points above the table start 1 cm above it).
+  const auto clusters_at = [&](const SegmentedScene& s, double x, double y, double height_m) {
+    int found = 0;
+    for (const ClusterInfo& c : s.clusters) {
+      const Eigen::Vector3d centre = rendered.T_SC * (s.T_CW * c.centroid_W);
+      if ((centre - Eigen::Vector3d(x, y, 0)).head<2>().norm() < 0.04 &&
+          std::abs(c.extent_W.z() - height_m) < 0.015)
+        ++found;
+    }
+    return found;
+  };
+  Segmenter::Options o;
+  o.merge_hanging = false;
+  const SegmentedScene apart = Segmenter(o).Run(rendered.cloud_C);
+  ASSERT_GE(apart.clusters.size(), 4u) << "LCCP did not cut the tool (the scene tests nothing)";
+  EXPECT_EQ(clusters_at(apart, 0.0, -0.116, 0.058), 0);
+  o.merge_hanging = true;
+  const SegmentedScene s = Segmenter(o).Run(rendered.cloud_C);
+  EXPECT_EQ(s.clusters.size(), 3u);
+  // The tool: one cluster from the barrel's back to the battery's front, 24 cm, its centre near the grip's.
+  EXPECT_EQ(clusters_at(s, 0.0, -0.116, 0.058), 1);
+  EXPECT_NEAR(s.clusters[static_cast<std::size_t>(s.chosen_cluster)].extent_W.norm(),
+              Eigen::Vector3d(0.24, 0.16, 0.068).norm(), 0.04);
+  EXPECT_EQ(clusters_at(s, 0.0, 0.2, 0.09), 1);  // the lower box
+  EXPECT_EQ(clusters_at(s, 0.0, 0.2, 0.06), 1);  // the stacked one
+  const bool noted = std::any_of(s.notes.begin(), s.notes.end(), [](const std::string& n) {
+    return n.find("hanging_merge") != std::string::npos;
+  });
+  EXPECT_TRUE(noted);
+  // Euclidean clustering has one cluster per connected part already: the step changes nothing there.
+  o.segmentation = Segmentation::kEuclidean;
+  const SegmentedScene euclidean = Segmenter(o).Run(rendered.cloud_C);
+  EXPECT_EQ(clusters_at(euclidean, 0.0, -0.116, 0.058), 1);
+}
+
 TEST(Segmenter, SupportFractionIsValidated) {
   Segmenter::Options o;
   o.support_fraction = 0.0;

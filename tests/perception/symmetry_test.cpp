@@ -112,7 +112,9 @@ TEST(Symmetry, APlaneWhoseMirrorImageTheCameraWouldHaveSeenIsNotUsed) {
     const Eigen::Vector3d n_S = T_SW.linear() * m.normal_W;
     if (std::abs(n_S.x()) > 0.99) across += m.accepted;
     if (std::abs(n_S.y()) > 0.99) rejected_along += !m.accepted;
-    if (std::abs(n_S.y()) > 0.99) EXPECT_GT(m.violation_fraction, 0.1);
+    if (std::abs(n_S.y()) > 0.99) {
+      EXPECT_GT(m.violation_fraction, 0.1);
+    }
   }
   EXPECT_EQ(across, 1);
   EXPECT_EQ(rejected_along, 1);

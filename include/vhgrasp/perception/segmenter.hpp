@@ -94,7 +94,8 @@ struct SegmentedScene {
 /// the table: the plane most nearly perpendicular to "up" that has points above it and is a support —
 /// among near-parallel planes the one closest to the sensor (a table wins over the floor), unless it is the
 /// top of an object resting on a lower plane (see support_fraction); clusters of the points above it
-/// (Euclidean or LCCP); parts of one object on either side of an occluder joined; the chosen cluster gathered
+/// (Euclidean or LCCP); parts of one object on either side of an occluder joined; LCCP patches that hang
+/// from the patches they touch joined to them (parts cut at a concave junction); the chosen cluster gathered
 /// again at full resolution; statistical outlier removal; moving-least-squares smoothing with normals
 /// oriented toward the sensor origin; the scene frame W; farthest-point reduction; the free space seen around
 /// the object; the symmetry completion. Thread-safe: Run is const and keeps no state.
@@ -154,6 +155,14 @@ class Segmenter {
     bool merge_occluded = true;
     double occlusion_max_gap_m = 0.25;
     double occlusion_rest_height_m = 0.02;
+    /// LCCP only: join a patch that hangs from the patches it touches (parts of one object cut at a concave
+    /// junction, as a drill's grip): its lowest point more than hanging_rest_height_m above the table and
+    /// less than hanging_support_fraction of its lowest centimetre on a patch just below it (a box stacked on
+    /// another is more than half on it). The table's inliers reach plane_distance_m, so an object resting on
+    /// it shows its lowest points just above that.
+    bool merge_hanging = true;
+    double hanging_rest_height_m = 0.013;
+    double hanging_support_fraction = 0.33;
     /// How to choose the object among the clusters.
     ClusterChoice cluster_choice = ClusterChoice::kLargest;
     /// For ClusterChoice::kNearest: the point in C [m].
