@@ -103,10 +103,13 @@ int main(int argc, char** argv) {
   app.add_option("--max_closings", o.pipeline.surface.max_closings,
                  "S4: surface planner hypotheses closed at most per scene (the cost of planning)")
       ->capture_default_str();
-  app.add_option("--success_p_g", o.success_p_g, "success threshold on P_G")->capture_default_str();
-  std::string segmentation(vhgrasp::perception::ToString(o.pipeline.segmenter.segmentation));
-  app.add_option("--segmentation", segmentation, "S1: euclidean or lccp (see vhgrasp-segment --help)")
+  app.add_option("--refine_fraction", o.pipeline.surface.refine_fraction,
+                 "surface planner: share of hypotheses, once grasps were kept, that refine one (moved up to "
+                 "1 cm, turned up to 8 deg); 0: none")
+      ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  app.add_option("--success_p_g", o.success_p_g, "success threshold on P_G")->capture_default_str();
+  const auto apply_segmentation = vhgrasp::cli::AddSegmentationOption(app, o.pipeline.segmenter);
   app.add_flag("--quiet", quiet, "no progress on stderr");
   app.add_flag("--no_plots", no_plots, "do not draw fig5.png and table1.png");
   const auto apply_free_space = vhgrasp::cli::AddOneViewOptions(app, o.pipeline.segmenter);
@@ -115,7 +118,7 @@ int main(int argc, char** argv) {
   return vhgrasp::cli::Guard("vhgrasp-eval", vhgrasp::cli::kBadInput, [&] {
     const auto wall0 = std::chrono::steady_clock::now();
     o.touches = ParseIntList("--touches", touches_text);
-    o.pipeline.segmenter.segmentation = vhgrasp::perception::ParseSegmentation(segmentation);
+    apply_segmentation();
     apply_free_space();
     o.methods.clear();
     std::vector<std::string> method_tokens;

@@ -78,6 +78,11 @@ int main(int argc, char** argv) {
   app.add_option("--max_closings", o.surface.max_closings,
                  "surface planner: hypotheses closed at most (the cost of planning)")
       ->capture_default_str();
+  app.add_option("--refine_fraction", o.surface.refine_fraction,
+                 "surface planner: share of hypotheses, once grasps were kept, that refine one (moved up to "
+                 "1 cm, turned up to 8 deg); 0: none")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--roll_samples", o.surface.roll_samples,
                  "surface planner: rolls per surface point, each with the next preshape")
       ->capture_default_str();

@@ -53,6 +53,18 @@ void SurfacePlanner::Options::Validate() const {
     throw InvalidArgument("SurfacePlanner::Options::top_tilt_max_deg = " + FormatValue(top_tilt_max_deg) +
                           "; must be in [0, 60]");
   }
+  if (!(refine_fraction >= 0.0 && refine_fraction <= 1.0)) {
+    throw InvalidArgument("SurfacePlanner::Options::refine_fraction = " + FormatValue(refine_fraction) +
+                          "; must be in [0, 1]");
+  }
+  if (!(refine_distance_m >= 0.0 && refine_distance_m <= 0.1)) {
+    throw InvalidArgument("SurfacePlanner::Options::refine_distance_m = " + FormatValue(refine_distance_m) +
+                          "; must be in [0, 0.1]");
+  }
+  if (!(refine_angle_deg >= 0.0 && refine_angle_deg <= 90.0)) {
+    throw InvalidArgument("SurfacePlanner::Options::refine_angle_deg = " + FormatValue(refine_angle_deg) +
+                          "; must be in [0, 90]");
+  }
   if (!(min_separation_m >= 0.0) || !(min_separation_rad >= 0.0)) {
     throw InvalidArgument("SurfacePlanner::Options: min_separation_m and min_separation_rad must be >= 0");
   }
@@ -157,13 +169,20 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
   // clear the table, on a tall one top hypotheses rarely close on anything.
   std::vector<double> share{top_fraction};
   const bool adapt = o.adaptive_top_fraction && top_fraction > 0.0 && top_fraction < 1.0;
-  std::vector<char> is_top(static_cast<std::size_t>(o.max_attempts), 0);
-  int closed_top = 0, closed_side = 0, kept_top = 0, kept_side = 0;
+  enum Kind : char { kSide, kTop, kRefine };
+  std::vector<char> kind(static_cast<std::size_t>(o.max_attempts), kSide);
+  int closed_top = 0, closed_side = 0, kept_top = 0, kept_side = 0, closed_refine = 0, kept_refine = 0;
   const auto after_block = [&](int begin, const std::vector<TrialOutcome>& outcomes) {
     for (std::size_t i = 0; i < outcomes.size(); ++i) {
-      const bool top = is_top[static_cast<std::size_t>(begin) + i] != 0;
-      if (detail::Closed(outcomes[i])) ++(top ? closed_top : closed_side);
-      if (outcomes[i] == TrialOutcome::kAccepted) ++(top ? kept_top : kept_side);
+      const char k = kind[static_cast<std::size_t>(begin) + i];
+      const bool closed = detail::Closed(outcomes[i]), kept = outcomes[i] == TrialOutcome::kAccepted;
+      if (k == kRefine) {
+        closed_refine += closed ? 1 : 0;
+        kept_refine += kept ? 1 : 0;
+        continue;
+      }
+      if (closed) ++(k == kTop ? closed_top : closed_side);
+      if (kept) ++(k == kTop ? kept_top : kept_side);
     }
     if (!adapt) {
       share.push_back(top_fraction);
@@ -182,8 +201,31 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
     const int k = attempt % variants;
     Rng rng(o.seed, static_cast<std::uint64_t>(point));
     const auto first_block = static_cast<std::size_t>(point * variants / detail::kCollectBlock);
-    const bool top = rng.Uniform() < share[std::min(first_block, share.size() - 1)];
-    is_top[static_cast<std::size_t>(attempt)] = top ? 1 : 0;
+    const double pick_kind = rng.Uniform();
+    // The grasps kept before this hypothesis's block (result.grasps changes only between blocks).
+    const std::vector<Grasp>& kept = result.grasps;
+    if (!kept.empty() && o.refine_fraction > 0.0) {
+      // Its own stream: a point's rolls may refine different grasps.
+      Rng near(o.seed ^ 0x5eed0f1e5ull, static_cast<std::uint64_t>(attempt));
+      if (near.Uniform() < o.refine_fraction) {
+        kind[static_cast<std::size_t>(attempt)] = kRefine;
+        const Grasp& g =
+            kept[static_cast<std::size_t>(near.UniformInt(0, static_cast<std::int64_t>(kept.size()) - 1))];
+        const Eigen::Matrix3d R0 = g.pose_W.linear();
+        const double angle = near.Uniform(0.0, 2.0 * std::numbers::pi);
+        const double shift = o.refine_distance_m * near.Uniform(0.3, 1.0);
+        const double a = o.refine_angle_deg * std::numbers::pi / 180.0;
+        const double turn = near.Uniform(-a, a);
+        const double tilt = near.Uniform(-a, a);
+        const Eigen::Vector3d target =
+            g.pose_W.translation() + shift * (std::cos(angle) * R0.col(0) + std::sin(angle) * R0.col(1));
+        const Eigen::Matrix3d R = R0 * Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                                  Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()).toRotationMatrix();
+        return trial.Run(target, R, g.preshape, g.planner);
+      }
+    }
+    const bool top = pick_kind < share[std::min(first_block, share.size() - 1)];
+    kind[static_cast<std::size_t>(attempt)] = top ? kTop : kSide;
     if (top) {
       const double s = rng.Uniform(footprint.lo.x(), footprint.hi.x());
       const double t = 0.2 * rng.Uniform(footprint.lo.y(), footprint.hi.y());
@@ -242,6 +284,10 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
     note << "top share " << top_fraction << " -> " << share.back() << " (closed top " << closed_top
          << ", side " << closed_side << "; kept top " << kept_top << ", side " << kept_side << ")";
     result.notes.push_back(note.str());
+  }
+  if (closed_refine > 0) {
+    result.notes.push_back("refined kept grasps: " + std::to_string(closed_refine) + " closed, " +
+                           std::to_string(kept_refine) + " kept");
   }
   if (static_cast<int>(result.grasps.size()) < o.hypotheses) {
     result.notes.push_back(result.closed >= o.max_closings

@@ -330,6 +330,7 @@ TEST(TableTop, ATiltAboutTheCurlingAxisLetsTheFiveFingerHandPinchASpongeFlatOnTh
   o.hypotheses = 10;
   o.top_fraction = 1.0;
   o.max_closings = 200;
+  o.refine_fraction = 0.0;  // the top hypotheses as sampled
   o.trial.obstacle_plane = Eigen::Vector4d(0, 0, 1, 0);
   const ThreadPool pool(2);
   const PlannerResult tilted = SurfacePlanner(hand, o).Plan(sponge, &pool);
@@ -385,6 +386,57 @@ TEST(TableTop, OnALowObjectTheTopHypothesesGetTheLargerShareOfTheBudget) {
   ASSERT_NE(note, adaptive.notes.end()) << adaptive.Report();
   EXPECT_GT(std::stod(note->substr(17)), 0.6) << *note;
   for (const std::string& n : fixed.notes) EXPECT_EQ(n.find("top share"), std::string::npos) << n;
+}
+
+TEST(TableTop, RefiningKeptGraspsFindsMoreOnASpongeForTheSameClosingsAndTheyHold) {
+  // The sponge-sized box, top and side hypotheses as by default, 240 closings: fresh hypotheses rarely hold
+  // it, the neighbours of one that does mostly do. With refinement more grasps are kept, every one distinct
+  // from the others, most hold the true box, and the result is the same for any thread count.
+  const auto hand = Hand("armar6");
+  const TriangleMesh& sponge = Sponge();
+  SurfacePlanner::Options o;
+  o.hypotheses = 50;
+  o.max_closings = 240;
+  o.reach = GeometricFilter::Options{};
+  o.trial.obstacle_plane = Eigen::Vector4d(0, 0, 1, 0);
+  const ThreadPool pool(3);
+  const PlannerResult refined = SurfacePlanner(hand, o).Plan(sponge, &pool);
+  const PlannerResult serial = SurfacePlanner(hand, o).Plan(sponge);
+  o.refine_fraction = 0.0;
+  const PlannerResult fresh = SurfacePlanner(hand, o).Plan(sponge, &pool);
+  EXPECT_GE(refined.grasps.size(), fresh.grasps.size() * 3 / 2 + 4)
+      << "refined: " << refined.Report() << "\nfresh: " << fresh.Report();
+  const auto note = std::find_if(refined.notes.begin(), refined.notes.end(), [](const std::string& n) {
+    return n.rfind("refined kept grasps: ", 0) == 0;
+  });
+  ASSERT_NE(note, refined.notes.end()) << refined.Report();
+  for (const std::string& n : fresh.notes) EXPECT_EQ(n.find("refined"), std::string::npos) << n;
+  for (std::size_t i = 0; i < refined.grasps.size(); ++i) {
+    std::vector<Grasp> others = refined.grasps;
+    others.erase(others.begin() + static_cast<std::ptrdiff_t>(i));
+    EXPECT_TRUE(IsDistinct(refined.grasps[i], others, o.min_separation_m, o.min_separation_rad)) << i;
+  }
+  ASSERT_EQ(serial.grasps.size(), refined.grasps.size());
+  EXPECT_EQ(serial.outcomes, refined.outcomes);
+  for (std::size_t i = 0; i < serial.grasps.size(); ++i) {
+    EXPECT_TRUE(serial.grasps[i].pose_W.isApprox(refined.grasps[i].pose_W, 0.0)) << i;
+  }
+  // Held: P_G >= 0.8 on the true box (30 perturbed executions, as the ground truth runs them) for at least
+  // as large a share of the grasps as without refinement, less one in ten.
+  const meshing::CollisionMesh object(sponge);
+  const Eigen::Vector3d centre = meshing::VolumeCentroid(sponge);
+  const auto held = [&](const PlannerResult& r) {
+    int n = 0;
+    for (const Grasp& g : r.grasps) {
+      quality::GraspEvaluator::Options eo;
+      eo.preshape = g.preshape;
+      const quality::GraspEvaluator evaluator(hand, object, centre, quality::TorqueScale(sponge, centre), eo);
+      if (evaluator.Evaluate(g.pose_W, Eigen::Vector4d(0, 0, 1, 0), &pool).p_g >= 0.8) ++n;
+    }
+    return static_cast<double>(n) / std::max<std::size_t>(1, r.grasps.size());
+  };
+  EXPECT_GE(held(refined), held(fresh) - 0.1)
+      << "refined: " << refined.Report() << "\nfresh: " << fresh.Report();
 }
 
 TEST(TableTop, SamplingWithTheReachConeGivesTheSameCandidatesForAnyThreadCount) {

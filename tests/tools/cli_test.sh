@@ -298,6 +298,10 @@ expect_code 1 "$bin/vhgrasp-plan" "$scene" --top_tilt_max_deg 70
 grep -q "top_tilt_max_deg = 70; must be in \[0, 60\]" "$tmp/err" || fail "top_tilt_max_deg message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --symmetry maybe
 grep -q "symmetry" "$tmp/err" || fail "symmetry message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --refine_fraction 2
+grep -q "refine_fraction" "$tmp/err" || fail "refine_fraction message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-segment" "$scene" --merge_hanging maybe
+grep -q "merge_hanging" "$tmp/err" || fail "merge_hanging message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --adaptive_top_fraction maybe
 grep -q "adaptive_top_fraction" "$tmp/err" || fail "adaptive_top_fraction message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --preshapes fist
@@ -433,6 +437,9 @@ cmp -s "$tmp/out" "$tmp/quality_with_mesh.json" || fail "vhgrasp-quality: the tr
 expect_code 2 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/sim_plan.json" --truth "$tmp/sim_truth.json"
 grep -q "sim_truth.json: mesh: names" "$tmp/err" || fail "vhgrasp-quality truth mesh message: $(cat "$tmp/err")"
 expect_code 2 "$bin/vhgrasp-sim" "$tmp/missing.obj"
+expect_code 1 "$bin/vhgrasp-sim" "$obj" --segmentation watershed
+grep -q "segmentation 'watershed': expected 'euclidean' or 'lccp'" "$tmp/err" ||
+  fail "vhgrasp-sim --segmentation message: $(cat "$tmp/err")"
 # Malformed binary PLY meshes (truncated, vertex or face counts that disagree with the data, a face list length of
 # 255, a face index past the vertices) are an input error naming the file, never a crash in assimp.
 python3 - "$data/objects/box_003.ply" "$tmp" <<'PY' || fail "making malformed PLY files"

@@ -74,6 +74,15 @@ class SurfacePlanner {
     /// anything. Off, or with top_fraction 0 or 1: the share stays top_fraction. Deterministic: the share
     /// changes only between the fixed blocks hypotheses are evaluated in.
     bool adaptive_top_fraction = true;
+    /// Once grasps were kept, this share of each later block's hypotheses refines one of them (chosen at
+    /// random among those kept before the block): its TCP moved across its approach by 0.3–1 ×
+    /// refine_distance_m and the hand turned about its approach and tilted about its x by up to
+    /// ±refine_angle_deg each, with its preshape; the grasp keeps its planner's name. A force-closure grasp's
+    /// neighbours mostly hold too, where a fresh hypothesis on a low object rarely does (the lying sponge:
+    /// median 5 grasps from 2400 closings without). 0: none.
+    double refine_fraction = 0.5;
+    double refine_distance_m = 0.01;
+    double refine_angle_deg = 8.0;
     /// S5's approach limits applied while sampling (the pipeline gives its filter's); none: every face.
     std::optional<GeometricFilter::Options> reach;
     /// Two grasps closer than both of these are the same hypothesis [m], [rad].
