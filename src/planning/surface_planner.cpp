@@ -57,6 +57,10 @@ void SurfacePlanner::Options::Validate() const {
     throw InvalidArgument("SurfacePlanner::Options::refine_fraction = " + FormatValue(refine_fraction) +
                           "; must be in [0, 1]");
   }
+  if (!(refine_below_yield >= 0.0 && refine_below_yield <= 1.0)) {
+    throw InvalidArgument("SurfacePlanner::Options::refine_below_yield = " + FormatValue(refine_below_yield) +
+                          "; must be in [0, 1]");
+  }
   if (!(refine_distance_m >= 0.0 && refine_distance_m <= 0.1)) {
     throw InvalidArgument("SurfacePlanner::Options::refine_distance_m = " + FormatValue(refine_distance_m) +
                           "; must be in [0, 0.1]");
@@ -172,6 +176,8 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
   enum Kind : char { kSide, kTop, kRefine };
   std::vector<char> kind(static_cast<std::size_t>(o.max_attempts), kSide);
   int closed_top = 0, closed_side = 0, kept_top = 0, kept_side = 0, closed_refine = 0, kept_refine = 0;
+  // Per block: whether its hypotheses may refine kept grasps (the fresh ones' yield so far is low).
+  std::vector<char> refine_on{0};
   const auto after_block = [&](int begin, const std::vector<TrialOutcome>& outcomes) {
     for (std::size_t i = 0; i < outcomes.size(); ++i) {
       const char k = kind[static_cast<std::size_t>(begin) + i];
@@ -184,6 +190,11 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
       if (closed) ++(k == kTop ? closed_top : closed_side);
       if (kept) ++(k == kTop ? kept_top : kept_side);
     }
+    const int fresh_closed = closed_top + closed_side;
+    refine_on.push_back(fresh_closed >= detail::kCollectBlock &&
+                                kept_top + kept_side < o.refine_below_yield * fresh_closed
+                            ? 1
+                            : 0);
     if (!adapt) {
       share.push_back(top_fraction);
       return;
@@ -204,7 +215,8 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
     const double pick_kind = rng.Uniform();
     // The grasps kept before this hypothesis's block (result.grasps changes only between blocks).
     const std::vector<Grasp>& kept = result.grasps;
-    if (!kept.empty() && o.refine_fraction > 0.0) {
+    const auto block = static_cast<std::size_t>(attempt / detail::kCollectBlock);
+    if (!kept.empty() && o.refine_fraction > 0.0 && refine_on[std::min(block, refine_on.size() - 1)] != 0) {
       // Its own stream: a point's rolls may refine different grasps.
       Rng near(o.seed ^ 0x5eed0f1e5ull, static_cast<std::uint64_t>(attempt));
       if (near.Uniform() < o.refine_fraction) {

@@ -437,6 +437,19 @@ TEST(TableTop, RefiningKeptGraspsFindsMoreOnASpongeForTheSameClosingsAndTheyHold
   };
   EXPECT_GE(held(refined), held(fresh) - 0.1)
       << "refined: " << refined.Report() << "\nfresh: " << fresh.Report();
+  // A box that gives grasps readily (more than refine_below_yield per closing) keeps them as sampled.
+  SurfacePlanner::Options easy;
+  easy.hypotheses = 20;
+  easy.trial.obstacle_plane = Eigen::Vector4d(0, 0, 1, 0);
+  const PlannerResult box = SurfacePlanner(hand, easy).Plan(Box(), &pool);
+  easy.refine_fraction = 0.0;
+  const PlannerResult box_fresh = SurfacePlanner(hand, easy).Plan(Box(), &pool);
+  ASSERT_EQ(box.grasps.size(), 20U) << box.Report();
+  ASSERT_EQ(box_fresh.grasps.size(), 20U) << box_fresh.Report();
+  for (std::size_t i = 0; i < box.grasps.size(); ++i) {
+    EXPECT_TRUE(box.grasps[i].pose_W.isApprox(box_fresh.grasps[i].pose_W, 0.0)) << i;
+  }
+  for (const std::string& n : box.notes) EXPECT_EQ(n.find("refined"), std::string::npos) << n;
 }
 
 TEST(TableTop, SamplingWithTheReachConeGivesTheSameCandidatesForAnyThreadCount) {

@@ -80,7 +80,12 @@ class SurfacePlanner {
     /// ±refine_angle_deg each, with its preshape; the grasp keeps its planner's name. A force-closure grasp's
     /// neighbours mostly hold too, where a fresh hypothesis on a low object rarely does (the lying sponge:
     /// median 5 grasps from 2400 closings without). 0: none.
+    /// Only where fresh hypotheses are kept at less than refine_below_yield per closing (counted from the
+    /// first block of 16 closings on): a scene that finds its grasps readily keeps its candidates as
+    /// sampled, and the baseline's pick among them (with refinement everywhere, the neighbours of the grasp
+    /// of highest ε on the estimate crowd the top of the ranking: the validation baseline lost 2–3 points).
     double refine_fraction = 0.5;
+    double refine_below_yield = 0.1;
     double refine_distance_m = 0.01;
     double refine_angle_deg = 8.0;
     /// S5's approach limits applied while sampling (the pipeline gives its filter's); none: every face.
