@@ -104,8 +104,8 @@ int main(int argc, char** argv) {
                  "S4: surface planner hypotheses closed at most per scene (the cost of planning)")
       ->capture_default_str();
   app.add_option("--refine_fraction", o.pipeline.surface.refine_fraction,
-                 "surface planner: share of hypotheses, once grasps were kept, that refine one (moved up to "
-                 "1 cm, turned up to 8 deg); 0: none")
+                 "surface planner: share of hypotheses that refine a kept grasp (moved up to 1 cm, turned "
+                 "up to 8 deg) where fresh ones are kept at under 10 % per closing; 0: none")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   app.add_option("--success_p_g", o.success_p_g, "success threshold on P_G")->capture_default_str();

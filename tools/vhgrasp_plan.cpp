@@ -79,8 +79,8 @@ int main(int argc, char** argv) {
                  "surface planner: hypotheses closed at most (the cost of planning)")
       ->capture_default_str();
   app.add_option("--refine_fraction", o.surface.refine_fraction,
-                 "surface planner: share of hypotheses, once grasps were kept, that refine one (moved up to "
-                 "1 cm, turned up to 8 deg); 0: none")
+                 "surface planner: share of hypotheses that refine a kept grasp (moved up to 1 cm, turned "
+                 "up to 8 deg) where fresh ones are kept at under 10 % per closing; 0: none")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   app.add_option("--roll_samples", o.surface.roll_samples,

@@ -782,7 +782,7 @@ void MergeHangingParts(Work& w) {
     const double h = height(p);
     const bool in_band = h <= bottom[a] + kBandM;
     band[a] += in_band ? 1 : 0;
-    tree.radiusSearch(ds[static_cast<std::size_t>(i)], radius, k, d2);
+    tree.radiusSearch(ds[static_cast<std::size_t>(i)], in_band ? radius : touch_m, k, d2);
     std::set<std::size_t> below;
     for (std::size_t j = 0; j < k.size(); ++j) {
       const std::size_t b = static_cast<std::size_t>(label[static_cast<std::size_t>(k[j])]);
