@@ -157,8 +157,8 @@ class Segmenter {
     double occlusion_rest_height_m = 0.02;
     /// LCCP only: join a patch that hangs from the patches it touches (parts of one object cut at a concave
     /// junction, as a drill's grip): its lowest point more than hanging_rest_height_m above the table and
-    /// less than hanging_support_fraction of its lowest centimetre on a patch just below it (the boxes stacked
-    /// on others in the mOSD scenes: 39–100 %; a drill's grip: 0–28 %). The table's inliers reach
+    /// less than hanging_support_fraction of its lowest centimetre on a patch just below it (the boxes
+    /// stacked on others in the mOSD scenes: 39–100 %; a drill's grip: 0–28 %). The table's inliers reach
     /// plane_distance_m, so an object resting on it shows its lowest points just above that.
     bool merge_hanging = true;
     double hanging_rest_height_m = 0.013;
