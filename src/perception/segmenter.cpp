@@ -549,6 +549,36 @@ void SortClusters(std::vector<pcl::PointIndices>& clusters) {
   });
 }
 
+/// Clusters found to be parts of one object (union-find): Join two, then ApplyTo replaces the clusters by
+/// their unions (indices sorted), largest first.
+class ClusterUnion {
+ public:
+  explicit ClusterUnion(std::size_t n) : parent_(n) {
+    std::iota(parent_.begin(), parent_.end(), std::size_t{0});
+  }
+  std::size_t Root(std::size_t c) {
+    while (parent_[c] != c) c = parent_[c] = parent_[parent_[c]];
+    return c;
+  }
+  void Join(std::size_t a, std::size_t b) { parent_[Root(b)] = Root(a); }
+  void ApplyTo(std::vector<pcl::PointIndices>& clusters) {
+    std::map<std::size_t, pcl::PointIndices> joined;
+    for (std::size_t c = 0; c < clusters.size(); ++c) {
+      auto& into = joined[Root(c)].indices;
+      into.insert(into.end(), clusters[c].indices.begin(), clusters[c].indices.end());
+    }
+    clusters.clear();
+    for (auto& [root, c] : joined) {
+      std::sort(c.indices.begin(), c.indices.end());
+      clusters.push_back(std::move(c));
+    }
+    SortClusters(clusters);
+  }
+
+ private:
+  std::vector<std::size_t> parent_;
+};
+
 /// 6. Clusters of the points above the table, Euclidean or LCCP; largest first.
 void ExtractClusters(Work& w) {
   ScopedTimer timer(w.out.timings, "clusters");
@@ -667,12 +697,7 @@ void MergeOccludedParts(Work& w) {
     if (range < r - 0.01 && by >= 0) return Seen::kHidden;
     return Seen::kUnknown;
   };
-  std::vector<std::size_t> parent(n);
-  std::iota(parent.begin(), parent.end(), std::size_t{0});
-  const auto root = [&](std::size_t c) {
-    while (parent[c] != c) c = parent[c] = parent[parent[c]];
-    return c;
-  };
+  ClusterUnion joins(n);
   // The gap is measured in the middle third of the parts' height: near the table, table points in front of
   // a gap sample are hardly nearer than it, and near the tops the parts' outlines differ most.
   std::vector<std::shared_ptr<pcl::Indices>> middle(n);
@@ -690,7 +715,7 @@ void MergeOccludedParts(Work& w) {
     pcl::KdTreeFLANN<pcl::PointXYZ> tree;
     tree.setInputCloud(w.ds, middle[a]);
     for (std::size_t b = a + 1; b < n; ++b) {
-      if (bottom[b] > o.occlusion_rest_height_m || root(a) == root(b)) continue;
+      if (bottom[b] > o.occlusion_rest_height_m || joins.Root(a) == joins.Root(b)) continue;
       if (std::abs(top[a] - top[b]) > std::max(0.015, 0.1 * std::max(top[a], top[b]))) continue;
       // The nearest pair of points of the two.
       double best = std::numeric_limits<double>::infinity();
@@ -716,22 +741,12 @@ void MergeOccludedParts(Work& w) {
         empty = v == Seen::kEmpty;
       }
       if (empty || 2 * hidden < samples) continue;
-      parent[root(b)] = root(a);
+      joins.Join(a, b);
       ++merged;
     }
   }
   if (merged == 0) return;
-  std::map<std::size_t, pcl::PointIndices> joined;
-  for (std::size_t c = 0; c < n; ++c) {
-    auto& into = joined[root(c)].indices;
-    into.insert(into.end(), w.clusters[c].indices.begin(), w.clusters[c].indices.end());
-  }
-  w.clusters.clear();
-  for (auto& [r, c] : joined) {
-    std::sort(c.indices.begin(), c.indices.end());
-    w.clusters.push_back(std::move(c));
-  }
-  SortClusters(w.clusters);
+  joins.ApplyTo(w.clusters);
   w.out.notes.push_back(std::to_string(merged) +
                         " pair(s) of clusters joined: parts of one object on either side " +
                         "of an occluder (occlusion_merge)");
@@ -796,12 +811,7 @@ void MergeHangingParts(Work& w) {
     }
     for (const std::size_t b : below) ++on[{a, b}];
   }
-  std::vector<std::size_t> parent(n);
-  std::iota(parent.begin(), parent.end(), std::size_t{0});
-  const auto root = [&](std::size_t c) {
-    while (parent[c] != c) c = parent[c] = parent[parent[c]];
-    return c;
-  };
+  ClusterUnion joins(n);
   std::vector<std::string> why;
   for (std::size_t a = 0; a < n; ++a) {
     if (bottom[a] <= o.hanging_rest_height_m || touching[a].empty() || band[a] == 0) continue;
@@ -811,23 +821,13 @@ void MergeHangingParts(Work& w) {
       if (it != on.end()) support = std::max(support, static_cast<double>(it->second) / band[a]);
     }
     if (support >= o.hanging_support_fraction) continue;  // stacked on b
-    for (const std::size_t b : touching[a]) parent[root(b)] = root(a);
+    for (const std::size_t b : touching[a]) joins.Join(a, b);
     why.push_back(std::to_string(w.clusters[a].indices.size()) + " points, lowest " +
                   FormatFixed(bottom[a] * 100, 1) + " cm above the table, " + FormatFixed(support * 100, 0) +
                   " % of its bottom on a patch below, touching " + std::to_string(touching[a].size()));
   }
   if (why.empty()) return;
-  std::map<std::size_t, pcl::PointIndices> joined;
-  for (std::size_t c = 0; c < n; ++c) {
-    auto& into = joined[root(c)].indices;
-    into.insert(into.end(), w.clusters[c].indices.begin(), w.clusters[c].indices.end());
-  }
-  w.clusters.clear();
-  for (auto& [r, c] : joined) {
-    std::sort(c.indices.begin(), c.indices.end());
-    w.clusters.push_back(std::move(c));
-  }
-  SortClusters(w.clusters);
+  joins.ApplyTo(w.clusters);
   std::string note =
       std::to_string(why.size()) + " hanging patch(es) joined to the patches they touch (hanging_merge): ";
   for (std::size_t i = 0; i < why.size(); ++i) note += (i ? "; " : "") + why[i];

@@ -45,30 +45,18 @@ void SurfacePlanner::Options::Validate() const {
   at_least_one("max_attempts", max_attempts);
   at_least_one("max_closings", max_closings);
   at_least_one("roll_samples", roll_samples);
-  if (!(top_fraction >= 0.0 && top_fraction <= 1.0)) {
-    throw InvalidArgument("SurfacePlanner::Options::top_fraction = " + FormatValue(top_fraction) +
-                          "; must be in [0, 1]");
-  }
-  if (!(top_tilt_max_deg >= 0.0 && top_tilt_max_deg <= 60.0)) {
-    throw InvalidArgument("SurfacePlanner::Options::top_tilt_max_deg = " + FormatValue(top_tilt_max_deg) +
-                          "; must be in [0, 60]");
-  }
-  if (!(refine_fraction >= 0.0 && refine_fraction <= 1.0)) {
-    throw InvalidArgument("SurfacePlanner::Options::refine_fraction = " + FormatValue(refine_fraction) +
-                          "; must be in [0, 1]");
-  }
-  if (!(refine_below_yield >= 0.0 && refine_below_yield <= 1.0)) {
-    throw InvalidArgument("SurfacePlanner::Options::refine_below_yield = " + FormatValue(refine_below_yield) +
-                          "; must be in [0, 1]");
-  }
-  if (!(refine_distance_m >= 0.0 && refine_distance_m <= 0.1)) {
-    throw InvalidArgument("SurfacePlanner::Options::refine_distance_m = " + FormatValue(refine_distance_m) +
-                          "; must be in [0, 0.1]");
-  }
-  if (!(refine_angle_deg >= 0.0 && refine_angle_deg <= 90.0)) {
-    throw InvalidArgument("SurfacePlanner::Options::refine_angle_deg = " + FormatValue(refine_angle_deg) +
-                          "; must be in [0, 90]");
-  }
+  const auto within = [](const char* name, double value, double lo, double hi) {
+    if (!(value >= lo && value <= hi)) {
+      throw InvalidArgument(std::string("SurfacePlanner::Options::") + name + " = " + FormatValue(value) +
+                            "; must be in [" + FormatValue(lo) + ", " + FormatValue(hi) + "]");
+    }
+  };
+  within("top_fraction", top_fraction, 0.0, 1.0);
+  within("top_tilt_max_deg", top_tilt_max_deg, 0.0, 60.0);
+  within("refine_fraction", refine_fraction, 0.0, 1.0);
+  within("refine_below_yield", refine_below_yield, 0.0, 1.0);
+  within("refine_distance_m", refine_distance_m, 0.0, 0.1);
+  within("refine_angle_deg", refine_angle_deg, 0.0, 90.0);
   if (!(min_separation_m >= 0.0) || !(min_separation_rad >= 0.0)) {
     throw InvalidArgument("SurfacePlanner::Options: min_separation_m and min_separation_rad must be >= 0");
   }

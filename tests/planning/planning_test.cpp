@@ -319,6 +319,33 @@ const TriangleMesh& Sponge() {
   return sponge;
 }
 
+/// How many grasps hold the sponge: P_G >= 0.8 over 30 perturbed executions, as the ground truth runs them,
+/// with the table in place.
+int HeldOnTheSponge(const hand::HandModel& hand, const std::vector<Grasp>& grasps, const ThreadPool& pool) {
+  const TriangleMesh& sponge = Sponge();
+  const meshing::CollisionMesh object(sponge);
+  const Eigen::Vector3d centre = meshing::VolumeCentroid(sponge);
+  int held = 0;
+  for (const Grasp& g : grasps) {
+    quality::GraspEvaluator::Options eo;
+    eo.preshape = g.preshape;
+    const quality::GraspEvaluator evaluator(hand, object, centre, quality::TorqueScale(sponge, centre), eo);
+    if (evaluator.Evaluate(g.pose_W, Eigen::Vector4d(0, 0, 1, 0), &pool).p_g >= 0.8) ++held;
+  }
+  return held;
+}
+
+/// The surface planner on the sponge as the pipeline runs it (top and side hypotheses, S5's reach limits, the
+/// table as obstacle), 50 grasps wanted, at most 240 closings.
+SurfacePlanner::Options SpongeOnTheTable() {
+  SurfacePlanner::Options o;
+  o.hypotheses = 50;
+  o.max_closings = 240;
+  o.reach = GeometricFilter::Options{};
+  o.trial.obstacle_plane = Eigen::Vector4d(0, 0, 1, 0);
+  return o;
+}
+
 TEST(TableTop, ATiltAboutTheCurlingAxisLetsTheFiveFingerHandPinchASpongeFlatOnTheTable) {
   // The sponge lying on the table: straight down, the five-finger hand's fingertips (9 cm) reach the table
   // beside it while its thumb (7 cm) is still above it, and the wrist rises with the fingers on the table;
@@ -338,11 +365,6 @@ TEST(TableTop, ATiltAboutTheCurlingAxisLetsTheFiveFingerHandPinchASpongeFlatOnTh
   const PlannerResult level = SurfacePlanner(hand, o).Plan(sponge, &pool);
   EXPECT_EQ(level.grasps.size(), 0U) << "straight down: " << level.Report();
   ASSERT_EQ(tilted.grasps.size(), 10U) << tilted.Report();
-  // Most hold the true sponge: P_G ≥ 0.8 over 30 perturbed executions (as the ground truth runs them) for at
-  // least half of them.
-  const meshing::CollisionMesh object(sponge);
-  const Eigen::Vector3d centre = meshing::VolumeCentroid(sponge);
-  int held = 0;
   for (const Grasp& g : tilted.grasps) {
     EXPECT_EQ(g.planner, "top");
     // The approach is tilted from straight down, about the hand's x (the fingers' curling axis) only.
@@ -351,12 +373,9 @@ TEST(TableTop, ATiltAboutTheCurlingAxisLetsTheFiveFingerHandPinchASpongeFlatOnTh
     const double tilt = std::acos(std::clamp(-g.approach_W().z(), -1.0, 1.0));
     EXPECT_GT(tilt, 1.0 * std::numbers::pi / 180) << "approach " << g.approach_W().transpose();
     EXPECT_LE(tilt, 20.0 * std::numbers::pi / 180 + 1e-9) << "approach " << g.approach_W().transpose();
-    quality::GraspEvaluator::Options eo;
-    eo.preshape = g.preshape;
-    const quality::GraspEvaluator evaluator(hand, object, centre, quality::TorqueScale(sponge, centre), eo);
-    if (evaluator.Evaluate(g.pose_W, Eigen::Vector4d(0, 0, 1, 0), &pool).p_g >= 0.8) ++held;
   }
-  EXPECT_GE(held, 5) << tilted.Report();
+  // Most hold the true sponge: at least half of them.
+  EXPECT_GE(HeldOnTheSponge(hand, tilted.grasps, pool), 5) << tilted.Report();
 }
 
 TEST(TableTop, OnALowObjectTheTopHypothesesGetTheLargerShareOfTheBudget) {
@@ -365,11 +384,7 @@ TEST(TableTop, OnALowObjectTheTopHypothesesGetTheLargerShareOfTheBudget) {
   // more of the same closing budget, and more top grasps are kept than with the share fixed at 0.5.
   const auto hand = Hand("armar6");
   const TriangleMesh& sponge = Sponge();
-  SurfacePlanner::Options o;
-  o.hypotheses = 50;
-  o.max_closings = 240;
-  o.reach = GeometricFilter::Options{};
-  o.trial.obstacle_plane = Eigen::Vector4d(0, 0, 1, 0);
+  SurfacePlanner::Options o = SpongeOnTheTable();
   const ThreadPool pool(2);
   const auto tops = [](const PlannerResult& r) {
     return std::count_if(r.grasps.begin(), r.grasps.end(), [](const Grasp& g) { return g.planner == "top"; });
@@ -394,11 +409,7 @@ TEST(TableTop, RefiningKeptGraspsFindsMoreOnASpongeForTheSameClosingsAndTheyHold
   // from the others, most hold the true box, and the result is the same for any thread count.
   const auto hand = Hand("armar6");
   const TriangleMesh& sponge = Sponge();
-  SurfacePlanner::Options o;
-  o.hypotheses = 50;
-  o.max_closings = 240;
-  o.reach = GeometricFilter::Options{};
-  o.trial.obstacle_plane = Eigen::Vector4d(0, 0, 1, 0);
+  SurfacePlanner::Options o = SpongeOnTheTable();
   const ThreadPool pool(3);
   const PlannerResult refined = SurfacePlanner(hand, o).Plan(sponge, &pool);
   const PlannerResult serial = SurfacePlanner(hand, o).Plan(sponge);
@@ -421,19 +432,10 @@ TEST(TableTop, RefiningKeptGraspsFindsMoreOnASpongeForTheSameClosingsAndTheyHold
   for (std::size_t i = 0; i < serial.grasps.size(); ++i) {
     EXPECT_TRUE(serial.grasps[i].pose_W.isApprox(refined.grasps[i].pose_W, 0.0)) << i;
   }
-  // Held: P_G >= 0.8 on the true box (30 perturbed executions, as the ground truth runs them) for at least
-  // as large a share of the grasps as without refinement, less one in ten.
-  const meshing::CollisionMesh object(sponge);
-  const Eigen::Vector3d centre = meshing::VolumeCentroid(sponge);
+  // Held on the true box by at least as large a share of the grasps as without refinement, less one in ten.
   const auto held = [&](const PlannerResult& r) {
-    int n = 0;
-    for (const Grasp& g : r.grasps) {
-      quality::GraspEvaluator::Options eo;
-      eo.preshape = g.preshape;
-      const quality::GraspEvaluator evaluator(hand, object, centre, quality::TorqueScale(sponge, centre), eo);
-      if (evaluator.Evaluate(g.pose_W, Eigen::Vector4d(0, 0, 1, 0), &pool).p_g >= 0.8) ++n;
-    }
-    return static_cast<double>(n) / std::max<std::size_t>(1, r.grasps.size());
+    return static_cast<double>(HeldOnTheSponge(hand, r.grasps, pool)) /
+           static_cast<double>(std::max<std::size_t>(1, r.grasps.size()));
   };
   EXPECT_GE(held(refined), held(fresh) - 0.1)
       << "refined: " << refined.Report() << "\nfresh: " << fresh.Report();
