@@ -1,9 +1,11 @@
 #pragma once
 // Private: a small pool of threads that stay alive between parallel loops, for code that runs many short
-// loops in a row (a network forward pass of one sample is a handful of 0.05–0.5 ms layers). The schedule is
-// ParallelFor's — worker t takes i = t, t + workers, ... — so results are the same as with ParallelFor and
-// any thread count. Owned by one caller at a time (a per-thread workspace); not for nested use from inside
-// its own loop.
+// loops in a row (a network forward pass of one sample is a handful of 0.05–0.5 ms layers). Items are taken
+// in index order by whichever worker is free (a shared counter): items of very different cost (a grasp
+// hypothesis dropped before closing next to one whose 6-D hull takes 20 ms) keep both workers busy to the
+// end of the loop. Each item's computation does not depend on its worker, so results are the same for any
+// thread count and schedule. Owned by one caller at a time (a per-thread workspace); not for nested use from
+// inside its own loop.
 //
 // Waiting spins before it sleeps. Waking a sleeping thread through the kernel cost 20–50 µs on the
 // development VM (the futex call and the other virtual CPU's wake-up), as much as the work of a layer split
@@ -33,7 +35,7 @@ class WorkerPool {
 
   /// A pool of `workers` workers: the calling thread and workers − 1 threads.
   explicit WorkerPool(int workers)
-      : spin_(workers <= AvailableCpus()), errors_(static_cast<std::size_t>(std::max(1, workers))) {
+      : spin_(workers <= AvailableCpus()), failures_(static_cast<std::size_t>(std::max(1, workers))) {
     for (int t = 1; t < workers; ++t) threads_.emplace_back([this, t] { Loop(t); });
   }
   ~WorkerPool() {
@@ -50,8 +52,9 @@ class WorkerPool {
 
   int workers() const { return static_cast<int>(threads_.size()) + 1; }
 
-  /// Runs fn(worker, i) for every i in [0, count) on min(use, workers(), count) workers; rethrows the first
-  /// exception (of the lowest worker) after all have stopped.
+  /// Runs fn(worker, i) for every i in [0, count) on min(use, workers(), count) workers, each taking the next
+  /// item not yet taken. A worker whose item throws takes no more; once all have stopped, the exception of
+  /// the lowest item that threw is rethrown (the same whatever the schedule: every item below it was run).
   template <class Fn>
   void Run(long long count, int use, Fn&& fn) {
     if (count <= 0) return;
@@ -60,13 +63,22 @@ class WorkerPool {
     struct Job {
       std::remove_reference_t<Fn>* fn;
       long long count;
-      int w;
-    } job{&fn, count, w};
+      std::atomic<long long> next{0};
+      std::vector<Failure>* failures;
+    } job{&fn, count, {}, &failures_};
     const auto run = [](void* context, int t) {
-      const Job& j = *static_cast<Job*>(context);
-      for (long long i = t; i < j.count; i += j.w) (*j.fn)(t, i);
+      Job& j = *static_cast<Job*>(context);
+      for (long long i = j.next.fetch_add(1, std::memory_order_relaxed); i < j.count;
+           i = j.next.fetch_add(1, std::memory_order_relaxed)) {
+        try {
+          (*j.fn)(t, i);
+        } catch (...) {
+          (*j.failures)[static_cast<std::size_t>(t)] = {i, std::current_exception()};
+          return;
+        }
+      }
     };
-    for (auto& e : errors_) e = nullptr;
+    for (auto& f : failures_) f = Failure{};
     run_ = run;
     context_ = &job;
     use_ = w;
@@ -81,21 +93,23 @@ class WorkerPool {
       wake = sleeping_ > 0;
     }
     if (wake) wake_.notify_all();
-    try {
-      run(&job, 0);
-    } catch (...) {
-      errors_[0] = std::current_exception();
-    }
+    run(&job, 0);
     if (!SpinUntil([this] { return pending_.load(std::memory_order_acquire) == 0; })) {
       std::unique_lock<std::mutex> lock(mutex_);
       done_.wait(lock, [this] { return pending_.load(std::memory_order_acquire) == 0; });
     }
-    for (const auto& e : errors_) {
-      if (e) std::rethrow_exception(e);
+    const Failure* first = nullptr;
+    for (const Failure& f : failures_) {
+      if (f.error && (first == nullptr || f.item < first->item)) first = &f;
     }
+    if (first != nullptr) std::rethrow_exception(first->error);
   }
 
  private:
+  struct Failure {
+    long long item = 0;
+    std::exception_ptr error;
+  };
   /// Spins until ready() or kSpin has passed (not at all when the pool does not spin); whether ready() held.
   template <class Ready>
   bool SpinUntil(Ready&& ready) const {
@@ -125,11 +139,7 @@ class WorkerPool {
       seen = generation_.load(std::memory_order_acquire);
       if (stop_) return;  // written before the generation that announced it
       if (t < use_) {
-        try {
-          run_(context_, t);
-        } catch (...) {
-          errors_[static_cast<std::size_t>(t)] = std::current_exception();
-        }
+        run_(context_, t);  // catches what the items throw
       }
       if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
         // The caller may be asleep on done_: take the lock so that the notification cannot fall between its
@@ -153,7 +163,7 @@ class WorkerPool {
   std::atomic<long long> generation_{0};
   std::atomic<int> pending_{0};
   int sleeping_ = 0;  ///< workers asleep on wake_ (under mutex_)
-  std::vector<std::exception_ptr> errors_;
+  std::vector<Failure> failures_;  ///< per worker: the item that threw and its exception
 };
 
 }  // namespace vhgrasp::detail

@@ -289,7 +289,8 @@ PlannerResult SkeletonPlanner::Plan(const GraspTrial& trial, const meshing::Skel
                          " branches, " + std::to_string(chains.size()) + " graspable chains) from " +
                          std::to_string(sk.skeletonized_faces) + " faces; " + std::to_string(sections) +
                          " cross-sections (" + std::to_string(too_thick) + " too thick, " +
-                         std::to_string(too_few_points) + " with too few points)");
+                         std::to_string(too_few_points) + " with too few points)" +
+                         (given ? std::string() : "; skeletonized in " + FormatFixed(result.timings.Get("skeleton"), 0) + " ms"));
   total.Stop();
   return result;
 }

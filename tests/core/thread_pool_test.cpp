@@ -20,7 +20,7 @@ namespace {
 
 using testing::ExpectThrowWith;
 
-TEST(ThreadPool, RunsEveryItemOnceOnTheScheduledWorker) {
+TEST(ThreadPool, RunsEveryItemOnceAndAFreeWorkerTakesTheNextItem) {
   for (const int threads : {1, 2, 3}) {
     const ThreadPool pool(threads);
     EXPECT_EQ(pool.threads(), threads);
@@ -34,9 +34,24 @@ TEST(ThreadPool, RunsEveryItemOnceOnTheScheduledWorker) {
       });
       for (long long i = 0; i < count; ++i) {
         ASSERT_EQ(runs[static_cast<std::size_t>(i)], 1) << threads << " threads, item " << i;
-        ASSERT_EQ(worker_of[static_cast<std::size_t>(i)], static_cast<int>(i % w)) << threads << " threads";
+        ASSERT_GE(worker_of[static_cast<std::size_t>(i)], 0);
+        ASSERT_LT(worker_of[static_cast<std::size_t>(i)], w) << threads << " threads";
       }
     }
+  }
+  // Items of very different cost: item 0 takes 60 ms, the other 20 take 2 ms each. A fixed interleaved
+  // schedule would leave worker 0 with items 0, 2, ..., 20 (80 ms) while worker 1 idles after 20 ms; taken as
+  // workers come free, worker 1 runs all the short items while worker 0 is on the long one.
+  {
+    const ThreadPool pool(2);
+    std::vector<int> worker_of(21, -1);
+    pool.ParallelFor(21, [&](int worker, long long i) {
+      worker_of[static_cast<std::size_t>(i)] = worker;
+      std::this_thread::sleep_for(std::chrono::milliseconds(i == 0 ? 60 : 2));
+    });
+    int beside_the_long_one = 0;
+    for (std::size_t i = 1; i < worker_of.size(); ++i) beside_the_long_one += worker_of[i] != worker_of[0];
+    EXPECT_GE(beside_the_long_one, 15);  // 20 when nothing else runs; a loaded CI machine may delay worker 1
   }
   EXPECT_EQ(ThreadPool(0).threads(), detail::AvailableCpus());
   ExpectThrowWith<InvalidArgument>([] { ThreadPool(-1); }, {"threads = -1", "0 (every CPU"});
@@ -52,6 +67,8 @@ TEST(ThreadPool, ALoopStartedInsideOneOfItsLoopsRunsOnThatWorkerAlone) {
   std::atomic<int> inner_items{0};
   pool.ParallelFor(4, [&](int, long long) {
     const std::thread::id outer = std::this_thread::get_id();
+    // Long enough that the other worker, woken for the loop, takes one of the four.
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
     pool.ParallelFor(10, [&](int worker, long long) {
       ++inner_items;
       std::lock_guard<std::mutex> lock(mutex);
@@ -95,14 +112,17 @@ TEST(ThreadPool, CallersOnOtherThreadsShareItAndEveryItemStillRunsOnce) {
   }
 }
 
-TEST(ThreadPool, RethrowsTheLowestWorkersErrorAndStaysUsable) {
+TEST(ThreadPool, RethrowsTheLowestItemsErrorAndStaysUsable) {
   const ThreadPool pool(2);
-  try {
-    pool.ParallelFor(
-        10, [](int worker, long long) { throw std::runtime_error("worker " + std::to_string(worker)); });
-    FAIL() << "no exception";
-  } catch (const std::runtime_error& e) {
-    EXPECT_STREQ(e.what(), "worker 0");
+  for (int round = 0; round < 20; ++round) {
+    try {
+      pool.ParallelFor(10, [](int, long long i) {
+        if (i >= 3) throw std::runtime_error("item " + std::to_string(i));
+      });
+      FAIL() << "no exception";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "item 3");  // whichever worker ran it, and whatever else threw
+    }
   }
   std::atomic<long long> sum{0};
   pool.ParallelFor(100, [&](int, long long i) { sum += i; });

@@ -10,9 +10,9 @@
 namespace vhgrasp::detail {
 namespace {
 
-/// 2000 loops of varying size and use on `pool`: every item runs once, on the worker ParallelFor's schedule
-/// gives.
-void ExpectEveryItemOnceOnItsWorker(WorkerPool& pool) {
+/// 2000 loops of varying size and use on `pool`: every item runs once, on one of the min(use, workers,
+/// count) workers the loop may use.
+void ExpectEveryItemOnceOnAWorkerItMayUse(WorkerPool& pool) {
   for (int round = 0; round < 2000; ++round) {
     const long long count = 1 + round % 17;
     const int use = 1 + round % (pool.workers() + 1);  // sometimes more than the pool has
@@ -25,22 +25,23 @@ void ExpectEveryItemOnceOnItsWorker(WorkerPool& pool) {
     });
     for (long long i = 0; i < count; ++i) {
       ASSERT_EQ(runs[static_cast<std::size_t>(i)], 1) << "round " << round << " item " << i;
-      ASSERT_EQ(worker_of[static_cast<std::size_t>(i)], static_cast<int>(i % w)) << "round " << round;
+      ASSERT_GE(worker_of[static_cast<std::size_t>(i)], 0) << "round " << round;
+      ASSERT_LT(worker_of[static_cast<std::size_t>(i)], w) << "round " << round;
     }
   }
 }
 
-TEST(WorkerPool, RunsEveryItemOnceOnItsScheduledWorker) {
+TEST(WorkerPool, RunsEveryItemOnceOnAWorkerItMayUse) {
   // Three workers (spinning where the process has three CPUs or more), and one worker more than the CPUs
   // (never spinning).
   for (const int workers : {3, AvailableCpus() + 1}) {
     WorkerPool pool(workers);
     EXPECT_EQ(pool.workers(), workers);
-    ExpectEveryItemOnceOnItsWorker(pool);
+    ExpectEveryItemOnceOnAWorkerItMayUse(pool);
   }
 }
 
-TEST(WorkerPool, WakesSleepingWorkersAndRethrowsTheLowestWorkersError) {
+TEST(WorkerPool, WakesSleepingWorkersAndRethrowsTheLowestItemsError) {
   WorkerPool pool(2);
   std::atomic<long long> sum{0};
   for (int round = 0; round < 5; ++round) {
@@ -49,12 +50,15 @@ TEST(WorkerPool, WakesSleepingWorkersAndRethrowsTheLowestWorkersError) {
     pool.Run(100, 2, [&](int, long long i) { sum += i; });
   }
   EXPECT_EQ(sum.load(), 5 * 4950);
-  try {
-    pool.Run(10, 2,
-             [](int worker, long long) { throw std::runtime_error("worker " + std::to_string(worker)); });
-    FAIL() << "no exception";
-  } catch (const std::runtime_error& e) {
-    EXPECT_STREQ(e.what(), "worker 0");
+  for (int round = 0; round < 20; ++round) {
+    try {
+      pool.Run(10, 2, [](int, long long i) {
+        if (i % 4 == 1) throw std::runtime_error("item " + std::to_string(i));
+      });
+      FAIL() << "no exception";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "item 1");
+    }
   }
   pool.Run(4, 2, [&](int, long long i) { sum += i; });  // still usable
   EXPECT_EQ(sum.load(), 5 * 4950 + 6);

@@ -24,9 +24,11 @@ class ThreadPool {
 
   int threads() const;
 
-  /// Runs fn(worker, i) for every i in [0, count), worker in [0, threads()): worker t takes i = t, t + w, ...
-  /// with w = min(threads(), count) (w = 1 when the loop runs on the calling thread alone, see above). The
-  /// first exception (of the lowest worker) is rethrown once every worker has stopped.
+  /// Runs fn(worker, i) for every i in [0, count), worker in [0, min(threads(), count)) (0 when the loop runs
+  /// on the calling thread alone, see above): items are taken in index order by whichever worker is free, so
+  /// which worker runs an item varies from run to run; fn must compute item i the same way on any worker
+  /// (per-worker scratch is fine). A worker whose item throws takes no more; once every worker has stopped,
+  /// the exception of the lowest item that threw is rethrown.
   template <class Fn>
   void ParallelFor(long long count, Fn&& fn) const {
     using F = std::remove_reference_t<Fn>;
