@@ -8,8 +8,10 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
@@ -17,7 +19,10 @@
 #include "vhgrasp/core/sampling.hpp"
 #include "vhgrasp/io/cloud_io.hpp"
 #include "vhgrasp/perception/segmentation_score.hpp"
+#include "perception/small_segments.hpp"
+#include "vhgrasp/sim/object_library.hpp"
 #include "vhgrasp/sim/primitive_scene.hpp"
+#include "vhgrasp/sim/scene_simulator.hpp"
 
 namespace vhgrasp::perception {
 namespace {
@@ -430,6 +435,63 @@ TEST(Segmenter, IsDeterministic) {
   const SegmentedScene b = Segmenter().Run(rendered.cloud_C);
   EXPECT_EQ(a.object_W.points, b.object_W.points);
   EXPECT_EQ(a.reduced_W.normals, b.reduced_W.normals);
+}
+
+TEST(MergeSmallSegments, SmallSegmentsJoinTheirLargestNeighbourWhateverLccpNamedThem) {
+  // Supervoxels 1-5 | 6 | 7 8 | 9 10 | 11 (alone), in a chain 5-6, 6-7, 8-9; segment labels as LCCP might
+  // number them in any order.
+  const std::multimap<std::uint32_t, std::uint32_t> adjacency = {{1, 2}, {2, 3}, {3, 4}, {4, 5}, {5, 6},
+                                                                 {6, 7}, {7, 8}, {8, 9}, {9, 10}};
+  const std::vector<std::uint32_t> members = {1, 1, 1, 1, 1, 2, 3, 3, 4, 4, 5};  // segment of sv 1..11
+  for (const std::vector<std::uint32_t>& names :
+       {std::vector<std::uint32_t>{7, 3, 9, 1, 4}, std::vector<std::uint32_t>{1, 2, 3, 4, 5},
+        std::vector<std::uint32_t>{50, 40, 30, 20, 10}}) {
+    std::map<std::uint32_t, std::uint32_t> segment_of;
+    for (std::uint32_t sv = 1; sv <= 11; ++sv) segment_of[sv] = names[members[sv - 1] - 1];
+    detail::MergeSmallSegments(segment_of, adjacency, 3);
+    // Pass 1, by name (smallest supervoxel): 6 joins 1 (5 supervoxels, against 7's 2); 7's neighbours are 6
+    // (gone) and 9 (as large as it): it joins 9; 9 grew, so it waits; 11 has no neighbour. Pass 2: 1 has 6,
+    // 9 has 4 supervoxels: nothing small with a neighbour is left.
+    const std::map<std::uint32_t, std::uint32_t> expected = {{1, 1}, {2, 1}, {3, 1}, {4, 1},  {5, 1}, {6, 1},
+                                                             {7, 9}, {8, 9}, {9, 9}, {10, 9}, {11, 11}};
+    EXPECT_EQ(segment_of, expected) << "LCCP's names " << names[0] << " " << names[1] << " ...";
+  }
+  // A tie: a single supervoxel between two segments of 2 joins the one of the smaller name.
+  std::map<std::uint32_t, std::uint32_t> tie = {{1, 8}, {2, 8}, {3, 5}, {4, 6}, {5, 6}};
+  detail::MergeSmallSegments(tie, {{1, 2}, {2, 3}, {3, 4}, {4, 5}}, 1);
+  EXPECT_EQ(tie, (std::map<std::uint32_t, std::uint32_t>{{1, 1}, {2, 1}, {3, 1}, {4, 4}, {5, 4}}));
+}
+
+TEST(Segmenter, LccpClustersDoNotDependOnWhereTheHeapPlacesThings) {
+  // PCL's LCCP keeps its supervoxel graph in pointer-ordered sets (boost::setS) and its own small-segment
+  // filter walked them in that order: on this vhgrasp-sim scene of the validation screwdriver (seed 2) the
+  // object came out as 358, 311 or 299 + 59 points depending on what the process had allocated before — a
+  // longer argv[0], a second thread, a malloc tunable. The heap is shuffled between runs here by blocks of
+  // varied sizes freed in varied patterns.
+  const auto dir = testing::SharedData();
+  if (dir.empty()) GTEST_SKIP() << "../shared/data not present: the screwdriver scene is made from its scan";
+  const sim::SimObject object = sim::ObjectLibrary().Load(dir / "objects" / "043_phillips_screwdriver.obj");
+  sim::SceneSimulator::Options so;
+  so.camera.noise = sim::ParseDepthNoiseModel("nguyen2012");  // vhgrasp-sim's default
+  const PointCloud cloud = sim::SceneSimulator(so).Run(object, 2, nullptr).frame.cloud_C;
+  const auto clusters_of = [&](const SegmentedScene& s) {
+    std::vector<std::pair<std::size_t, Eigen::Vector3d>> c;
+    for (const ClusterInfo& k : s.clusters) c.emplace_back(k.points, k.centroid_W);
+    return c;
+  };
+  const SegmentedScene reference = Segmenter().Run(cloud);
+  for (int pattern = 1; pattern <= 6; ++pattern) {
+    std::vector<std::unique_ptr<char[]>> blocks;
+    for (int i = 0; i < 400 * pattern; ++i) {
+      blocks.emplace_back(new char[static_cast<std::size_t>(16 + (i * 37 * pattern) % 240)]);
+    }
+    for (std::size_t i = 0; i < blocks.size(); ++i) {
+      if ((i * 7 + static_cast<std::size_t>(pattern)) % (2 + pattern % 3) == 0) blocks[i].reset();
+    }
+    const SegmentedScene s = Segmenter().Run(cloud);
+    EXPECT_EQ(clusters_of(s), clusters_of(reference)) << "heap pattern " << pattern;
+    EXPECT_EQ(s.object_W.points, reference.object_W.points) << "heap pattern " << pattern;
+  }
 }
 
 TEST(Segmenter, EmptyTableSaysNothingIsOnIt) {

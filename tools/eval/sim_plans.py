@@ -4,9 +4,10 @@
 For every validation scan of data/splits/objects.json and seed: `vhgrasp-sim OBJECT --seed S --touches T
 --out scene.pcd --contacts touches.csv --truth truth.json`, then `vhgrasp-plan scene.pcd --contacts touches.csv
 --out grasps.json` with default options (plus any given after `--`), then `vhgrasp-quality --grasps top.json
---truth truth.json --json` on the plan's top grasp (P_G over 30 perturbed executions on the true mesh, the
-ground truth of vhgrasp-eval). Prints a markdown row per scene and the counts: scenes with a grasp (plan exit
-0; exit 4 is "no grasp") and top grasps with P_G >= 0.8. Files go to OUT/ (kept: rerun reuses the scenes).
+--truth truth.json --json` on every grasp the plan returns (P_G over 30 perturbed executions on the true mesh,
+the ground truth of vhgrasp-eval). Prints a markdown row per scene and issue 16's counts: scenes with a grasp
+(plan exit 0; exit 4 is "no grasp"), with >= 20 grasps, where some grasp has P_G >= 0.8 (the oracle), and where
+the top one does (the baseline's pick). Files go to OUT/ (kept: rerun reuses the scenes).
 
 usage: tools/eval/sim_plans.py BUILD_BIN SHARED_DATA OUT [--seeds 2] [--touches 1] [-- vhgrasp-plan options]
 """
@@ -29,9 +30,9 @@ def main(argv):
     root = pathlib.Path(__file__).resolve().parents[2]
     split = json.load(open(root / "data" / "splits" / "objects.json"))
     out.mkdir(parents=True, exist_ok=True)
-    print("| object | seed | touches made | plan | candidates | top planner | top P_G |")
-    print("|---|---|---|---|---|---|---|")
-    scenes = with_grasp = held = 0
+    print("| object | seed | touches made | plan | candidates | top planner | top P_G | best P_G |")
+    print("|---|---|---|---|---|---|---|---|")
+    scenes = with_grasp = with_20 = held = oracle = 0
     for name in split["validation"]:
         for seed in range(1, seeds + 1):
             stem = f"{name}.seed{seed}"
@@ -52,25 +53,26 @@ def main(argv):
                                    "--out", str(grasps)] + extra, capture_output=True, text=True)
             if plan.returncode != 0:
                 what = "no grasp (exit 4)" if plan.returncode == 4 else f"exit {plan.returncode}"
-                print(f"| {name} | {seed} | {made} | {what} | 0 | | |")
+                print(f"| {name} | {seed} | {made} | {what} | 0 | | | |")
                 continue
             with_grasp += 1
             g = json.load(open(grasps))
-            top = dict(g, grasps=g["grasps"][:1])
-            top.pop("grasps_W", None)
-            top_path = out / (stem + ".top.json")
-            json.dump(top, open(top_path, "w"))
-            q = subprocess.run([str(bin_dir / "vhgrasp-quality"), "--grasps", str(top_path), "--truth", str(truth),
+            with_20 += len(g["grasps"]) >= 20
+            q = subprocess.run([str(bin_dir / "vhgrasp-quality"), "--grasps", str(grasps), "--truth", str(truth),
                                 "--hand", g.get("hand", "armar6"), "--json"], capture_output=True, text=True)
             if q.returncode != 0:
                 print(f"{name} seed {seed}: vhgrasp-quality exit {q.returncode}: {q.stderr.strip()[:200]}",
                       file=sys.stderr)
                 continue
-            p_g = json.loads(q.stdout)["grasps"][0]["p_g"]
+            scored = json.loads(q.stdout)["grasps"]
+            p_g = scored[0]["p_g"]  # the file's order: the plan's ranking
+            best = max(x["p_g"] for x in scored)
             held += p_g >= 0.8
+            oracle += best >= 0.8
             print(f"| {name} | {seed} | {made} | found | {len(g['grasps'])} | {g['grasps'][0]['planner']} | "
-                  f"{p_g:.2f} |")
-    print(f"\n{with_grasp} of {scenes} scenes with a grasp; the top grasp holds (P_G >= 0.8) in {held}")
+                  f"{p_g:.2f} | {best:.2f} |")
+    print(f"\n{scenes} scenes: {with_grasp} with a grasp, {with_20} with >= 20; some grasp holds (P_G >= 0.8) in "
+          f"{oracle}, the top one in {held}")
     return 0
 
 
