@@ -162,7 +162,7 @@ class WorkerPool {
   bool stop_ = false;
   std::atomic<long long> generation_{0};
   std::atomic<int> pending_{0};
-  int sleeping_ = 0;  ///< workers asleep on wake_ (under mutex_)
+  int sleeping_ = 0;               ///< workers asleep on wake_ (under mutex_)
   std::vector<Failure> failures_;  ///< per worker: the item that threw and its exception
 };
 

@@ -87,10 +87,10 @@ std::vector<std::vector<int>> LccpPatches(const pcl::PointCloud<pcl::PointXYZ>& 
   lccp.setSmoothnessCheck(true, static_cast<float>(parameters.voxel_resolution_m),
                           static_cast<float>(parameters.seed_resolution_m), 0.1f);
   // PCL's own small-segment filter (setMinSegmentSize) walks its graph's vertices in the order of their
-  // heap addresses (boost::setS) and breaks ties by segment labels numbered in that order: the same scene gave
-  // one 358-point patch or a 299 + 59 split depending on what the process had allocated before (a glibc malloc
-  // tunable, a longer argv[0], a second thread). LCCP itself only classifies the junctions and groups the
-  // supervoxels over convex ones (connected components: independent of that order); segments of at most
+  // heap addresses (boost::setS) and breaks ties by segment labels numbered in that order: the same scene
+  // gave one 358-point patch or a 299 + 59 split depending on what the process had allocated before (a glibc
+  // malloc tunable, a longer argv[0], a second thread). LCCP itself only classifies the junctions and groups
+  // the supervoxels over convex ones (connected components: independent of that order); segments of at most
   // kMinSegmentSupervoxels supervoxels are then merged here (MergeSmallSegments), in an order fixed by
   // supervoxel labels.
   lccp.setMinSegmentSize(0);

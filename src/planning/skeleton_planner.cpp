@@ -285,12 +285,13 @@ PlannerResult SkeletonPlanner::Plan(const GraspTrial& trial, const meshing::Skel
     detail::CollectInOrder(static_cast<int>(candidates.size()), o.hypotheses, pool, o.min_separation_m,
                            o.min_separation_rad, make, result);
   }
-  result.notes.push_back("skeleton " + std::to_string(n) + " vertices (" + std::to_string(branches) +
-                         " branches, " + std::to_string(chains.size()) + " graspable chains) from " +
-                         std::to_string(sk.skeletonized_faces) + " faces; " + std::to_string(sections) +
-                         " cross-sections (" + std::to_string(too_thick) + " too thick, " +
-                         std::to_string(too_few_points) + " with too few points)" +
-                         (given ? std::string() : "; skeletonized in " + FormatFixed(result.timings.Get("skeleton"), 0) + " ms"));
+  result.notes.push_back(
+      "skeleton " + std::to_string(n) + " vertices (" + std::to_string(branches) + " branches, " +
+      std::to_string(chains.size()) + " graspable chains) from " + std::to_string(sk.skeletonized_faces) +
+      " faces; " + std::to_string(sections) + " cross-sections (" + std::to_string(too_thick) +
+      " too thick, " + std::to_string(too_few_points) + " with too few points)" +
+      (given ? std::string()
+             : "; skeletonized in " + FormatFixed(result.timings.Get("skeleton"), 0) + " ms"));
   total.Stop();
   return result;
 }

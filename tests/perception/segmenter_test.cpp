@@ -13,13 +13,13 @@
 #include <string>
 #include <vector>
 
+#include "perception/small_segments.hpp"
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/random.hpp"
 #include "vhgrasp/core/sampling.hpp"
 #include "vhgrasp/io/cloud_io.hpp"
 #include "vhgrasp/perception/segmentation_score.hpp"
-#include "perception/small_segments.hpp"
 #include "vhgrasp/sim/object_library.hpp"
 #include "vhgrasp/sim/primitive_scene.hpp"
 #include "vhgrasp/sim/scene_simulator.hpp"
@@ -452,7 +452,7 @@ TEST(MergeSmallSegments, SmallSegmentsJoinTheirLargestNeighbourWhateverLccpNamed
     // Pass 1, by name (smallest supervoxel): 6 joins 1 (5 supervoxels, against 7's 2); 7's neighbours are 6
     // (gone) and 9 (as large as it): it joins 9; 9 grew, so it waits; 11 has no neighbour. Pass 2: 1 has 6,
     // 9 has 4 supervoxels: nothing small with a neighbour is left.
-    const std::map<std::uint32_t, std::uint32_t> expected = {{1, 1}, {2, 1}, {3, 1}, {4, 1},  {5, 1}, {6, 1},
+    const std::map<std::uint32_t, std::uint32_t> expected = {{1, 1}, {2, 1}, {3, 1}, {4, 1},  {5, 1},  {6, 1},
                                                              {7, 9}, {8, 9}, {9, 9}, {10, 9}, {11, 11}};
     EXPECT_EQ(segment_of, expected) << "LCCP's names " << names[0] << " " << names[1] << " ...";
   }
