@@ -40,6 +40,11 @@ nlohmann::ordered_json SceneJson(const vhgrasp::perception::SegmentedScene& s) {
     j["clusters"].push_back(
         {{"points", c.points}, {"centroid", ToJson(c.centroid_W)}, {"extent", ToJson(c.extent_W)}});
   }
+  j["chosen_cluster"] = s.chosen_cluster;
+  // What each step kept and what the report's notes say (the table's choice, joins, symmetry planes).
+  j["counts"] = nlohmann::ordered_json::object();
+  for (const auto& [step, count] : s.counts) j["counts"][step] = count;
+  j["notes"] = s.notes;
   j["timings_ms"] = ToJson(s.timings);
   return j;
 }

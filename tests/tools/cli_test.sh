@@ -21,7 +21,11 @@ cp "$tmp/out" "$tmp/segment.json"
 python3 - "$tmp/out" <<'PY' || fail "vhgrasp-segment --json keys or values"
 import json, sys
 j = json.load(open(sys.argv[1]))
-assert list(j) == ["plane", "T_CW", "object", "planes", "clusters", "timings_ms"], list(j)
+assert list(j) == ["plane", "T_CW", "object", "planes", "clusters", "chosen_cluster", "counts", "notes",
+                   "timings_ms"], list(j)
+assert j["chosen_cluster"] == 0 and j["counts"]["input"] >= j["counts"]["finite"] >= j["counts"]["cropped"] > 0
+assert j["counts"]["clusters"] >= len(j["clusters"]) and j["counts"]["completion"] == j["object"]["completion"]
+assert any(n.startswith("symmetry:") for n in j["notes"]), j["notes"]
 table = [p for p in j["planes"] if p["table"]]
 assert len(table) == 1 and table[0]["rests_on"] == -1 and table[0]["inliers"] > 1000, j["planes"]
 assert set(j["plane"]) == {"normal", "d"}
