@@ -39,15 +39,15 @@ TEST(ThreadPool, RunsEveryItemOnceAndAFreeWorkerTakesTheNextItem) {
       }
     }
   }
-  // Items of very different cost: item 0 takes 60 ms, the other 20 take 2 ms each. A fixed interleaved
-  // schedule would leave worker 0 with items 0, 2, ..., 20 (80 ms) while worker 1 idles after 20 ms; taken as
+  // Items of very different cost: item 0 takes 200 ms, the other 20 take 2 ms each. A fixed interleaved
+  // schedule would leave worker 0 with items 0, 2, ..., 20 (220 ms) while worker 1 idles after 20 ms; taken as
   // workers come free, worker 1 runs all the short items while worker 0 is on the long one.
   {
     const ThreadPool pool(2);
     std::vector<int> worker_of(21, -1);
     pool.ParallelFor(21, [&](int worker, long long i) {
       worker_of[static_cast<std::size_t>(i)] = worker;
-      std::this_thread::sleep_for(std::chrono::milliseconds(i == 0 ? 60 : 2));
+      std::this_thread::sleep_for(std::chrono::milliseconds(i == 0 ? 200 : 2));
     });
     int beside_the_long_one = 0;
     for (std::size_t i = 1; i < worker_of.size(); ++i) beside_the_long_one += worker_of[i] != worker_of[0];
