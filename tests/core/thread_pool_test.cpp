@@ -40,8 +40,8 @@ TEST(ThreadPool, RunsEveryItemOnceAndAFreeWorkerTakesTheNextItem) {
     }
   }
   // Items of very different cost: item 0 takes 200 ms, the other 20 take 2 ms each. A fixed interleaved
-  // schedule would leave worker 0 with items 0, 2, ..., 20 (220 ms) while worker 1 idles after 20 ms; taken as
-  // workers come free, worker 1 runs all the short items while worker 0 is on the long one.
+  // schedule would leave worker 0 with items 0, 2, ..., 20 (220 ms) while worker 1 idles after 20 ms; taken
+  // as workers come free, worker 1 runs all the short items while worker 0 is on the long one.
   {
     const ThreadPool pool(2);
     std::vector<int> worker_of(21, -1);
