@@ -118,6 +118,7 @@ int main(int argc, char** argv) {
     std::optional<Eigen::Vector4d> table_F;
     bool estimated = false;
     std::string scene_report;
+    nlohmann::ordered_json scene_json;  // with --scene: what S1 used and found
     if (scene_path.empty()) {
       vhgrasp::PointCloud cloud = input.cloud;
       estimated = !cloud.has_normals();
@@ -153,6 +154,12 @@ int main(int argc, char** argv) {
       table_F = Eigen::Vector4d(0, 0, 1, 0);
       m.solid_above = table_F;  // the mesh is cut at the table, as S4 does
       scene_report = e.scene.Report();
+      scene_json = {{"free_space", po.segmenter.free_space_points > 0 ? "on" : "off"},
+                    {"symmetry", po.segmenter.symmetry ? "on" : "off"},
+                    {"chosen_cluster", e.scene.chosen_cluster},
+                    {"clusters", e.scene.clusters.size()},
+                    {"T_CW", vhgrasp::cli::ToJson(e.scene.T_CW)},
+                    {"notes", e.scene.notes}};
     }
     const vhgrasp::meshing::MarchingCubes marching(m);
     const auto meshed = marching.Run(*model, pool.get());
@@ -188,6 +195,7 @@ int main(int argc, char** argv) {
 
     if (json) {
       nlohmann::ordered_json j;
+      if (!scene_json.is_null()) j["scene"] = scene_json;
       j["observations"] = {{"visual_points", r.visual_points},
                            {"visual_normals", r.visual_normals},
                            {"normals_estimated", estimated},

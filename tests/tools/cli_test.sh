@@ -130,6 +130,9 @@ done
 python3 - "$tmp/scene_on.json" "$tmp/scene_off.json" "$tmp/scene_on.ply" "$tmp/segment.json" <<'PY' ||
 import json, struct, sys
 on, off = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert (on["scene"]["free_space"], on["scene"]["symmetry"], off["scene"]["free_space"]) == ("on", "on", "off")
+assert on["scene"]["chosen_cluster"] == 0 and on["scene"]["clusters"] == 2, on["scene"]
+assert any(n.startswith("symmetry:") for n in on["scene"]["notes"]) and len(on["scene"]["T_CW"]) == 4
 assert on["observations"]["free_space_points"] > 0 and off["observations"]["free_space_points"] == 0
 assert on["observations"]["completion_points"] > 0 and off["observations"]["completion_points"] == 0
 assert 0 < on["mesh"]["volume_m3"] < off["mesh"]["volume_m3"], (on["mesh"], off["mesh"])
