@@ -1,9 +1,9 @@
 #!/usr/bin/python3
-"""vhgrasp-plan, as a user runs it, on scenes from vhgrasp-sim: is there a grasp, and does the top one hold?
+"""vhgrasp-plan, as a user runs it, on scenes from vhgrasp-sim: is there a grasp, does any hold, does the top one?
 
 For every validation scan of data/splits/objects.json and seed: `vhgrasp-sim OBJECT --seed S --touches T
 --out scene.pcd --contacts touches.csv --truth truth.json`, then `vhgrasp-plan scene.pcd --contacts touches.csv
---out grasps.json` with default options (plus any given after `--`), then `vhgrasp-quality --grasps top.json
+--out grasps.json` with default options (plus any given after `--`), then `vhgrasp-quality --grasps grasps.json
 --truth truth.json --json` on every grasp the plan returns (P_G over 30 perturbed executions on the true mesh,
 the ground truth of vhgrasp-eval). Prints a markdown row per scene and issue 16's counts: scenes with a grasp
 (plan exit 0; exit 4 is "no grasp"), with >= 20 grasps, where some grasp has P_G >= 0.8 (the oracle), and where
