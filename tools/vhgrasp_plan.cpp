@@ -76,7 +76,17 @@ int main(int argc, char** argv) {
                  "surface planner: hypotheses drawn at most (those dropped before closing included)")
       ->capture_default_str();
   app.add_option("--max_closings", o.surface.max_closings,
-                 "surface planner: hypotheses closed at most (the cost of planning)")
+                 "surface planner: hypotheses closed at most (the cost of planning), unless fewer than "
+                 "--enough_grasps are kept by then")
+      ->capture_default_str();
+  app.add_option("--extra_closings", o.surface.extra_closings,
+                 "surface planner: closings beyond --max_closings while fewer than --enough_grasps are kept "
+                 "(a thin or low object); 0: none")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--enough_grasps", o.surface.enough_grasps,
+                 "surface planner: grasps that make --extra_closings unneeded")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--refine_fraction", o.surface.refine_fraction,
                  "surface planner: share of hypotheses that refine a kept grasp (moved up to 1 cm, turned "

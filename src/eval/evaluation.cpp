@@ -591,6 +591,9 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
   config["position_range_m"] = o.truth.position_range_m;
   config["rotation_range_deg"] = o.truth.rotation_range_deg;
   config["hypotheses"] = o.pipeline.hypotheses;
+  config["max_closings"] = o.pipeline.surface.max_closings;
+  config["extra_closings"] = o.pipeline.surface.extra_closings;
+  config["enough_grasps"] = o.pipeline.surface.enough_grasps;
   config["segmentation"] = std::string(perception::ToString(o.pipeline.segmenter.segmentation));
   config["free_space_points"] = o.pipeline.segmenter.free_space_points;
   const fs::path config_path = out_dir / "config.json";

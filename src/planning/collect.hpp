@@ -19,22 +19,33 @@ inline bool Closed(TrialOutcome outcome) {
          outcome != TrialOutcome::kBelowObstacle;
 }
 
+/// How many hypotheses may be closed: max (0: no limit), and extra more while fewer than enough grasps are
+/// kept.
+struct ClosingBudget {
+  int max = 0;
+  int extra = 0;
+  int enough = 0;
+  bool Spent(int closed, int kept) const {
+    return max > 0 && closed >= max + (kept < enough ? extra : 0);
+  }
+};
+
 /// Runs make(i) for i in [0, count) in blocks of a fixed size, in parallel within a block, and keeps accepted
 /// grasps that are distinct from those kept before, in index order, until `wanted` are kept (0: no limit) or
-/// max_closed hypotheses were closed (0: no limit). Every outcome is counted in result.outcomes,
+/// the closing budget is spent. Every outcome is counted in result.outcomes,
 /// result.attempts and result.closed, the kept grasps in result.kept_by_preshape. after_block (optional) is
 /// called with each block's first index and the outcomes counted of it (duplicates marked) before the next
 /// block is made: state it changes for make() changes nothing within a block, so the result still does not
 /// depend on the thread count.
 inline void CollectInOrder(
     int count, int wanted, const ThreadPool* pool, double min_separation_m, double min_separation_rad,
-    const std::function<GraspTrial::Result(int)>& make, PlannerResult& result, int max_closed = 0,
+    const std::function<GraspTrial::Result(int)>& make, PlannerResult& result, const ClosingBudget& budget = {},
     const std::function<void(int, const std::vector<TrialOutcome>&)>& after_block = {}) {
   std::vector<GraspTrial::Result> block;
   std::vector<TrialOutcome> counted;
   const auto done = [&] {
     return (wanted > 0 && static_cast<int>(result.grasps.size()) >= wanted) ||
-           (max_closed > 0 && result.closed >= max_closed);
+           budget.Spent(result.closed, static_cast<int>(result.grasps.size()));
   };
   for (int begin = 0; begin < count; begin += kCollectBlock) {
     if (done()) break;

@@ -44,6 +44,10 @@ void SurfacePlanner::Options::Validate() const {
   at_least_one("hypotheses", hypotheses);
   at_least_one("max_attempts", max_attempts);
   at_least_one("max_closings", max_closings);
+  if (extra_closings < 0 || enough_grasps < 0) {
+    throw InvalidArgument("SurfacePlanner::Options: extra_closings = " + std::to_string(extra_closings) +
+                          " and enough_grasps = " + std::to_string(enough_grasps) + " must be >= 0");
+  }
   at_least_one("roll_samples", roll_samples);
   const auto within = [](const char* name, double value, double lo, double hi) {
     if (!(value >= lo && value <= hi)) {
@@ -277,7 +281,8 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
     return trial.Run(p, R, preshape, "surface");
   };
   detail::CollectInOrder(o.max_attempts, o.hypotheses, pool, o.min_separation_m, o.min_separation_rad, make,
-                         result, o.max_closings, after_block);
+                         result, detail::ClosingBudget{o.max_closings, o.extra_closings, std::min(o.enough_grasps, o.hypotheses)},
+                         after_block);
   if (adapt && share.size() > 1) {
     std::ostringstream note;
     note.precision(2);
@@ -289,9 +294,20 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
     result.notes.push_back("refined kept grasps: " + std::to_string(closed_refine) + " closed, " +
                            std::to_string(kept_refine) + " kept");
   }
+  const bool extended = o.extra_closings > 0 && result.closed > o.max_closings;
+  if (extended) {
+    result.notes.push_back("fewer than " + std::to_string(std::min(o.enough_grasps, o.hypotheses)) +
+                           " grasps after max_closings " +
+                           std::to_string(o.max_closings) + ": " + std::to_string(result.closed - o.max_closings) +
+                           " extra closings (extra_closings " + std::to_string(o.extra_closings) + ")");
+  }
   if (static_cast<int>(result.grasps.size()) < o.hypotheses) {
-    result.notes.push_back(result.closed >= o.max_closings
+    const bool closings_spent =
+        detail::ClosingBudget{o.max_closings, o.extra_closings, std::min(o.enough_grasps, o.hypotheses)}.Spent(
+            result.closed, static_cast<int>(result.grasps.size()));
+    result.notes.push_back(closings_spent
                                ? "closing budget (max_closings " + std::to_string(o.max_closings) +
+                                     (extended ? " + extra_closings " + std::to_string(o.extra_closings) : "") +
                                      ") spent before " + std::to_string(o.hypotheses) + " grasps were found"
                                : "attempt budget (max_attempts " + std::to_string(o.max_attempts) +
                                      ") spent before " + std::to_string(o.hypotheses) + " grasps were found");

@@ -31,6 +31,7 @@ Evaluator::Options Quick() {
   o.pipeline.hypotheses = 6;
   o.pipeline.use_skeleton_planner = false;
   o.pipeline.surface.max_closings = 120;
+  o.pipeline.surface.extra_closings = 0;
   o.truth.perturbations = 6;
   o.truth.rotation_range_deg = 0.0;
   o.simulator.camera.camera.width = 320;

@@ -103,6 +103,7 @@ TEST(Pipeline, SaysWhichStageDroppedEverythingAndWhatToLoosen) {
   const auto hand = Hand("parallel_jaw");
   Pipeline::Options o = Small();
   o.surface.max_closings = 40;
+  o.surface.extra_closings = 0;
   o.trial.min_quality = 10.0;  // no grasp has ε = 10
   const PlanResult r = Pipeline(hand, o).Run(Scene());
   EXPECT_TRUE(r.grasps.empty());

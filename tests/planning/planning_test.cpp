@@ -284,6 +284,7 @@ TEST(TableTop, SmallLowAndTallObjectsGetGraspsWhoseHandStaysAboveTheTable) {
     const auto hand = Hand(hand_name);
     SurfacePlanner::Options o;
     o.hypotheses = 10;
+    o.extra_closings = 0;  // the jaw on the box finds none: extra closings would double the test's time
     o.reach = GeometricFilter::Options{};
     o.trial.obstacle_plane = Eigen::Vector4d(0, 0, 1, 0);
     const ThreadPool pool(2);
@@ -341,6 +342,7 @@ SurfacePlanner::Options SpongeOnTheTable() {
   SurfacePlanner::Options o;
   o.hypotheses = 50;
   o.max_closings = 240;
+  o.extra_closings = 0;
   o.reach = GeometricFilter::Options{};
   o.trial.obstacle_plane = Eigen::Vector4d(0, 0, 1, 0);
   return o;
@@ -357,6 +359,7 @@ TEST(TableTop, ATiltAboutTheCurlingAxisLetsTheFiveFingerHandPinchASpongeFlatOnTh
   o.hypotheses = 10;
   o.top_fraction = 1.0;
   o.max_closings = 200;
+  o.extra_closings = 0;
   o.refine_fraction = 0.0;  // the top hypotheses as sampled
   o.trial.obstacle_plane = Eigen::Vector4d(0, 0, 1, 0);
   const ThreadPool pool(2);
@@ -452,6 +455,48 @@ TEST(TableTop, RefiningKeptGraspsFindsMoreOnASpongeForTheSameClosingsAndTheyHold
     EXPECT_TRUE(box.grasps[i].pose_W.isApprox(box_fresh.grasps[i].pose_W, 0.0)) << i;
   }
   for (const std::string& n : box.notes) EXPECT_EQ(n.find("refined"), std::string::npos) << n;
+}
+
+TEST(TableTop, FewGraspsAfterTheBudgetBuyExtraClosingsThatContinueTheSameSequence) {
+  // The sponge-sized box with 120 closings keeps fewer than 20 grasps; with 240 extra closings allowed the
+  // planner goes on with the same hypotheses (the grasps of the first budget come first, unchanged) until 20
+  // are kept or the extra closings are spent, and says so. A box that gives 20 grasps in its budget does not
+  // use them.
+  const auto hand = Hand("armar6");
+  const TriangleMesh& sponge = Sponge();
+  SurfacePlanner::Options o = SpongeOnTheTable();
+  o.max_closings = 120;
+  o.refine_fraction = 0.0;  // fresh hypotheses only: few kept per closing
+  const ThreadPool pool(2);
+  const PlannerResult base = SurfacePlanner(hand, o).Plan(sponge, &pool);
+  ASSERT_EQ(base.closed, 120) << base.Report();
+  ASSERT_LT(base.grasps.size(), 20U) << base.Report();
+  o.extra_closings = 240;
+  o.enough_grasps = 20;
+  const PlannerResult extended = SurfacePlanner(hand, o).Plan(sponge, &pool);
+  EXPECT_GT(extended.closed, 120) << extended.Report();
+  EXPECT_LE(extended.closed, 360) << extended.Report();
+  EXPECT_TRUE(extended.closed == 360 || extended.grasps.size() == 20U) << extended.Report();
+  EXPECT_GT(extended.grasps.size(), base.grasps.size()) << extended.Report();
+  for (std::size_t i = 0; i < base.grasps.size(); ++i) {
+    EXPECT_TRUE(extended.grasps[i].pose_W.isApprox(base.grasps[i].pose_W, 0.0)) << i;
+  }
+  const auto extra_note = [](const PlannerResult& r) {
+    return std::find_if(r.notes.begin(), r.notes.end(), [](const std::string& n) {
+      return n.find("extra closings") != std::string::npos;
+    });
+  };
+  ASSERT_NE(extra_note(extended), extended.notes.end()) << extended.Report();
+  EXPECT_EQ(extra_note(base), base.notes.end()) << base.Report();
+  SurfacePlanner::Options easy;
+  easy.hypotheses = 20;
+  easy.max_closings = 400;
+  easy.extra_closings = 400;
+  easy.trial.obstacle_plane = Eigen::Vector4d(0, 0, 1, 0);
+  const PlannerResult box = SurfacePlanner(hand, easy).Plan(Box(), &pool);
+  ASSERT_EQ(box.grasps.size(), 20U) << box.Report();
+  EXPECT_LE(box.closed, 400) << box.Report();
+  EXPECT_EQ(extra_note(box), box.notes.end()) << box.Report();
 }
 
 TEST(TableTop, SamplingWithTheReachConeGivesTheSameCandidatesForAnyThreadCount) {

@@ -44,8 +44,10 @@ class SurfacePlanner {
   struct Options {
     /// Grasps wanted; planning stops when this many are kept.
     int hypotheses = 50;
-    /// Largest number of hypotheses drawn (cheap ones dropped before closing included).
-    int max_attempts = 6000;
+    /// Largest number of hypotheses drawn (cheap ones dropped before closing included): 12000, enough for
+    /// both closing budgets below where one in ten is dropped before closing (a screwdriver lying on the
+    /// table: 5280 drawn for 4800 closed).
+    int max_attempts = 12000;
     /// Largest number of hypotheses closed (the closing budget: the cost of planning).
     /// 2400: a scene whose hypotheses mostly fail (a low object) spends it, others find their grasps long
     /// before (the 307 k synthetic scene: 72 closings). On the validation objects, five-finger hand: from 600
@@ -53,6 +55,14 @@ class SurfacePlanner {
     /// candidates 76 → 83 (the lying banana 2 → 7 of 10), at more planning on such scenes (the sponge's:
     /// 2.1 → 3.4 s on 2 cores shared with a CI run; EVALUATION.md, session 15).
     int max_closings = 2400;
+    /// When fewer than enough_grasps (at most hypotheses) are kept once max_closings hypotheses were closed,
+    /// up to extra_closings more (0: none): on a thin or low object grasps of the five-finger hand are rare on its one-view
+    /// estimate (1 in 150–2400 closings), and a plan that takes twice as long is better than none. On the 24
+    /// vhgrasp-sim scenes of the validation scans: 2400 → 4800 closings made a lying screwdriver's 0 grasps
+    /// 17, the sponges' 1 and 15 grasps 5 and 27 (its surface planner 1.3 → 2.7 s on 2 cores); a scene that
+    /// finds enough_grasps in the first budget stops there as before.
+    int extra_closings = 2400;
+    int enough_grasps = 20;
     /// Rolls tried at each surface point, evenly spaced from a random start (the hand is not symmetric
     /// about its approach: a roll of 90° may clear the table where another does not).
     int roll_samples = 4;
