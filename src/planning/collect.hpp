@@ -25,9 +25,7 @@ struct ClosingBudget {
   int max = 0;
   int extra = 0;
   int enough = 0;
-  bool Spent(int closed, int kept) const {
-    return max > 0 && closed >= max + (kept < enough ? extra : 0);
-  }
+  bool Spent(int closed, int kept) const { return max > 0 && closed >= max + (kept < enough ? extra : 0); }
 };
 
 /// Runs make(i) for i in [0, count) in blocks of a fixed size, in parallel within a block, and keeps accepted
@@ -39,7 +37,8 @@ struct ClosingBudget {
 /// depend on the thread count.
 inline void CollectInOrder(
     int count, int wanted, const ThreadPool* pool, double min_separation_m, double min_separation_rad,
-    const std::function<GraspTrial::Result(int)>& make, PlannerResult& result, const ClosingBudget& budget = {},
+    const std::function<GraspTrial::Result(int)>& make, PlannerResult& result,
+    const ClosingBudget& budget = {},
     const std::function<void(int, const std::vector<TrialOutcome>&)>& after_block = {}) {
   std::vector<GraspTrial::Result> block;
   std::vector<TrialOutcome> counted;

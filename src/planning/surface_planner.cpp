@@ -280,9 +280,10 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
     const std::string& preshape = preshapes_[(preshape0 + static_cast<std::uint64_t>(k)) % npre];
     return trial.Run(p, R, preshape, "surface");
   };
-  detail::CollectInOrder(o.max_attempts, o.hypotheses, pool, o.min_separation_m, o.min_separation_rad, make,
-                         result, detail::ClosingBudget{o.max_closings, o.extra_closings, std::min(o.enough_grasps, o.hypotheses)},
-                         after_block);
+  detail::CollectInOrder(
+      o.max_attempts, o.hypotheses, pool, o.min_separation_m, o.min_separation_rad, make, result,
+      detail::ClosingBudget{o.max_closings, o.extra_closings, std::min(o.enough_grasps, o.hypotheses)},
+      after_block);
   if (adapt && share.size() > 1) {
     std::ostringstream note;
     note.precision(2);
@@ -297,20 +298,20 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
   const bool extended = o.extra_closings > 0 && result.closed > o.max_closings;
   if (extended) {
     result.notes.push_back("fewer than " + std::to_string(std::min(o.enough_grasps, o.hypotheses)) +
-                           " grasps after max_closings " +
-                           std::to_string(o.max_closings) + ": " + std::to_string(result.closed - o.max_closings) +
+                           " grasps after max_closings " + std::to_string(o.max_closings) + ": " +
+                           std::to_string(result.closed - o.max_closings) +
                            " extra closings (extra_closings " + std::to_string(o.extra_closings) + ")");
   }
   if (static_cast<int>(result.grasps.size()) < o.hypotheses) {
     const bool closings_spent =
-        detail::ClosingBudget{o.max_closings, o.extra_closings, std::min(o.enough_grasps, o.hypotheses)}.Spent(
-            result.closed, static_cast<int>(result.grasps.size()));
-    result.notes.push_back(closings_spent
-                               ? "closing budget (max_closings " + std::to_string(o.max_closings) +
-                                     (extended ? " + extra_closings " + std::to_string(o.extra_closings) : "") +
-                                     ") spent before " + std::to_string(o.hypotheses) + " grasps were found"
-                               : "attempt budget (max_attempts " + std::to_string(o.max_attempts) +
-                                     ") spent before " + std::to_string(o.hypotheses) + " grasps were found");
+        detail::ClosingBudget{o.max_closings, o.extra_closings, std::min(o.enough_grasps, o.hypotheses)}
+            .Spent(result.closed, static_cast<int>(result.grasps.size()));
+    result.notes.push_back(
+        closings_spent ? "closing budget (max_closings " + std::to_string(o.max_closings) +
+                             (extended ? " + extra_closings " + std::to_string(o.extra_closings) : "") +
+                             ") spent before " + std::to_string(o.hypotheses) + " grasps were found"
+                       : "attempt budget (max_attempts " + std::to_string(o.max_attempts) +
+                             ") spent before " + std::to_string(o.hypotheses) + " grasps were found");
   }
   total.Stop();
   return result;

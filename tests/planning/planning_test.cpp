@@ -482,9 +482,8 @@ TEST(TableTop, FewGraspsAfterTheBudgetBuyExtraClosingsThatContinueTheSameSequenc
     EXPECT_TRUE(extended.grasps[i].pose_W.isApprox(base.grasps[i].pose_W, 0.0)) << i;
   }
   const auto extra_note = [](const PlannerResult& r) {
-    return std::find_if(r.notes.begin(), r.notes.end(), [](const std::string& n) {
-      return n.find("extra closings") != std::string::npos;
-    });
+    return std::find_if(r.notes.begin(), r.notes.end(),
+                        [](const std::string& n) { return n.find("extra closings") != std::string::npos; });
   };
   ASSERT_NE(extra_note(extended), extended.notes.end()) << extended.Report();
   EXPECT_EQ(extra_note(base), base.notes.end()) << base.Report();

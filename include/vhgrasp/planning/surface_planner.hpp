@@ -56,11 +56,11 @@ class SurfacePlanner {
     /// 2.1 → 3.4 s on 2 cores shared with a CI run; EVALUATION.md, session 15).
     int max_closings = 2400;
     /// When fewer than enough_grasps (at most hypotheses) are kept once max_closings hypotheses were closed,
-    /// up to extra_closings more (0: none): on a thin or low object grasps of the five-finger hand are rare on its one-view
-    /// estimate (1 in 150–2400 closings), and a plan that takes twice as long is better than none. On the 24
-    /// vhgrasp-sim scenes of the validation scans: 2400 → 4800 closings made a lying screwdriver's 0 grasps
-    /// 17, the sponges' 1 and 15 grasps 5 and 27 (its surface planner 1.3 → 2.7 s on 2 cores); a scene that
-    /// finds enough_grasps in the first budget stops there as before.
+    /// up to extra_closings more (0: none): on a thin or low object grasps of the five-finger hand are rare
+    /// on its one-view estimate (1 in 150–2400 closings), and a plan that takes twice as long is better than
+    /// none. On the 24 vhgrasp-sim scenes of the validation scans: 2400 → 4800 closings made a lying
+    /// screwdriver's 0 grasps 17, the sponges' 1 and 15 grasps 5 and 27 (its surface planner 1.3 → 2.7 s on 2
+    /// cores); a scene that finds enough_grasps in the first budget stops there as before.
     int extra_closings = 2400;
     int enough_grasps = 20;
     /// Rolls tried at each surface point, evenly spaced from a random start (the hand is not symmetric
