@@ -280,10 +280,16 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
     const std::string& preshape = preshapes_[(preshape0 + static_cast<std::uint64_t>(k)) % npre];
     return trial.Run(p, R, preshape, "surface");
   };
-  detail::CollectInOrder(
-      o.max_attempts, o.hypotheses, pool, o.min_separation_m, o.min_separation_rad, make, result,
-      detail::ClosingBudget{o.max_closings, o.extra_closings, std::min(o.enough_grasps, o.hypotheses)},
-      after_block);
+  // Extra closings only where the hand can span the estimate's footprint across its narrower side: a hand
+  // that cannot (the 8 cm jaw on a 10 cm can) finds nothing in them, and the validation run of that hand
+  // took 1.7 times as long for the same candidates.
+  const double width = footprint.hi.y() - footprint.lo.y();
+  const double aperture = HandAperture(hand_);
+  const bool spannable = width <= aperture;
+  const detail::ClosingBudget budget{o.max_closings, spannable ? o.extra_closings : 0,
+                                     std::min(o.enough_grasps, o.hypotheses)};
+  detail::CollectInOrder(o.max_attempts, o.hypotheses, pool, o.min_separation_m, o.min_separation_rad, make,
+                         result, budget, after_block);
   if (adapt && share.size() > 1) {
     std::ostringstream note;
     note.precision(2);
@@ -295,17 +301,23 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
     result.notes.push_back("refined kept grasps: " + std::to_string(closed_refine) + " closed, " +
                            std::to_string(kept_refine) + " kept");
   }
-  const bool extended = o.extra_closings > 0 && result.closed > o.max_closings;
+  const bool extended = result.closed > o.max_closings;
   if (extended) {
-    result.notes.push_back("fewer than " + std::to_string(std::min(o.enough_grasps, o.hypotheses)) +
-                           " grasps after max_closings " + std::to_string(o.max_closings) + ": " +
+    result.notes.push_back("fewer than " + std::to_string(budget.enough) + " grasps after max_closings " +
+                           std::to_string(o.max_closings) + ": " +
                            std::to_string(result.closed - o.max_closings) +
                            " extra closings (extra_closings " + std::to_string(o.extra_closings) + ")");
+  } else if (!spannable && o.extra_closings > 0 && result.closed >= o.max_closings &&
+             static_cast<int>(result.grasps.size()) < budget.enough) {
+    std::ostringstream note;
+    note.precision(3);
+    note << "no extra closings: the estimate's footprint is " << width * 100.0
+         << " cm across, wider than the "
+         << "hand's aperture " << aperture * 100.0 << " cm";
+    result.notes.push_back(note.str());
   }
   if (static_cast<int>(result.grasps.size()) < o.hypotheses) {
-    const bool closings_spent =
-        detail::ClosingBudget{o.max_closings, o.extra_closings, std::min(o.enough_grasps, o.hypotheses)}
-            .Spent(result.closed, static_cast<int>(result.grasps.size()));
+    const bool closings_spent = budget.Spent(result.closed, static_cast<int>(result.grasps.size()));
     result.notes.push_back(
         closings_spent ? "closing budget (max_closings " + std::to_string(o.max_closings) +
                              (extended ? " + extra_closings " + std::to_string(o.extra_closings) : "") +

@@ -487,6 +487,19 @@ TEST(TableTop, FewGraspsAfterTheBudgetBuyExtraClosingsThatContinueTheSameSequenc
   };
   ASSERT_NE(extra_note(extended), extended.notes.end()) << extended.Report();
   EXPECT_EQ(extra_note(base), base.notes.end()) << base.Report();
+  // The 8 cm jaw on a box 10 cm across both ways finds nothing, and gets no extra closings for it.
+  const auto jaw = Hand("parallel_jaw");
+  const TriangleMesh wide =
+      MeshOf(testing::RoundedBox(Eigen::Vector3d(0.10, 0.11, 0.03), 0.003, {0, 0, 0.015}),
+             Eigen::AlignedBox3d(Eigen::Vector3d(-0.07, -0.07, -0.01), Eigen::Vector3d(0.07, 0.07, 0.04)),
+             SeedAt(0.05, 0, 0.015), 0.004);
+  SurfacePlanner::Options j = o;
+  j.max_closings = 60;
+  const PlannerResult unspannable = SurfacePlanner(jaw, j).Plan(wide, &pool);
+  EXPECT_TRUE(unspannable.grasps.empty()) << unspannable.Report();
+  EXPECT_EQ(unspannable.closed, 60) << unspannable.Report();
+  EXPECT_NE(unspannable.Report().find("no extra closings: the estimate's footprint is 10"), std::string::npos)
+      << unspannable.Report();
   SurfacePlanner::Options easy;
   easy.hypotheses = 20;
   easy.max_closings = 400;

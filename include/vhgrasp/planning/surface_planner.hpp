@@ -60,7 +60,10 @@ class SurfacePlanner {
     /// on its one-view estimate (1 in 150–2400 closings), and a plan that takes twice as long is better than
     /// none. On the 24 vhgrasp-sim scenes of the validation scans: 2400 → 4800 closings made a lying
     /// screwdriver's 0 grasps 17, the sponges' 1 and 15 grasps 5 and 27 (its surface planner 1.3 → 2.7 s on 2
-    /// cores); a scene that finds enough_grasps in the first budget stops there as before.
+    /// cores); a scene that finds enough_grasps in the first budget stops there as before. Only where the
+    /// hand can span the estimate: its footprint's width across its minor axis at most the hand's aperture
+    /// (HandAperture); a hand that cannot (the 8 cm jaw on a 10 cm can) finds nothing in them, and the
+    /// report says so.
     int extra_closings = 2400;
     int enough_grasps = 20;
     /// Rolls tried at each surface point, evenly spaced from a random start (the hand is not symmetric
