@@ -188,7 +188,8 @@ std::string PlanResult::NoGraspExplanation() const {
   o << "no feasible grasp: S4 kept " << planned << " hypotheses (surface: " << surface.Report()
     << "; skeleton: " << skeleton.Report() << ")";
   if (planned == 0) {
-    o << ". Loosen S4: a larger budget (--max_closings, --extra_closings, --max_attempts), a lower --min_quality, or another "
+    o << ". Loosen S4: a larger budget (--max_closings, --extra_closings, --max_attempts), a lower "
+         "--min_quality, or another "
          "--hand";
   } else {
     o << "; " << filter.Report()
