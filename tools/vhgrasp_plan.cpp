@@ -82,11 +82,9 @@ int main(int argc, char** argv) {
   app.add_option("--extra_closings", o.surface.extra_closings,
                  "surface planner: closings beyond --max_closings while fewer than --enough_grasps are kept "
                  "(a thin or low object); 0: none")
-      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--enough_grasps", o.surface.enough_grasps,
                  "surface planner: grasps that make --extra_closings unneeded")
-      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--refine_fraction", o.surface.refine_fraction,
                  "surface planner: share of hypotheses that refine a kept grasp (moved up to 1 cm, turned "

@@ -44,9 +44,12 @@ void SurfacePlanner::Options::Validate() const {
   at_least_one("hypotheses", hypotheses);
   at_least_one("max_attempts", max_attempts);
   at_least_one("max_closings", max_closings);
-  if (extra_closings < 0 || enough_grasps < 0) {
-    throw InvalidArgument("SurfacePlanner::Options: extra_closings = " + std::to_string(extra_closings) +
-                          " and enough_grasps = " + std::to_string(enough_grasps) + " must be >= 0");
+  for (const auto& [name, value] :
+       {std::pair{"extra_closings", extra_closings}, {"enough_grasps", enough_grasps}}) {
+    if (value < 0) {
+      throw InvalidArgument(std::string("SurfacePlanner::Options::") + name + " = " + std::to_string(value) +
+                            "; must be >= 0");
+    }
   }
   at_least_one("roll_samples", roll_samples);
   const auto within = [](const char* name, double value, double lo, double hi) {

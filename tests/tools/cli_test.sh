@@ -299,6 +299,10 @@ grep -q "object_leaf_m = 1e-13; must be 0 (keeps every point) or at least 1e-6 m
   fail "object_leaf_m message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --max_closings 0
 grep -q "max_closings = 0; must be >= 1" "$tmp/err" || fail "max_closings message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --extra_closings -1
+grep -q "extra_closings = -1; must be >= 0" "$tmp/err" || fail "extra_closings message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp" --out "$tmp/eval_bad" --enough_grasps -2
+grep -q "enough_grasps = -2; must be >= 0" "$tmp/err" || fail "enough_grasps message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --top_fraction 2
 grep -q "top_fraction = 2; must be in \[0, 1\]" "$tmp/err" || fail "top_fraction message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --top_tilt_max_deg 70
