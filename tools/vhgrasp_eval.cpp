@@ -104,9 +104,10 @@ int main(int argc, char** argv) {
                  "S4: surface planner hypotheses closed at most per scene (the cost of planning), unless "
                  "fewer than --enough_grasps are kept by then")
       ->capture_default_str();
-  app.add_option("--extra_closings", o.pipeline.surface.extra_closings,
-                 "S4: surface planner closings beyond --max_closings while fewer than --enough_grasps are "
-                 "kept (a thin or low object); 0: none")
+  app.add_option(
+         "--extra_closings", o.pipeline.surface.extra_closings,
+         "S4: surface planner closings beyond --max_closings while fewer than --enough_grasps are "
+         "kept (a thin or low object) and the hand's aperture spans the estimate's footprint; 0: none")
       ->capture_default_str();
   app.add_option("--enough_grasps", o.pipeline.surface.enough_grasps,
                  "S4: surface planner grasps that make --extra_closings unneeded")

@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--extra_closings", o.surface.extra_closings,
                  "surface planner: closings beyond --max_closings while fewer than --enough_grasps are kept "
-                 "(a thin or low object); 0: none")
+                 "(a thin or low object) and the hand's aperture spans the estimate's footprint; 0: none")
       ->capture_default_str();
   app.add_option("--enough_grasps", o.surface.enough_grasps,
                  "surface planner: grasps that make --extra_closings unneeded")
