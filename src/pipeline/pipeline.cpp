@@ -189,8 +189,7 @@ std::string PlanResult::NoGraspExplanation() const {
     << "; skeleton: " << skeleton.Report() << ")";
   if (planned == 0) {
     o << ". Loosen S4: a larger budget (--max_closings, --extra_closings, --max_attempts), a lower "
-         "--min_quality, or another "
-         "--hand";
+         "--min_quality, or another --hand";
   } else {
     o << "; " << filter.Report()
       << ". Loosen S5: --reach_cone_deg (180 disables the cone), --max_approach_elevation_deg, "

@@ -35,22 +35,18 @@ std::string PlannerResult::Report() const {
 }
 
 void SurfacePlanner::Options::Validate() const {
-  const auto at_least_one = [](const char* name, int value) {
-    if (value < 1) {
+  const auto at_least = [](const char* name, int value, int least) {
+    if (value < least) {
       throw InvalidArgument(std::string("SurfacePlanner::Options::") + name + " = " + std::to_string(value) +
-                            "; must be >= 1");
+                            "; must be >= " + std::to_string(least));
     }
   };
+  const auto at_least_one = [&](const char* name, int value) { at_least(name, value, 1); };
   at_least_one("hypotheses", hypotheses);
   at_least_one("max_attempts", max_attempts);
   at_least_one("max_closings", max_closings);
-  for (const auto& [name, value] :
-       {std::pair{"extra_closings", extra_closings}, {"enough_grasps", enough_grasps}}) {
-    if (value < 0) {
-      throw InvalidArgument(std::string("SurfacePlanner::Options::") + name + " = " + std::to_string(value) +
-                            "; must be >= 0");
-    }
-  }
+  at_least("extra_closings", extra_closings, 0);
+  at_least("enough_grasps", enough_grasps, 0);
   at_least_one("roll_samples", roll_samples);
   const auto within = [](const char* name, double value, double lo, double hi) {
     if (!(value >= lo && value <= hi)) {
@@ -315,8 +311,7 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
     std::ostringstream note;
     note.precision(3);
     note << "no extra closings: the estimate's footprint is " << width * 100.0
-         << " cm across, wider than the "
-         << "hand's aperture " << aperture * 100.0 << " cm";
+         << " cm across, wider than the hand's aperture " << aperture * 100.0 << " cm";
     result.notes.push_back(note.str());
   }
   if (static_cast<int>(result.grasps.size()) < o.hypotheses) {
