@@ -596,6 +596,7 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
   config["enough_grasps"] = o.pipeline.surface.enough_grasps;
   config["segmentation"] = std::string(perception::ToString(o.pipeline.segmenter.segmentation));
   config["free_space_points"] = o.pipeline.segmenter.free_space_points;
+  config["symmetry"] = o.pipeline.segmenter.symmetry;
   const fs::path config_path = out_dir / "config.json";
   const std::string config_text = config.dump(2) + "\n";
   if (fs::exists(config_path, ec)) {
@@ -603,8 +604,22 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
     std::stringstream ss;
     ss << in.rdbuf();
     if (ss.str() != config_text) {
-      throw IoError(out_dir, "holds an evaluation made with other options (config.json: " +
-                                 OneLine(ss.str(), 400) + "; this run: " + OneLine(config_text, 400) +
+      // Name the options that differ (every one, the folder's value first); a config.json that is not
+      // this format's object is shown as it is.
+      std::string differ;
+      const nlohmann::json folder = nlohmann::json::parse(ss.str(), nullptr, false);
+      if (folder.is_object()) {
+        std::set<std::string> keys;
+        for (const auto& [k, v] : folder.items()) keys.insert(k);
+        for (const auto& [k, v] : config.items()) keys.insert(k);
+        for (const std::string& k : keys) {
+          const std::string was = folder.contains(k) ? folder[k].dump() : "(none)";
+          const std::string now = config.contains(k) ? config[k].dump() : "(none)";
+          if (was != now) differ += (differ.empty() ? "" : ", ") + ("\"" + k + "\" " + was + " there, " + now + " here");
+        }
+      }
+      if (differ.empty()) differ = "config.json: " + OneLine(ss.str(), 400);
+      throw IoError(out_dir, "holds an evaluation made with other options (" + differ +
                                  "); use another --out folder, or delete this one to start over");
     }
   }

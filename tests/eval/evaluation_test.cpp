@@ -149,6 +149,11 @@ TEST(Evaluation, AKilledRunResumesToTheSameCsvForAnyThreadCount) {
   other.seed = 2;
   ExpectThrowWith<IoError>([&] { RunEvaluation(Evaluator(Jaw(), other), objects, {}, dir / "b", nullptr); },
                            {"other options", "another --out"});
+  // And one made with the one-view estimate's symmetry completion on, resumed with it off.
+  other = o;
+  other.pipeline.segmenter.symmetry = !o.pipeline.segmenter.symmetry;
+  ExpectThrowWith<IoError>([&] { RunEvaluation(Evaluator(Jaw(), other), objects, {}, dir / "b", nullptr); },
+                           {"other options", "\"symmetry\""});
   // So is the same hand with another closing model (a compliant wrist).
   std::string text = testing::ReadText(std::string(VHGRASP_DATA_DIR) + "/hands/parallel_jaw.json");
   text.insert(text.find('{') + 1, R"("wrist_lift_m": 0.02, )");

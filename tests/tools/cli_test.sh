@@ -535,6 +535,9 @@ grep -q "0 trials run, 1 resumed" "$tmp/err" || fail "vhgrasp-eval resume: $(cat
 cmp -s "$tmp/eval/trials.csv" "$tmp/eval_first.csv" || fail "vhgrasp-eval: the resumed run changed trials.csv"
 expect_code 2 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touches 0 --seed 9 --out "$tmp/eval"
 grep -q "other options" "$tmp/err" || fail "vhgrasp-eval other-options message: $(cat "$tmp/err")"
+# The message names each option that differs, the folder's value first.
+grep -qF '"seed" 1 there, 9 here' "$tmp/err" || fail "vhgrasp-eval: the differing options: $(cat "$tmp/err")"
+grep -qF '"hand" "parallel_jaw" there, "armar6" here' "$tmp/err" || fail "vhgrasp-eval: the hand: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --touches 1,x --out "$tmp/e2"
 expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --methods baseline,psychic --out "$tmp/e2"
 expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --methods dnn --out "$tmp/e2"
