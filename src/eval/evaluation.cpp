@@ -615,7 +615,8 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
         for (const std::string& k : keys) {
           const std::string was = folder.contains(k) ? folder[k].dump() : "(none)";
           const std::string now = config.contains(k) ? config[k].dump() : "(none)";
-          if (was != now) differ += (differ.empty() ? "" : ", ") + ("\"" + k + "\" " + was + " there, " + now + " here");
+          if (was != now)
+            differ += (differ.empty() ? "" : ", ") + ("\"" + k + "\" " + was + " there, " + now + " here");
         }
       }
       if (differ.empty()) differ = "config.json: " + OneLine(ss.str(), 400);
