@@ -15,8 +15,8 @@ packages=(
   libopenmpi-dev
   # training side (design §10): torch on OpenBLAS, not the reference BLAS
   python3 python3-torch python3-numpy libopenblas0-pthread
-  # the evaluation's figures (tools/eval/plot_eval.py)
-  python3-matplotlib
+  # the evaluation's figures (tools/eval/plot_eval.py); nearest neighbours in tools/eval/estimate_breakdown.py
+  python3-matplotlib python3-scipy
 )
 
 missing=()
