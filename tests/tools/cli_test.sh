@@ -533,6 +533,24 @@ expect_code 0 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touche
   --perturbations 5 --hand parallel_jaw --out "$tmp/eval" --no_plots
 grep -q "0 trials run, 1 resumed" "$tmp/err" || fail "vhgrasp-eval resume: $(cat "$tmp/err")"
 cmp -s "$tmp/eval/trials.csv" "$tmp/eval_first.csv" || fail "vhgrasp-eval: the resumed run changed trials.csv"
+# tools/eval/compare_runs.py: a run against itself changes nothing; 8 trials all gained give the exact sign
+# test's p = 2 / 2^8; runs of other scenes are refused.
+compare="$(dirname "$0")/../../tools/eval/compare_runs.py"
+expect_code 0 python3 "$compare" "$tmp/eval" "$tmp/eval"
+grep -q "0 trials changed (0 gained, 0 lost); McNemar exact p = 1.000" "$tmp/out" || fail "compare_runs self: $(cat "$tmp/out")"
+mkdir -p "$tmp/cmp_a" "$tmp/cmp_b" "$tmp/cmp_c"
+python3 - "$tmp" <<'PY' || fail "compare_runs fixtures"
+import sys
+head = "object,trial,touches,method,success\n"
+for d, s in (("cmp_a", 0), ("cmp_b", 1)):
+    open(f"{sys.argv[1]}/{d}/trials.csv", "w").write(head + "".join(f"box,{t},0,baseline,{s}\n" for t in range(8)))
+open(f"{sys.argv[1]}/cmp_c/trials.csv", "w").write(head + "ball,0,0,baseline,1\n")
+PY
+expect_code 0 python3 "$compare" "$tmp/cmp_a" "$tmp/cmp_b"
+grep -q "0 → 8 of 8; 8 trials changed (8 gained, 0 lost); McNemar exact p = 0.008" "$tmp/out" ||
+  fail "compare_runs p-value: $(cat "$tmp/out")"
+expect_code 1 python3 "$compare" "$tmp/cmp_a" "$tmp/cmp_c"
+grep -q "not the same scenes" "$tmp/err" || fail "compare_runs other scenes: $(cat "$tmp/err")"
 expect_code 2 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touches 0 --seed 9 --out "$tmp/eval"
 grep -q "other options" "$tmp/err" || fail "vhgrasp-eval other-options message: $(cat "$tmp/err")"
 # The message names each option that differs, the folder's value first.
