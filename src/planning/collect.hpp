@@ -29,15 +29,15 @@ struct ClosingBudget {
 };
 
 /// Runs make(i) for i in [0, count) in blocks of a fixed size, in parallel within a block, and keeps accepted
-/// grasps that are distinct from those kept before, in index order, until `wanted` are kept (0: no limit) or
-/// the closing budget is spent. Every outcome is counted in result.outcomes,
-/// result.attempts and result.closed, the kept grasps in result.kept_by_preshape. after_block (optional) is
-/// called with each block's first index and the outcomes counted of it (duplicates marked) before the next
-/// block is made: state it changes for make() changes nothing within a block, so the result still does not
-/// depend on the thread count.
+/// grasps that are distinct from those kept before (IsDistinct, with the hand's roll_period), in index order,
+/// until `wanted` are kept (0: no limit) or the closing budget is spent. Every outcome is counted in
+/// result.outcomes, result.attempts and result.closed, the kept grasps in result.kept_by_preshape.
+/// after_block (optional) is called with each block's first index and the outcomes counted of it (duplicates
+/// marked) before the next block is made: state it changes for make() changes nothing within a block, so the
+/// result still does not depend on the thread count.
 inline void CollectInOrder(
     int count, int wanted, const ThreadPool* pool, double min_separation_m, double min_separation_rad,
-    const std::function<GraspTrial::Result(int)>& make, PlannerResult& result,
+    int roll_period, const std::function<GraspTrial::Result(int)>& make, PlannerResult& result,
     const ClosingBudget& budget = {},
     const std::function<void(int, const std::vector<TrialOutcome>&)>& after_block = {}) {
   std::vector<GraspTrial::Result> block;
@@ -59,7 +59,7 @@ inline void CollectInOrder(
       ++result.attempts;
       if (Closed(r.outcome)) ++result.closed;
       if (r.outcome == TrialOutcome::kAccepted &&
-          !IsDistinct(r.grasp, result.grasps, min_separation_m, min_separation_rad)) {
+          !IsDistinct(r.grasp, result.grasps, min_separation_m, min_separation_rad, roll_period)) {
         r.outcome = TrialOutcome::kDuplicate;
       }
       ++result.outcomes[std::string(ToString(r.outcome))];

@@ -188,13 +188,40 @@ GraspTrial::Result GraspTrial::Run(const Eigen::Vector3d& target, const Eigen::M
 }
 
 bool IsDistinct(const Grasp& grasp, const std::vector<Grasp>& kept, double min_distance_m,
-                double min_angle_rad) {
+                double min_angle_rad, int roll_period) {
+  const Eigen::Matrix3d half_turn = Eigen::Vector3d(-1.0, -1.0, 1.0).asDiagonal();  // about the TCP's z
   for (const Grasp& k : kept) {
     const double dp = (grasp.pose_W.translation() - k.pose_W.translation()).norm();
-    const double da = Eigen::AngleAxisd(k.pose_W.linear().transpose() * grasp.pose_W.linear()).angle();
+    const Eigen::Matrix3d relative = k.pose_W.linear().transpose() * grasp.pose_W.linear();
+    double da = Eigen::AngleAxisd(relative).angle();
+    if (roll_period == 2) da = std::min(da, Eigen::AngleAxisd(relative * half_turn).angle());
     if (dp < min_distance_m && da < min_angle_rad) return false;
   }
   return true;
+}
+
+int HandRollPeriod(const hand::HandModel& hand) {
+  // The states the closing passes through: every preshape, and every actuator closed and half-closed.
+  std::vector<std::vector<double>> states;
+  for (const auto& [name, values] : hand.preshapes()) states.push_back(values);
+  std::vector<double> closed, half;
+  for (const hand::Actuator& a : hand.actuators()) {
+    closed.push_back(a.closed);
+    half.push_back(0.5 * a.closed);
+  }
+  states.push_back(closed);
+  states.push_back(half);
+  const Eigen::Isometry3f tcp_inverse = hand.tcp().inverse().cast<float>();
+  for (const std::vector<double>& state : states) {
+    const TriangleMesh g = hand.GeometryMesh(hand.JointValues(state), 8);
+    const Eigen::Matrix3Xf v = (tcp_inverse * g.vertices.colwise().homogeneous()).topRows<3>();
+    if (v.cols() == 0) return 1;
+    for (Eigen::Index i = 0; i < v.cols(); ++i) {
+      const Eigen::Vector3f turned(-v(0, i), -v(1, i), v(2, i));
+      if (!((v.colwise() - turned).colwise().squaredNorm().minCoeff() <= 1e-8F)) return 1;
+    }
+  }
+  return 2;
 }
 
 double HandAperture(const hand::HandModel& hand) {

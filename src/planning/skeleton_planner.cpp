@@ -109,6 +109,7 @@ SkeletonPlanner::SkeletonPlanner(const hand::HandModel& hand, Options options)
   const double aperture = HandAperture(hand_);
   if (options_.precision_max_m == 0.0) options_.precision_max_m = 0.25 * aperture;
   if (options_.power_max_m == 0.0) options_.power_max_m = 0.75 * aperture;
+  roll_period_ = HandRollPeriod(hand_);
 }
 
 PlannerResult SkeletonPlanner::Plan(const TriangleMesh& mesh, const ThreadPool* pool) const {
@@ -119,6 +120,7 @@ PlannerResult SkeletonPlanner::Plan(const TriangleMesh& mesh, const ThreadPool* 
 PlannerResult SkeletonPlanner::Plan(const GraspTrial& trial, const meshing::Skeleton* given,
                                     const ThreadPool* pool) const {
   const Options& o = options_;
+  const int roll_period = roll_period_;
   PlannerResult result;
   ScopedTimer total(result.timings, "total");
   meshing::Skeleton computed;
@@ -265,6 +267,7 @@ PlannerResult SkeletonPlanner::Plan(const GraspTrial& trial, const meshing::Skel
       for (const auto& [z, shape] : approaches) {
         if (o.reach && !o.reach->Reachable(z)) continue;  // S5 would drop it
         for (const double sign : {1.0, -1.0}) {
+          if (sign < 0.0 && roll_period == 2) continue;  // the half-turn of the grasp just made
           Candidate c;
           c.target = centre;
           c.R.col(2) = z;
@@ -283,7 +286,7 @@ PlannerResult SkeletonPlanner::Plan(const GraspTrial& trial, const meshing::Skel
       return trial.Run(c.target, c.R, c.preshape, "skeleton");
     };
     detail::CollectInOrder(static_cast<int>(candidates.size()), o.hypotheses, pool, o.min_separation_m,
-                           o.min_separation_rad, make, result);
+                           o.min_separation_rad, roll_period, make, result);
   }
   result.notes.push_back(
       "skeleton " + std::to_string(n) + " vertices (" + std::to_string(branches) + " branches, " +

@@ -120,6 +120,7 @@ SurfacePlanner::SurfacePlanner(const hand::HandModel& hand, Options options)
     for (const auto& [name, values] : hand_.preshapes()) preshapes_.push_back(name);
   }
   for (const std::string& name : preshapes_) hand_.Preshape(name);  // throws for an unknown preshape
+  roll_period_ = HandRollPeriod(hand_);
 }
 
 PlannerResult SurfacePlanner::Plan(const TriangleMesh& mesh, const ThreadPool* pool) const {
@@ -243,7 +244,7 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
       // is still above it, and a few degrees of tilt let both meet it (a 1.9 cm box: 5–15°).
       const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
       const Eigen::Vector3d y0(footprint.minor.x(), footprint.minor.y(), 0.0);
-      const double roll = 2.0 * std::numbers::pi * k / variants;
+      const double roll = 2.0 * std::numbers::pi * k / (variants * roll_period_);
       Eigen::Matrix3d R;
       R.col(2) = down;
       R.col(1) = std::cos(roll) * y0 + std::sin(roll) * down.cross(y0);
@@ -271,7 +272,7 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
     const Eigen::Vector3d helper =
         std::abs(z.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
     const Eigen::Vector3d x0 = helper.cross(z).normalized();
-    const double roll = roll0 + 2.0 * std::numbers::pi * k / variants;
+    const double roll = roll0 + 2.0 * std::numbers::pi * k / (variants * roll_period_);
     Eigen::Matrix3d R;
     R.col(0) = std::cos(roll) * x0 + std::sin(roll) * z.cross(x0);
     R.col(2) = z;
@@ -287,8 +288,8 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
   const bool spannable = width <= aperture;
   const detail::ClosingBudget budget{o.max_closings, spannable ? o.extra_closings : 0,
                                      std::min(o.enough_grasps, o.hypotheses)};
-  detail::CollectInOrder(o.max_attempts, o.hypotheses, pool, o.min_separation_m, o.min_separation_rad, make,
-                         result, budget, after_block);
+  detail::CollectInOrder(o.max_attempts, o.hypotheses, pool, o.min_separation_m, o.min_separation_rad,
+                         roll_period_, make, result, budget, after_block);
   if (adapt && share.size() > 1) {
     std::ostringstream note;
     note.precision(2);

@@ -57,7 +57,8 @@ void ExpectReclosedInForceClosure(const hand::HandModel& hand, const TriangleMes
     EXPECT_GT(g.quality, 0.0) << what << " grasp " << i;
     std::vector<Grasp> others = grasps;
     others.erase(others.begin() + static_cast<std::ptrdiff_t>(i));
-    EXPECT_TRUE(IsDistinct(g, others, 0.005, 0.1745)) << what << " grasp " << i << " has a duplicate";
+    EXPECT_TRUE(IsDistinct(g, others, 0.005, 0.1745, HandRollPeriod(hand)))
+        << what << " grasp " << i << " has a duplicate";
   }
 }
 
@@ -82,6 +83,54 @@ TEST(SurfacePlanner, FindsDistinctForceClosureGraspsOnABoxACylinderAndAMug) {
       ExpectReclosedInForceClosure(hand, mesh, r.grasps, name);
     }
   }
+}
+
+// The parallel jaw turned half a turn about its approach is the same hand: the same pads close on the same
+// points. Its planners sample rolls over half a turn and count a grasp and its half-turn as one; the
+// five-finger hand, and a jaw with one pad thicker, are not symmetric.
+TEST(SurfacePlanner, AHalfTurnOfTheSymmetricJawIsTheSameGraspAndIsNotKeptTwice) {
+  const auto jaw = Hand("parallel_jaw");
+  EXPECT_EQ(HandRollPeriod(jaw), 2);
+  EXPECT_EQ(HandRollPeriod(Hand("armar6")), 1);
+  std::string text = testing::ReadText(std::string(VHGRASP_DATA_DIR) + "/hands/parallel_jaw.json");
+  const std::string pad = "\"size\": [\n      0.02,\n      0.01,";
+  ASSERT_NE(text.find(pad), std::string::npos);
+  text.replace(text.find(pad), pad.size(), "\"size\": [\n      0.02,\n      0.012,");
+  EXPECT_EQ(HandRollPeriod(hand::HandModel::Parse(text, "lopsided_jaw.json")), 1);
+
+  // The ground truth agrees: a grasp on the box and its half-turn close on the same contacts.
+  const TriangleMesh box = Box();
+  const meshing::CollisionMesh object(box);
+  SurfacePlanner::Options o;
+  o.hypotheses = 12;
+  o.max_attempts = 800;
+  const PlannerResult r = SurfacePlanner(jaw, o).Plan(box);
+  ASSERT_GE(r.grasps.size(), 6U) << r.Report();
+  const Eigen::Matrix3d half_turn = Eigen::Vector3d(-1.0, -1.0, 1.0).asDiagonal();
+  for (const Grasp& g : r.grasps) {
+    Eigen::Isometry3d turned = g.pose_W;
+    turned.linear() = g.pose_W.linear() * half_turn;
+    hand::Closer::Options co;
+    co.preshape = g.preshape;
+    const hand::ClosingResult a = hand::Closer(jaw, co).Close(object, g.pose_W);
+    const hand::ClosingResult b = hand::Closer(jaw, co).Close(object, turned);
+    ASSERT_EQ(a.contacts.size(), b.contacts.size());
+    for (const Contact& ca : a.contacts) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const Contact& cb : b.contacts) nearest = std::min(nearest, (ca.point - cb.point).norm());
+      EXPECT_LT(nearest, 1e-3) << ca.point.transpose();
+    }
+    // And the duplicate rule: the same grasp for the jaw, another one for a hand that is not symmetric.
+    Grasp twin = g;
+    twin.pose_W = turned;
+    EXPECT_FALSE(IsDistinct(twin, {g}, 0.005, 0.1745, 2));
+    EXPECT_TRUE(IsDistinct(twin, {g}, 0.005, 0.1745, 1));
+  }
+  // Among the kept grasps no two are a half-turn apart (rolls over half a turn; before, the jaw's four
+  // rolls at 90° made two such pairs per surface point).
+  for (std::size_t i = 0; i < r.grasps.size(); ++i)
+    for (std::size_t j = i + 1; j < r.grasps.size(); ++j)
+      EXPECT_TRUE(IsDistinct(r.grasps[j], {r.grasps[i]}, 0.005, 0.1745, 2)) << i << " " << j;
 }
 
 TEST(SkeletonPlanner, FindsDistinctForceClosureGraspsOnABoxACylinderAndAMug) {

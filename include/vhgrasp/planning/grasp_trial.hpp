@@ -92,9 +92,17 @@ class GraspTrial {
 };
 
 /// Whether a grasp is at least min_distance_m or min_angle_rad away (TCP position, or rotation angle) from
-/// every grasp in kept.
+/// every grasp in kept. roll_period 2 (HandRollPeriod): a grasp and its half-turn about the approach are the
+/// same grasp, so the angle is to the nearer of the two.
 bool IsDistinct(const Grasp& grasp, const std::vector<Grasp>& kept, double min_distance_m,
-                double min_angle_rad);
+                double min_angle_rad, int roll_period = 1);
+
+/// 2 when a half-turn about the approach axis (the TCP's z) leaves the hand's geometry unchanged in every
+/// preshape, closed and half-closed — a symmetric parallel jaw, whose grasp and its half-turn put the same
+/// pads on the same points — otherwise 1. Planners then sample rolls over half a turn and take the two for
+/// one grasp (the duplicate rule), instead of closing the same grasp twice. Vertices of the hand's geometry
+/// (8-segment cylinders) must map onto vertices within 0.1 mm.
+int HandRollPeriod(const hand::HandModel& hand);
 
 /// The hand's opening [m]: the hand file's aperture_m, or, when it has none, the extent along the TCP's
 /// closing axis (y) of the open hand's geometry ahead of the palm (z > 0 in the TCP frame). Used to scale

@@ -72,6 +72,7 @@ class SkeletonPlanner {
  private:
   const hand::HandModel& hand_;
   Options options_;
+  int roll_period_ = 1;  ///< HandRollPeriod: 2 for a hand a half-turn leaves unchanged (one of each pair)
 };
 
 }  // namespace vhgrasp::planning

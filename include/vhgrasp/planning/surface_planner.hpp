@@ -67,7 +67,9 @@ class SurfacePlanner {
     int extra_closings = 2400;
     int enough_grasps = 20;
     /// Rolls tried at each surface point, evenly spaced from a random start (the hand is not symmetric
-    /// about its approach: a roll of 90° may clear the table where another does not).
+    /// about its approach: a roll of 90° may clear the table where another does not), over a whole turn, or
+    /// over half a turn for a hand a half-turn leaves unchanged (HandRollPeriod: a parallel jaw), whose
+    /// other half would repeat the same grasps.
     int roll_samples = 4;
     /// Preshapes tried (names in the hand file), one per roll in turn from a random first; empty: every
     /// preshape of the hand. The report counts the grasps kept per preshape.
@@ -125,6 +127,7 @@ class SurfacePlanner {
   const hand::HandModel& hand_;
   Options options_;
   std::vector<std::string> preshapes_;  ///< options_.preshapes, or every preshape of the hand
+  int roll_period_ = 1;                 ///< HandRollPeriod: 2 for a hand a half-turn leaves unchanged
 };
 
 }  // namespace vhgrasp::planning
