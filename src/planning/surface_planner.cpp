@@ -290,6 +290,11 @@ PlannerResult SurfacePlanner::Plan(const GraspTrial& trial, const ThreadPool* po
                                      std::min(o.enough_grasps, o.hypotheses)};
   detail::CollectInOrder(o.max_attempts, o.hypotheses, pool, o.min_separation_m, o.min_separation_rad,
                          roll_period_, make, result, budget, after_block);
+  if (roll_period_ == 2) {
+    result.notes.push_back(
+        std::to_string(o.roll_samples) +
+        " rolls over half a turn: a half-turn about the approach leaves the hand unchanged");
+  }
   if (adapt && share.size() > 1) {
     std::ostringstream note;
     note.precision(2);

@@ -106,6 +106,8 @@ TEST(SurfacePlanner, AHalfTurnOfTheSymmetricJawIsTheSameGraspAndIsNotKeptTwice) 
   o.max_attempts = 800;
   const PlannerResult r = SurfacePlanner(jaw, o).Plan(box);
   ASSERT_GE(r.grasps.size(), 6U) << r.Report();
+  EXPECT_NE(r.Report().find("4 rolls over half a turn"), std::string::npos) << r.Report();
+  EXPECT_EQ(SurfacePlanner(Hand("armar6"), o).Plan(box).Report().find("half a turn"), std::string::npos);
   const Eigen::Matrix3d half_turn = Eigen::Vector3d(-1.0, -1.0, 1.0).asDiagonal();
   for (const Grasp& g : r.grasps) {
     Eigen::Isometry3d turned = g.pose_W;
