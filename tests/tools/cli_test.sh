@@ -447,6 +447,24 @@ expect_code 0 "$bin/vhgrasp-quality" --grasps "$tmp/sim_plan.json" --truth "$tmp
 cmp -s "$tmp/out" "$tmp/quality_with_mesh.json" || fail "vhgrasp-quality: the truth's mesh gives another result"
 expect_code 2 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/sim_plan.json" --truth "$tmp/sim_truth.json"
 grep -q "sim_truth.json: mesh: names" "$tmp/err" || fail "vhgrasp-quality truth mesh message: $(cat "$tmp/err")"
+# tools/eval/estimate_breakdown.py: its own sampling of the true surface and of the estimate (numpy, scipy)
+# must give vhgrasp-sim's unseen-side error (the library's exact point-to-mesh distances) within 1 mm, and
+# its too-big and too-small parts must add up to it.
+if /usr/bin/python3 -c "import numpy, scipy" 2>/dev/null; then
+  expect_code 0 /usr/bin/python3 "$(dirname "$0")/../../tools/eval/estimate_breakdown.py" "$bin" "$obj" 3 \
+    "$tmp/breakdown"
+  /usr/bin/python3 - "$tmp/out" <<'PY' || fail "estimate_breakdown: $(head -c 300 "$tmp/out")"
+import re, sys
+line = open(sys.argv[1]).read().split("\n")[0]
+m = re.search(r"unseen-side error ([0-9.]+) mm \(vhgrasp-sim: ([0-9.]+) mm\).*too big ([0-9.]+) mm, too small "
+              r"([0-9.]+) mm", line)
+assert m, line
+mine, sim, big, small = map(float, m.groups())
+assert sim > 0 and abs(mine - sim) <= 1.0 and abs(big + small - mine) <= 0.11, line
+PY
+else
+  echo "cli_test: estimate_breakdown.py skipped: python3-numpy / python3-scipy not installed"
+fi
 expect_code 2 "$bin/vhgrasp-sim" "$tmp/missing.obj"
 expect_code 1 "$bin/vhgrasp-sim" "$obj" --segmentation watershed
 grep -q "segmentation 'watershed': expected 'euclidean' or 'lccp'" "$tmp/err" ||
