@@ -57,9 +57,14 @@ struct GraspTrial::Impl {
 namespace {
 
 /// Open-hand geometry of every preshape in the TCP frame.
-Eigen::Matrix3Xf GeometryInTcp(const hand::HandModel& hand, const std::string& preshape) {
-  TriangleMesh g = hand.GeometryMesh(hand.JointValues(hand.Preshape(preshape)), 8);
+/// The vertices of the hand's geometry (8-segment cylinders) in the TCP frame, for actuator values or a
+/// preshape.
+Eigen::Matrix3Xf GeometryInTcp(const hand::HandModel& hand, const std::vector<double>& actuator_values) {
+  TriangleMesh g = hand.GeometryMesh(hand.JointValues(actuator_values), 8);
   return (hand.tcp().inverse().cast<float>() * g.vertices.colwise().homogeneous()).topRows<3>();
+}
+Eigen::Matrix3Xf GeometryInTcp(const hand::HandModel& hand, const std::string& preshape) {
+  return GeometryInTcp(hand, hand.Preshape(preshape));
 }
 
 }  // namespace
@@ -211,10 +216,8 @@ int HandRollPeriod(const hand::HandModel& hand) {
   }
   states.push_back(closed);
   states.push_back(half);
-  const Eigen::Isometry3f tcp_inverse = hand.tcp().inverse().cast<float>();
   for (const std::vector<double>& state : states) {
-    const TriangleMesh g = hand.GeometryMesh(hand.JointValues(state), 8);
-    const Eigen::Matrix3Xf v = (tcp_inverse * g.vertices.colwise().homogeneous()).topRows<3>();
+    const Eigen::Matrix3Xf v = GeometryInTcp(hand, state);
     if (v.cols() == 0) return 1;
     for (Eigen::Index i = 0; i < v.cols(); ++i) {
       const Eigen::Vector3f turned(-v(0, i), -v(1, i), v(2, i));

@@ -120,7 +120,6 @@ PlannerResult SkeletonPlanner::Plan(const TriangleMesh& mesh, const ThreadPool* 
 PlannerResult SkeletonPlanner::Plan(const GraspTrial& trial, const meshing::Skeleton* given,
                                     const ThreadPool* pool) const {
   const Options& o = options_;
-  const int roll_period = roll_period_;
   PlannerResult result;
   ScopedTimer total(result.timings, "total");
   meshing::Skeleton computed;
@@ -267,7 +266,7 @@ PlannerResult SkeletonPlanner::Plan(const GraspTrial& trial, const meshing::Skel
       for (const auto& [z, shape] : approaches) {
         if (o.reach && !o.reach->Reachable(z)) continue;  // S5 would drop it
         for (const double sign : {1.0, -1.0}) {
-          if (sign < 0.0 && roll_period == 2) continue;  // the half-turn of the grasp just made
+          if (sign < 0.0 && roll_period_ == 2) continue;  // the half-turn of the grasp just made
           Candidate c;
           c.target = centre;
           c.R.col(2) = z;
@@ -286,7 +285,7 @@ PlannerResult SkeletonPlanner::Plan(const GraspTrial& trial, const meshing::Skel
       return trial.Run(c.target, c.R, c.preshape, "skeleton");
     };
     detail::CollectInOrder(static_cast<int>(candidates.size()), o.hypotheses, pool, o.min_separation_m,
-                           o.min_separation_rad, roll_period, make, result);
+                           o.min_separation_rad, roll_period_, make, result);
   }
   result.notes.push_back(
       "skeleton " + std::to_string(n) + " vertices (" + std::to_string(branches) + " branches, " +
