@@ -260,8 +260,8 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
   const int workers = static_cast<int>(std::min<long long>(vhgrasp::detail::Workers(pool), n));
   if (buf.workers.size() < static_cast<std::size_t>(workers))
     buf.workers.resize(static_cast<std::size_t>(workers));
-  const auto per_sample = [&](int worker, long long b) {
-    Workspace::Buffers& wb = buf.workers[static_cast<std::size_t>(worker)];
+  const auto per_sample = [&](int set, long long b) {
+    Workspace::Buffers& wb = buf.workers[static_cast<std::size_t>(set)];
     wb.sample_inputs.resize(graph_inputs.size());
     std::vector<const Tensor*>& sample = wb.sample;
     sample.resize(graph_inputs.size());
@@ -281,7 +281,16 @@ void Network::Run(const std::vector<const Tensor*>& inputs, Tensor& output, Work
                 buf.activations[li].data() + static_cast<std::size_t>(b) * y.size());
     }
   };
-  if (split > 0) vhgrasp::detail::ParallelFor(pool, n, per_sample);
+  if (split > 0) {
+    // One contiguous range of samples per buffer set, the set chosen by the range, not by the thread that
+    // happens to take it: every call with this many workers uses every set, so the first call sizes them all
+    // and a repeated one allocates nothing however the threads were scheduled (by thread, a worker that got
+    // no sample in the first call, its thread still waking, sized its set in a later one).
+    vhgrasp::detail::ParallelFor(pool, workers, [&](int, long long range) {
+      const long long end = n * (range + 1) / workers;
+      for (long long b = n * range / workers; b < end; ++b) per_sample(static_cast<int>(range), b);
+    });
+  }
   RunGraph(graph_inputs, buf, Path::kFast, pool, split, layers_.size());
   output = buf.activations[static_cast<std::size_t>(output_index_)];
 }
