@@ -59,6 +59,11 @@ struct SimdKernel {
   void (*dense_tile[kMaxDenseBlock + 1][kMaxDenseBlock + 1])(const DenseTile& tile) = {};
 };
 
+/// The kernel sets' names, known without touching a kernel set: building one runs its own instructions.
+inline constexpr std::string_view kPortableName = "portable";
+inline constexpr std::string_view kAvx2Name = "avx2+fma";
+inline constexpr std::string_view kAvx512Name = "avx512f";
+
 const SimdKernel& PortableKernel();
 const SimdKernel& Avx2Kernel();    // only call when the CPU has AVX2 and FMA
 const SimdKernel& Avx512Kernel();  // only call when the CPU has AVX-512F

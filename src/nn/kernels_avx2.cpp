@@ -19,7 +19,7 @@ typedef float VU __attribute__((vector_size(kVl * 4), aligned(4)));
 }  // namespace avx2
 
 const SimdKernel& Avx2Kernel() {
-  static const SimdKernel kernel = avx2::Simd::Make("avx2+fma");
+  static const SimdKernel kernel = avx2::Simd::Make(kAvx2Name);
   return kernel;
 }
 

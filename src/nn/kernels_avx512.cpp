@@ -19,7 +19,7 @@ typedef float VU __attribute__((vector_size(kVl * 4), aligned(4)));
 }  // namespace avx512
 
 const SimdKernel& Avx512Kernel() {
-  static const SimdKernel kernel = avx512::Simd::Make("avx512f");
+  static const SimdKernel kernel = avx512::Simd::Make(kAvx512Name);
   return kernel;
 }
 

@@ -19,7 +19,7 @@ typedef float VU __attribute__((vector_size(kVl * 4), aligned(4)));
 }  // namespace portable
 
 const SimdKernel& PortableKernel() {
-  static const SimdKernel kernel = portable::Simd::Make("portable");
+  static const SimdKernel kernel = portable::Simd::Make(kPortableName);
   return kernel;
 }
 

@@ -16,10 +16,9 @@ std::string_view SimdLevel() { return detail::BestKernel().name; }
 std::vector<std::string_view> AvailableSimdLevels() {
   std::vector<std::string_view> levels;
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f")) levels.push_back(detail::Avx512Kernel().name);
-  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
-    levels.push_back(detail::Avx2Kernel().name);
-  levels.push_back(detail::PortableKernel().name);
+  if (__builtin_cpu_supports("avx512f")) levels.push_back(detail::kAvx512Name);
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) levels.push_back(detail::kAvx2Name);
+  levels.push_back(detail::kPortableName);
   return levels;
 }
 
@@ -333,10 +332,11 @@ void RunLayer(const Layer& layer, const std::vector<const Tensor*>& inputs, Tens
   if (!simd.empty() && std::find(levels.begin(), levels.end(), simd) == levels.end()) {
     throw InvalidArgument("RunLayer: instruction set '" + std::string(simd) + "' is not available here");
   }
-  const detail::SimdKernel& kernel = simd.empty()                          ? detail::BestKernel()
-                                     : simd == detail::Avx512Kernel().name ? detail::Avx512Kernel()
-                                     : simd == detail::Avx2Kernel().name   ? detail::Avx2Kernel()
-                                                                           : detail::PortableKernel();
+  // By name: calling a kernel set this CPU lacks would run its instructions (SIGILL).
+  const detail::SimdKernel& kernel = simd.empty()                  ? detail::BestKernel()
+                                     : simd == detail::kAvx512Name ? detail::Avx512Kernel()
+                                     : simd == detail::kAvx2Name   ? detail::Avx2Kernel()
+                                                                   : detail::PortableKernel();
   std::optional<detail::PackedConv> packed;
   if (layer.kind == LayerKind::kConv3d) packed = detail::PackConv(layer, kernel);
   detail::Scratch scratch;
