@@ -192,7 +192,8 @@ class SegmenterOptions {
       : o_(o),
         choice_(perception::ToString(o.cluster_choice)),
         merge_occluded_(o.merge_occluded ? "on" : "off"),
-        merge_hanging_(o.merge_hanging ? "on" : "off") {
+        merge_hanging_(o.merge_hanging ? "on" : "off"),
+        merge_overhang_(o.merge_overhang ? "on" : "off") {
     app.add_option(
         "--cluster,--cluster_index", o.cluster_index,
         "S1: take this cluster (0-based, as vhgrasp-segment lists them, largest first) instead of the "
@@ -259,6 +260,17 @@ class SegmenterOptions {
            "drill's grip), not a box stacked on another: on or off")
         ->capture_default_str()
         ->check(CLI::IsMember({"on", "off"}));
+    app.add_option(
+           "--merge_overhang", merge_overhang_,
+           "S1: join a patch resting on the table to the patch its overhanging part goes on behind (a part "
+           "in the air above seen table, within --overhang_max_gap_m of the other, the gap hidden by it: a "
+           "standing drill's grip behind its barrel): on or off")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"on", "off"}));
+    app.add_option(
+           "--overhang_max_gap_m", o.overhang_max_gap_m,
+           "S1: widest gap between an overhanging part and the patch --merge_overhang joins it to [m]")
+        ->capture_default_str();
     app.add_option("--occlusion_max_gap_m", o.occlusion_max_gap_m,
                    "S1: widest gap between the parts --merge_occluded joins [m]")
         ->capture_default_str();
@@ -288,6 +300,7 @@ class SegmenterOptions {
     apply_segmentation_();
     o_.merge_occluded = merge_occluded_ == "on";
     o_.merge_hanging = merge_hanging_ == "on";
+    o_.merge_overhang = merge_overhang_ == "on";
     if (nearest_) o_.nearest_to_C = *nearest_;
     if (!crop_.empty()) {
       o_.crop_box_C = Eigen::AlignedBox3d(Eigen::Vector3d(crop_[0], crop_[1], crop_[2]),
@@ -301,6 +314,7 @@ class SegmenterOptions {
   std::function<void()> apply_segmentation_;
   std::string merge_occluded_;
   std::string merge_hanging_;
+  std::string merge_overhang_;
   std::optional<Eigen::Vector3d> nearest_;
   std::vector<double> crop_;
 };

@@ -247,6 +247,18 @@ void Segmenter::Options::Validate() const {
     throw InvalidArgument("Segmenter::Options::hanging_support_fraction = " +
                           FormatValue(hanging_support_fraction) + "; must be in [0, 1]");
   }
+  if (!(overhang_height_m >= 0.0 && overhang_height_m <= 0.5)) {
+    throw InvalidArgument("Segmenter::Options::overhang_height_m = " + FormatValue(overhang_height_m) +
+                          "; must be in [0, 0.5]");
+  }
+  if (overhang_min_points < 1) {
+    throw InvalidArgument("Segmenter::Options::overhang_min_points = " + std::to_string(overhang_min_points) +
+                          "; must be at least 1");
+  }
+  if (!(overhang_max_gap_m > 0.0 && overhang_max_gap_m <= 0.5)) {
+    throw InvalidArgument("Segmenter::Options::overhang_max_gap_m = " + FormatValue(overhang_max_gap_m) +
+                          "; must be in (0, 0.5]");
+  }
   if (!(lccp_concavity_tolerance_deg >= 0.0 && lccp_concavity_tolerance_deg < 90.0)) {
     throw InvalidArgument("Segmenter::Options::lccp_concavity_tolerance_deg = " +
                           FormatValue(lccp_concavity_tolerance_deg) + "; must be in [0, 90)");
@@ -541,6 +553,52 @@ class ViewCones {
   double cone_;
 };
 
+/// A z-buffer of every downsampled point (table, clusters, the rest): per cone of directions from the sensor,
+/// the nearest point's range and its cluster (label, −1: none). The cone: one voxel at the nearest point's
+/// range (a near occluder's voxels are farther apart in angle than a far one's).
+class ClusterZBuffer {
+ public:
+  ClusterZBuffer(const Cloud& ds, const std::vector<int>& label, const Eigen::Vector3d& sensor,
+                 const Eigen::Vector3d& axis, double voxel_leaf_m)
+      : cones_(sensor, axis, ConeOf(ds, sensor, voxel_leaf_m)) {
+    for (std::size_t i = 0; i < ds.size(); ++i) {
+      const Eigen::Vector3d p = ds[i].getVector3fMap().cast<double>();
+      if (!p.allFinite()) continue;
+      if (const auto c = cones_.Of(p)) {
+        const double range = (p - sensor).norm();
+        auto [it, fresh] = nearest_.emplace(*c, std::make_pair(range, label[i]));
+        if (!fresh && range < it->second.first) it->second = {range, label[i]};
+      }
+    }
+  }
+  /// The nearest return (range, label) in p's cell and the cells within `ring` of it; none where the sensor
+  /// saw nothing there.
+  std::optional<std::pair<double, int>> Front(const Eigen::Vector3d& p, long long ring) const {
+    const auto c = cones_.Of(p);
+    if (!c) return std::nullopt;
+    std::optional<std::pair<double, int>> front;
+    for (long long du = -ring; du <= ring; ++du) {
+      for (long long dv = -ring; dv <= ring; ++dv) {
+        const auto it = nearest_.find({c->first + du, c->second + dv});
+        if (it != nearest_.end() && (!front || it->second.first < front->first)) front = it->second;
+      }
+    }
+    return front;
+  }
+
+ private:
+  static double ConeOf(const Cloud& ds, const Eigen::Vector3d& sensor, double voxel_leaf_m) {
+    double nearest_range = std::numeric_limits<double>::infinity();
+    for (const auto& q : ds.points) {
+      const Eigen::Vector3d p = q.getVector3fMap().cast<double>();
+      if (p.allFinite()) nearest_range = std::min(nearest_range, (p - sensor).norm());
+    }
+    return std::max(0.002, voxel_leaf_m / std::max(nearest_range, 0.1));
+  }
+  ViewCones cones_;
+  std::map<ViewCones::Cell, std::pair<double, int>> nearest_;
+};
+
 /// Largest first; ties by first index, so the order never depends on the sort's stability.
 void SortClusters(std::vector<pcl::PointIndices>& clusters) {
   std::sort(clusters.begin(), clusters.end(), [](const pcl::PointIndices& a, const pcl::PointIndices& b) {
@@ -655,40 +713,13 @@ void MergeOccludedParts(Work& w) {
     }
   }
   axis.normalize();
-  // A z-buffer of every downsampled point (table, clusters, the rest): per cone of directions from the
-  // sensor, the nearest point's range and its cluster (−1: none). The cone: one voxel at the nearest point's
-  // range (a near occluder's voxels are farther apart in angle than a far one's); a gap point is looked up in
-  // its cell and the eight around it.
-  double nearest_range = std::numeric_limits<double>::infinity();
-  for (const auto& q : ds.points) {
-    const Eigen::Vector3d p = q.getVector3fMap().cast<double>();
-    if (p.allFinite()) nearest_range = std::min(nearest_range, (p - sensor).norm());
-  }
-  const ViewCones cones(sensor, axis, std::max(0.002, o.voxel_leaf_m / std::max(nearest_range, 0.1)));
-  std::map<ViewCones::Cell, std::pair<double, int>> nearest;
-  for (std::size_t i = 0; i < ds.size(); ++i) {
-    const Eigen::Vector3d p = point(static_cast<int>(i));
-    if (!p.allFinite()) continue;
-    if (const auto c = cones.Of(p)) {
-      const double range = (p - sensor).norm();
-      auto [it, fresh] = nearest.emplace(*c, std::make_pair(range, label[i]));
-      if (!fresh && range < it->second.first) it->second = {range, label[i]};
-    }
-  }
+  const ClusterZBuffer zbuffer(ds, label, sensor, axis, o.voxel_leaf_m);
   // What the sensor saw along the ray through a gap point: a third cluster in front of it (hidden), a
   // return behind it (the ray passed: seen empty), or neither (no return nearby, as in a depth camera's
   // shadow beside an occluder; a return at its depth; the parts themselves; the table in front).
   enum class Seen { kHidden, kEmpty, kUnknown };
   const auto seen = [&](const Eigen::Vector3d& p, std::size_t a, std::size_t b) {
-    const auto c = cones.Of(p);
-    if (!c) return Seen::kUnknown;
-    std::optional<std::pair<double, int>> front;
-    for (long long du = -1; du <= 1; ++du) {
-      for (long long dv = -1; dv <= 1; ++dv) {
-        const auto it = nearest.find({c->first + du, c->second + dv});
-        if (it != nearest.end() && (!front || it->second.first < front->first)) front = it->second;
-      }
-    }
+    const auto front = zbuffer.Front(p, 1);
     if (!front) return Seen::kUnknown;
     const auto [range, by] = *front;
     if (by == static_cast<int>(a) || by == static_cast<int>(b)) return Seen::kUnknown;
@@ -833,6 +864,120 @@ void MergeHangingParts(Work& w) {
   for (std::size_t i = 0; i < why.size(); ++i) note += (i ? "; " : "") + why[i];
   w.out.notes.push_back(note);
   w.out.counts.emplace_back("clusters_after_hanging_merge", w.clusters.size());
+}
+
+/// 6d. A part that stands out in the air and goes on behind another patch: a patch resting on the table of
+/// which at least overhang_min_points points overhang seen table (overhang_height_m or more above the table,
+/// the table seen right beneath them, 3 cm or more beside the patch's own footprint, its points within 1.5 cm
+/// of its lowest) and come within overhang_max_gap_m of another patch b, the gap between them seen behind b
+/// (at least three quarters of its samples every 5 mm; three or more) and nowhere seen empty. Nothing holds
+/// such a part up but what it meets out of view: a drill standing on its barrel's back shows its grip in the
+/// air beside and behind the barrel, the junction hidden by it. A box or a standing can has no point above
+/// seen table; a bowl's rim and a lying tin's sides do, but beside another object their gap is seen (mOSD:
+/// one join, two halves of one bowl; BENCHMARKS.md "S1 on labelled real scenes", session 20).
+void MergeOverhangingParts(Work& w) {
+  const auto& o = w.o;
+  if (!o.merge_overhang || w.clusters.size() < 2) return;
+  ScopedTimer timer(w.out.timings, "overhang_merge");
+  const Cloud& ds = *w.ds;
+  const Eigen::Vector4d plane = w.out.planes[static_cast<std::size_t>(w.out.chosen_plane)].coefficients;
+  const Eigen::Vector3d up = plane.head<3>();
+  const Eigen::Vector3d sensor = w.sensor.cast<double>();
+  const auto point = [&](int i) { return ds[static_cast<std::size_t>(i)].getVector3fMap().cast<double>(); };
+  const auto height = [&](const Eigen::Vector3d& p) { return up.dot(p) + plane[3]; };
+  const std::size_t n = w.clusters.size();
+  auto all = std::make_shared<pcl::Indices>();
+  std::vector<int> label(ds.size(), -1);
+  std::vector<double> bottom(n, std::numeric_limits<double>::infinity());
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+  for (std::size_t c = 0; c < n; ++c) {
+    for (int i : w.clusters[c].indices) {
+      label[static_cast<std::size_t>(i)] = static_cast<int>(c);
+      all->push_back(i);
+      const Eigen::Vector3d p = point(i);
+      axis += p - sensor;
+      bottom[c] = std::min(bottom[c], height(p));
+    }
+  }
+  const ClusterZBuffer zbuffer(ds, label, sensor, axis.normalized(), o.voxel_leaf_m);
+  constexpr double kFootBandM = 0.015, kClearM = 0.03, kSeenM = 0.01, kStepM = 0.005;
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(w.ds, all);
+  const auto [eu, ev] = PlaneBasis(up);
+  const auto flat = [&](const Eigen::Vector3d& p) { return Eigen::Vector2d(eu.dot(p), ev.dot(p)); };
+  ClusterUnion joins(n);
+  std::vector<std::string> why;
+  pcl::Indices k;
+  std::vector<float> d2;
+  for (std::size_t a = 0; a < n; ++a) {
+    if (bottom[a] > o.hanging_rest_height_m) continue;  // hangs or stands on another: not resting
+    std::vector<Eigen::Vector2d> footprint;
+    for (int i : w.clusters[a].indices) {
+      const Eigen::Vector3d p = point(i);
+      if (height(p) <= bottom[a] + kFootBandM) footprint.push_back(flat(p));
+    }
+    std::vector<int> overhang;
+    for (int i : w.clusters[a].indices) {
+      const Eigen::Vector3d p = point(i);
+      const double h = height(p);
+      if (h < o.overhang_height_m) continue;
+      const Eigen::Vector3d foot = p - h * up;
+      const Eigen::Vector2d f = flat(foot);
+      if (std::any_of(footprint.begin(), footprint.end(),
+                      [&](const Eigen::Vector2d& q) { return (q - f).squaredNorm() < kClearM * kClearM; })) {
+        continue;
+      }
+      const auto front = zbuffer.Front(foot, 0);
+      if (front && front->second < 0 && std::abs(front->first - (foot - sensor).norm()) <= kSeenM) {
+        overhang.push_back(i);
+      }
+    }
+    if (static_cast<int>(overhang.size()) < o.overhang_min_points) continue;
+    // The patch nearest the overhanging part, and the gap to it.
+    double best = std::numeric_limits<double>::infinity();
+    std::size_t b = a;
+    Eigen::Vector3d pa = Eigen::Vector3d::Zero(), pb = Eigen::Vector3d::Zero();
+    for (int i : overhang) {
+      tree.radiusSearch(ds[static_cast<std::size_t>(i)], o.overhang_max_gap_m, k, d2);
+      for (std::size_t j = 0; j < k.size(); ++j) {
+        const std::size_t c = static_cast<std::size_t>(label[static_cast<std::size_t>(k[j])]);
+        if (c != a && d2[j] < best) {
+          best = d2[j];
+          b = c;
+          pa = point(i);
+          pb = point(k[j]);
+        }
+      }
+    }
+    if (b == a) continue;
+    const double gap = std::sqrt(best);
+    // The part goes on behind b: most of the gap lies behind b as the sensor saw it, none of it seen empty.
+    bool empty = false;
+    int behind = 0, samples = 0;
+    for (double t = kStepM; t < gap - kStepM && !empty; t += kStepM) {
+      const Eigen::Vector3d q = pa + (t / gap) * (pb - pa);
+      const double r = (q - sensor).norm();
+      const auto front = zbuffer.Front(q, 1);
+      ++samples;
+      behind += front && front->second == static_cast<int>(b) && front->first < r - kSeenM ? 1 : 0;
+      empty = front && front->second != static_cast<int>(a) && front->second != static_cast<int>(b) &&
+              front->first > r + kSeenM;
+    }
+    empty = empty || samples < 3 || 4 * behind < 3 * samples;
+    if (empty) continue;
+    joins.Join(a, b);
+    why.push_back(std::to_string(w.clusters[a].indices.size()) + " points, " +
+                  std::to_string(overhang.size()) + " of them in the air above seen table, " +
+                  FormatFixed(gap * 100, 1) + " cm from a patch of " +
+                  std::to_string(w.clusters[b].indices.size()));
+  }
+  if (why.empty()) return;
+  joins.ApplyTo(w.clusters);
+  std::string note = std::to_string(why.size()) +
+                     " overhanging patch(es) joined to the patch they reach for (overhang_merge): ";
+  for (std::size_t i = 0; i < why.size(); ++i) note += (i ? "; " : "") + why[i];
+  w.out.notes.push_back(note);
+  w.out.counts.emplace_back("clusters_after_overhang_merge", w.clusters.size());
 }
 
 /// 7. The object's cluster.
@@ -1267,6 +1412,7 @@ SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
   ExtractClusters(w);
   MergeOccludedParts(w);
   MergeHangingParts(w);
+  MergeOverhangingParts(w);
   ChooseCluster(w);
   GatherObject(w);
   RemoveOutliers(w);

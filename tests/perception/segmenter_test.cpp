@@ -376,6 +376,76 @@ TEST(Segmenter, APartHangingBetweenTwoOthersJoinsThemAndAStackedBoxKeepsItsClust
   EXPECT_EQ(clusters_at(euclidean, 0.0, -0.116, 0.058), 1);
 }
 
+TEST(Segmenter, AGripReachingBehindABarrelJoinsItAndABoxBehindItDoesNot) {
+  // A drill standing on its barrel's back (a 3 cm-radius cylinder, 16 cm tall), its grip (a 2 cm-radius
+  // cylinder 5 cm above the table) leaving the barrel's back at 40° from the line of sight and ending in the
+  // battery, which rests on the table 14 cm behind the barrel. The camera, 45° above, sees the grip beside
+  // and behind the barrel, its junction hidden by it: LCCP and Euclidean clustering both see two objects.
+  // The grip is in the air above table the camera saw. On the other side, 4 cm behind the barrel, a box of
+  // the battery's height: an object of its own.
+  PrimitiveScene scene;
+  scene.AddRectangle(At(0.05, 0.0, 0.0), 0.7, 0.8);
+  scene.AddCylinder(At(0.0, 0.0, 0.08), 0.03, 0.16);  // the barrel, its axis W's z
+  const double heading = 20.0 * std::numbers::pi / 180.0;
+  const Eigen::Vector3d along(std::cos(heading), std::sin(heading), 0.0);
+  Eigen::Isometry3d grip = At(0.0, 0.0, 0.0);
+  grip.linear() = (Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitY()))
+                      .toRotationMatrix();
+  grip.translation() = 0.08 * along + Eigen::Vector3d(0, 0, 0.05);  // from the barrel's axis to 16 cm out
+  scene.AddCylinder(grip, 0.02, 0.16);
+  Eigen::Isometry3d battery = At(0.0, 0.0, 0.0);
+  battery.linear() = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  battery.translation() = 0.175 * along + Eigen::Vector3d(0, 0, 0.045);
+  scene.AddBox(battery, Eigen::Vector3d(0.04, 0.065, 0.09));
+  scene.AddBox(At(0.08, -0.07, 0.03), Eigen::Vector3d(0.05, 0.05, 0.06));  // the box behind
+  PrimitiveScene::RenderOptions r;
+  const double elevation = 45.0 * std::numbers::pi / 180.0;
+  r.camera_position_S = 0.8 * Eigen::Vector3d(-std::cos(elevation), 0.0, std::sin(elevation));
+  r.look_at_S = Eigen::Vector3d(0.05, 0.0, 0.06);
+  r.depth_noise_m = 0.001;
+  r.seed = 7;
+  const auto rendered = scene.Render(r);
+  // The cluster whose points come nearest (x, y) in S, and how many clusters come within 3 cm of it.
+  const auto cluster_at = [&](const SegmentedScene& s, const Eigen::Vector3d& at) {
+    std::map<int, double> nearest;
+    for (Eigen::Index i = 0; i < rendered.cloud_C.size(); ++i) {
+      const int l = s.cluster_of_point[static_cast<std::size_t>(i)];
+      if (l < 0) continue;
+      const Eigen::Vector3d p = rendered.T_SC * rendered.cloud_C.points.col(i).cast<double>();
+      const double d = (p - at).head<2>().norm();
+      if (!nearest.count(l) || d < nearest[l]) nearest[l] = d;
+    }
+    int best = -1;
+    for (const auto& [l, d] : nearest) {
+      if (d < 0.03 && (best < 0 || d < nearest[best])) best = l;
+    }
+    return best;
+  };
+  const Eigen::Vector3d barrel_at(0.0, 0.0, 0.0), battery_at = 0.175 * along, box_at(0.08, -0.07, 0.0);
+  for (const Segmentation segmentation : {Segmentation::kLccp, Segmentation::kEuclidean}) {
+    SCOPED_TRACE(std::string(ToString(segmentation)));
+    Segmenter::Options o;
+    o.segmentation = segmentation;
+    o.label_points = true;
+    o.merge_overhang = false;
+    const SegmentedScene apart = Segmenter(o).Run(rendered.cloud_C);
+    ASSERT_GE(cluster_at(apart, barrel_at), 0);
+    ASSERT_GE(cluster_at(apart, battery_at), 0);
+    ASSERT_NE(cluster_at(apart, barrel_at), cluster_at(apart, battery_at))
+        << "the barrel and the battery are one cluster already (the scene tests nothing)";
+    o.merge_overhang = true;
+    const SegmentedScene s = Segmenter(o).Run(rendered.cloud_C);
+    EXPECT_GE(cluster_at(s, barrel_at), 0);
+    EXPECT_EQ(cluster_at(s, barrel_at), cluster_at(s, battery_at));
+    EXPECT_GE(cluster_at(s, box_at), 0);
+    EXPECT_NE(cluster_at(s, box_at), cluster_at(s, barrel_at));
+    EXPECT_TRUE(std::any_of(s.notes.begin(), s.notes.end(), [](const std::string& n) {
+      return n.find("overhang_merge") != std::string::npos;
+    }));
+  }
+}
+
 TEST(Segmenter, SupportFractionIsValidated) {
   Segmenter::Options o;
   o.support_fraction = 0.0;
@@ -540,6 +610,12 @@ TEST(Segmenter, OptionsAreValidatedWithFieldValueAndRule) {
   o = {};
   o.min_plane_fraction = 2;
   ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; }, {"min_plane_fraction", "(0, 1]"});
+  o = {};
+  o.overhang_min_points = 0;
+  ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; }, {"overhang_min_points = 0", "at least 1"});
+  o = {};
+  o.overhang_height_m = -0.01;
+  ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; }, {"overhang_height_m = -0.01", "[0, 0.5]"});
   ExpectThrowWith<InvalidArgument>([] { Segmenter().Run(PointCloud{}); }, {"empty"});
 }
 

@@ -313,6 +313,10 @@ expect_code 1 "$bin/vhgrasp-plan" "$scene" --refine_fraction 2
 grep -q "refine_fraction" "$tmp/err" || fail "refine_fraction message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-segment" "$scene" --merge_hanging maybe
 grep -q "merge_hanging" "$tmp/err" || fail "merge_hanging message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --merge_overhang maybe
+grep -q "merge_overhang" "$tmp/err" || fail "merge_overhang message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-segment" "$scene" --overhang_max_gap_m 0
+grep -q "overhang_max_gap_m = 0; must be in (0, 0.5\]" "$tmp/err" || fail "overhang_max_gap_m message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --adaptive_top_fraction maybe
 grep -q "adaptive_top_fraction" "$tmp/err" || fail "adaptive_top_fraction message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --preshapes fist

@@ -163,6 +163,15 @@ class Segmenter {
     bool merge_hanging = true;
     double hanging_rest_height_m = 0.013;
     double hanging_support_fraction = 0.33;
+    /// Join a patch resting on the table to the patch b its overhanging part goes on behind: at least
+    /// overhang_min_points downsampled points overhang_height_m or more above the table with the table seen
+    /// right beneath them (3 cm or more beside the patch's own footprint), within overhang_max_gap_m of b,
+    /// the gap seen behind b and nowhere seen empty (a drill standing on its barrel's back: grip and battery
+    /// behind the barrel, the grip's junction hidden by it; the generated drills' gaps: 2.7–4.5 cm).
+    bool merge_overhang = true;
+    double overhang_height_m = 0.025;
+    int overhang_min_points = 10;
+    double overhang_max_gap_m = 0.06;
     /// How to choose the object among the clusters.
     ClusterChoice cluster_choice = ClusterChoice::kLargest;
     /// For ClusterChoice::kNearest: the point in C [m].
