@@ -553,22 +553,37 @@ class ViewCones {
   double cone_;
 };
 
-/// A z-buffer of every downsampled point (table, clusters, the rest): per cone of directions from the sensor,
+/// A z-buffer of the downsampled points (table, clusters, the rest): per cone of directions from the sensor,
 /// the nearest point's range and its cluster (label, −1: none). The cone: one voxel at the nearest point's
-/// range (a near occluder's voxels are farther apart in angle than a far one's).
+/// range (a near occluder's voxels are farther apart in angle than a far one's). Only the cells that queries
+/// can reach are kept: those of `region` (every point a query is of, or the ends of the segments queried: a
+/// segment's cells lie between its ends') and `ring` cells around them — a scene of 118 k downsampled points
+/// has a few thousand there.
 class ClusterZBuffer {
  public:
   ClusterZBuffer(const Cloud& ds, const std::vector<int>& label, const Eigen::Vector3d& sensor,
-                 const Eigen::Vector3d& axis, double voxel_leaf_m)
+                 const Eigen::Vector3d& axis, double voxel_leaf_m, const std::vector<Eigen::Vector3d>& region,
+                 long long ring)
       : cones_(sensor, axis, ConeOf(ds, sensor, voxel_leaf_m)) {
+    ViewCones::Cell lo{std::numeric_limits<long long>::max(), std::numeric_limits<long long>::max()};
+    ViewCones::Cell hi{std::numeric_limits<long long>::min(), std::numeric_limits<long long>::min()};
+    for (const Eigen::Vector3d& p : region) {
+      if (const auto c = cones_.Of(p)) {
+        lo = {std::min(lo.first, c->first - ring), std::min(lo.second, c->second - ring)};
+        hi = {std::max(hi.first, c->first + ring), std::max(hi.second, c->second + ring)};
+      }
+    }
     for (std::size_t i = 0; i < ds.size(); ++i) {
       const Eigen::Vector3d p = ds[i].getVector3fMap().cast<double>();
       if (!p.allFinite()) continue;
-      if (const auto c = cones_.Of(p)) {
-        const double range = (p - sensor).norm();
-        auto [it, fresh] = nearest_.emplace(*c, std::make_pair(range, label[i]));
-        if (!fresh && range < it->second.first) it->second = {range, label[i]};
+      const auto c = cones_.Of(p);
+      if (!c || c->first < lo.first || c->first > hi.first || c->second < lo.second ||
+          c->second > hi.second) {
+        continue;
       }
+      const double range = (p - sensor).norm();
+      auto [it, fresh] = nearest_.emplace(*c, std::make_pair(range, label[i]));
+      if (!fresh && range < it->second.first) it->second = {range, label[i]};
     }
   }
   /// The nearest return (range, label) in p's cell and the cells within `ring` of it; none where the sensor
@@ -713,7 +728,11 @@ void MergeOccludedParts(Work& w) {
     }
   }
   axis.normalize();
-  const ClusterZBuffer zbuffer(ds, label, sensor, axis, o.voxel_leaf_m);
+  std::vector<Eigen::Vector3d> region;
+  for (const auto& c : w.clusters) {
+    for (int i : c.indices) region.push_back(point(i));
+  }
+  const ClusterZBuffer zbuffer(ds, label, sensor, axis, o.voxel_leaf_m, region, 1);
   // What the sensor saw along the ray through a gap point: a third cluster in front of it (hidden), a
   // return behind it (the ray passed: seen empty), or neither (no return nearby, as in a depth camera's
   // shadow beside an occluder; a return at its depth; the parts themselves; the table in front).
@@ -899,7 +918,13 @@ void MergeOverhangingParts(Work& w) {
       bottom[c] = std::min(bottom[c], height(p));
     }
   }
-  const ClusterZBuffer zbuffer(ds, label, sensor, axis.normalized(), o.voxel_leaf_m);
+  std::vector<Eigen::Vector3d> region;  // the clusters' points and the table right beneath them
+  for (int i : *all) {
+    const Eigen::Vector3d p = point(i);
+    region.push_back(p);
+    region.push_back(p - height(p) * up);
+  }
+  const ClusterZBuffer zbuffer(ds, label, sensor, axis.normalized(), o.voxel_leaf_m, region, 1);
   constexpr double kFootBandM = 0.015, kClearM = 0.03, kSeenM = 0.01, kStepM = 0.005;
   pcl::KdTreeFLANN<pcl::PointXYZ> tree;
   tree.setInputCloud(w.ds, all);
