@@ -999,7 +999,7 @@ void MergeOverhangingParts(Work& w) {
   if (why.empty()) return;
   joins.ApplyTo(w.clusters);
   std::string note = std::to_string(why.size()) +
-                     " overhanging patch(es) joined to the patch they reach for (overhang_merge): ";
+                     " overhanging patch(es) joined to the patch they go on behind (overhang_merge): ";
   for (std::size_t i = 0; i < why.size(); ++i) note += (i ? "; " : "") + why[i];
   w.out.notes.push_back(note);
   w.out.counts.emplace_back("clusters_after_overhang_merge", w.clusters.size());
