@@ -697,6 +697,56 @@ void ExtractClusters(Work& w) {
   }
 }
 
+/// What the cluster-merging steps (6b–6d) measure of the current clusters: each downsampled point's cluster
+/// (−1: none), every clustered point, each cluster's lowest and highest point above the table, and the mean
+/// direction from the sensor to the clustered points (the z-buffers' axis).
+struct Patches {
+  explicit Patches(const Work& w)
+      : ds(*w.ds),
+        plane(w.out.planes[static_cast<std::size_t>(w.out.chosen_plane)].coefficients),
+        up(plane.head<3>()),
+        sensor(w.sensor.cast<double>()),
+        label(ds.size(), -1),
+        all(std::make_shared<pcl::Indices>()),
+        bottom(w.clusters.size(), std::numeric_limits<double>::infinity()),
+        top(w.clusters.size(), -std::numeric_limits<double>::infinity()) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (std::size_t c = 0; c < w.clusters.size(); ++c) {
+      for (int i : w.clusters[c].indices) {
+        label[static_cast<std::size_t>(i)] = static_cast<int>(c);
+        all->push_back(i);
+        const Eigen::Vector3d p = Point(i);
+        sum += p - sensor;
+        bottom[c] = std::min(bottom[c], Height(p));
+        top[c] = std::max(top[c], Height(p));
+      }
+    }
+    axis = sum.normalized();
+  }
+  Eigen::Vector3d Point(int i) const {
+    return ds[static_cast<std::size_t>(i)].getVector3fMap().cast<double>();
+  }
+  double Height(const Eigen::Vector3d& p) const { return up.dot(p) + plane[3]; }
+
+  const Cloud& ds;
+  Eigen::Vector4d plane;
+  Eigen::Vector3d up, sensor, axis;
+  std::vector<int> label;
+  std::shared_ptr<pcl::Indices> all;
+  std::vector<double> bottom, top;
+};
+
+/// Replaces the clusters by the unions `joins` made and notes why: "N <what>(s) joined ... (<step>): why; …".
+void ApplyJoins(Work& w, ClusterUnion& joins, const std::vector<std::string>& why, const std::string& what,
+                const std::string& step) {
+  if (why.empty()) return;
+  joins.ApplyTo(w.clusters);
+  std::string note = std::to_string(why.size()) + " " + what + " (" + step + "): ";
+  for (std::size_t i = 0; i < why.size(); ++i) note += (i ? "; " : "") + why[i];
+  w.out.notes.push_back(note);
+  w.out.counts.emplace_back("clusters_after_" + step, w.clusters.size());
+}
+
 /// 6b. Parts of one object seen on either side of a nearer one (an occluder). Two clusters are one object
 /// when both rest on the table, their tops are at the same height, and the gap between them (the segment
 /// joining their nearest points in the middle third of their height, beyond 1.5 cm of either end) is nowhere
@@ -708,31 +758,17 @@ void MergeOccludedParts(Work& w) {
   const auto& o = w.o;
   if (!o.merge_occluded || w.clusters.size() < 3) return;
   ScopedTimer timer(w.out.timings, "occlusion_merge");
-  const Cloud& ds = *w.ds;
-  const Eigen::Vector4d plane = w.out.planes[static_cast<std::size_t>(w.out.chosen_plane)].coefficients;
-  const Eigen::Vector3d sensor = w.sensor.cast<double>();
-  const auto point = [&](int i) { return ds[static_cast<std::size_t>(i)].getVector3fMap().cast<double>(); };
-  const auto height = [&](const Eigen::Vector3d& p) { return plane.head<3>().dot(p) + plane[3]; };
+  const Patches patches(w);
+  const Cloud& ds = patches.ds;
+  const Eigen::Vector3d& sensor = patches.sensor;
+  const auto point = [&](int i) { return patches.Point(i); };
+  const auto height = [&](const Eigen::Vector3d& p) { return patches.Height(p); };
+  const std::vector<double>& bottom = patches.bottom;
+  const std::vector<double>& top = patches.top;
   const std::size_t n = w.clusters.size();
-  std::vector<int> label(ds.size(), -1);
-  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
-  std::vector<double> bottom(n, std::numeric_limits<double>::infinity());
-  std::vector<double> top(n, -std::numeric_limits<double>::infinity());
-  for (std::size_t c = 0; c < n; ++c) {
-    for (int i : w.clusters[c].indices) {
-      label[static_cast<std::size_t>(i)] = static_cast<int>(c);
-      const Eigen::Vector3d p = point(i);
-      axis += p - sensor;
-      bottom[c] = std::min(bottom[c], height(p));
-      top[c] = std::max(top[c], height(p));
-    }
-  }
-  axis.normalize();
   std::vector<Eigen::Vector3d> region;
-  for (const auto& c : w.clusters) {
-    for (int i : c.indices) region.push_back(point(i));
-  }
-  const ClusterZBuffer zbuffer(ds, label, sensor, axis, o.voxel_leaf_m, region, 1);
+  for (int i : *patches.all) region.push_back(point(i));
+  const ClusterZBuffer zbuffer(ds, patches.label, sensor, patches.axis, o.voxel_leaf_m, region, 1);
   // What the sensor saw along the ray through a gap point: a third cluster in front of it (hidden), a
   // return behind it (the ray passed: seen empty), or neither (no return nearby, as in a depth camera's
   // shadow beside an occluder; a return at its depth; the parts themselves; the table in front).
@@ -814,22 +850,15 @@ void MergeHangingParts(Work& w) {
   const auto& o = w.o;
   if (!o.merge_hanging || o.segmentation != Segmentation::kLccp || w.clusters.size() < 2) return;
   ScopedTimer timer(w.out.timings, "hanging_merge");
-  const Cloud& ds = *w.ds;
-  const Eigen::Vector4d plane = w.out.planes[static_cast<std::size_t>(w.out.chosen_plane)].coefficients;
-  const Eigen::Vector3d up = plane.head<3>();
-  const auto point = [&](int i) { return ds[static_cast<std::size_t>(i)].getVector3fMap().cast<double>(); };
-  const auto height = [&](const Eigen::Vector3d& p) { return up.dot(p) + plane[3]; };
+  const Patches patches(w);
+  const Cloud& ds = patches.ds;
+  const Eigen::Vector3d& up = patches.up;
+  const auto point = [&](int i) { return patches.Point(i); };
+  const auto height = [&](const Eigen::Vector3d& p) { return patches.Height(p); };
+  const std::vector<int>& label = patches.label;
+  const std::shared_ptr<pcl::Indices>& all = patches.all;
+  const std::vector<double>& bottom = patches.bottom;
   const std::size_t n = w.clusters.size();
-  auto all = std::make_shared<pcl::Indices>();
-  std::vector<int> label(ds.size(), -1);
-  std::vector<double> bottom(n, std::numeric_limits<double>::infinity());
-  for (std::size_t c = 0; c < n; ++c) {
-    for (int i : w.clusters[c].indices) {
-      label[static_cast<std::size_t>(i)] = static_cast<int>(c);
-      all->push_back(i);
-      bottom[c] = std::min(bottom[c], height(point(i)));
-    }
-  }
   constexpr double kBandM = 0.01, kAcrossM = 0.015, kDownMinM = 0.003, kDownMaxM = 0.04;
   const double touch_m = o.cluster_tolerance_m;
   pcl::KdTreeFLANN<pcl::PointXYZ> tree;
@@ -876,13 +905,7 @@ void MergeHangingParts(Work& w) {
                   FormatFixed(bottom[a] * 100, 1) + " cm above the table, " + FormatFixed(support * 100, 0) +
                   " % of its bottom on a patch below, touching " + std::to_string(touching[a].size()));
   }
-  if (why.empty()) return;
-  joins.ApplyTo(w.clusters);
-  std::string note =
-      std::to_string(why.size()) + " hanging patch(es) joined to the patches they touch (hanging_merge): ";
-  for (std::size_t i = 0; i < why.size(); ++i) note += (i ? "; " : "") + why[i];
-  w.out.notes.push_back(note);
-  w.out.counts.emplace_back("clusters_after_hanging_merge", w.clusters.size());
+  ApplyJoins(w, joins, why, "hanging patch(es) joined to the patches they touch", "hanging_merge");
 }
 
 /// 6d. A part that stands out in the air and goes on behind another patch: a patch resting on the table of
@@ -898,36 +921,25 @@ void MergeOverhangingParts(Work& w) {
   const auto& o = w.o;
   if (!o.merge_overhang || w.clusters.size() < 2) return;
   ScopedTimer timer(w.out.timings, "overhang_merge");
-  const Cloud& ds = *w.ds;
-  const Eigen::Vector4d plane = w.out.planes[static_cast<std::size_t>(w.out.chosen_plane)].coefficients;
-  const Eigen::Vector3d up = plane.head<3>();
-  const Eigen::Vector3d sensor = w.sensor.cast<double>();
-  const auto point = [&](int i) { return ds[static_cast<std::size_t>(i)].getVector3fMap().cast<double>(); };
-  const auto height = [&](const Eigen::Vector3d& p) { return up.dot(p) + plane[3]; };
+  const Patches patches(w);
+  const Cloud& ds = patches.ds;
+  const Eigen::Vector3d& up = patches.up;
+  const Eigen::Vector3d& sensor = patches.sensor;
+  const auto point = [&](int i) { return patches.Point(i); };
+  const auto height = [&](const Eigen::Vector3d& p) { return patches.Height(p); };
+  const std::vector<int>& label = patches.label;
+  const std::vector<double>& bottom = patches.bottom;
   const std::size_t n = w.clusters.size();
-  auto all = std::make_shared<pcl::Indices>();
-  std::vector<int> label(ds.size(), -1);
-  std::vector<double> bottom(n, std::numeric_limits<double>::infinity());
-  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
-  for (std::size_t c = 0; c < n; ++c) {
-    for (int i : w.clusters[c].indices) {
-      label[static_cast<std::size_t>(i)] = static_cast<int>(c);
-      all->push_back(i);
-      const Eigen::Vector3d p = point(i);
-      axis += p - sensor;
-      bottom[c] = std::min(bottom[c], height(p));
-    }
-  }
   std::vector<Eigen::Vector3d> region;  // the clusters' points and the table right beneath them
-  for (int i : *all) {
+  for (int i : *patches.all) {
     const Eigen::Vector3d p = point(i);
     region.push_back(p);
     region.push_back(p - height(p) * up);
   }
-  const ClusterZBuffer zbuffer(ds, label, sensor, axis.normalized(), o.voxel_leaf_m, region, 1);
+  const ClusterZBuffer zbuffer(ds, label, sensor, patches.axis, o.voxel_leaf_m, region, 1);
   constexpr double kFootBandM = 0.015, kClearM = 0.03, kSeenM = 0.01, kStepM = 0.005;
   pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(w.ds, all);
+  tree.setInputCloud(w.ds, patches.all);
   const auto [eu, ev] = PlaneBasis(up);
   const auto flat = [&](const Eigen::Vector3d& p) { return Eigen::Vector2d(eu.dot(p), ev.dot(p)); };
   ClusterUnion joins(n);
@@ -996,13 +1008,7 @@ void MergeOverhangingParts(Work& w) {
                   FormatFixed(gap * 100, 1) + " cm from a patch of " +
                   std::to_string(w.clusters[b].indices.size()));
   }
-  if (why.empty()) return;
-  joins.ApplyTo(w.clusters);
-  std::string note = std::to_string(why.size()) +
-                     " overhanging patch(es) joined to the patch they go on behind (overhang_merge): ";
-  for (std::size_t i = 0; i < why.size(); ++i) note += (i ? "; " : "") + why[i];
-  w.out.notes.push_back(note);
-  w.out.counts.emplace_back("clusters_after_overhang_merge", w.clusters.size());
+  ApplyJoins(w, joins, why, "overhanging patch(es) joined to the patch they go on behind", "overhang_merge");
 }
 
 /// 7. The object's cluster.

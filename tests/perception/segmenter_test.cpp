@@ -406,7 +406,7 @@ TEST(Segmenter, AGripReachingBehindABarrelJoinsItAndABoxBehindItDoesNot) {
   r.depth_noise_m = 0.001;
   r.seed = 7;
   const auto rendered = scene.Render(r);
-  // The cluster whose points come nearest (x, y) in S, and how many clusters come within 3 cm of it.
+  // The cluster whose points come nearest (x, y) in S, if any comes within 3 cm; −1 otherwise.
   const auto cluster_at = [&](const SegmentedScene& s, const Eigen::Vector3d& at) {
     std::map<int, double> nearest;
     for (Eigen::Index i = 0; i < rendered.cloud_C.size(); ++i) {
