@@ -63,8 +63,12 @@ int main(int argc, char** argv) {
       "method ranking the same candidates, and each method's top grasp executed on the true mesh (P_G over "
       "30 "
       "perturbed grasps, +-10 mm; success iff P_G >= 0.8). 'oracle' labels every candidate and picks the "
-      "best: the ceiling any scorer can reach on these candidates. A scene where S1 finds nothing or no "
-      "grasp survives is a failure of every method. Writes OUT/trials.csv (one row per object, trial, "
+      "best: the ceiling any scorer can reach on these candidates. 'true_mesh' runs S4 and S5 on the true "
+      "mesh instead of the estimate and labels its candidates best epsilon first until one holds: the "
+      "ceiling a perfect estimate would give (below 100 % where the hand cannot grasp the object in its "
+      "resting pose at all); summary.md then also gives every method over the scenes it grasps. A scene "
+      "where S1 finds nothing or no grasp survives is a failure of every method ranking its candidates. "
+      "Writes OUT/trials.csv (one row per object, trial, "
       "touches, method), OUT/timings.csv, OUT/summary.md, OUT/fig5.png and OUT/table1.png (with "
       "python3-matplotlib), OUT/run.json. Resumable: rerun the same command after an interruption and it "
       "skips what is done; the same seed gives the same trials.csv for any thread count.\n"
@@ -85,7 +89,9 @@ int main(int argc, char** argv) {
   app.add_option("--trials", o.trials, "trials (scenes) per object and touch count")->capture_default_str();
   app.add_option("--touches", touches_text, "touch counts, comma-separated, e.g. 1 or 0,1,2,3,4,5")
       ->capture_default_str();
-  app.add_option("--methods", methods_text, "methods, comma-separated: baseline, oracle, dnn (needs a model)")
+  app.add_option("--methods", methods_text,
+                 "methods, comma-separated: baseline, oracle, dnn (needs a model), true_mesh (plans on the "
+                 "true mesh)")
       ->capture_default_str();
   app.add_option("--seed", o.seed, "seed of every scene, touch, plan and perturbation")
       ->check(vhgrasp::cli::kNoSign)

@@ -21,6 +21,7 @@
 #include "vhgrasp/core/random.hpp"
 #include "vhgrasp/hand/collision.hpp"
 #include "vhgrasp/io/atomic_write.hpp"
+#include "vhgrasp/meshing/decimate.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/quality/wrench_space.hpp"
 #include "vhgrasp/scoring/scorer.hpp"
@@ -36,6 +37,8 @@ std::string_view ToString(Method method) {
       return "dnn";
     case Method::kOracle:
       return "oracle";
+    case Method::kTrueMesh:
+      return "true_mesh";
   }
   return "?";
 }
@@ -44,7 +47,9 @@ Method ParseMethod(std::string_view text) {
   if (text == "baseline") return Method::kBaseline;
   if (text == "dnn") return Method::kNetwork;
   if (text == "oracle") return Method::kOracle;
-  throw InvalidArgument("evaluation method '" + std::string(text) + "': expected baseline, dnn or oracle");
+  if (text == "true_mesh") return Method::kTrueMesh;
+  throw InvalidArgument("evaluation method '" + std::string(text) +
+                        "': expected baseline, dnn, oracle or true_mesh");
 }
 
 namespace {
@@ -252,6 +257,24 @@ std::string Outcomes(const planning::PlannerResult& r) {
   return o.str();
 }
 
+/// The scene frame W (design §2) as S1 makes it, from the truth: z the true table's normal, the origin the
+/// true surface's vertex centroid dropped onto the table, x the horizontal direction from the camera (C's
+/// origin) toward it.
+Eigen::Isometry3d TrueSceneFrame(const sim::SimulatedScene& scene) {
+  const Eigen::Vector3d n = scene.table_C.head<3>().normalized();
+  const Eigen::Vector3d centroid = scene.truth_C.vertices.cast<double>().rowwise().mean();
+  const Eigen::Vector3d origin = centroid - (n.dot(centroid) + scene.table_C.w()) * n;
+  Eigen::Vector3d x = centroid - centroid.dot(n) * n;
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX() - n.x() * n;  // camera straight above
+  x.normalize();
+  Eigen::Isometry3d T_CW = Eigen::Isometry3d::Identity();
+  T_CW.linear().col(0) = x;
+  T_CW.linear().col(1) = n.cross(x);
+  T_CW.linear().col(2) = n;
+  T_CW.translation() = origin;
+  return T_CW;
+}
+
 }  // namespace
 
 TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int touches,
@@ -295,7 +318,29 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
   std::string stage = "sim";
   args.progress = [&](std::string_view s) { stage = std::string(s.substr(0, 2)); };
 
+  // The true_mesh row does not depend on the estimate: made last, whatever became of the others.
+  const auto true_row = std::find(o.methods.begin(), o.methods.end(), Method::kTrueMesh);
   std::optional<pipeline::SimulatedPerception> perceived;
+  const auto finish = [&]() -> TrialResult& {
+    if (true_row == o.methods.end()) return r;
+    TrialRow& row = r.rows[static_cast<std::size_t>(true_row - o.methods.begin())];
+    // S1 threw: the same scene again (deterministic for the seed).
+    const sim::SimulatedScene scene =
+        perceived ? perceived->scene : sim::SceneSimulator(simo).Run(object, seed, pool);
+    const TrialRow made = TrueMeshRow(pipe, scene, seed, pool, r.timings.stages);
+    row.success = made.success;
+    row.p_g = made.p_g;
+    row.score = made.score;
+    row.hypotheses = made.hypotheses;
+    row.after_s5 = made.after_s5;
+    row.after_s5_skeleton = made.after_s5_skeleton;
+    row.after_s5_surface = made.after_s5_surface;
+    row.after_s5_top = made.after_s5_top;
+    row.failure_stage = made.failure_stage;
+    row.failure_reason = made.failure_reason;
+    row.good_fraction = made.good_fraction;
+    return r;
+  };
   pipeline::PlanResult plan;
   try {
     perceived = pipeline::PerceiveSimulatedScene(pipe, sim::SceneSimulator(simo), object, seed, so, args);
@@ -305,7 +350,7 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
   } catch (const Error& e) {
     // S1 found nothing, the surface could not be estimated, ...: a failure of every method, never a skip.
     rows_with(stage, e.what(), 0, 0);
-    return r;
+    return finish();
   }
   const int hypotheses = static_cast<int>(plan.surface.grasps.size() + plan.skeleton.grasps.size());
   const std::vector<Grasp>& candidates = plan.filter.kept;
@@ -319,7 +364,7 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
     } else {
       rows_with("S5", plan.filter.Report(), hypotheses, 0);
     }
-    return r;
+    return finish();
   }
   for (const Grasp& g : candidates) ++by_planner[g.planner];
   rows_with("", "", hypotheses, n);
@@ -349,6 +394,7 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
   };
   for (std::size_t k = 0; k < o.methods.size(); ++k) {
     const Method m = o.methods[k];
+    if (m == Method::kTrueMesh) continue;
     TrialRow& row = r.rows[k];
     const std::string name(ToString(m));
     int pick = 0;
@@ -383,7 +429,74 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
     row.p_g = p_g[static_cast<std::size_t>(pick)];
     row.success = row.p_g >= o.success_p_g;
   }
-  return r;
+  return finish();
+}
+
+TrialRow Evaluator::TrueMeshRow(const pipeline::Pipeline& pipe, const sim::SimulatedScene& scene,
+                                std::uint64_t seed, const ThreadPool* pool, Timings& timings) const {
+  const Options& o = options_;
+  TrialRow row;
+  const Eigen::Isometry3d T_CW = TrueSceneFrame(scene);
+  const Eigen::Isometry3f T_WC = T_CW.inverse().cast<float>();
+  const auto t0 = std::chrono::steady_clock::now();
+  TriangleMesh truth_W = scene.truth_C;
+  truth_W.vertices = (T_WC.linear() * truth_W.vertices).colwise() + T_WC.translation();
+  pipeline::RunArgs args;
+  args.seed = seed;
+  args.pool = pool;
+  // Decimated as the estimate is. A scan the object library cleaned of degenerate faces may be left with a
+  // few open or non-manifold edges, which the decimation refuses: closed first (the YCB scans: 0–4 such
+  // edges of 16 k); one that cannot be is planned on whole (slower: 20 s against 6 s on the sponge).
+  TriangleMesh planning_W;
+  try {
+    planning_W = meshing::Decimate(meshing::ClosedCopy(truth_W), pipe.options().planning_max_faces);
+  } catch (const InvalidArgument&) {
+    planning_W = std::move(truth_W);
+  }
+  const pipeline::MeshPlan plan = pipe.PlanOnMesh(planning_W, args);
+  const auto t1 = std::chrono::steady_clock::now();
+  timings.Add("true_mesh_S4", std::chrono::duration<double, std::milli>(t1 - t0).count());
+  const std::vector<Grasp>& candidates = plan.filter.kept;
+  row.hypotheses = static_cast<int>(plan.surface.grasps.size() + plan.skeleton.grasps.size());
+  row.after_s5 = static_cast<int>(candidates.size());
+  for (const Grasp& g : candidates) {
+    row.after_s5_skeleton += g.planner == "skeleton" ? 1 : 0;
+    row.after_s5_surface += g.planner == "surface" ? 1 : 0;
+    row.after_s5_top += g.planner == "top" ? 1 : 0;
+  }
+  if (candidates.empty()) {
+    row.failure_stage = row.hypotheses == 0 ? "S4" : "S5";
+    row.failure_reason =
+        OneLine(row.hypotheses == 0 ? "S4 on the true mesh kept no hypothesis: surface " +
+                                          Outcomes(plan.surface) + "; skeleton " + Outcomes(plan.skeleton)
+                                    : "S5 on the true mesh: " + plan.filter.Report());
+    return row;
+  }
+  // Best ε first (the first of equals first), each labelled until one holds.
+  std::vector<int> order(candidates.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return candidates[static_cast<std::size_t>(a)].quality > candidates[static_cast<std::size_t>(b)].quality;
+  });
+  const meshing::CollisionMesh truth(scene.truth_C);
+  const Eigen::Vector3d centre = meshing::VolumeCentroid(scene.truth_C);
+  const double lambda = quality::TorqueScale(scene.truth_C, centre);
+  for (int i : order) {
+    const Grasp& g = candidates[static_cast<std::size_t>(i)];
+    quality::GraspEvaluator::Options eo = o.truth;
+    eo.seed = Rng(seed, 2'000'000ULL + static_cast<std::uint64_t>(i)).NextU64();
+    eo.preshape = g.preshape;
+    const double p_g = quality::GraspEvaluator(hand_, truth, centre, lambda, eo)
+                           .Evaluate(T_CW * g.pose_W, scene.table_C, pool)
+                           .p_g;
+    if (p_g > row.p_g) row.p_g = p_g;
+    if (p_g >= o.success_p_g) break;
+  }
+  row.score = row.p_g;
+  row.success = row.p_g >= o.success_p_g;
+  timings.Add("true_mesh_truth",
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count());
+  return row;
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -855,12 +968,63 @@ std::string Summarize(const std::vector<TrialRow>& rows, const std::vector<std::
     }
     o << "\n";
   }
-  // Where the candidates come from (each scene once: the first method's rows).
+  // The estimate's candidates, each scene once: the rows of the first method that ranks them (true_mesh
+  // rows count candidates of the true mesh).
+  const std::string true_mesh(ToString(Method::kTrueMesh));
+  std::string first_ranking;
+  for (const std::string& m : method_order) {
+    if (m != true_mesh) {
+      first_ranking = m;
+      break;
+    }
+  }
+  // Over the scenes a perfect estimate could grasp: each method's success, the estimate's candidates.
+  if (std::find(method_order.begin(), method_order.end(), true_mesh) != method_order.end()) {
+    o << "\n## Over the scenes a perfect estimate could grasp\n\nThe scenes where `true_mesh` (S4 + S5 on "
+         "the "
+         "true mesh) found a grasp with P_G ≥ the threshold: the others the hand or the planners cannot "
+         "grasp "
+         "in that resting pose, whatever the estimate.\n\n| touches | scenes |";
+    for (const std::string& m : method_order)
+      if (m != true_mesh) o << " " << m << " |";
+    o << " ≥ 1 / ≥ 20 candidates |\n|---|---|";
+    for (std::size_t i = 1; i < method_order.size(); ++i) o << "---|";
+    o << "---|\n";
+    for (int k : touches) {
+      std::set<std::pair<std::string, int>> feasible;
+      long long all = 0;
+      for (const TrialRow& r : rows) {
+        if (r.touches != k || r.method != true_mesh) continue;
+        ++all;
+        if (r.success) feasible.insert({r.object, r.trial});
+      }
+      std::map<std::string, long long> held;
+      long long any = 0, twenty = 0;
+      for (const TrialRow& r : rows) {
+        if (r.touches != k || r.method == true_mesh || !feasible.count({r.object, r.trial})) continue;
+        held[r.method] += r.success ? 1 : 0;
+        if (r.method == first_ranking) {
+          any += r.after_s5 >= 1 ? 1 : 0;
+          twenty += r.after_s5 >= 20 ? 1 : 0;
+        }
+      }
+      const auto n = static_cast<long long>(feasible.size());
+      o << "| " << k << " | " << n << " of " << all << " |";
+      for (const std::string& m : method_order) {
+        if (m == true_mesh) continue;
+        const auto [lo, hi] = WilsonInterval(held[m], n);
+        o << " " << pct(n ? static_cast<double>(held[m]) / n : 0.0) << " % (" << held[m] << "/" << n << ", "
+          << pct(lo) << "–" << pct(hi) << ") |";
+      }
+      o << " " << any << " / " << twenty << " |\n";
+    }
+  }
+  // Where the candidates come from (each scene once).
   {
     long long scenes = 0, any = 0, twenty = 0;
     std::map<std::string, std::pair<long long, long long>> planner;  // scenes contributing, candidates
     for (const TrialRow& r : rows) {
-      if (r.method != method_order.front()) continue;
+      if (r.method != first_ranking) continue;
       ++scenes;
       any += r.after_s5 >= 1 ? 1 : 0;
       twenty += r.after_s5 >= 20 ? 1 : 0;

@@ -123,11 +123,26 @@ PlanResult Pipeline::Candidates(Estimate estimate, const RunArgs& args) const {
     r.mesh_W = meshing::MarchingCubes(mc).Run(model, args.pool).mesh;
     r.planning_mesh_W = meshing::Decimate(r.mesh_W, o.planning_max_faces);
   }
+  MeshPlan planned = PlanOnMesh(r.planning_mesh_W, args);
+  r.surface = std::move(planned.surface);
+  r.skeleton = std::move(planned.skeleton);
+  r.filter = std::move(planned.filter);
+  r.notes.insert(r.notes.end(), planned.notes.begin(), planned.notes.end());
+  for (const auto& [name, ms] : planned.timings.entries()) r.timings.Add(name, ms);
+  return r;
+}
+
+MeshPlan Pipeline::PlanOnMesh(const TriangleMesh& mesh_W, const RunArgs& args) const {
+  const Options& o = options_;
+  const auto stage = [&](std::string_view name) {
+    if (args.progress) args.progress(name);
+  };
+  MeshPlan r;
   // One trial for both planners; the table, z = 0 of W: hypotheses into it are dropped before closing (S5
   // still checks the approach).
   planning::GraspTrial::Options trial_options = o.trial;
   trial_options.obstacle_plane = Eigen::Vector4d(0.0, 0.0, 1.0, -o.filter.table_clearance_m);
-  const planning::GraspTrial trial(hand_, r.planning_mesh_W, trial_options);
+  const planning::GraspTrial trial(hand_, mesh_W, trial_options);
   std::vector<Grasp> grasps;
   bool run_surface = o.use_surface_planner;
   if (o.use_skeleton_planner) {

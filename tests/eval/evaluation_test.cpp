@@ -6,6 +6,7 @@
 
 #include <fstream>
 
+#include "test_meshes.hpp"
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/io/mesh_io.hpp"
@@ -100,6 +101,46 @@ TEST(Evaluation, ASceneWhereS1FindsNothingIsAFailureOfEveryMethod) {
     EXPECT_NE(row.failure_reason.find("S1"), std::string::npos) << row.failure_reason;
     EXPECT_EQ(row.failure_reason.find('\n'), std::string::npos);
   }
+}
+
+TEST(Evaluation, TheTrueMeshMethodPlansOnTheTruthWhateverBecameOfTheEstimate) {
+  Evaluator::Options o = Quick();
+  o.methods = {Method::kBaseline, Method::kTrueMesh};
+  const TrialResult r = Evaluator(Jaw(), o).RunTrial(Cylinder(), 0, 0);
+  ASSERT_EQ(r.rows.size(), 2u);
+  const TrialRow& b = r.rows[0];
+  const TrialRow& t = r.rows[1];
+  EXPECT_EQ(t.method, "true_mesh");
+  EXPECT_EQ(t.object, "cylinder");
+  // The jaw spans the upright cylinder: a perfect estimate gives grasps, and one of them holds.
+  EXPECT_EQ(t.failure_stage, "") << t.failure_reason;
+  EXPECT_GT(t.after_s5, 0);
+  EXPECT_EQ(t.after_s5_skeleton + t.after_s5_surface + t.after_s5_top, t.after_s5);
+  EXPECT_TRUE(t.success) << t.p_g;
+  EXPECT_EQ(t.score, t.p_g);
+  EXPECT_TRUE(std::isnan(t.good_fraction));
+  EXPECT_TRUE(r.timings.stages.Has("true_mesh_S4"));
+  // The baseline's row is the same as without it.
+  Evaluator::Options only = Quick();
+  only.methods = {Method::kBaseline};
+  const TrialRow alone = Evaluator(Jaw(), only).RunTrial(Cylinder(), 0, 0).rows.at(0);
+  EXPECT_EQ(alone.p_g, b.p_g);
+  EXPECT_EQ(alone.after_s5, b.after_s5);
+  // S1 finding nothing fails the baseline; the true mesh is planned on as before, in the same scene.
+  o.pipeline.segmenter.min_cluster_points = 1000000;
+  const TrialResult failed = Evaluator(Jaw(), o).RunTrial(Cylinder(), 0, 0);
+  EXPECT_EQ(failed.rows.at(0).failure_stage, "S1");
+  EXPECT_EQ(failed.rows.at(1).failure_stage, "");
+  EXPECT_EQ(failed.rows.at(1).p_g, t.p_g);
+  EXPECT_EQ(failed.rows.at(1).after_s5, t.after_s5);
+  // A box no jaw of 8 cm spans lying flat (12 x 12 x 3 cm): the true mesh gives no grasp that holds.
+  const sim::SimObject plate =
+      sim::ObjectLibrary().Prepare(testing::BoxMesh(Eigen::Vector3d(0.12, 0.12, 0.03)), "plate");
+  Evaluator::Options truth_only = Quick();
+  truth_only.methods = {Method::kTrueMesh};
+  const TrialRow none = Evaluator(Jaw(), truth_only).RunTrial(plate, 0, 0).rows.at(0);
+  EXPECT_FALSE(none.success) << none.p_g;
+  EXPECT_LT(none.p_g, 0.8);
 }
 
 TEST(Evaluation, AKilledRunResumesToTheSameCsvForAnyThreadCount) {
@@ -204,6 +245,27 @@ TEST(Evaluation, WilsonIntervalsAndTheSummaryTables) {
   EXPECT_NE(s.find("| surface | 3 | 33 |"), std::string::npos) << s;
   EXPECT_NE(s.find("| top | 3 | 6 |"), std::string::npos) << s;
   EXPECT_NE(s.find("| skeleton | 0 | 0 |"), std::string::npos) << s;
+  EXPECT_EQ(s.find("perfect estimate"), std::string::npos) << s;
+  // With true_mesh rows (their own 50 candidates each), first in the order: the scene counts still come
+  // from the estimate's; over the scenes the true mesh grasps (all but trial 2) each method's success.
+  std::vector<TrialRow> with = rows;
+  for (int t = 0; t < 4; ++t) {
+    TrialRow r;
+    r.object = "mug";
+    r.trial = t;
+    r.touches = t % 2;
+    r.method = "true_mesh";
+    r.success = t != 2;
+    r.p_g = r.success ? 0.95 : 0.5;
+    r.after_s5 = r.after_s5_surface = 50;
+    with.push_back(r);
+  }
+  const std::string w = Summarize(with, {"mug"}, {"true_mesh", "baseline", "oracle"});
+  EXPECT_NE(w.find("4 of 4 scenes have at least one candidate, 0 at least 20."), std::string::npos) << w;
+  // 0 touches: trials 0 and 2, only 0 grasped (10 candidates); 1 touch: trials 1 and 3 (12 and 3).
+  EXPECT_NE(w.find("| 0 | 1 of 2 | 100 % (1/1, 21–100) | 100 % (1/1, 21–100) | 1 / 0 |"), std::string::npos)
+      << w;
+  EXPECT_NE(w.find("| 1 | 2 of 2 | 0 % (0/2, 0–66) | 100 % (2/2, 34–100) | 2 / 0 |"), std::string::npos) << w;
 }
 
 TEST(Evaluation, ObjectSourcesAndTheSplitAreCheckedAndNamed) {

@@ -31,8 +31,13 @@ enum class Method {
   kBaseline,  ///< scoring::BaselineScorer: the planner's ε on the estimated mesh (the paper's baseline)
   kNetwork,   ///< the 3D CNN (scoring::Method::kNetwork; refused until a trained model ships)
   kOracle,    ///< labels every candidate with the ground truth and picks the best: the ceiling of any scorer
+  /// S4 and S5 on the true mesh instead of the estimate (in the true scene frame), its candidates labelled
+  /// in order of ε until one reaches the success threshold: what a perfect estimate would give, the ceiling
+  /// of the whole perception. Below 100 % where the hand or the planners cannot grasp the object in its
+  /// resting pose at all (an 8 cm jaw on a 10 cm can). Its rows carry its own candidate counts.
+  kTrueMesh,
 };
-/// "baseline", "dnn", "oracle".
+/// "baseline", "dnn", "oracle", "true_mesh".
 std::string_view ToString(Method method);
 Method ParseMethod(std::string_view text);
 
@@ -146,6 +151,11 @@ class Evaluator {
                        const ThreadPool* pool = nullptr) const;
 
  private:
+  /// The true_mesh method's row (its object, trial, touches and method left to the caller); adds its
+  /// stages' times ("true_mesh_S4", "true_mesh_truth") to timings.
+  TrialRow TrueMeshRow(const pipeline::Pipeline& pipe, const sim::SimulatedScene& scene, std::uint64_t seed,
+                       const ThreadPool* pool, Timings& timings) const;
+
   const hand::HandModel& hand_;
   Options options_;
 };

@@ -14,4 +14,12 @@ namespace vhgrasp::meshing {
 /// Deterministic, thread-safe.
 TriangleMesh Decimate(const TriangleMesh& mesh, int max_faces);
 
+/// A closed, outward-facing, single-component 2-manifold copy of a mesh with a few defects (what a scan
+/// cleaned of degenerate faces may be left with: a few open or non-manifold edges), so that Decimate takes
+/// it: the faces as a polygon soup (CGAL: repaired, consistently oriented, vertices of non-manifold edges
+/// split), borders stitched where that keeps it manifold, the holes left triangulated; the largest
+/// component kept. A closed mesh comes back with the same faces. Throws InvalidArgument when the result is
+/// still not closed (a mesh with large or many holes is not what this is for). Deterministic, thread-safe.
+TriangleMesh ClosedCopy(const TriangleMesh& mesh);
+
 }  // namespace vhgrasp::meshing

@@ -83,6 +83,15 @@ struct RunArgs {
       on_fit;
 };
 
+/// S4's planners and S5 on one surface: what Pipeline::PlanOnMesh returns.
+struct MeshPlan {
+  planning::PlannerResult surface;   ///< S4 surface planner (empty when off)
+  planning::PlannerResult skeleton;  ///< S4 skeleton planner (empty when off or when it fell back)
+  planning::FilterResult filter;     ///< S5; filter.kept: the candidates in planner order, unscored
+  std::vector<std::string> notes;    ///< a planner that fell back
+  Timings timings;                   ///< S4_skeleton, S4_surface, S5 [ms]
+};
+
 /// Composes the stages from one Options struct. Const and thread-safe; the hand must outlive it.
 class Pipeline {
  public:
@@ -133,6 +142,12 @@ class Pipeline {
   /// (result.grasps empty). What the evaluation runs once per scene before every method ranks the same
   /// candidates.
   PlanResult Candidates(Estimate estimate, const RunArgs& args = {}) const;
+
+  /// S4's planners and S5 on a given surface in W (closed, outward-facing, the table at z = 0), as
+  /// Candidates runs them on the estimate's decimated mesh: the planners close the hand on mesh_W as given
+  /// (decimate a fine mesh to options().planning_max_faces first: closing costs grow with the faces). Uses
+  /// args.seed and args.pool. The evaluation runs it on the true mesh: what a perfect estimate would give.
+  MeshPlan PlanOnMesh(const TriangleMesh& mesh_W, const RunArgs& args = {}) const;
 
   /// S6 + S7: the pipeline's scorer on result's candidates, written into result.grasps, best first.
   void ScoreAndRank(PlanResult& result) const;
