@@ -573,6 +573,15 @@ grep -q "0 → 8 of 8; 8 trials changed (8 gained, 0 lost); McNemar exact p = 0.
   fail "compare_runs p-value: $(cat "$tmp/out")"
 expect_code 1 python3 "$compare" "$tmp/cmp_a" "$tmp/cmp_c"
 grep -q "not the same scenes" "$tmp/err" || fail "compare_runs other scenes: $(cat "$tmp/err")"
+# A run with true_mesh rows added compares on the methods both have; asked for true_mesh, the run without
+# it is named.
+mkdir -p "$tmp/cmp_d"
+{ cat "$tmp/cmp_b/trials.csv"; for t in 0 1 2 3 4 5 6 7; do echo "box,$t,0,true_mesh,1"; done; } > "$tmp/cmp_d/trials.csv"
+expect_code 0 python3 "$compare" "$tmp/cmp_a" "$tmp/cmp_d"
+grep -q "0 → 8 of 8; 8 trials changed" "$tmp/out" || fail "compare_runs shared methods: $(cat "$tmp/out")"
+grep -q "true_mesh" "$tmp/out" && fail "compare_runs compared a method one run lacks: $(cat "$tmp/out")"
+expect_code 1 python3 "$compare" "$tmp/cmp_a" "$tmp/cmp_d" --method true_mesh
+grep -q "has no trials of method 'true_mesh'" "$tmp/err" || fail "compare_runs missing method: $(cat "$tmp/err")"
 expect_code 2 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touches 0 --seed 9 --out "$tmp/eval"
 grep -q "other options" "$tmp/err" || fail "vhgrasp-eval other-options message: $(cat "$tmp/err")"
 # The message names each option that differs, the folder's value first.
@@ -580,6 +589,7 @@ grep -qF '"seed" 1 there, 9 here' "$tmp/err" || fail "vhgrasp-eval: the differin
 grep -qF '"hand" "parallel_jaw" there, "armar6" here' "$tmp/err" || fail "vhgrasp-eval: the hand: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --touches 1,x --out "$tmp/e2"
 expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --methods baseline,psychic --out "$tmp/e2"
+grep -q "expected baseline, dnn, oracle or true_mesh" "$tmp/err" || fail "vhgrasp-eval methods: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --methods dnn --out "$tmp/e2"
 grep -q "no trained network" "$tmp/err" || fail "vhgrasp-eval dnn refusal: $(cat "$tmp/err")"
 expect_code 2 "$bin/vhgrasp-eval" --objects "$tmp/no_such_folder" --out "$tmp/e2"

@@ -6,8 +6,9 @@ scenes, two versions of the code or two option sets) and prints, per method and 
 before and after and the trials that changed outcome (gained / lost), after the options in which the runs'
 config.json differ. For each method over all objects: the
 exact two-sided McNemar (sign) test on the changed trials — the chance of a split at least this uneven if the
-change made no difference and each changed trial went either way with probability 1/2. A run whose scenes
-differ (another seed, other objects) is refused: unpaired trials say nothing about each other.
+change made no difference and each changed trial went either way with probability 1/2. Only the methods both
+runs have are compared (or those given). A run whose scenes differ (another seed, other objects) is refused:
+unpaired trials say nothing about each other.
 
 usage: tools/eval/compare_runs.py BEFORE_DIR AFTER_DIR [--method baseline,oracle]
 """
@@ -57,6 +58,18 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 1
     before, after = read(args[0]), read(args[1])
+    # The methods both runs have (or those asked for): a run with true_mesh added compares with one without.
+    shared = sorted({k[0] for k in before} & {k[0] for k in after})
+    if not methods and not shared:
+        sys.exit("compare_runs: the runs share no method")
+    for m in methods or []:
+        for name, run in (("BEFORE", before), ("AFTER", after)):
+            if not any(k[0] == m for k in run):
+                sys.exit(f"compare_runs: {name} ({args[0] if name == 'BEFORE' else args[1]}) has no trials "
+                         f"of method '{m}'")
+    keep = set(methods or shared)
+    before = {k: v for k, v in before.items() if k[0] in keep}
+    after = {k: v for k, v in after.items() if k[0] in keep}
     if set(before) != set(after):
         only = sorted(set(before) ^ set(after))[:3]
         sys.exit(f"compare_runs: the runs hold different trials (e.g. {only}): not the same scenes")
@@ -70,7 +83,7 @@ def main(argv):
         differ = [f"{k}: {configs[0].get(k)} → {configs[1].get(k)}" for k in sorted(set(configs[0]) | set(configs[1]))
                   if configs[0].get(k) != configs[1].get(k)]
         print("The runs' config.json differ in: " + ("; ".join(differ) if differ else "nothing (the code may)"))
-    methods = methods or sorted({k[0] for k in before})
+    methods = methods or shared
     for m in methods:
         keys = sorted(k for k in before if k[0] == m)
         if not keys:
