@@ -327,18 +327,12 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
     // S1 threw: the same scene again (deterministic for the seed).
     const sim::SimulatedScene scene =
         perceived ? perceived->scene : sim::SceneSimulator(simo).Run(object, seed, pool);
-    const TrialRow made = TrueMeshRow(pipe, scene, seed, pool, r.timings.stages);
-    row.success = made.success;
-    row.p_g = made.p_g;
-    row.score = made.score;
-    row.hypotheses = made.hypotheses;
-    row.after_s5 = made.after_s5;
-    row.after_s5_skeleton = made.after_s5_skeleton;
-    row.after_s5_surface = made.after_s5_surface;
-    row.after_s5_top = made.after_s5_top;
-    row.failure_stage = made.failure_stage;
-    row.failure_reason = made.failure_reason;
-    row.good_fraction = made.good_fraction;
+    TrialRow made = TrueMeshRow(pipe, scene, seed, pool, r.timings.stages);
+    made.object = row.object;
+    made.trial = row.trial;
+    made.touches = row.touches;
+    made.method = row.method;
+    row = std::move(made);
     return r;
   };
   pipeline::PlanResult plan;
@@ -445,8 +439,9 @@ TrialRow Evaluator::TrueMeshRow(const pipeline::Pipeline& pipe, const sim::Simul
   args.seed = seed;
   args.pool = pool;
   // Decimated as the estimate is. A scan the object library cleaned of degenerate faces may be left with a
-  // few open or non-manifold edges, which the decimation refuses: closed first (the YCB scans: 0–4 such
-  // edges of 16 k); one that cannot be is planned on whole (slower: 20 s against 6 s on the sponge).
+  // few open or non-manifold edges, which the decimation refuses: closed first (the mug, the sponge and the
+  // tuna can of the YCB scans); one that cannot be is planned on whole (slower: 20 s against 6 s on the
+  // sponge with the jaw).
   TriangleMesh planning_W;
   try {
     planning_W = meshing::Decimate(meshing::ClosedCopy(truth_W), pipe.options().planning_max_faces);
