@@ -974,7 +974,8 @@ std::string Summarize(const std::vector<TrialRow>& rows, const std::vector<std::
     }
   }
   // Over the scenes a perfect estimate could grasp: each method's success, the estimate's candidates.
-  if (std::find(method_order.begin(), method_order.end(), true_mesh) != method_order.end()) {
+  if (!first_ranking.empty() &&
+      std::find(method_order.begin(), method_order.end(), true_mesh) != method_order.end()) {
     o << "\n## Over the scenes a perfect estimate could grasp\n\nThe scenes where `true_mesh` (S4 + S5 on "
          "the "
          "true mesh) found a grasp with P_G ≥ the threshold: the others the hand or the planners cannot "

@@ -266,6 +266,12 @@ TEST(Evaluation, WilsonIntervalsAndTheSummaryTables) {
   EXPECT_NE(w.find("| 0 | 1 of 2 | 100 % (1/1, 21–100) | 100 % (1/1, 21–100) | 1 / 0 |"), std::string::npos)
       << w;
   EXPECT_NE(w.find("| 1 | 2 of 2 | 0 % (0/2, 0–66) | 100 % (2/2, 34–100) | 2 / 0 |"), std::string::npos) << w;
+  // true_mesh alone: its own table, nothing over the scenes it grasps, no estimate's candidates to count.
+  const std::string alone = Summarize(with, {"mug"}, {"true_mesh"});
+  EXPECT_NE(alone.find("| mug | 50 % (1/2,"), std::string::npos) << alone;
+  EXPECT_NE(alone.find("| mug | 100 % (2/2,"), std::string::npos) << alone;
+  EXPECT_EQ(alone.find("perfect estimate"), std::string::npos) << alone;
+  EXPECT_EQ(alone.find("scenes have at least one candidate"), std::string::npos) << alone;
 }
 
 TEST(Evaluation, ObjectSourcesAndTheSplitAreCheckedAndNamed) {
