@@ -220,8 +220,13 @@ void Evaluator::Options::Validate() const {
   truth.Validate();
 }
 
+struct Evaluator::TrueMeshCache {
+  std::mutex mutex;
+  std::map<std::pair<std::string, int>, TrialRow> rows;
+};
+
 Evaluator::Evaluator(const hand::HandModel& hand, Options options)
-    : hand_(hand), options_(std::move(options)) {
+    : hand_(hand), options_(std::move(options)), true_mesh_cache_(std::make_shared<TrueMeshCache>()) {
   options_.Validate();
   for (Method m : options_.methods) {
     if (m == Method::kNetwork) scoring::MakeScorer(scoring::Method::kNetwork);  // throws until a model ships
@@ -324,10 +329,22 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
   const auto finish = [&]() -> TrialResult& {
     if (true_row == o.methods.end()) return r;
     TrialRow& row = r.rows[static_cast<std::size_t>(true_row - o.methods.begin())];
-    // S1 threw: the same scene again (deterministic for the seed).
-    const sim::SimulatedScene scene =
-        perceived ? perceived->scene : sim::SceneSimulator(simo).Run(object, seed, pool);
-    TrialRow made = TrueMeshRow(pipe, scene, seed, pool, r.timings.stages);
+    const std::pair<std::string, int> key{object.name, trial};
+    std::optional<TrialRow> cached;
+    {
+      const std::lock_guard<std::mutex> lock(true_mesh_cache_->mutex);
+      const auto it = true_mesh_cache_->rows.find(key);
+      if (it != true_mesh_cache_->rows.end()) cached = it->second;
+    }
+    if (!cached) {
+      // S1 threw: the same scene again (deterministic for the seed).
+      const sim::SimulatedScene scene =
+          perceived ? perceived->scene : sim::SceneSimulator(simo).Run(object, seed, pool);
+      cached = TrueMeshRow(pipe, scene, seed, pool, r.timings.stages);
+      const std::lock_guard<std::mutex> lock(true_mesh_cache_->mutex);
+      true_mesh_cache_->rows.emplace(key, *cached);
+    }
+    TrialRow made = std::move(*cached);
     made.object = row.object;
     made.trial = row.trial;
     made.touches = row.touches;

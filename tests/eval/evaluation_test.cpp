@@ -120,6 +120,16 @@ TEST(Evaluation, TheTrueMeshMethodPlansOnTheTruthWhateverBecameOfTheEstimate) {
   EXPECT_EQ(t.score, t.p_g);
   EXPECT_TRUE(std::isnan(t.good_fraction));
   EXPECT_TRUE(r.timings.stages.Has("true_mesh_S4"));
+  // Another touch count of the same scene: the same row, planned once (no time spent on it again).
+  const Evaluator evaluator(Jaw(), o);
+  const TrialResult first = evaluator.RunTrial(Cylinder(), 0, 0);
+  const TrialResult again = evaluator.RunTrial(Cylinder(), 0, 1);
+  EXPECT_EQ(first.rows.at(1).p_g, t.p_g);
+  EXPECT_EQ(again.rows.at(1).p_g, t.p_g);
+  EXPECT_EQ(again.rows.at(1).after_s5, t.after_s5);
+  EXPECT_EQ(again.rows.at(1).touches, 1);
+  EXPECT_EQ(again.rows.at(0).touches, 1);
+  EXPECT_FALSE(again.timings.stages.Has("true_mesh_S4"));
   // The baseline's row is the same as without it.
   Evaluator::Options only = Quick();
   only.methods = {Method::kBaseline};

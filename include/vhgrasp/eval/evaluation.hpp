@@ -11,6 +11,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -34,7 +35,8 @@ enum class Method {
   /// S4 and S5 on the true mesh instead of the estimate (in the true scene frame), its candidates labelled
   /// in order of ε until one reaches the success threshold: what a perfect estimate would give, the ceiling
   /// of the whole perception. Below 100 % where the hand or the planners cannot grasp the object in its
-  /// resting pose at all (an 8 cm jaw on a 10 cm can). Its rows carry its own candidate counts.
+  /// resting pose at all (an 8 cm jaw on a 10 cm can). Its rows carry its own candidate counts. It reads
+  /// no touch: an Evaluator plans on a scene's truth once and gives the same row for every touch count.
   kTrueMesh,
 };
 /// "baseline", "dnn", "oracle", "true_mesh".
@@ -158,6 +160,10 @@ class Evaluator {
 
   const hand::HandModel& hand_;
   Options options_;
+  /// true_mesh rows by (object, trial): the same for every touch count (S4 on the truth reads no touch), so
+  /// a touch sweep plans on each scene's truth once. Shared by copies; guarded by its own mutex.
+  struct TrueMeshCache;
+  std::shared_ptr<TrueMeshCache> true_mesh_cache_;
 };
 
 /// Progress of a run: trials done (this run and before), their total, trials run by this process, and the
