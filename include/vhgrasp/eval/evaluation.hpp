@@ -36,7 +36,8 @@ enum class Method {
   /// in order of ε until one reaches the success threshold: what a perfect estimate would give, the ceiling
   /// of the whole perception. Below 100 % where the hand or the planners cannot grasp the object in its
   /// resting pose at all (an 8 cm jaw on a 10 cm can). Its rows carry its own candidate counts. It reads
-  /// no touch: an Evaluator plans on a scene's truth once and gives the same row for every touch count.
+  /// no touch: an Evaluator keeps a scene's row and gives it to the scene's other touch counts (two of
+  /// them running at the same moment each plan it, with the same result).
   kTrueMesh,
 };
 /// "baseline", "dnn", "oracle", "true_mesh".
