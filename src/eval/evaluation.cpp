@@ -994,10 +994,10 @@ std::string Summarize(const std::vector<TrialRow>& rows, const std::vector<std::
   if (!first_ranking.empty() &&
       std::find(method_order.begin(), method_order.end(), true_mesh) != method_order.end()) {
     o << "\n## Over the scenes a perfect estimate could grasp\n\nThe scenes where `true_mesh` (S4 + S5 on "
-         "the "
-         "true mesh) found a grasp with P_G ≥ the threshold: the others the hand or the planners cannot "
-         "grasp "
-         "in that resting pose, whatever the estimate.\n\n| touches | scenes |";
+         "the true mesh) found a grasp with P_G ≥ the threshold. In the others even the truth gave the "
+         "planners no grasp that holds: mostly what the hand cannot grasp in that resting pose (the planners "
+         "sample, so the estimate's candidates may still hold one there; the oracle's column counts only the "
+         "scenes below).\n\n| touches | scenes |";
     for (const std::string& m : method_order)
       if (m != true_mesh) o << " " << m << " |";
     o << " ≥ 1 / ≥ 20 candidates |\n|---|---|";
