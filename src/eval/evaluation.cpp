@@ -23,6 +23,7 @@
 #include "vhgrasp/io/atomic_write.hpp"
 #include "vhgrasp/meshing/decimate.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"
+#include "vhgrasp/perception/segmenter.hpp"
 #include "vhgrasp/quality/wrench_space.hpp"
 #include "vhgrasp/scoring/scorer.hpp"
 
@@ -262,22 +263,93 @@ std::string Outcomes(const planning::PlannerResult& r) {
   return o.str();
 }
 
-/// The scene frame W (design §2) as S1 makes it, from the truth: z the true table's normal, the origin the
-/// true surface's vertex centroid dropped onto the table, x the horizontal direction from the camera (C's
-/// origin) toward it.
-Eigen::Isometry3d TrueSceneFrame(const sim::SimulatedScene& scene) {
-  const Eigen::Vector3d n = scene.table_C.head<3>().normalized();
-  const Eigen::Vector3d centroid = scene.truth_C.vertices.cast<double>().rowwise().mean();
-  const Eigen::Vector3d origin = centroid - (n.dot(centroid) + scene.table_C.w()) * n;
-  Eigen::Vector3d x = centroid - centroid.dot(n) * n;
-  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX() - n.x() * n;  // camera straight above
-  x.normalize();
-  Eigen::Isometry3d T_CW = Eigen::Isometry3d::Identity();
-  T_CW.linear().col(0) = x;
-  T_CW.linear().col(1) = n.cross(x);
-  T_CW.linear().col(2) = n;
-  T_CW.translation() = origin;
-  return T_CW;
+/// A scene's ground truth (design §6), in C: the true mesh's collision structure, volume centroid and torque
+/// scale, built once per trial for every label.
+struct Truth {
+  explicit Truth(const sim::SimulatedScene& s)
+      : scene(s),
+        mesh(s.truth_C),
+        centre(meshing::VolumeCentroid(s.truth_C)),
+        lambda(quality::TorqueScale(s.truth_C, centre)) {}
+  /// P_G of a grasp planned in the frame T_CW: the ground truth's options with the grasp's preshape and a
+  /// seed of its own (from the scene's seed and stream, as the candidate's index).
+  double PG(const hand::HandModel& hand, quality::GraspEvaluator::Options options, std::uint64_t seed,
+            std::uint64_t stream, const Grasp& g, const Eigen::Isometry3d& T_CW,
+            const ThreadPool* pool) const {
+    options.seed = Rng(seed, stream).NextU64();
+    options.preshape = g.preshape;
+    return quality::GraspEvaluator(hand, mesh, centre, lambda, options)
+        .Evaluate(T_CW * g.pose_W, scene.table_C, pool)
+        .p_g;
+  }
+  const sim::SimulatedScene& scene;
+  const meshing::CollisionMesh mesh;
+  const Eigen::Vector3d centre;
+  const double lambda;
+};
+
+/// The true_mesh method's row (its object, trial, touches and method left to the caller): S4 and S5 on the
+/// true mesh in the scene frame S1 makes from the true table, its candidates labelled best ε first until one
+/// holds. Adds its stages' times ("true_mesh_S4", "true_mesh_truth") to timings.
+TrialRow TrueMeshRow(const hand::HandModel& hand, const Evaluator::Options& o, const pipeline::Pipeline& pipe,
+                     const Truth& truth, std::uint64_t seed, const ThreadPool* pool, Timings& timings) {
+  const sim::SimulatedScene& scene = truth.scene;
+  TrialRow row;
+  const Eigen::Isometry3d T_CW = perception::SceneFrameFrom(
+      scene.table_C, scene.truth_C.vertices.cast<double>().rowwise().mean(), Eigen::Vector3d::Zero());
+  const Eigen::Isometry3f T_WC = T_CW.inverse().cast<float>();
+  const auto t0 = std::chrono::steady_clock::now();
+  TriangleMesh truth_W = scene.truth_C;
+  truth_W.vertices = (T_WC.linear() * truth_W.vertices).colwise() + T_WC.translation();
+  pipeline::RunArgs args;
+  args.seed = seed;
+  args.pool = pool;
+  // Decimated as the estimate is. A scan the object library cleaned of degenerate faces may be left with a
+  // few open or non-manifold edges, which the decimation refuses: closed first (the mug, the sponge and the
+  // tuna can of the YCB scans); one that cannot be is planned on whole (slower: 20 s against 6 s on the
+  // sponge with the jaw).
+  TriangleMesh planning_W;
+  try {
+    planning_W = meshing::Decimate(meshing::ClosedCopy(truth_W), pipe.options().planning_max_faces);
+  } catch (const InvalidArgument&) {
+    planning_W = std::move(truth_W);
+  }
+  const pipeline::MeshPlan plan = pipe.PlanOnMesh(planning_W, args);
+  const auto t1 = std::chrono::steady_clock::now();
+  timings.Add("true_mesh_S4", std::chrono::duration<double, std::milli>(t1 - t0).count());
+  const std::vector<Grasp>& candidates = plan.filter.kept;
+  row.hypotheses = static_cast<int>(plan.surface.grasps.size() + plan.skeleton.grasps.size());
+  row.after_s5 = static_cast<int>(candidates.size());
+  for (const Grasp& g : candidates) {
+    row.after_s5_skeleton += g.planner == "skeleton" ? 1 : 0;
+    row.after_s5_surface += g.planner == "surface" ? 1 : 0;
+    row.after_s5_top += g.planner == "top" ? 1 : 0;
+  }
+  if (candidates.empty()) {
+    row.failure_stage = row.hypotheses == 0 ? "S4" : "S5";
+    row.failure_reason =
+        OneLine(row.hypotheses == 0 ? "S4 on the true mesh kept no hypothesis: surface " +
+                                          Outcomes(plan.surface) + "; skeleton " + Outcomes(plan.skeleton)
+                                    : "S5 on the true mesh: " + plan.filter.Report());
+    return row;
+  }
+  // Best ε first (the first of equals first), each labelled until one holds.
+  std::vector<int> order(candidates.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return candidates[static_cast<std::size_t>(a)].quality > candidates[static_cast<std::size_t>(b)].quality;
+  });
+  for (int i : order) {
+    const double p_g = truth.PG(hand, o.truth, seed, 2'000'000ULL + static_cast<std::uint64_t>(i),
+                                candidates[static_cast<std::size_t>(i)], T_CW, pool);
+    if (p_g > row.p_g) row.p_g = p_g;
+    if (p_g >= o.success_p_g) break;
+  }
+  row.score = row.p_g;
+  row.success = row.p_g >= o.success_p_g;
+  timings.Add("true_mesh_truth",
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count());
+  return row;
 }
 
 }  // namespace
@@ -326,6 +398,12 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
   // The true_mesh row does not depend on the estimate: made last, whatever became of the others.
   const auto true_row = std::find(o.methods.begin(), o.methods.end(), Method::kTrueMesh);
   std::optional<pipeline::SimulatedPerception> perceived;
+  std::optional<sim::SimulatedScene> again;  // the scene once more, for true_mesh, when S1 threw
+  std::optional<Truth> truth;                // built once, for the first label
+  const auto truth_of = [&](const sim::SimulatedScene& scene) -> const Truth& {
+    if (!truth) truth.emplace(scene);
+    return *truth;
+  };
   const auto finish = [&]() -> TrialResult& {
     if (true_row == o.methods.end()) return r;
     TrialRow& row = r.rows[static_cast<std::size_t>(true_row - o.methods.begin())];
@@ -338,9 +416,9 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
     }
     if (!cached) {
       // S1 threw: the same scene again (deterministic for the seed).
-      const sim::SimulatedScene scene =
-          perceived ? perceived->scene : sim::SceneSimulator(simo).Run(object, seed, pool);
-      cached = TrueMeshRow(pipe, scene, seed, pool, r.timings.stages);
+      const sim::SimulatedScene& scene =
+          perceived ? perceived->scene : again.emplace(sim::SceneSimulator(simo).Run(object, seed, pool));
+      cached = TrueMeshRow(hand_, o, pipe, truth_of(scene), seed, pool, r.timings.stages);
       const std::lock_guard<std::mutex> lock(true_mesh_cache_->mutex);
       true_mesh_cache_->rows.emplace(key, *cached);
     }
@@ -381,22 +459,16 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
   rows_with("", "", hypotheses, n);
 
   // The ground truth, in C: the true mesh, its volume centroid, the true table.
-  const sim::SimulatedScene& scene = perceived->scene;
-  const meshing::CollisionMesh truth(scene.truth_C);
-  const Eigen::Vector3d centre = meshing::VolumeCentroid(scene.truth_C);
-  const double lambda = quality::TorqueScale(scene.truth_C, centre);
+  const Truth& ground = truth_of(perceived->scene);
   const Eigen::Isometry3d& T_CW = plan.scene.T_CW;
   std::vector<double> p_g(static_cast<std::size_t>(n), -1.0);
   // On pool: the oracle's labels as its items (each evaluation's perturbations then run inside one), the
   // pick's perturbations over the pool.
   const auto label = [&](int i) {
     if (p_g[static_cast<std::size_t>(i)] >= 0.0) return;  // computed once per trial, shared by the methods
-    const Grasp& g = candidates[static_cast<std::size_t>(i)];
-    quality::GraspEvaluator::Options eo = o.truth;
-    eo.seed = Rng(seed, 1'000'000ULL + static_cast<std::uint64_t>(i)).NextU64();
-    eo.preshape = g.preshape;
-    const quality::GraspEvaluator evaluator(hand_, truth, centre, lambda, eo);
-    p_g[static_cast<std::size_t>(i)] = evaluator.Evaluate(T_CW * g.pose_W, scene.table_C, pool).p_g;
+    p_g[static_cast<std::size_t>(i)] =
+        ground.PG(hand_, o.truth, seed, 1'000'000ULL + static_cast<std::uint64_t>(i),
+                  candidates[static_cast<std::size_t>(i)], T_CW, pool);
   };
   const auto time_ms = [](auto&& fn) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -441,74 +513,6 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
     row.success = row.p_g >= o.success_p_g;
   }
   return finish();
-}
-
-TrialRow Evaluator::TrueMeshRow(const pipeline::Pipeline& pipe, const sim::SimulatedScene& scene,
-                                std::uint64_t seed, const ThreadPool* pool, Timings& timings) const {
-  const Options& o = options_;
-  TrialRow row;
-  const Eigen::Isometry3d T_CW = TrueSceneFrame(scene);
-  const Eigen::Isometry3f T_WC = T_CW.inverse().cast<float>();
-  const auto t0 = std::chrono::steady_clock::now();
-  TriangleMesh truth_W = scene.truth_C;
-  truth_W.vertices = (T_WC.linear() * truth_W.vertices).colwise() + T_WC.translation();
-  pipeline::RunArgs args;
-  args.seed = seed;
-  args.pool = pool;
-  // Decimated as the estimate is. A scan the object library cleaned of degenerate faces may be left with a
-  // few open or non-manifold edges, which the decimation refuses: closed first (the mug, the sponge and the
-  // tuna can of the YCB scans); one that cannot be is planned on whole (slower: 20 s against 6 s on the
-  // sponge with the jaw).
-  TriangleMesh planning_W;
-  try {
-    planning_W = meshing::Decimate(meshing::ClosedCopy(truth_W), pipe.options().planning_max_faces);
-  } catch (const InvalidArgument&) {
-    planning_W = std::move(truth_W);
-  }
-  const pipeline::MeshPlan plan = pipe.PlanOnMesh(planning_W, args);
-  const auto t1 = std::chrono::steady_clock::now();
-  timings.Add("true_mesh_S4", std::chrono::duration<double, std::milli>(t1 - t0).count());
-  const std::vector<Grasp>& candidates = plan.filter.kept;
-  row.hypotheses = static_cast<int>(plan.surface.grasps.size() + plan.skeleton.grasps.size());
-  row.after_s5 = static_cast<int>(candidates.size());
-  for (const Grasp& g : candidates) {
-    row.after_s5_skeleton += g.planner == "skeleton" ? 1 : 0;
-    row.after_s5_surface += g.planner == "surface" ? 1 : 0;
-    row.after_s5_top += g.planner == "top" ? 1 : 0;
-  }
-  if (candidates.empty()) {
-    row.failure_stage = row.hypotheses == 0 ? "S4" : "S5";
-    row.failure_reason =
-        OneLine(row.hypotheses == 0 ? "S4 on the true mesh kept no hypothesis: surface " +
-                                          Outcomes(plan.surface) + "; skeleton " + Outcomes(plan.skeleton)
-                                    : "S5 on the true mesh: " + plan.filter.Report());
-    return row;
-  }
-  // Best ε first (the first of equals first), each labelled until one holds.
-  std::vector<int> order(candidates.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return candidates[static_cast<std::size_t>(a)].quality > candidates[static_cast<std::size_t>(b)].quality;
-  });
-  const meshing::CollisionMesh truth(scene.truth_C);
-  const Eigen::Vector3d centre = meshing::VolumeCentroid(scene.truth_C);
-  const double lambda = quality::TorqueScale(scene.truth_C, centre);
-  for (int i : order) {
-    const Grasp& g = candidates[static_cast<std::size_t>(i)];
-    quality::GraspEvaluator::Options eo = o.truth;
-    eo.seed = Rng(seed, 2'000'000ULL + static_cast<std::uint64_t>(i)).NextU64();
-    eo.preshape = g.preshape;
-    const double p_g = quality::GraspEvaluator(hand_, truth, centre, lambda, eo)
-                           .Evaluate(T_CW * g.pose_W, scene.table_C, pool)
-                           .p_g;
-    if (p_g > row.p_g) row.p_g = p_g;
-    if (p_g >= o.success_p_g) break;
-  }
-  row.score = row.p_g;
-  row.success = row.p_g >= o.success_p_g;
-  timings.Add("true_mesh_truth",
-              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count());
-  return row;
 }
 
 // ---------------------------------------------------------------------------------------------------------

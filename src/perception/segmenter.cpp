@@ -1157,21 +1157,10 @@ void SmoothAndEstimateNormals(Work& w) {
 /// 11. The scene frame W (design §2), the object in it and its bounding box.
 void SceneFrame(Work& w) {
   SegmentedScene& out = w.out;
-  const Eigen::Vector3d n = out.plane_C.head<3>();
   const Eigen::Vector3d centroid = w.object_C.points.cast<double>().rowwise().mean();
-  const Eigen::Vector3d origin = centroid - SignedDistance(out.plane_C, centroid.cast<float>()) * n;
-  const auto project = [&](const Eigen::Vector3d& v) { return Eigen::Vector3d(v - v.dot(n) * n); };
-  Eigen::Vector3d x = project(centroid - w.sensor.cast<double>());
-  if (x.norm() < 0.01) {
-    x = project(Eigen::Vector3d::UnitX());
-    out.notes.push_back("sensor straight above the object: W's x is C's x projected onto the table");
-  }
-  if (x.norm() < 1e-6) x = project(Eigen::Vector3d::UnitY());  // C's x is the table normal itself
-  x.normalize();
-  out.T_CW.linear().col(0) = x;
-  out.T_CW.linear().col(1) = n.cross(x);
-  out.T_CW.linear().col(2) = n;
-  out.T_CW.translation() = origin;
+  std::string note;
+  out.T_CW = SceneFrameFrom(out.plane_C, centroid, w.sensor.cast<double>(), &note);
+  if (!note.empty()) out.notes.push_back(note);
   out.object_W = Transformed(w.object_C, out.T_CW.inverse());
   // The lowest centimetre of a resting object lies within the table's inlier band, so when the object
   // reaches down into it the box is extended to the table.
@@ -1416,6 +1405,28 @@ void Symmetry(Work& w) {
 }
 
 }  // namespace
+
+Eigen::Isometry3d SceneFrameFrom(const Eigen::Vector4d& plane_C, const Eigen::Vector3d& centroid_C,
+                                 const Eigen::Vector3d& sensor_C, std::string* note) {
+  if (note) note->clear();
+  const Eigen::Vector3d n = plane_C.head<3>();
+  // The distance in single precision, as S1 has always computed it from its float points.
+  const Eigen::Vector3d origin = centroid_C - SignedDistance(plane_C, centroid_C.cast<float>()) * n;
+  const auto project = [&](const Eigen::Vector3d& v) { return Eigen::Vector3d(v - v.dot(n) * n); };
+  Eigen::Vector3d x = project(centroid_C - sensor_C);
+  if (x.norm() < 0.01) {
+    x = project(Eigen::Vector3d::UnitX());
+    if (note) *note = "sensor straight above the object: W's x is C's x projected onto the table";
+  }
+  if (x.norm() < 1e-6) x = project(Eigen::Vector3d::UnitY());  // C's x is the table normal itself
+  x.normalize();
+  Eigen::Isometry3d T_CW = Eigen::Isometry3d::Identity();
+  T_CW.linear().col(0) = x;
+  T_CW.linear().col(1) = n.cross(x);
+  T_CW.linear().col(2) = n;
+  T_CW.translation() = origin;
+  return T_CW;
+}
 
 SegmentedScene Segmenter::Run(const PointCloud& scene_C) const {
   scene_C.Validate();

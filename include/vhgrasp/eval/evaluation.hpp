@@ -154,15 +154,10 @@ class Evaluator {
                        const ThreadPool* pool = nullptr) const;
 
  private:
-  /// The true_mesh method's row (its object, trial, touches and method left to the caller); adds its
-  /// stages' times ("true_mesh_S4", "true_mesh_truth") to timings.
-  TrialRow TrueMeshRow(const pipeline::Pipeline& pipe, const sim::SimulatedScene& scene, std::uint64_t seed,
-                       const ThreadPool* pool, Timings& timings) const;
-
   const hand::HandModel& hand_;
   Options options_;
   /// true_mesh rows by (object, trial): the same for every touch count (S4 on the truth reads no touch), so
-  /// a touch sweep plans on each scene's truth once. Shared by copies; guarded by its own mutex.
+  /// a touch sweep reuses them. Shared by copies; guarded by its own mutex.
   struct TrueMeshCache;
   std::shared_ptr<TrueMeshCache> true_mesh_cache_;
 };

@@ -88,6 +88,14 @@ struct SegmentedScene {
   std::string Report() const;
 };
 
+/// The scene frame W of design §2, in C, from the table plane (n, d in C, n up), the object's centroid and
+/// the sensor's origin (C): z = n, the origin the centroid dropped onto the plane, x the horizontal direction
+/// from the sensor toward the centroid (C's x projected onto the table when the sensor is within 1 cm of
+/// straight above it, C's y when C's x is the normal itself), y = z × x. What S1 makes from the object's
+/// points and the evaluation from the true mesh. note, when given, is set to the fallback used (empty: none).
+Eigen::Isometry3d SceneFrameFrom(const Eigen::Vector4d& plane_C, const Eigen::Vector3d& centroid_C,
+                                 const Eigen::Vector3d& sensor_C, std::string* note = nullptr);
+
 /// Segments the object on a table from a scene cloud (design §1 S1; the paper's RANSAC plane + clustering).
 /// Steps, one function each: drop non-finite points, optional crop box and range limit; voxel downsampling;
 /// RANSAC planes (up to max_planes, largest first); for each, the points above it over its convex footprint;
