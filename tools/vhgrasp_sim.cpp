@@ -201,6 +201,9 @@ int main(int argc, char** argv) {
   app.add_option("--free_space_rows", po.exploration.gpis.free_space_rows,
                  "S3: most free-space rows a fit adds (those the first fit contradicts)")
       ->capture_default_str();
+  app.add_option("--free_space_foot_points", po.segmenter.free_space_foot_points,
+                 "S1: most extra free-space candidates just above the table beside the object (0: none)")
+      ->capture_default_str();
   app.add_option("--free_space_margin_m", po.exploration.gpis.free_space_margin_m,
                  "S3: a free-space row says the surface is this far away, or as far as the observed object "
                  "or its shadow where that is nearer [m]")

@@ -230,6 +230,11 @@ void Segmenter::Options::Validate() const {
     throw InvalidArgument("Segmenter::Options::free_space_points = " + std::to_string(free_space_points) +
                           "; must be in [0, " + std::to_string(gpis::Gpis::kMaxFreeSpacePoints) + "]");
   }
+  if (free_space_foot_points < 0 || free_space_foot_points > gpis::Gpis::kMaxFreeSpacePoints - free_space_points) {
+    throw InvalidArgument("Segmenter::Options::free_space_foot_points = " + std::to_string(free_space_foot_points) +
+                          " with free_space_points = " + std::to_string(free_space_points) +
+                          "; must be ≥ 0 with a sum ≤ " + std::to_string(gpis::Gpis::kMaxFreeSpacePoints));
+  }
   positive("free_space_min_distance_m", free_space_min_distance_m);
   if (!(occlusion_max_gap_m > 0.0 && occlusion_max_gap_m <= 2.0)) {
     throw InvalidArgument("Segmenter::Options::occlusion_max_gap_m = " + FormatValue(occlusion_max_gap_m) +
@@ -1202,7 +1207,8 @@ void Summarize(Work& w) {
 /// 13. Free space the camera saw near the object (Options::free_space_points): points along the rays from the
 /// sensor to the table points around the object and to the object's own points, inside a box around the
 /// object, at least free_space_min_distance_m from every object point; the table around the object (z = 0,
-/// seen); and points just under the object's footprint (nothing is below the table). Each with its distance
+/// seen); points just under the object's footprint (nothing is below the table); and points just above the
+/// table beside it (Options::free_space_foot_points). Each with its distance
 /// to the observed surface (under the table: its depth), for the GPIS's value −min(1, s·d). Spread by
 /// farthest-point sampling; deterministic.
 void FreeSpace(Work& w) {
@@ -1381,6 +1387,47 @@ void FreeSpace(Work& w) {
     pool.col(static_cast<Eigen::Index>(i)) = candidates.col(source[i]);
   for (int k : FarthestPointSample(pool, o.free_space_points)) {
     out.free_space_W.push_back({pool.col(k).cast<double>(), distances[static_cast<std::size_t>(k)]});
+  }
+  // The object's foot (Options::free_space_foot_points): the 1 cm cells and the thinning above leave the
+  // lowest centimetre beside the object nearly unconstrained, where a one-view estimate's hidden side flares
+  // (the table band gives the GPIS no object points there). Every seen table point within 2 cm, horizontally,
+  // of an observed object point was reached by a ray that passed just above the table: points 3, 6 and 9 mm
+  // up along it, one per 5 mm cube, seen free and far enough from the observed points.
+  if (o.free_space_foot_points > 0) {
+    const std::size_t before = out.free_space_W.size();
+    auto footprint = std::make_shared<Cloud>(*object);
+    for (auto& q : *footprint) q.z = 0.0F;
+    pcl::KdTreeFLANN<pcl::PointXYZ> footprint_tree;
+    footprint_tree.setInputCloud(footprint);
+    std::vector<Eigen::Vector3f> raised;
+    for (auto i : table) {
+      const Eigen::Vector3d p_W = T_WC * (*w.ds)[i].getVector3fMap().cast<double>();
+      if (p_W.x() < lo.x() || p_W.x() > hi.x() || p_W.y() < lo.y() || p_W.y() > hi.y()) continue;
+      const Eigen::Vector3d on_table(p_W.x(), p_W.y(), 0.0);
+      if (!(distance(footprint_tree, on_table, 0.03) < 0.02)) continue;
+      const Eigen::Vector3d dir = (sensor_W - on_table).normalized();
+      if (!(dir.z() > 0.0)) continue;
+      for (double h : {0.003, 0.006, 0.009}) raised.push_back((on_table + (h / dir.z()) * dir).cast<float>());
+    }
+    Eigen::Matrix3Xf foot(3, static_cast<Eigen::Index>(raised.size()));
+    for (std::size_t i = 0; i < raised.size(); ++i) foot.col(static_cast<Eigen::Index>(i)) = raised[i];
+    std::vector<int> kept;
+    std::vector<double> foot_distances;
+    for (int i : OnePerVoxel(foot, Iota(foot.cols()), 0.005)) {
+      const Eigen::Vector3d q = foot.col(i).cast<double>();
+      if (occluded(q)) continue;
+      const double d = distance(observed_tree, q, kFreeSpaceDistanceCap);
+      if (d < o.free_space_min_distance_m) continue;
+      kept.push_back(i);
+      foot_distances.push_back(o.free_space_shadow ? distance(shadow_tree, q, d) : d);
+    }
+    Eigen::Matrix3Xf foot_pool(3, static_cast<Eigen::Index>(kept.size()));
+    for (std::size_t i = 0; i < kept.size(); ++i) foot_pool.col(static_cast<Eigen::Index>(i)) = foot.col(kept[i]);
+    for (int k : FarthestPointSample(foot_pool, o.free_space_foot_points)) {
+      out.free_space_W.push_back(
+          {foot_pool.col(k).cast<double>(), foot_distances[static_cast<std::size_t>(k)]});
+    }
+    out.counts.emplace_back("free_space_foot", out.free_space_W.size() - before);
   }
   out.counts.emplace_back("free_space", out.free_space_W.size());
 }

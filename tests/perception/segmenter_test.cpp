@@ -124,7 +124,9 @@ TEST_F(NoisyBox, ReductionGivesAbout100PointsCoveringTheObject) {
 TEST_F(NoisyBox, FreeSpaceLiesOutsideTheBoxAndBoundsItsHiddenSide) {
   const SegmentedScene& s = *scene_;
   ASSERT_GT(s.free_space_W.size(), 100u);
-  EXPECT_LE(s.free_space_W.size(), static_cast<std::size_t>(Segmenter::Options().free_space_points));
+  const Segmenter::Options defaults;
+  EXPECT_LE(s.free_space_W.size(),
+            static_cast<std::size_t>(defaults.free_space_points + defaults.free_space_foot_points));
   // In the render world the box is kBoxSize around kBoxCentre, axis-aligned.
   const Eigen::Isometry3d T_SW = rendered_->T_SC * s.T_CW;
   const auto nearest_observed = [&](const SegmentedScene& scene, const Eigen::Vector3d& q) {
@@ -174,6 +176,44 @@ TEST_F(NoisyBox, FreeSpaceLiesOutsideTheBoxAndBoundsItsHiddenSide) {
   Segmenter::Options off;
   off.free_space_points = 0;
   EXPECT_TRUE(Segmenter(off).Run(rendered_->cloud_C).free_space_W.empty());
+}
+
+TEST_F(NoisyBox, FreeSpaceAtTheFootLiesJustAboveTheTableBesideTheBox) {
+  // The foot's candidates come last, after the others, which they leave as they were.
+  const SegmentedScene& s = *scene_;
+  const auto count = std::find_if(s.counts.begin(), s.counts.end(),
+                                  [](const auto& c) { return c.first == "free_space_foot"; });
+  ASSERT_NE(count, s.counts.end());
+  const std::size_t foot = count->second;
+  EXPECT_GT(foot, 30u);
+  EXPECT_LE(foot, static_cast<std::size_t>(Segmenter::Options().free_space_foot_points));
+  Segmenter::Options no_foot;
+  no_foot.free_space_foot_points = 0;
+  const SegmentedScene without = Segmenter(no_foot).Run(rendered_->cloud_C);
+  ASSERT_EQ(without.free_space_W.size() + foot, s.free_space_W.size());
+  for (std::size_t i = 0; i < without.free_space_W.size(); ++i)
+    EXPECT_EQ(without.free_space_W[i].point, s.free_space_W[i].point);
+  const Eigen::Isometry3d T_SW = rendered_->T_SC * s.T_CW;
+  int behind = 0;
+  for (std::size_t i = without.free_space_W.size(); i < s.free_space_W.size(); ++i) {
+    const gpis::FreeSpacePoint& f = s.free_space_W[i];
+    // 3, 6 or 9 mm above the table (W's origin lies on it)...
+    const double h = f.point.z();
+    EXPECT_NEAR(h, 0.003 * std::round(h / 0.003), 1e-6);
+    EXPECT_GE(h, 0.003 - 1e-6);
+    EXPECT_LE(h, 0.009 + 1e-6);
+    // ...outside the box, within 2 cm of it horizontally (up to its points' 2 mm noise, and the ray's slant:
+    // 9 mm up a ray rising at ~38° is 12 mm toward the camera), and its distance no more than the true one
+    // (up to the shadow's spacing).
+    const Eigen::Vector3d p = T_SW * f.point;
+    const Eigen::Vector3d outside = ((p - kBoxCentre).cwiseAbs() - 0.5 * kBoxSize).cwiseMax(0.0);
+    EXPECT_GT(outside.norm(), 0.0) << p.transpose();
+    EXPECT_LT(outside.head<2>().norm(), 0.035) << p.transpose();
+    EXPECT_LE(f.distance_m, outside.norm() + 0.005) << p.transpose();
+    // The camera is at −x: beside the box's hidden faces is what the foot is for.
+    behind += p.x() > kBoxCentre.x() - 0.5 * kBoxSize.x() + 0.01 || std::abs(p.y()) > 0.5 * kBoxSize.y();
+  }
+  EXPECT_GT(behind, static_cast<int>(foot) / 2);
 }
 
 TEST_F(NoisyBox, ObjectInCloudFrameIsTheObjectMovedByTCW) {
@@ -459,6 +499,15 @@ TEST(Segmenter, SupportFractionIsValidated) {
   o = {};
   o.occlusion_rest_height_m = -0.01;
   ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; }, {"occlusion_rest_height_m = -0.01", "[0, 0.5]"});
+}
+
+TEST(Segmenter, FreeSpaceAtTheFootIsValidated) {
+  for (const auto& [foot, says] : std::vector<std::pair<int, std::string>>{
+           {4001, "free_space_foot_points = 4001"}, {-1, "free_space_foot_points = -1"}}) {
+    Segmenter::Options o;
+    o.free_space_foot_points = foot;  // 4001: with the default 1000 over the GPIS's 5000
+    ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; }, {says, "free_space_points = 1000", "≥ 0 with a sum ≤ 5000"});
+  }
 }
 
 TEST(Segmenter, NearestChoiceAndClusterIndexPickTheOtherObject) {

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <map>
 
+#include "test_meshes.hpp"
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/sim/object_generator.hpp"
@@ -135,6 +136,53 @@ TEST(SimulatedScene, FreeSpaceAndSymmetryBringTheOneViewEstimateOfGeneratedObjec
   // completion.
   EXPECT_LT(ball.on_m, ball.off_m + 0.001) << ball.on_m << " vs " << ball.off_m;
   EXPECT_LT(ball.free_space_m, ball.no_shadow_m) << ball.free_space_m << " vs " << ball.no_shadow_m;
+}
+
+TEST(SimulatedScene, FreeSpaceAtTheFootKeepsTheHiddenSideFromFlaringAtTheTable) {
+  // A sponge-sized box (7.9 × 11.5 × 4.5 cm) lying on a table, one view, no touch. The lowest centimetre is
+  // S1's table band: the GPIS gets no object point there, and without free space at the foot the hidden
+  // side's estimate flares out beside the table. Measured 5 mm outside the true hidden faces at 1–10 mm
+  // height (and 5 mm inside them, which should stay inside), over three scenes.
+  const sim::SimObject object =
+      sim::ObjectLibrary().Prepare(testing::BoxMesh(Eigen::Vector3d(0.079, 0.115, 0.045)), "sponge-like box");
+  const ThreadPool pool(0);
+  RunArgs args;
+  args.pool = &pool;
+  struct Counts {
+    int outside = 0, flared = 0, kept = 0;
+  };
+  const auto measure = [&](int foot_points, std::uint64_t seed, Counts& c) {
+    Pipeline::Options o;
+    o.segmenter.free_space_foot_points = foot_points;
+    const SimulatedPerception p =
+        PerceiveSimulatedScene(Pipeline(Armar6(), o), sim::SceneSimulator(), object, seed, {}, args);
+    const Eigen::Isometry3d T_WC = p.estimate.scene.T_CW.inverse();
+    const Eigen::Vector3d sensor_W = T_WC.translation();
+    TriangleMesh truth_W = p.scene.truth_C;
+    for (Eigen::Index i = 0; i < truth_W.vertices.cols(); ++i)
+      truth_W.vertices.col(i) = (T_WC * truth_W.vertices.col(i).cast<double>()).cast<float>();
+    const sim::SurfaceSamples samples = sim::SampleSurface(truth_W, 20000, 7);
+    for (Eigen::Index i = 0; i < samples.points.cols(); ++i) {
+      const Eigen::Vector3d x = samples.points.col(i), n = samples.normals.col(i);
+      if (x.z() < 0.001 || x.z() > 0.01 || std::abs(n.z()) > 0.3 || n.dot(sensor_W - x) > 0.0) continue;
+      ++c.outside;
+      c.flared += p.estimate.exploration.model->Predict(x + 0.005 * n).mean > 0.0;
+      c.kept += p.estimate.exploration.model->Predict(x - 0.005 * n).mean > 0.0;
+    }
+  };
+  Counts with, without;
+  for (std::uint64_t seed : {1, 2, 3}) {
+    measure(perception::Segmenter::Options().free_space_foot_points, seed, with);
+    measure(0, seed, without);
+  }
+  ASSERT_GT(with.outside, 300);
+  std::cout << "5 mm outside the hidden faces at the foot, inside the estimate: " << with.flared << " of "
+            << with.outside << " with free space at the foot, " << without.flared << " of " << without.outside
+            << " without; 5 mm inside, still inside: " << with.kept << " and " << without.kept << "\n";
+  // Measured: 212 against 511 of 3327 outside; inside 1751 against 1889 (a one-view estimate's hidden side
+  // is short of the truth there either way; the foot takes little more away).
+  EXPECT_LT(with.flared, 0.6 * without.flared);
+  EXPECT_GT(with.kept, 0.85 * without.kept);
 }
 
 TEST(SimulatedScene, TheGroundTruthPutsTheMeshUnderTheObjectPoints) {
