@@ -230,10 +230,12 @@ void Segmenter::Options::Validate() const {
     throw InvalidArgument("Segmenter::Options::free_space_points = " + std::to_string(free_space_points) +
                           "; must be in [0, " + std::to_string(gpis::Gpis::kMaxFreeSpacePoints) + "]");
   }
-  if (free_space_foot_points < 0 || free_space_foot_points > gpis::Gpis::kMaxFreeSpacePoints - free_space_points) {
-    throw InvalidArgument("Segmenter::Options::free_space_foot_points = " + std::to_string(free_space_foot_points) +
-                          " with free_space_points = " + std::to_string(free_space_points) +
-                          "; must be ≥ 0 with a sum ≤ " + std::to_string(gpis::Gpis::kMaxFreeSpacePoints));
+  if (free_space_foot_points < 0 ||
+      free_space_foot_points > gpis::Gpis::kMaxFreeSpacePoints - free_space_points) {
+    throw InvalidArgument(
+        "Segmenter::Options::free_space_foot_points = " + std::to_string(free_space_foot_points) +
+        " with free_space_points = " + std::to_string(free_space_points) + "; must be ≥ 0 with a sum ≤ " +
+        std::to_string(gpis::Gpis::kMaxFreeSpacePoints));
   }
   positive("free_space_min_distance_m", free_space_min_distance_m);
   if (!(occlusion_max_gap_m > 0.0 && occlusion_max_gap_m <= 2.0)) {
@@ -1422,7 +1424,8 @@ void FreeSpace(Work& w) {
       foot_distances.push_back(o.free_space_shadow ? distance(shadow_tree, q, d) : d);
     }
     Eigen::Matrix3Xf foot_pool(3, static_cast<Eigen::Index>(kept.size()));
-    for (std::size_t i = 0; i < kept.size(); ++i) foot_pool.col(static_cast<Eigen::Index>(i)) = foot.col(kept[i]);
+    for (std::size_t i = 0; i < kept.size(); ++i)
+      foot_pool.col(static_cast<Eigen::Index>(i)) = foot.col(kept[i]);
     for (int k : FarthestPointSample(foot_pool, o.free_space_foot_points)) {
       out.free_space_W.push_back(
           {foot_pool.col(k).cast<double>(), foot_distances[static_cast<std::size_t>(k)]});

@@ -506,7 +506,8 @@ TEST(Segmenter, FreeSpaceAtTheFootIsValidated) {
            {4001, "free_space_foot_points = 4001"}, {-1, "free_space_foot_points = -1"}}) {
     Segmenter::Options o;
     o.free_space_foot_points = foot;  // 4001: with the default 1000 over the GPIS's 5000
-    ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; }, {says, "free_space_points = 1000", "≥ 0 with a sum ≤ 5000"});
+    ExpectThrowWith<InvalidArgument>([&] { Segmenter{o}; },
+                                     {says, "free_space_points = 1000", "≥ 0 with a sum ≤ 5000"});
   }
 }
 

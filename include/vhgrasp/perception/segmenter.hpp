@@ -211,9 +211,9 @@ class Segmenter {
     /// More free-space candidates at the object's foot, at most this many (0: none; free_space_points = 0
     /// turns them off too): 3, 6 and 9 mm up the rays to the seen table within 2 cm (horizontally) of an
     /// observed object point, one per 5 mm cube, not behind an observed point, free_space_min_distance_m from
-    /// every one, spread by farthest-point sampling; distances as for the others. The lowest centimetre is the
-    /// table band (plane_distance_m), where the GPIS gets no object point, and the 1 cm cells above put few
-    /// candidates there: without them a one-view estimate's hidden side flares at the table (the sponge,
+    /// every one, spread by farthest-point sampling; distances as for the others. The lowest centimetre is
+    /// the table band (plane_distance_m), where the GPIS gets no object point, and the 1 cm cells above put
+    /// few candidates there: without them a one-view estimate's hidden side flares at the table (the sponge,
     /// 7.9 cm across, read 8.8 cm at its foot). 200: the validation objects' unseen-side error at 0 touches
     /// 5.0 → 4.8 mm with gpis free_space_rows 400 (EVALUATION.md, session 22). In [0, 5000] with
     /// free_space_points + free_space_foot_points ≤ 5000.
