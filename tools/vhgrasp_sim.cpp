@@ -198,16 +198,7 @@ int main(int argc, char** argv) {
   vhgrasp::cli::AddThreadsOption(app, threads, "threads for rendering and every stage");
   const auto apply_segmentation = vhgrasp::cli::AddSegmentationOption(app, po.segmenter);
   const auto apply_free_space = vhgrasp::cli::AddOneViewOptions(app, po.segmenter);
-  app.add_option("--free_space_rows", po.exploration.gpis.free_space_rows,
-                 "S3: most free-space rows a fit adds (those the first fit contradicts)")
-      ->capture_default_str();
-  app.add_option("--free_space_foot_points", po.segmenter.free_space_foot_points,
-                 "S1: most extra free-space candidates just above the table beside the object (0: none)")
-      ->capture_default_str();
-  app.add_option("--free_space_margin_m", po.exploration.gpis.free_space_margin_m,
-                 "S3: a free-space row says the surface is this far away, or as far as the observed object "
-                 "or its shadow where that is nearer [m]")
-      ->capture_default_str();
+  vhgrasp::cli::AddFreeSpaceTuningOptions(app, po.segmenter, po.exploration.gpis);
   app.add_option("--completion_noise_m", po.exploration.gpis.completion_noise_m,
                  "S3: standard deviation of the symmetry completion's points [m]")
       ->capture_default_str();

@@ -725,6 +725,9 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
   config["enough_grasps"] = o.pipeline.surface.enough_grasps;
   config["segmentation"] = std::string(perception::ToString(o.pipeline.segmenter.segmentation));
   config["free_space_points"] = o.pipeline.segmenter.free_space_points;
+  config["free_space_foot_points"] = o.pipeline.segmenter.free_space_foot_points;
+  config["free_space_rows"] = o.pipeline.exploration.gpis.free_space_rows;
+  config["free_space_margin_m"] = o.pipeline.exploration.gpis.free_space_margin_m;
   config["symmetry"] = o.pipeline.segmenter.symmetry;
   const fs::path config_path = out_dir / "config.json";
   const std::string config_text = config.dump(2) + "\n";

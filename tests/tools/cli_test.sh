@@ -587,6 +587,12 @@ grep -q "other options" "$tmp/err" || fail "vhgrasp-eval other-options message: 
 # The message names each option that differs, the folder's value first.
 grep -qF '"seed" 1 there, 9 here' "$tmp/err" || fail "vhgrasp-eval: the differing options: $(cat "$tmp/err")"
 grep -qF '"hand" "parallel_jaw" there, "armar6" here' "$tmp/err" || fail "vhgrasp-eval: the hand: $(cat "$tmp/err")"
+expect_code 2 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touches 0 --free_space_rows 300 --out "$tmp/eval"
+grep -qF '"free_space_rows" 400 there, 300 here' "$tmp/err" || fail "vhgrasp-eval: the free space rows: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --free_space_rows 2000 --out "$tmp/e2"
+grep -qF "free_space_rows = 2000; must be in [0, 1000]" "$tmp/err" || fail "vhgrasp-eval rows: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --free_space_foot_points -3 --out "$tmp/e2"
+grep -qF "free_space_foot_points = -3" "$tmp/err" || fail "vhgrasp-eval foot points: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --touches 1,x --out "$tmp/e2"
 expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --methods baseline,psychic --out "$tmp/e2"
 grep -q "expected baseline, dnn, oracle or true_mesh" "$tmp/err" || fail "vhgrasp-eval methods: $(cat "$tmp/err")"
