@@ -174,9 +174,11 @@ inline std::function<void()> AddOneViewOptions(CLI::App& app, perception::Segmen
 /// The free space's finer options, for measurements (tools/eval/free_space_error.py, vhgrasp-eval ablations):
 /// "--free_space_foot_points" (S1: Segmenter::Options::free_space_foot_points), "--free_space_rows" and
 /// "--free_space_margin_m" (S3: gpis::Gpis::Options). Validated where they are used.
-inline void AddFreeSpaceTuningOptions(CLI::App& app, perception::Segmenter::Options& s, gpis::Gpis::Options& g) {
-  app.add_option("--free_space_foot_points", s.free_space_foot_points,
-                 "S1: most extra free-space candidates 3-9 mm above the seen table beside the object (0: none)")
+inline void AddFreeSpaceTuningOptions(CLI::App& app, perception::Segmenter::Options& s,
+                                      gpis::Gpis::Options& g) {
+  app.add_option(
+         "--free_space_foot_points", s.free_space_foot_points,
+         "S1: most extra free-space candidates 3-9 mm above the seen table beside the object (0: none)")
       ->capture_default_str();
   app.add_option("--free_space_rows", g.free_space_rows,
                  "S3: most free-space rows a fit adds (those the first fit contradicts)")
