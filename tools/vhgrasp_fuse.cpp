@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
   scene_option->excludes(object_option);
   const vhgrasp::cli::SegmenterOptions s1(app, po.segmenter);  // --reduced_points, --normal_neighbors too
   const auto apply_free_space = vhgrasp::cli::AddOneViewOptions(app, po.segmenter);
+  vhgrasp::cli::AddFreeSpaceTuningOptions(app, po.segmenter, g);
   app.add_option("--contacts", contacts_path, "touches: CSV x,y,z[,nx,ny,nz] in the cloud's frame");
   app.add_option("--mesh", mesh_path, "write the mesh (.ply with a 'variance' vertex property, or .glb)");
   app.add_flag("--json", json, "print the result as one JSON object");

@@ -124,9 +124,7 @@ TEST_F(NoisyBox, ReductionGivesAbout100PointsCoveringTheObject) {
 TEST_F(NoisyBox, FreeSpaceLiesOutsideTheBoxAndBoundsItsHiddenSide) {
   const SegmentedScene& s = *scene_;
   ASSERT_GT(s.free_space_W.size(), 100u);
-  const Segmenter::Options defaults;
-  EXPECT_LE(s.free_space_W.size(),
-            static_cast<std::size_t>(defaults.free_space_points + defaults.free_space_foot_points));
+  EXPECT_LE(s.free_space_W.size(), static_cast<std::size_t>(Segmenter::Options().free_space_points));
   // In the render world the box is kBoxSize around kBoxCentre, axis-aligned.
   const Eigen::Isometry3d T_SW = rendered_->T_SC * s.T_CW;
   const auto nearest_observed = [&](const SegmentedScene& scene, const Eigen::Vector3d& q) {
@@ -179,17 +177,19 @@ TEST_F(NoisyBox, FreeSpaceLiesOutsideTheBoxAndBoundsItsHiddenSide) {
 }
 
 TEST_F(NoisyBox, FreeSpaceAtTheFootLiesJustAboveTheTableBesideTheBox) {
-  // The foot's candidates come last, after the others, which they leave as they were.
-  const SegmentedScene& s = *scene_;
+  // The foot's candidates come last, after the others, which they leave as they were (the default scene has
+  // none: off by default).
+  Segmenter::Options with_foot;
+  with_foot.free_space_foot_points = 200;
+  const SegmentedScene s = Segmenter(with_foot).Run(rendered_->cloud_C);
   const auto count = std::find_if(s.counts.begin(), s.counts.end(),
                                   [](const auto& c) { return c.first == "free_space_foot"; });
   ASSERT_NE(count, s.counts.end());
   const std::size_t foot = count->second;
   EXPECT_GT(foot, 30u);
-  EXPECT_LE(foot, static_cast<std::size_t>(Segmenter::Options().free_space_foot_points));
-  Segmenter::Options no_foot;
-  no_foot.free_space_foot_points = 0;
-  const SegmentedScene without = Segmenter(no_foot).Run(rendered_->cloud_C);
+  EXPECT_LE(foot, 200u);
+  const SegmentedScene& without = *scene_;
+  EXPECT_EQ(Segmenter::Options().free_space_foot_points, 0);
   ASSERT_EQ(without.free_space_W.size() + foot, s.free_space_W.size());
   for (std::size_t i = 0; i < without.free_space_W.size(); ++i)
     EXPECT_EQ(without.free_space_W[i].point, s.free_space_W[i].point);

@@ -172,7 +172,7 @@ TEST(SimulatedScene, FreeSpaceAtTheFootKeepsTheHiddenSideFromFlaringAtTheTable) 
   };
   Counts with, without;
   for (std::uint64_t seed : {1, 2, 3}) {
-    measure(perception::Segmenter::Options().free_space_foot_points, seed, with);
+    measure(200, seed, with);
     measure(0, seed, without);
   }
   ASSERT_GT(with.outside, 300);

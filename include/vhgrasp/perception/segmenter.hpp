@@ -214,10 +214,12 @@ class Segmenter {
     /// every one, spread by farthest-point sampling; distances as for the others. The lowest centimetre is
     /// the table band (plane_distance_m), where the GPIS gets no object point, and the 1 cm cells above put
     /// few candidates there: without them a one-view estimate's hidden side flares at the table (the sponge,
-    /// 7.9 cm across, read 8.8 cm at its foot). 200: the validation objects' unseen-side error at 0 touches
-    /// 5.0 → 4.8 mm with gpis free_space_rows 400 (EVALUATION.md, session 22). In [0, 5000] with
-    /// free_space_points + free_space_foot_points ≤ 5000.
-    int free_space_foot_points = 200;
+    /// 7.9 cm across, read 8.8 cm at its foot). Off by default: 200 (with gpis free_space_rows 400) brings
+    /// the validation objects' unseen-side error at 0 touches 5.0 → 4.8 mm and gives the 8 cm jaw candidates
+    /// in 4 more sponge scenes, but the five-finger hand's picks lost more scenes than they gained (baseline
+    /// 133 → 125 of 200, oracle 182 → 179; EVALUATION.md, session 22). In [0, 5000] with free_space_points +
+    /// free_space_foot_points ≤ 5000.
+    int free_space_foot_points = 0;
     /// Free-space points closer than this to an observed object point are not used [m].
     double free_space_min_distance_m = 0.01;
     /// A free-space point's distance (FreeSpacePoint::distance_m, what the GPIS is told of the surface's
