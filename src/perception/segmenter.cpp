@@ -1366,30 +1366,33 @@ void FreeSpace(Work& w) {
       strided.push_back(thinned[static_cast<std::size_t>(static_cast<double>(k) * stride)]);
     thinned = std::move(strided);
   }
+  // A candidate above the table is used when seen free and far enough from the observed points; what the
+  // GPIS is told of the surface's distance is to the observed points or the shadow.
+  const auto claim = [&](const Eigen::Vector3d& p) -> std::optional<double> {
+    if (occluded(p)) return std::nullopt;
+    const double d = distance(observed_tree, p, kFreeSpaceDistanceCap);
+    if (d < o.free_space_min_distance_m) return std::nullopt;
+    return o.free_space_shadow ? distance(shadow_tree, p, d) : d;
+  };
+  // The used candidates (columns `source` of points, with their distances), spread: at most `wanted` go out.
+  const auto spread = [&](const Eigen::Matrix3Xf& points, const std::vector<int>& source,
+                          const std::vector<double>& distances, int wanted) {
+    Eigen::Matrix3Xf pool(3, static_cast<Eigen::Index>(source.size()));
+    for (std::size_t i = 0; i < source.size(); ++i)
+      pool.col(static_cast<Eigen::Index>(i)) = points.col(source[i]);
+    for (int k : FarthestPointSample(pool, wanted))
+      out.free_space_W.push_back({pool.col(k).cast<double>(), distances[static_cast<std::size_t>(k)]});
+  };
   std::vector<int> source;
   std::vector<double> distances;
   for (int i : thinned) {
     const double below = depth_below[static_cast<std::size_t>(i)];
-    const Eigen::Vector3d p = candidates.col(i).cast<double>();
-    if (below > 0.0) {
-      source.push_back(i);
-      distances.push_back(below);
-      continue;
-    }
-    if (occluded(p)) continue;
-    const double d = distance(observed_tree, p, kFreeSpaceDistanceCap);
-    if (d >= o.free_space_min_distance_m) {
-      source.push_back(i);
-      // What the GPIS is told is the surface's distance: to the observed points or the shadow.
-      distances.push_back(o.free_space_shadow ? distance(shadow_tree, p, d) : d);
-    }
+    const std::optional<double> d = below > 0.0 ? below : claim(candidates.col(i).cast<double>());
+    if (!d) continue;
+    source.push_back(i);
+    distances.push_back(*d);
   }
-  Eigen::Matrix3Xf pool(3, static_cast<Eigen::Index>(source.size()));
-  for (std::size_t i = 0; i < source.size(); ++i)
-    pool.col(static_cast<Eigen::Index>(i)) = candidates.col(source[i]);
-  for (int k : FarthestPointSample(pool, o.free_space_points)) {
-    out.free_space_W.push_back({pool.col(k).cast<double>(), distances[static_cast<std::size_t>(k)]});
-  }
+  spread(candidates, source, distances, o.free_space_points);
   // The object's foot (Options::free_space_foot_points): the 1 cm cells and the thinning above leave the
   // lowest centimetre beside the object nearly unconstrained, where a one-view estimate's hidden side flares
   // (the table band gives the GPIS no object points there). Every seen table point within 2 cm, horizontally,
@@ -1416,20 +1419,12 @@ void FreeSpace(Work& w) {
     std::vector<int> kept;
     std::vector<double> foot_distances;
     for (int i : OnePerVoxel(foot, Iota(foot.cols()), 0.005)) {
-      const Eigen::Vector3d q = foot.col(i).cast<double>();
-      if (occluded(q)) continue;
-      const double d = distance(observed_tree, q, kFreeSpaceDistanceCap);
-      if (d < o.free_space_min_distance_m) continue;
-      kept.push_back(i);
-      foot_distances.push_back(o.free_space_shadow ? distance(shadow_tree, q, d) : d);
+      if (const std::optional<double> d = claim(foot.col(i).cast<double>())) {
+        kept.push_back(i);
+        foot_distances.push_back(*d);
+      }
     }
-    Eigen::Matrix3Xf foot_pool(3, static_cast<Eigen::Index>(kept.size()));
-    for (std::size_t i = 0; i < kept.size(); ++i)
-      foot_pool.col(static_cast<Eigen::Index>(i)) = foot.col(kept[i]);
-    for (int k : FarthestPointSample(foot_pool, o.free_space_foot_points)) {
-      out.free_space_W.push_back(
-          {foot_pool.col(k).cast<double>(), foot_distances[static_cast<std::size_t>(k)]});
-    }
+    spread(foot, kept, foot_distances, o.free_space_foot_points);
     out.counts.emplace_back("free_space_foot", out.free_space_W.size() - before);
   }
   out.counts.emplace_back("free_space", out.free_space_W.size());
