@@ -14,6 +14,7 @@
 #include "vhgrasp/core/timer.hpp"
 #include "vhgrasp/io/cloud_io.hpp"
 #include "vhgrasp/perception/segmenter.hpp"
+#include "vhgrasp/pipeline/pipeline.hpp"
 
 namespace vhgrasp::cli {
 
@@ -187,6 +188,20 @@ inline void AddFreeSpaceTuningOptions(CLI::App& app, perception::Segmenter::Opti
   app.add_option("--free_space_margin_m", g.free_space_margin_m,
                  "S3: a free-space row says the surface is this far away, or as far as the observed object "
                  "or its shadow where that is nearer [m]")
+      ->capture_default_str();
+}
+
+/// The second look (Pipeline::Options::retry_below_candidates, retry_foot_points): "--retry_below_candidates"
+/// and "--retry_foot_points", in every tool that runs S4-S5 on a cloud. Validated by the Pipeline.
+inline void AddSecondLookOptions(CLI::App& app, pipeline::Pipeline::Options& o) {
+  app.add_option("--retry_below_candidates", o.retry_below_candidates,
+                 "S4-S5: when S5 keeps fewer candidates than this, look again: S1 with free space at the "
+                 "object's foot, S3 refitted on the same touches (no new touch), S4-S5 on that estimate; "
+                 "the plan with more candidates is kept (0: never)")
+      ->capture_default_str();
+  app.add_option("--retry_foot_points", o.retry_foot_points,
+                 "S1 of the second look: most free-space candidates 3-9 mm above the seen table beside the "
+                 "object (as --free_space_foot_points)")
       ->capture_default_str();
 }
 

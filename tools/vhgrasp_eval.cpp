@@ -129,6 +129,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no_plots", no_plots, "do not draw fig5.png and table1.png");
   const auto apply_free_space = vhgrasp::cli::AddOneViewOptions(app, o.pipeline.segmenter);
   vhgrasp::cli::AddFreeSpaceTuningOptions(app, o.pipeline.segmenter, o.pipeline.exploration.gpis);
+  vhgrasp::cli::AddSecondLookOptions(app, o.pipeline);
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-eval", vhgrasp::cli::kBadInput, [&] {

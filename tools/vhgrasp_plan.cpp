@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
   const vhgrasp::cli::SegmenterOptions s1(app, o.segmenter);
   const auto apply_free_space = vhgrasp::cli::AddOneViewOptions(app, o.segmenter);
   vhgrasp::cli::AddFreeSpaceTuningOptions(app, o.segmenter, o.exploration.gpis);
+  vhgrasp::cli::AddSecondLookOptions(app, o);
   app.add_option("--method", method,
                  "S6 scoring: baseline (the planner's epsilon) or dnn (needs a trained model)")
       ->capture_default_str();

@@ -434,7 +434,7 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
   try {
     perceived = pipeline::PerceiveSimulatedScene(pipe, sim::SceneSimulator(simo), object, seed, so, args);
     for (const auto& [name, ms] : perceived->scene.timings.entries()) r.timings.stages.Add(name, ms);
-    plan = pipe.Candidates(std::move(perceived->estimate), args);
+    plan = pipe.Candidates(perceived->scene.frame.cloud_C, std::move(perceived->estimate), args);
     for (const auto& [name, ms] : plan.timings.entries()) r.timings.stages.Add(name, ms);
   } catch (const Error& e) {
     // S1 found nothing, the surface could not be estimated, ...: a failure of every method, never a skip.
@@ -729,6 +729,8 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
   config["free_space_rows"] = o.pipeline.exploration.gpis.free_space_rows;
   config["free_space_margin_m"] = o.pipeline.exploration.gpis.free_space_margin_m;
   config["symmetry"] = o.pipeline.segmenter.symmetry;
+  config["retry_below_candidates"] = o.pipeline.retry_below_candidates;
+  config["retry_foot_points"] = o.pipeline.retry_foot_points;
   const fs::path config_path = out_dir / "config.json";
   const std::string config_text = config.dump(2) + "\n";
   if (fs::exists(config_path, ec)) {

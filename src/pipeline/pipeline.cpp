@@ -1,5 +1,6 @@
 #include "vhgrasp/pipeline/pipeline.hpp"
 
+#include <chrono>
 #include <iomanip>
 #include <sstream>
 
@@ -23,6 +24,18 @@ void Pipeline::Options::Validate() const {
   if (hypotheses < 1 || hypotheses > 100000) {
     throw InvalidArgument("Pipeline::Options::hypotheses = " + std::to_string(hypotheses) +
                           "; must be in [1, 100000]");
+  }
+  if (retry_below_candidates < 0 || retry_below_candidates > 100000) {
+    throw InvalidArgument("Pipeline::Options::retry_below_candidates = " +
+                          std::to_string(retry_below_candidates) + "; must be in [0, 100000] (0: never)");
+  }
+  const int room = gpis::Gpis::kMaxFreeSpacePoints - segmenter.free_space_points;
+  if (retry_foot_points < 0 || retry_foot_points > room) {
+    throw InvalidArgument("Pipeline::Options::retry_foot_points = " + std::to_string(retry_foot_points) +
+                          "; must be in [0, " + std::to_string(room) + "] (" +
+                          std::to_string(gpis::Gpis::kMaxFreeSpacePoints) +
+                          " free-space candidates at most, segmenter.free_space_points = " +
+                          std::to_string(segmenter.free_space_points) + ")");
   }
   trial.Validate();
   surface.Validate();
@@ -60,10 +73,7 @@ Estimate Pipeline::Perceive(const PointCloud& scene_C, const RunArgs& args) cons
   const std::vector<Contact> earlier_W = Transformed(args.contacts_C, T_WC);
 
   // The explorer works in W; the touch function in C (what a robot driver or the simulator knows).
-  exploration::TouchExplorer::Options explore = o.exploration;
-  // S2's targets come from the estimate above the table, as S4's grasps do.
-  if (o.cut_at_table && !explore.meshing.solid_above)
-    explore.meshing.solid_above = Eigen::Vector4d(0, 0, 1, 0);
+  exploration::TouchExplorer::Options explore = ExplorerOptions();
   if (args.on_fit) {
     explore.on_fit = [&](int touches, const gpis::Model& model, const TriangleMesh& mesh_W) {
       args.on_fit(touches, model, mesh_W, T_CW);
@@ -106,7 +116,90 @@ Estimate Pipeline::Perceive(const PointCloud& scene_C, const RunArgs& args) cons
   return e;
 }
 
-PlanResult Pipeline::Candidates(Estimate estimate, const RunArgs& args) const {
+exploration::TouchExplorer::Options Pipeline::ExplorerOptions() const {
+  exploration::TouchExplorer::Options explore = options_.exploration;
+  // S2's targets come from the estimate above the table, as S4's grasps do.
+  if (options_.cut_at_table && !explore.meshing.solid_above)
+    explore.meshing.solid_above = Eigen::Vector4d(0, 0, 1, 0);
+  return explore;
+}
+
+PlanResult Pipeline::Candidates(const PointCloud& scene_C, Estimate estimate, const RunArgs& args) const {
+  PlanResult r = CandidatesOn(std::move(estimate), args);
+  SecondLook(scene_C, r, args);
+  return r;
+}
+
+void Pipeline::SecondLook(const PointCloud& scene_C, PlanResult& r, const RunArgs& args) const {
+  const Options& o = options_;
+  const int kept = static_cast<int>(r.filter.kept.size());
+  if (kept >= o.retry_below_candidates || o.segmenter.free_space_points == 0 ||
+      o.retry_foot_points <= o.segmenter.free_space_foot_points) {
+    return;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  PlanResult::Retry retry;
+  retry.first_kept = kept;
+  std::optional<PlanResult> second;
+  try {
+    if (args.progress) args.progress("S1 free space at the object's foot (second look)");
+    perception::Segmenter::Options so = o.segmenter;
+    so.free_space_foot_points = o.retry_foot_points;
+    Estimate e = r;  // the touches made, the first look's timings
+    e.notes = r.exploration.notes;
+    e.scene = perception::Segmenter(so).Run(scene_C);
+    for (const auto& [name, n] : e.scene.counts) {
+      if (name == "free_space_foot") retry.foot_points = static_cast<int>(n);
+    }
+    // The same cloud gives the same frame (the foot adds free space only); were it to differ, the touches
+    // follow it.
+    if (e.scene.T_CW.matrix() != r.scene.T_CW.matrix()) {
+      const Eigen::Isometry3d to_new = e.scene.T_CW.inverse() * r.scene.T_CW;
+      e.contacts_W = Transformed(e.contacts_W, to_new);
+      e.exploration.contacts = Transformed(e.exploration.contacts, to_new);
+    }
+    if (args.progress) args.progress("S3 GPIS refit (second look)");
+    // The explorer with no touch to make: one fit on everything, meshed as after the last touch.
+    exploration::TouchExplorer::Options refit = ExplorerOptions();
+    refit.touches = 0;
+    exploration::ExplorationResult x = exploration::TouchExplorer(refit).Run(
+        e.scene.reduced_W, e.scene.object_W, e.scene.T_CW.inverse().translation(),
+        Eigen::Vector4d(0, 0, 1, 0), e.exploration.contacts, {}, e.scene.free_space_W,
+        e.scene.completion_W, args.pool);
+    e.exploration.model = std::move(x.model);
+    e.exploration.mesh = std::move(x.mesh);
+    e.fit = e.exploration.model->report();
+    second = CandidatesOn(std::move(e), args);
+  } catch (const Error& err) {
+    retry.failed = err.what();
+  }
+  retry.refitted_kept = second ? static_cast<int>(second->filter.kept.size()) : 0;
+  retry.used = second && retry.refitted_kept > kept;
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  std::string note = "S5 kept " + std::to_string(kept) + " candidate" + (kept == 1 ? "" : "s") +
+                     " (fewer than retry_below_candidates = " + std::to_string(o.retry_below_candidates) +
+                     "); a second look with free space at the object's foot (";
+  if (!retry.failed.empty()) {
+    note += std::to_string(o.retry_foot_points) + " points asked) failed: " + retry.failed;
+  } else {
+    note += std::to_string(retry.foot_points) +
+            " points; S1 again, S3 refitted on the same touches) kept " + std::to_string(retry.refitted_kept) +
+            (retry.used ? ": its candidates are used" : ": the first estimate's are kept");
+  }
+  Timings timings = r.timings;  // the first look's stages, the second's in "retry"
+  timings.Add("retry", ms);
+  if (retry.used) {
+    r = std::move(*second);
+    r.notes.insert(r.notes.begin(), note);
+  } else {
+    r.notes.push_back(note);
+  }
+  r.timings = std::move(timings);
+  r.retry = std::move(retry);
+}
+
+PlanResult Pipeline::CandidatesOn(Estimate estimate, const RunArgs& args) const {
   const Options& o = options_;
   const auto stage = [&](std::string_view name) {
     if (args.progress) args.progress(name);
@@ -191,7 +284,7 @@ void Pipeline::ScoreAndRank(PlanResult& r) const {
 }
 
 PlanResult Pipeline::Run(const PointCloud& scene_C, const RunArgs& args) const {
-  PlanResult r = Candidates(Perceive(scene_C, args), args);
+  PlanResult r = Candidates(scene_C, Perceive(scene_C, args), args);
   ScoreAndRank(r);
   return r;
 }

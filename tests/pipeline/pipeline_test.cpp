@@ -150,6 +150,13 @@ TEST(Pipeline, RefusesTheNetworkWithoutAModelAndBadOptions) {
   Pipeline::Options fist = Small();
   fist.surface.preshapes = {"power", "fist"};
   ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, fist); }, {"no preshape 'fist'", "known: open"});
+  Pipeline::Options retry = Small();
+  retry.retry_below_candidates = -1;
+  ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, retry); }, {"retry_below_candidates = -1"});
+  retry = Small();
+  retry.retry_foot_points = 4500;  // with the default 1000 other free-space candidates
+  ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, retry); },
+                                   {"retry_foot_points = 4500", "[0, 4000]", "free_space_points = 1000"});
   // An empty scene: S1 says it found nothing.
   PointCloud empty;
   ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, Small()).Run(empty); }, {"empty"});
@@ -196,13 +203,88 @@ TEST(Pipeline, MakesItsTouchesThroughTheCallbackInTheCloudFrameAndRefitsAfterEac
   ExpectThrowWith<InvalidArgument>([&] { pipeline.Perceive(scene); },
                                    {"2 touches asked for", "no touch function"});
   // Perceive + Candidates + ScoreAndRank is Run.
-  PlanResult split = pipeline.Candidates(pipeline.Perceive(scene, a), a);
+  PlanResult split = pipeline.Candidates(scene, pipeline.Perceive(scene, a), a);
   EXPECT_TRUE(split.grasps.empty());
   pipeline.ScoreAndRank(split);
   const PlanResult whole = pipeline.Run(scene, a);
   ASSERT_EQ(split.grasps.size(), whole.grasps.size());
   for (std::size_t i = 0; i < whole.grasps.size(); ++i)
     EXPECT_TRUE(split.grasps[i].pose_W.isApprox(whole.grasps[i].pose_W, 0.0));
+}
+
+TEST(Pipeline, LooksAgainWithTheObjectsFootBoundedWhenS5KeepsTooFewAndKeepsThePlanWithMore) {
+  const auto hand = Hand("parallel_jaw");
+  const PointCloud scene = Scene();
+  Pipeline::Options o = Small();
+  o.retry_below_candidates = 0;
+  const PlanResult plain = Pipeline(hand, o).Run(scene);
+  ASSERT_FALSE(plain.retry.has_value());
+  // Enough candidates (the default asks for one): no second look, the same plan.
+  const PlanResult usual = Pipeline(hand, Small()).Run(scene);
+  ASSERT_GT(plain.filter.kept.size(), 0u) << plain.Report();
+  EXPECT_FALSE(usual.retry.has_value());
+  EXPECT_FALSE(usual.timings.Has("retry"));
+  ASSERT_EQ(usual.grasps.size(), plain.grasps.size());
+  for (std::size_t i = 0; i < plain.grasps.size(); ++i)
+    EXPECT_TRUE(usual.grasps[i].pose_W.isApprox(plain.grasps[i].pose_W, 0.0));
+
+  // Always too few: the second look is S1 with the foot's free space and S3 on the same touches, so its
+  // candidates are those of a run with the foot on from the start and the same (given) touch.
+  Contact touch;
+  touch.point = plain.scene.T_CW * Eigen::Vector3d(0.025, 0.0, 0.07);
+  o.retry_below_candidates = 100000;
+  const PlanResult looked = Pipeline(hand, o).Run(scene, Touches({touch}));
+  o.retry_below_candidates = 0;
+  const PlanResult first = Pipeline(hand, o).Run(scene, Touches({touch}));
+  o.segmenter.free_space_foot_points = o.retry_foot_points;
+  const PlanResult footed = Pipeline(hand, o).Run(scene, Touches({touch}));
+  ASSERT_TRUE(looked.retry.has_value());
+  const PlanResult::Retry& x = *looked.retry;
+  EXPECT_TRUE(x.failed.empty()) << x.failed;
+  EXPECT_EQ(x.first_kept, static_cast<int>(first.filter.kept.size()));
+  EXPECT_EQ(x.refitted_kept, static_cast<int>(footed.filter.kept.size()));
+  EXPECT_GT(x.foot_points, 0);
+  std::size_t foot = 0;
+  for (const auto& [name, n] : footed.scene.counts) foot = name == "free_space_foot" ? n : foot;
+  EXPECT_EQ(x.foot_points, static_cast<int>(foot));
+  EXPECT_EQ(x.used, x.refitted_kept > x.first_kept);
+  const PlanResult& chosen = x.used ? footed : first;
+  ASSERT_EQ(looked.grasps.size(), chosen.grasps.size());
+  for (std::size_t i = 0; i < chosen.grasps.size(); ++i)
+    EXPECT_TRUE(looked.grasps[i].pose_W.isApprox(chosen.grasps[i].pose_W, 0.0)) << i;
+  EXPECT_EQ(looked.scene.free_space_W.size(), chosen.scene.free_space_W.size());
+  EXPECT_EQ(looked.fit.tactile_points, 1);
+  EXPECT_TRUE(looked.timings.Has("retry"));
+  const std::string report = looked.Report();
+  EXPECT_NE(report.find("a second look with free space at the object's foot (" +
+                        std::to_string(x.foot_points) + " points"),
+            std::string::npos)
+      << report;
+
+  // A touch made in the run is not made again by the second look: the callback is called once.
+  int calls = 0;
+  RunArgs a;
+  a.touch_C = [&](const exploration::TouchTarget& t) {
+    ++calls;
+    Contact c;
+    c.point = t.point - 0.01 * t.approach;
+    return std::optional<Contact>(c);
+  };
+  o.segmenter.free_space_foot_points = 0;
+  o.retry_below_candidates = 100000;
+  o.exploration.touches = 1;
+  const PlanResult touched = Pipeline(hand, o).Run(scene, a);
+  EXPECT_EQ(calls, 1);
+  ASSERT_TRUE(touched.retry.has_value());
+  EXPECT_EQ(touched.fit.tactile_points, 1);
+  EXPECT_EQ(touched.exploration.attempts.size(), 1u);
+  // Free space off, or the foot already bounded as far: nothing to look at again.
+  o.segmenter.free_space_points = 0;
+  EXPECT_FALSE(Pipeline(hand, o).Run(scene, a).retry.has_value());
+  o.segmenter.free_space_points = Pipeline::Options().segmenter.free_space_points;
+  o.segmenter.free_space_foot_points = o.retry_foot_points;
+  EXPECT_FALSE(Pipeline(hand, o).Run(scene, a).retry.has_value());
+  EXPECT_EQ(calls, 3);
 }
 
 }  // namespace

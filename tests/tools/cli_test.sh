@@ -291,6 +291,17 @@ expect_code 0 "$bin/vhgrasp-quality" "$tmp/plan.glb" --grasps "$tmp/far.json" --
 expect_code 0 "$bin/vhgrasp-plan" "$scene" --hypotheses 2 --planners surface
 grep -q "rank  score" "$tmp/out" || fail "vhgrasp-plan table"
 grep -q "S4_surface" "$tmp/out" || fail "vhgrasp-plan timings"
+# The second look: asked always (more candidates than any plan keeps), the note says what it found.
+expect_code 0 "$bin/vhgrasp-plan" "$scene" --hypotheses 2 --planners surface --retry_below_candidates 100000
+grep -q "note: .*a second look with free space at the object's foot ([0-9]* points; S1 again" "$tmp/out" ||
+  fail "vhgrasp-plan second look note: $(cat "$tmp/out")"
+grep -q "retry" "$tmp/out" || fail "vhgrasp-plan second look timing: $(cat "$tmp/out")"
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --retry_below_candidates -1
+grep -qF "retry_below_candidates = -1; must be in [0, 100000]" "$tmp/err" ||
+  fail "retry_below_candidates message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --retry_foot_points 4500
+grep -qF "retry_foot_points = 4500; must be in [0, 4000]" "$tmp/err" ||
+  fail "retry_foot_points message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --method dnn
 grep -q "no trained network" "$tmp/err" || fail "dnn refusal message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --planners sideways
@@ -589,6 +600,8 @@ grep -qF '"seed" 1 there, 9 here' "$tmp/err" || fail "vhgrasp-eval: the differin
 grep -qF '"hand" "parallel_jaw" there, "armar6" here' "$tmp/err" || fail "vhgrasp-eval: the hand: $(cat "$tmp/err")"
 expect_code 2 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touches 0 --free_space_rows 300 --out "$tmp/eval"
 grep -qF '"free_space_rows" 400 there, 300 here' "$tmp/err" || fail "vhgrasp-eval: the free space rows: $(cat "$tmp/err")"
+expect_code 2 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touches 0 --retry_below_candidates 0 --out "$tmp/eval"
+grep -qF '"retry_below_candidates" 1 there, 0 here' "$tmp/err" || fail "vhgrasp-eval: the second look: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --free_space_rows 2000 --out "$tmp/e2"
 grep -qF "free_space_rows = 2000; must be in [0, 1000]" "$tmp/err" || fail "vhgrasp-eval rows: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --free_space_foot_points -3 --out "$tmp/e2"

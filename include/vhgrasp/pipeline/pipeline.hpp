@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -52,6 +53,15 @@ struct PlanResult : Estimate {
   planning::PlannerResult skeleton;  ///< S4 skeleton planner (empty when off or when it fell back)
   planning::FilterResult filter;     ///< S5; filter.kept: the candidates in planner order, unscored
   std::vector<Grasp> grasps;         ///< S6 + S7: the candidates scored, best first, in W
+  /// The second look (Pipeline::Options::retry_below_candidates), when one was taken.
+  struct Retry {
+    int first_kept = 0;      ///< candidates S5 kept on the first estimate
+    int refitted_kept = 0;   ///< and on the one refitted with free space at the object's foot
+    int foot_points = 0;     ///< the foot's free-space candidates S1 found for it
+    bool used = false;       ///< this result is the refitted one (it kept more)
+    std::string failed;      ///< why the second look could not be taken (its S1 or S3 threw); else empty
+  };
+  std::optional<Retry> retry;
   /// Why no grasp survived, stage by stage, and which options to loosen; empty when some did.
   std::string NoGraspExplanation() const;
   std::string Report() const;  ///< one paragraph per stage
@@ -122,6 +132,18 @@ class Pipeline {
     planning::SkeletonPlanner::Options skeleton;
     planning::GeometricFilter::Options filter;
     scoring::Method method = scoring::Method::kBaseline;
+    /// A second look when S5 keeps fewer than this many candidates (0: never): S1 once more on the same
+    /// cloud with free space at the object's foot (segmenter.free_space_foot_points = retry_foot_points),
+    /// S3 refitted on the same touches (none is made again), S4–S5 on that estimate; the plan with more
+    /// candidates is kept (the first on a tie), PlanResult::retry and a note say what was tried. The foot
+    /// costs the five-finger hand's picks where it is on for every scene (EVALUATION.md, session 22) and
+    /// gives the 8 cm jaw candidates on the 7.9 cm sponge, whose one-view estimate is too wide at its foot:
+    /// used only where the first estimate gave nothing, it changes no scene that had a candidate.
+    int retry_below_candidates = 1;
+    /// The foot's free-space candidates of the second look, in [0, 5000 - segmenter.free_space_points]; no
+    /// second look when it is not more than segmenter.free_space_foot_points or free space is off
+    /// (segmenter.free_space_points = 0).
+    int retry_foot_points = 200;
     void Validate() const;
   };
 
@@ -138,10 +160,11 @@ class Pipeline {
   /// S1 → S3 only: segmentation, the touches, the fitted GPIS.
   Estimate Perceive(const PointCloud& scene_C, const RunArgs& args = {}) const;
 
-  /// S4 → S5 on an estimate: the candidates (in result.filter.kept) with nothing scored yet
-  /// (result.grasps empty). What the evaluation runs once per scene before every method ranks the same
-  /// candidates.
-  PlanResult Candidates(Estimate estimate, const RunArgs& args = {}) const;
+  /// S4 → S5 on an estimate Perceive made of scene_C: the candidates (in result.filter.kept) with nothing
+  /// scored yet (result.grasps empty), and the second look on scene_C when they are too few
+  /// (Options::retry_below_candidates). What the evaluation runs once per scene before every method ranks
+  /// the same candidates.
+  PlanResult Candidates(const PointCloud& scene_C, Estimate estimate, const RunArgs& args = {}) const;
 
   /// S4's planners and S5 on a given surface in W (closed, outward-facing, the table at z = 0), as
   /// Candidates runs them on the estimate's decimated mesh: the planners close the hand on mesh_W as given
@@ -153,6 +176,13 @@ class Pipeline {
   void ScoreAndRank(PlanResult& result) const;
 
  private:
+  /// options().exploration with the table as the targets' solid_above (Options::cut_at_table).
+  exploration::TouchExplorer::Options ExplorerOptions() const;
+  /// S4 → S5 on the estimate as it is (Candidates without the second look).
+  PlanResult CandidatesOn(Estimate estimate, const RunArgs& args) const;
+  /// The second look on r (too few candidates): replaces r by the refitted plan when it keeps more.
+  void SecondLook(const PointCloud& scene_C, PlanResult& r, const RunArgs& args) const;
+
   const hand::HandModel& hand_;
   Options options_;
   std::unique_ptr<scoring::Scorer> scorer_;
