@@ -164,8 +164,8 @@ void Pipeline::SecondLook(const PointCloud& scene_C, PlanResult& r, const RunArg
     refit.touches = 0;
     exploration::ExplorationResult x = exploration::TouchExplorer(refit).Run(
         e.scene.reduced_W, e.scene.object_W, e.scene.T_CW.inverse().translation(),
-        Eigen::Vector4d(0, 0, 1, 0), e.exploration.contacts, {}, e.scene.free_space_W,
-        e.scene.completion_W, args.pool);
+        Eigen::Vector4d(0, 0, 1, 0), e.exploration.contacts, {}, e.scene.free_space_W, e.scene.completion_W,
+        args.pool);
     e.exploration.model = std::move(x.model);
     e.exploration.mesh = std::move(x.mesh);
     e.fit = e.exploration.model->report();
@@ -175,16 +175,15 @@ void Pipeline::SecondLook(const PointCloud& scene_C, PlanResult& r, const RunArg
   }
   retry.refitted_kept = second ? static_cast<int>(second->filter.kept.size()) : 0;
   retry.used = second && retry.refitted_kept > kept;
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::string note = "S5 kept " + std::to_string(kept) + " candidate" + (kept == 1 ? "" : "s") +
                      " (fewer than retry_below_candidates = " + std::to_string(o.retry_below_candidates) +
                      "); a second look with free space at the object's foot (";
   if (!retry.failed.empty()) {
     note += std::to_string(o.retry_foot_points) + " points asked) failed: " + retry.failed;
   } else {
-    note += std::to_string(retry.foot_points) +
-            " points; S1 again, S3 refitted on the same touches) kept " + std::to_string(retry.refitted_kept) +
+    note += std::to_string(retry.foot_points) + " points; S1 again, S3 refitted on the same touches) kept " +
+            std::to_string(retry.refitted_kept) +
             (retry.used ? ": its candidates are used" : ": the first estimate's are kept");
   }
   Timings timings = r.timings;  // the first look's stages, the second's in "retry"

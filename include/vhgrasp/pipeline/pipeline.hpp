@@ -55,11 +55,11 @@ struct PlanResult : Estimate {
   std::vector<Grasp> grasps;         ///< S6 + S7: the candidates scored, best first, in W
   /// The second look (Pipeline::Options::retry_below_candidates), when one was taken.
   struct Retry {
-    int first_kept = 0;      ///< candidates S5 kept on the first estimate
-    int refitted_kept = 0;   ///< and on the one refitted with free space at the object's foot
-    int foot_points = 0;     ///< the foot's free-space candidates S1 found for it
-    bool used = false;       ///< this result is the refitted one (it kept more)
-    std::string failed;      ///< why the second look could not be taken (its S1 or S3 threw); else empty
+    int first_kept = 0;     ///< candidates S5 kept on the first estimate
+    int refitted_kept = 0;  ///< and on the one refitted with free space at the object's foot
+    int foot_points = 0;    ///< the foot's free-space candidates S1 found for it
+    bool used = false;      ///< this result is the refitted one (it kept more)
+    std::string failed;     ///< why the second look could not be taken (its S1 or S3 threw); else empty
   };
   std::optional<Retry> retry;
   /// Why no grasp survived, stage by stage, and which options to loosen; empty when some did.
