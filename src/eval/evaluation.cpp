@@ -363,6 +363,7 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
   r.timings.touches = touches;
   const std::uint64_t seed = SceneSeed(object.name, trial);
   std::map<std::string, int> by_planner;  // candidates after S5 per planner
+  std::string second_look;                // TrialRow::second_look of the rows that rank the estimate's
   const auto rows_with = [&](const std::string& stage, const std::string& reason, int hypotheses,
                              int after_s5) {
     r.rows.clear();
@@ -379,6 +380,7 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
       row.after_s5_top = by_planner["top"];
       row.failure_stage = stage;
       row.failure_reason = OneLine(reason);
+      if (m != Method::kTrueMesh) row.second_look = second_look;
       r.rows.push_back(row);
     }
   };
@@ -436,6 +438,8 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
     for (const auto& [name, ms] : perceived->scene.timings.entries()) r.timings.stages.Add(name, ms);
     plan = pipe.Candidates(perceived->scene.frame.cloud_C, std::move(perceived->estimate), args);
     for (const auto& [name, ms] : plan.timings.entries()) r.timings.stages.Add(name, ms);
+    if (plan.retry)
+      second_look = !plan.retry->failed.empty() ? "failed" : plan.retry->used ? "used" : "first";
   } catch (const Error& e) {
     // S1 found nothing, the surface could not be estimated, ...: a failure of every method, never a skip.
     rows_with(stage, e.what(), 0, 0);
@@ -522,8 +526,8 @@ namespace {
 
 const char* const kTrialsHeader =
     "object,trial,touches,method,success,p_g,score,hypotheses,after_s5,failure_stage,failure_reason,"
-    "good_fraction,after_s5_skeleton,after_s5_surface,after_s5_top";
-constexpr std::size_t kTrialsFields = 15;
+    "good_fraction,after_s5_skeleton,after_s5_surface,after_s5_top,second_look";
+constexpr std::size_t kTrialsFields = 16;
 const char* const kTimingsHeader = "object,trial,touches,stage,ms";
 
 std::string CsvField(const std::string& s) {
@@ -549,7 +553,7 @@ std::string FormatRow(const TrialRow& r) {
     << (r.success ? 1 : 0) << ',' << Number(r.p_g) << ',' << Number(r.score) << ',' << r.hypotheses << ','
     << r.after_s5 << ',' << r.failure_stage << ',' << CsvField(r.failure_reason) << ','
     << Number(r.good_fraction) << ',' << r.after_s5_skeleton << ',' << r.after_s5_surface << ','
-    << r.after_s5_top << '\n';
+    << r.after_s5_top << ',' << r.second_look << '\n';
   return o.str();
 }
 
@@ -658,6 +662,12 @@ TrialRow ParseRow(const fs::path& path, std::size_t line_no, const std::string& 
   r.after_s5_skeleton = ParseInt(path, line_no, "after_s5_skeleton", v[12]);
   r.after_s5_surface = ParseInt(path, line_no, "after_s5_surface", v[13]);
   r.after_s5_top = ParseInt(path, line_no, "after_s5_top", v[14]);
+  r.second_look = v[15];
+  if (!r.second_look.empty() && r.second_look != "used" && r.second_look != "first" &&
+      r.second_look != "failed") {
+    throw FormatError(path, "line " + std::to_string(line_no) + ", column second_look",
+                      "expected nothing, used, first or failed, found '" + r.second_look + "'");
+  }
   return r;
 }
 
@@ -1044,10 +1054,12 @@ std::string Summarize(const std::vector<TrialRow>& rows, const std::vector<std::
   // Where the candidates come from (each scene once).
   {
     long long scenes = 0, any = 0, twenty = 0;
+    std::map<std::string, long long> looks;                         // second look: "used", "first", "failed"
     std::map<std::string, std::pair<long long, long long>> planner;  // scenes contributing, candidates
     for (const TrialRow& r : rows) {
       if (r.method != first_ranking) continue;
       ++scenes;
+      if (!r.second_look.empty()) ++looks[r.second_look];
       any += r.after_s5 >= 1 ? 1 : 0;
       twenty += r.after_s5 >= 20 ? 1 : 0;
       for (const auto& [name, n] : {std::pair<std::string, int>{"skeleton", r.after_s5_skeleton},
@@ -1064,6 +1076,14 @@ std::string Summarize(const std::vector<TrialRow>& rows, const std::vector<std::
         << "contributed to | candidates |\n|---|---|---|\n";
       for (const auto& [name, counts] : planner)
         o << "| " << name << " | " << counts.first << " | " << counts.second << " |\n";
+      const long long taken = looks["used"] + looks["first"] + looks["failed"];
+      if (taken > 0) {
+        o << "\nThe second look (S1 with free space at the object's foot, S3 refitted, S4 + S5 again, where "
+             "S5 kept too few candidates): taken in "
+          << taken << " of " << scenes << " scenes; its candidates were used in " << looks["used"];
+        if (looks["failed"] > 0) o << "; it failed in " << looks["failed"];
+        o << ".\n";
+      }
     }
   }
   o << "\n## Where scenes failed (rows of each method, all touch counts)\n\n| method | stage | rows "

@@ -88,6 +88,31 @@ TEST(Evaluation, MethodsRankTheSameCandidatesAndTheOracleIsTheCeiling) {
   EXPECT_NE(both.SceneSeed("cylinder", 0), both.SceneSeed("cylindex", 0));
 }
 
+TEST(Evaluation, TheRowsSayWhetherTheSecondLookWasTakenAndUsed) {
+  // Asked always (more candidates than a plan keeps): the rows that rank the estimate's candidates say what
+  // it gave, and they are its when it kept more; true_mesh plans on the truth and says nothing.
+  Evaluator::Options o = Quick();
+  o.methods = {Method::kBaseline, Method::kTrueMesh};
+  o.pipeline.retry_below_candidates = 100000;
+  const TrialResult r = Evaluator(Jaw(), o).RunTrial(Cylinder(), 0, 0);
+  o.pipeline.retry_below_candidates = 0;
+  const TrialResult first = Evaluator(Jaw(), o).RunTrial(Cylinder(), 0, 0);
+  o.pipeline.segmenter.free_space_foot_points = o.pipeline.retry_foot_points;
+  const TrialResult footed = Evaluator(Jaw(), o).RunTrial(Cylinder(), 0, 0);
+  ASSERT_EQ(r.rows.size(), 2u);
+  const TrialRow& b = r.rows[0];
+  ASSERT_TRUE(b.second_look == "used" || b.second_look == "first") << b.second_look;
+  EXPECT_EQ(r.rows[1].second_look, "");
+  EXPECT_EQ(first.rows[0].second_look, "");
+  const TrialRow& expected = b.second_look == "used" ? footed.rows[0] : first.rows[0];
+  EXPECT_EQ(b.second_look == "used", footed.rows[0].after_s5 > first.rows[0].after_s5);
+  EXPECT_EQ(b.after_s5, expected.after_s5);
+  EXPECT_EQ(b.p_g, expected.p_g);
+  EXPECT_EQ(b.score, expected.score);
+  EXPECT_TRUE(r.timings.stages.Has("retry"));
+  EXPECT_FALSE(first.timings.stages.Has("retry"));
+}
+
 TEST(Evaluation, ASceneWhereS1FindsNothingIsAFailureOfEveryMethod) {
   Evaluator::Options o = Quick();
   o.pipeline.segmenter.min_cluster_points = 1000000;  // no cluster this large: S1 finds no object
@@ -161,6 +186,7 @@ TEST(Evaluation, AKilledRunResumesToTheSameCsvForAnyThreadCount) {
   EXPECT_EQ(objects[0].name, "cylinder");
   Evaluator::Options o = Quick();
   o.trials = 3;
+  o.pipeline.retry_below_candidates = 100000;  // every trial looks again: its column is resumed too
   const Evaluator evaluator(Jaw(), o);
   // Uninterrupted, two trials at a time.
   const ThreadPool pool(2);
@@ -173,6 +199,16 @@ TEST(Evaluation, AKilledRunResumesToTheSameCsvForAnyThreadCount) {
   for (std::size_t i = 0; i < rows.size(); ++i) {
     EXPECT_EQ(rows[i].trial, static_cast<int>(i / 2));
     EXPECT_EQ(rows[i].method, i % 2 == 0 ? "baseline" : "oracle");
+    EXPECT_FALSE(rows[i].second_look.empty());
+  }
+  {
+    std::string bad = expected;
+    const std::size_t end = bad.find('\n', bad.find('\n') + 1);  // the first row's end
+    const std::size_t comma = bad.rfind(',', end);
+    bad.replace(comma + 1, end - comma - 1, "maybe");
+    testing::WriteText(dir / "bad.csv", bad);
+    ExpectThrowWith<FormatError>([&] { ReadTrials(dir / "bad.csv"); },
+                                 {"bad.csv", "line 2, column second_look", "found 'maybe'"});
   }
   EXPECT_NE(testing::ReadText(dir / "a" / "summary.md").find("| **all** |"), std::string::npos);
   EXPECT_NE(testing::ReadText(dir / "a" / "timings.csv").find("oracle_truth"), std::string::npos);
@@ -256,6 +292,12 @@ TEST(Evaluation, WilsonIntervalsAndTheSummaryTables) {
   EXPECT_NE(s.find("| top | 3 | 6 |"), std::string::npos) << s;
   EXPECT_NE(s.find("| skeleton | 0 | 0 |"), std::string::npos) << s;
   EXPECT_EQ(s.find("perfect estimate"), std::string::npos) << s;
+  EXPECT_EQ(s.find("second look"), std::string::npos) << s;  // none taken: not mentioned
+  // Second looks in trials 2 (used) and 3 (the first look's kept), counted once per scene.
+  std::vector<TrialRow> looked = rows;
+  for (TrialRow& r : looked) r.second_look = r.trial == 2 ? "used" : r.trial == 3 ? "first" : "";
+  const std::string l = Summarize(looked, {"mug"}, {"baseline", "oracle"});
+  EXPECT_NE(l.find("taken in 2 of 4 scenes; its candidates were used in 1."), std::string::npos) << l;
   // With true_mesh rows (their own 50 candidates each), first in the order: the scene counts still come
   // from the estimate's; over the scenes the true mesh grasps (all but trial 2) each method's success.
   std::vector<TrialRow> with = rows;

@@ -95,6 +95,10 @@ struct TrialRow {
   std::string failure_reason;  ///< one line
   /// Oracle rows: the fraction of candidates with P_G ≥ the threshold; NaN (an empty cell) otherwise.
   double good_fraction = std::numeric_limits<double>::quiet_NaN();
+  /// The pipeline's second look (pipeline::Pipeline::Options::retry_below_candidates): empty when none was
+  /// taken (and in true_mesh rows), "used" when its candidates are the ones ranked, "first" when the first
+  /// look's were kept (the second kept no more), "failed" when it could not be taken.
+  std::string second_look;
 };
 
 /// Wall time of one trial's stages [ms], for timings.csv (it cannot be bit-identical, so it stays out of
