@@ -1054,7 +1054,7 @@ std::string Summarize(const std::vector<TrialRow>& rows, const std::vector<std::
   // Where the candidates come from (each scene once).
   {
     long long scenes = 0, any = 0, twenty = 0;
-    std::map<std::string, long long> looks;                         // second look: "used", "first", "failed"
+    std::map<std::string, long long> looks;                          // second look: "used", "first", "failed"
     std::map<std::string, std::pair<long long, long long>> planner;  // scenes contributing, candidates
     for (const TrialRow& r : rows) {
       if (r.method != first_ranking) continue;
