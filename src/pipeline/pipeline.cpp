@@ -29,13 +29,9 @@ void Pipeline::Options::Validate() const {
     throw InvalidArgument("Pipeline::Options::retry_below_candidates = " +
                           std::to_string(retry_below_candidates) + "; must be in [0, 100000] (0: never)");
   }
-  const int room = gpis::Gpis::kMaxFreeSpacePoints - segmenter.free_space_points;
-  if (retry_foot_points < 0 || retry_foot_points > room) {
+  if (retry_foot_points < 0 || retry_foot_points > gpis::Gpis::kMaxFreeSpacePoints) {
     throw InvalidArgument("Pipeline::Options::retry_foot_points = " + std::to_string(retry_foot_points) +
-                          "; must be in [0, " + std::to_string(room) + "] (" +
-                          std::to_string(gpis::Gpis::kMaxFreeSpacePoints) +
-                          " free-space candidates at most, segmenter.free_space_points = " +
-                          std::to_string(segmenter.free_space_points) + ")");
+                          "; must be in [0, " + std::to_string(gpis::Gpis::kMaxFreeSpacePoints) + "]");
   }
   trial.Validate();
   surface.Validate();
@@ -133,8 +129,11 @@ PlanResult Pipeline::Candidates(const PointCloud& scene_C, Estimate estimate, co
 void Pipeline::SecondLook(const PointCloud& scene_C, PlanResult& r, const RunArgs& args) const {
   const Options& o = options_;
   const int kept = static_cast<int>(r.filter.kept.size());
+  // The GPIS takes kMaxFreeSpacePoints candidates in all.
+  const int foot_points =
+      std::min(o.retry_foot_points, gpis::Gpis::kMaxFreeSpacePoints - o.segmenter.free_space_points);
   if (kept >= o.retry_below_candidates || o.segmenter.free_space_points == 0 ||
-      o.retry_foot_points <= o.segmenter.free_space_foot_points) {
+      foot_points <= o.segmenter.free_space_foot_points) {
     return;
   }
   const auto t0 = std::chrono::steady_clock::now();
@@ -144,7 +143,7 @@ void Pipeline::SecondLook(const PointCloud& scene_C, PlanResult& r, const RunArg
   try {
     if (args.progress) args.progress("S1 free space at the object's foot (second look)");
     perception::Segmenter::Options so = o.segmenter;
-    so.free_space_foot_points = o.retry_foot_points;
+    so.free_space_foot_points = foot_points;
     Estimate e = r;  // the touches made, the first look's timings
     e.notes = r.exploration.notes;
     e.scene = perception::Segmenter(so).Run(scene_C);
@@ -180,7 +179,7 @@ void Pipeline::SecondLook(const PointCloud& scene_C, PlanResult& r, const RunArg
                      " (fewer than retry_below_candidates = " + std::to_string(o.retry_below_candidates) +
                      "); a second look with free space at the object's foot (";
   if (!retry.failed.empty()) {
-    note += std::to_string(o.retry_foot_points) + " points asked) failed: " + retry.failed;
+    note += std::to_string(foot_points) + " points asked) failed: " + retry.failed;
   } else {
     note += std::to_string(retry.foot_points) + " points; S1 again, S3 refitted on the same touches) kept " +
             std::to_string(retry.refitted_kept) +

@@ -154,9 +154,12 @@ TEST(Pipeline, RefusesTheNetworkWithoutAModelAndBadOptions) {
   retry.retry_below_candidates = -1;
   ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, retry); }, {"retry_below_candidates = -1"});
   retry = Small();
-  retry.retry_foot_points = 4500;  // with the default 1000 other free-space candidates
-  ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, retry); },
-                                   {"retry_foot_points = 4500", "[0, 4000]", "free_space_points = 1000"});
+  retry.retry_foot_points = 5001;
+  ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, retry); }, {"retry_foot_points = 5001", "[0, 5000]"});
+  // Free space near its limit leaves the second look what is left, not an error about an option not set.
+  retry = Small();
+  retry.segmenter.free_space_points = 4900;
+  EXPECT_NO_THROW(Pipeline(hand, retry));
   // An empty scene: S1 says it found nothing.
   PointCloud empty;
   ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, Small()).Run(empty); }, {"empty"});

@@ -299,8 +299,8 @@ grep -q "retry" "$tmp/out" || fail "vhgrasp-plan second look timing: $(cat "$tmp
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --retry_below_candidates -1
 grep -qF "retry_below_candidates = -1; must be in [0, 100000]" "$tmp/err" ||
   fail "retry_below_candidates message: $(cat "$tmp/err")"
-expect_code 1 "$bin/vhgrasp-plan" "$scene" --retry_foot_points 4500
-grep -qF "retry_foot_points = 4500; must be in [0, 4000]" "$tmp/err" ||
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --retry_foot_points 6000
+grep -qF "retry_foot_points = 6000; must be in [0, 5000]" "$tmp/err" ||
   fail "retry_foot_points message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --method dnn
 grep -q "no trained network" "$tmp/err" || fail "dnn refusal message: $(cat "$tmp/err")"

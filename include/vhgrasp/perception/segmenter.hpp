@@ -217,8 +217,9 @@ class Segmenter {
     /// 7.9 cm across, read 8.8 cm at its foot). Off by default: 200 (with gpis free_space_rows 400) brings
     /// the validation objects' unseen-side error at 0 touches 5.0 → 4.8 mm and gives the 8 cm jaw candidates
     /// in 4 more sponge scenes, but the five-finger hand's picks lost more scenes than they gained (baseline
-    /// 133 → 125 of 200, oracle 182 → 179; EVALUATION.md, session 22). In [0, 5000] with free_space_points +
-    /// free_space_foot_points ≤ 5000.
+    /// 133 → 125 of 200, oracle 182 → 179; EVALUATION.md, session 22); the pipeline's second look, where
+    /// the first gave no candidate, turns it on (pipeline::Pipeline::Options::retry_foot_points). In [0,
+    /// 5000] with free_space_points + free_space_foot_points ≤ 5000.
     int free_space_foot_points = 0;
     /// Free-space points closer than this to an observed object point are not used [m].
     double free_space_min_distance_m = 0.01;

@@ -140,8 +140,9 @@ class Pipeline {
     /// gives the 8 cm jaw candidates on the 7.9 cm sponge, whose one-view estimate is too wide at its foot:
     /// used only where the first estimate gave nothing, it changes no scene that had a candidate.
     int retry_below_candidates = 1;
-    /// The foot's free-space candidates of the second look, in [0, 5000 - segmenter.free_space_points]; no
-    /// second look when it is not more than segmenter.free_space_foot_points or free space is off
+    /// The foot's free-space candidates of the second look, in [0, 5000] (at most 5000 -
+    /// segmenter.free_space_points are asked for: the GPIS takes 5000 candidates in all); no second look
+    /// when that is not more than segmenter.free_space_foot_points or free space is off
     /// (segmenter.free_space_points = 0).
     int retry_foot_points = 200;
     void Validate() const;
