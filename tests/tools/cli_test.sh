@@ -544,7 +544,7 @@ d = sys.argv[1]
 rows = list(csv.DictReader(open(os.path.join(d, "trials.csv"))))
 assert list(rows[0]) == ["object", "trial", "touches", "method", "success", "p_g", "score", "hypotheses", "after_s5",
                          "failure_stage", "failure_reason", "good_fraction", "after_s5_skeleton",
-                         "after_s5_surface", "after_s5_top"], list(rows[0])
+                         "after_s5_surface", "after_s5_top", "second_look"], list(rows[0])
 assert [r["method"] for r in rows] == ["baseline", "oracle"], rows
 assert float(rows[1]["p_g"]) >= float(rows[0]["p_g"])
 run = json.load(open(os.path.join(d, "run.json")))
