@@ -569,6 +569,11 @@ cmp -s "$tmp/eval/trials.csv" "$tmp/eval_first.csv" || fail "vhgrasp-eval: the r
 # tools/eval/compare_runs.py: a run against itself changes nothing; 8 trials all gained give the exact sign
 # test's p = 2 / 2^8; runs of other scenes are refused.
 compare="$(dirname "$0")/../../tools/eval/compare_runs.py"
+# tools/eval/fingerprint.py: usage and unknown options are exit 1 with the usage text.
+expect_code 1 python3 "$(dirname "$0")/../../tools/eval/fingerprint.py"
+grep -q "usage: tools/eval/fingerprint.py" "$tmp/err" || fail "fingerprint usage: $(cat "$tmp/err")"
+expect_code 1 python3 "$(dirname "$0")/../../tools/eval/fingerprint.py" "$bin" "$tmp" --colour red
+grep -q "unknown or incomplete options" "$tmp/err" || fail "fingerprint options: $(cat "$tmp/err")"
 expect_code 0 python3 "$compare" "$tmp/eval" "$tmp/eval"
 grep -q "0 trials changed (0 gained, 0 lost); McNemar exact p = 1.000" "$tmp/out" || fail "compare_runs self: $(cat "$tmp/out")"
 mkdir -p "$tmp/cmp_a" "$tmp/cmp_b" "$tmp/cmp_c"
