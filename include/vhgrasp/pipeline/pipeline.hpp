@@ -143,8 +143,10 @@ class Pipeline {
     /// The foot's free-space candidates of the second look, in [0, 5000] (at most 5000 -
     /// segmenter.free_space_points are asked for: the GPIS takes 5000 candidates in all); no second look
     /// when that is not more than segmenter.free_space_foot_points or free space is off
-    /// (segmenter.free_space_points = 0).
-    int retry_foot_points = 200;
+    /// (segmenter.free_space_points = 0). 400: on the parallel jaw's second looks it gave 5 of the 6
+    /// validation sponge scenes the jaw's true mesh grasps a candidate (200: 4, 1000: 5), and 3 of 22 scenes
+    /// of training boxes 7.2–7.9 cm across (200: 1, 1000: 2; EVALUATION.md, session 23).
+    int retry_foot_points = 400;
     void Validate() const;
   };
 
