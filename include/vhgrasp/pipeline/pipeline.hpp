@@ -155,9 +155,10 @@ class Pipeline {
   const Options& options() const { return options_; }
   const hand::HandModel& hand() const { return hand_; }
 
-  /// S1 → S7: plans grasps for the object on the table in scene_C. Throws NotFoundError (stage "S1") when
-  /// no object is found, Error when the surface cannot be estimated. An empty grasp list is a result, not an
-  /// error (see NoGraspExplanation).
+  /// S1 → S7: plans grasps for the object on the table in scene_C (Perceive, then Candidates with its second
+  /// look where S5 keeps too few, then ScoreAndRank). Throws NotFoundError (stage "S1") when no object is
+  /// found, Error when the surface cannot be estimated. An empty grasp list is a result, not an error (see
+  /// NoGraspExplanation).
   PlanResult Run(const PointCloud& scene_C, const RunArgs& args = {}) const;
 
   /// S1 → S3 only: segmentation, the touches, the fitted GPIS.
