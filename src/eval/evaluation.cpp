@@ -439,7 +439,7 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
     plan = pipe.Candidates(perceived->scene.frame.cloud_C, std::move(perceived->estimate), args);
     for (const auto& [name, ms] : plan.timings.entries()) r.timings.stages.Add(name, ms);
     if (plan.retry)
-      second_look = !plan.retry->failed.empty() ? "failed" : plan.retry->used ? "used" : "first";
+      second_look = !plan.retry->failed.empty() ? "failed" : plan.retry->used() ? "used" : "first";
   } catch (const Error& e) {
     // S1 found nothing, the surface could not be estimated, ...: a failure of every method, never a skip.
     rows_with(stage, e.what(), 0, 0);

@@ -173,7 +173,6 @@ void Pipeline::SecondLook(const PointCloud& scene_C, PlanResult& r, const RunArg
     retry.failed = err.what();
   }
   retry.refitted_kept = second ? static_cast<int>(second->filter.kept.size()) : 0;
-  retry.used = second && retry.refitted_kept > kept;
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::string note = "S5 kept " + std::to_string(kept) + " candidate" + (kept == 1 ? "" : "s") +
                      " (fewer than retry_below_candidates = " + std::to_string(o.retry_below_candidates) +
@@ -183,11 +182,11 @@ void Pipeline::SecondLook(const PointCloud& scene_C, PlanResult& r, const RunArg
   } else {
     note += std::to_string(retry.foot_points) + " points; S1 again, S3 refitted on the same touches) kept " +
             std::to_string(retry.refitted_kept) +
-            (retry.used ? ": its candidates are used" : ": the first estimate's are kept");
+            (retry.used() ? ": its candidates are used" : ": the first estimate's are kept");
   }
   Timings timings = r.timings;  // the first look's stages, the second's in "retry"
   timings.Add("retry", ms);
-  if (retry.used) {
+  if (retry.used()) {
     r = std::move(*second);
     r.notes.insert(r.notes.begin(), note);
   } else {

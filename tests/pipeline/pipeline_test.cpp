@@ -250,8 +250,7 @@ TEST(Pipeline, LooksAgainWithTheObjectsFootBoundedWhenS5KeepsTooFewAndKeepsThePl
   std::size_t foot = 0;
   for (const auto& [name, n] : footed.scene.counts) foot = name == "free_space_foot" ? n : foot;
   EXPECT_EQ(x.foot_points, static_cast<int>(foot));
-  EXPECT_EQ(x.used, x.refitted_kept > x.first_kept);
-  const PlanResult& chosen = x.used ? footed : first;
+  const PlanResult& chosen = x.used() ? footed : first;
   ASSERT_EQ(looked.grasps.size(), chosen.grasps.size());
   for (std::size_t i = 0; i < chosen.grasps.size(); ++i)
     EXPECT_TRUE(looked.grasps[i].pose_W.isApprox(chosen.grasps[i].pose_W, 0.0)) << i;

@@ -58,8 +58,9 @@ struct PlanResult : Estimate {
     int first_kept = 0;     ///< candidates S5 kept on the first estimate
     int refitted_kept = 0;  ///< and on the one refitted with free space at the object's foot
     int foot_points = 0;    ///< the foot's free-space candidates S1 found for it
-    bool used = false;      ///< this result is the refitted one (it kept more)
     std::string failed;     ///< why the second look could not be taken (its S1 or S3 threw); else empty
+    /// This result is the refitted one: it kept more (a failed look kept none).
+    bool used() const { return refitted_kept > first_kept; }
   };
   std::optional<Retry> retry;
   /// Why no grasp survived, stage by stage, and which options to loosen; empty when some did.
