@@ -2,12 +2,15 @@
 // Shared plumbing of the vhgrasp-* tools: exit codes (design §7), error reporting, JSON of Eigen values.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <Eigen/Geometry>
 #include <exception>
 #include <filesystem>
 #include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/thread_pool.hpp"
@@ -82,6 +85,25 @@ inline std::filesystem::path FindDataFile(const std::filesystem::path& relative)
     tried += (tried.empty() ? "" : ", ") + c.string();
   }
   throw IoError(relative, "not found (looked in " + tried + ")");
+}
+
+/// --hand's help: the shipped hands' names (data/hands/*.json, as FindDataFile finds them) and that a hand file's
+/// path is taken too.
+inline std::string HandOptionHelp() {
+  namespace fs = std::filesystem;
+  std::vector<std::string> names;
+  try {
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(FindDataFile("hands"), ec)) {
+      if (entry.path().extension() == ".json") names.push_back(entry.path().stem().string());
+    }
+  } catch (const IoError&) {
+    return "a hand file (no shipped hands found)";
+  }
+  std::sort(names.begin(), names.end());
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+  return "a shipped hand (" + list + ") or a hand file";
 }
 
 /// A hand given as a shipped name (data/hands/NAME.json) or a path to a hand file.

@@ -32,6 +32,27 @@ TEST(HandModel, ShippedHandsLoadAndDescribeThemselves) {
   EXPECT_EQ(jaw.joints()[0].type, Joint::Type::kPrismatic);
 }
 
+TEST(HandModel, TheJawsOpenAsWideAsTheirApertureSaysAndCloseToNothing) {
+  // The pads' link frames sit on their inner faces (each pad's box lies outward of its frame): the gap is the
+  // difference of the frames' y. parallel_jaw_wide is parallel_jaw's pads and contacts on a 14 cm stroke.
+  for (const auto& [file, stroke_m] : {std::pair{"parallel_jaw.json", 0.08}, {"parallel_jaw_wide.json", 0.14}}) {
+    const HandModel jaw = HandModel::Load(kHands / file);
+    const auto gap = [&](const std::vector<double>& actuators) {
+      const auto poses = jaw.LinkPoses(jaw.JointValues(actuators));
+      return poses[2].translation().y() - poses[1].translation().y();
+    };
+    EXPECT_NEAR(gap(jaw.Preshape("open")), stroke_m, 1e-12) << file;
+    EXPECT_DOUBLE_EQ(jaw.aperture_m(), stroke_m) << file;
+    EXPECT_NEAR(gap({jaw.actuators()[0].closed}), 0.0, 1e-12) << file;
+    EXPECT_NEAR(gap({0.01}), stroke_m - 0.02, 1e-12) << file;
+    EXPECT_EQ(jaw.friction().model, ContactModel::kSoftFinger) << file;
+    EXPECT_TRUE(jaw.links()[1].is_pad && jaw.links()[2].is_pad) << file;
+    // The base spans both pads, open: nothing of a pad sticks out beyond it.
+    const TriangleMesh open = jaw.GeometryMesh(jaw.JointValues(jaw.Preshape("open")), 16);
+    EXPECT_NEAR(open.vertices.row(1).cwiseAbs().maxCoeff(), 0.5 * stroke_m + 0.02, 1e-6) << file;
+  }
+}
+
 TEST(HandModel, ForwardKinematicsOfTheFingersMatchesTheGeometry) {
   const HandModel h = HandModel::Load(kHands / "armar6.json");
   const int distal = h.LinkIndex("index_distal");

@@ -311,7 +311,7 @@ double LowestPoint(const hand::HandModel& hand, const Eigen::Isometry3d& tcp_W, 
 
 TEST(TableTop, SmallLowAndTallObjectsGetGraspsWhoseHandStaysAboveTheTable) {
   // Each object alone on the table z = 0, planned with S5's limits while sampling and the table as obstacle,
-  // as the pipeline does; both hands.
+  // as the pipeline does; every shipped hand.
   struct Object {
     std::string name;
     TriangleMesh mesh;
@@ -331,7 +331,7 @@ TEST(TableTop, SmallLowAndTallObjectsGetGraspsWhoseHandStaysAboveTheTable) {
                                                 SeedAt(0.035, 0, 0.12), 0.005),
                                          3000)},
   };
-  for (const std::string hand_name : {"armar6", "parallel_jaw"}) {
+  for (const std::string hand_name : {"armar6", "parallel_jaw", "parallel_jaw_wide"}) {
     const auto hand = Hand(hand_name);
     SurfacePlanner::Options o;
     o.hypotheses = 10;
@@ -343,7 +343,8 @@ TEST(TableTop, SmallLowAndTallObjectsGetGraspsWhoseHandStaysAboveTheTable) {
       const std::string what = hand_name + " on the " + object.name;
       const PlannerResult r = SurfacePlanner(hand, o).Plan(object.mesh, &pool);
       const FilterResult kept = GeometricFilter(hand, {}).Run(r.grasps);
-      // The jaw opens 8 cm: a box lying flat is wider than that both ways and too low for a side grasp.
+      // parallel_jaw opens 8 cm: a box lying flat is wider than that both ways and too low for a side grasp;
+      // parallel_jaw_wide, the same pads on a 14 cm stroke, spans it.
       const bool possible = !(hand_name == "parallel_jaw" && object.name.find("box") != std::string::npos);
       if (possible) {
         EXPECT_GE(kept.kept.size(), 10U) << what << ": " << r.Report() << "; " << kept.Report();
