@@ -2,8 +2,8 @@
 // Shared plumbing of the vhgrasp-* tools: exit codes (design §7), error reporting, JSON of Eigen values.
 
 #include <CLI/CLI.hpp>
-#include <algorithm>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <exception>
 #include <filesystem>
 #include <functional>
@@ -87,8 +87,8 @@ inline std::filesystem::path FindDataFile(const std::filesystem::path& relative)
   throw IoError(relative, "not found (looked in " + tried + ")");
 }
 
-/// --hand's help: the shipped hands' names (data/hands/*.json, as FindDataFile finds them) and that a hand file's
-/// path is taken too.
+/// --hand's help: the shipped hands' names (data/hands/*.json, as FindDataFile finds them) and that a hand
+/// file's path is taken too.
 inline std::string HandOptionHelp() {
   namespace fs = std::filesystem;
   std::vector<std::string> names;

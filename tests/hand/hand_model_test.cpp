@@ -35,7 +35,8 @@ TEST(HandModel, ShippedHandsLoadAndDescribeThemselves) {
 TEST(HandModel, TheJawsOpenAsWideAsTheirApertureSaysAndCloseToNothing) {
   // The pads' link frames sit on their inner faces (each pad's box lies outward of its frame): the gap is the
   // difference of the frames' y. parallel_jaw_wide is parallel_jaw's pads and contacts on a 14 cm stroke.
-  for (const auto& [file, stroke_m] : {std::pair{"parallel_jaw.json", 0.08}, {"parallel_jaw_wide.json", 0.14}}) {
+  for (const auto& [file, stroke_m] :
+       {std::pair{"parallel_jaw.json", 0.08}, {"parallel_jaw_wide.json", 0.14}}) {
     const HandModel jaw = HandModel::Load(kHands / file);
     const auto gap = [&](const std::vector<double>& actuators) {
       const auto poses = jaw.LinkPoses(jaw.JointValues(actuators));
