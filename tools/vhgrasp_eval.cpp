@@ -97,8 +97,7 @@ int main(int argc, char** argv) {
       ->check(vhgrasp::cli::kNoSign)
       ->capture_default_str();
   app.add_option("--out", out_dir, "output folder (created; an unfinished run in it is resumed)")->required();
-  app.add_option("--hand", hand_name, vhgrasp::cli::HandOptionHelp())
-      ->capture_default_str();
+  app.add_option("--hand", hand_name, vhgrasp::cli::HandOptionHelp())->capture_default_str();
   vhgrasp::cli::AddThreadsOption(app, threads,
                                  "trials run at once, one per worker; a lone trial's stages on all")
       ->capture_default_str();

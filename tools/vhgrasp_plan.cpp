@@ -48,8 +48,7 @@ int main(int argc, char** argv) {
   vhgrasp::pipeline::RunArgs args;
   app.add_option("SCENE", scene_path, "scene cloud (.pcd or .ply)")->required();
   app.add_option("--contacts", contacts_path, "touches: CSV x,y,z[,nx,ny,nz] in the cloud's frame C");
-  app.add_option("--hand", hand_name, vhgrasp::cli::HandOptionHelp())
-      ->capture_default_str();
+  app.add_option("--hand", hand_name, vhgrasp::cli::HandOptionHelp())->capture_default_str();
   app.add_option("--top", top, "grasps printed (and exported)")->capture_default_str();
   app.add_flag("--json", json, "print the grasps file (design §6) instead of a table");
   bool quiet = false;

@@ -40,8 +40,7 @@ int main(int argc, char** argv) {
   app.add_option("--grasps", grasps_path, "grasps JSON (vhgrasp.grasps/1)")->required();
   app.add_option("--truth", truth_path,
                  "ground truth of a simulated scene (vhgrasp.truth/1): poses are then in C");
-  app.add_option("--hand", hand_name, vhgrasp::cli::HandOptionHelp())
-      ->capture_default_str();
+  app.add_option("--hand", hand_name, vhgrasp::cli::HandOptionHelp())->capture_default_str();
   app.add_option("--perturbations", o.perturbations, "perturbed grasps for P_G")->capture_default_str();
   app.add_option("--position_range_m", o.position_range_m, "perturbation of the position, per axis [m]")
       ->capture_default_str();
