@@ -278,6 +278,7 @@ struct Truth {
             const ThreadPool* pool) const {
     options.seed = Rng(seed, stream).NextU64();
     options.preshape = g.preshape;
+    options.nominal_hull = false;  // only P_G is kept
     return quality::GraspEvaluator(hand, mesh, centre, lambda, options)
         .Evaluate(T_CW * g.pose_W, scene.table_C, pool)
         .p_g;

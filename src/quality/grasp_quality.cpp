@@ -56,7 +56,7 @@ GraspQuality GraspEvaluator::Evaluate(const Eigen::Isometry3d& T_object_tcp,
   q.closing = nominal.closing;
   q.stop = nominal.stop;
   q.approach_distance_m = nominal.approach_distance_m;
-  if (nominal.executed() && !q.closing.starts_in_collision && !q.closing.contacts.empty()) {
+  if (o.nominal_hull && nominal.executed() && !q.closing.starts_in_collision && !q.closing.contacts.empty()) {
     const HullQuality hull =
         HullTest(ContactWrenches(q.closing.contacts, centre_, lambda_, hand_.friction()));
     q.force_closure = hull.force_closure;

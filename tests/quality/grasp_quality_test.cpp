@@ -43,6 +43,38 @@ TEST(GraspEvaluator, GoodCylinderGraspIsClosedAndItsPgDoesNotDependOnThreads) {
   EXPECT_GT(one.p_g, 0.0);
 }
 
+TEST(GraspEvaluator, WithoutTheNominalHullPgIsTheSameAndOnlyTheNominalsEpsilonIsLeftOut) {
+  // P_G comes from the perturbed executions alone: the nominal's hull (qhull) may be skipped without
+  // changing a bit of it. Poses around the cylinder, some in force closure and some not.
+  const Scene s;
+  GraspEvaluator::Options off;
+  off.nominal_hull = false;
+  const GraspEvaluator with(s.hand, s.object, s.centre, s.lambda, {});
+  const GraspEvaluator without(s.hand, s.object, s.centre, s.lambda, off);
+  int in_closure = 0;
+  int held = 0;
+  for (int k = 0; k < 6; ++k) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(0.3 * k, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(0.01 * (k - 3), 0.004 * k, 0.0);
+    const GraspQuality a = with.Evaluate(T);
+    const GraspQuality b = without.Evaluate(T);
+    EXPECT_EQ(a.p_g, b.p_g) << "pose " << k;
+    EXPECT_EQ(a.closed, b.closed) << "pose " << k;
+    EXPECT_EQ(a.failed_in_collision, b.failed_in_collision) << "pose " << k;
+    EXPECT_EQ(a.stopped_by_table, b.stopped_by_table) << "pose " << k;
+    EXPECT_EQ(a.overshot, b.overshot) << "pose " << k;
+    EXPECT_EQ(a.stop, b.stop) << "pose " << k;
+    EXPECT_EQ(a.closing.contacts.size(), b.closing.contacts.size()) << "pose " << k;
+    EXPECT_FALSE(b.force_closure) << "pose " << k;
+    EXPECT_EQ(b.epsilon, 0.0) << "pose " << k;
+    in_closure += a.force_closure;
+    held += a.p_g > 0.0;
+  }
+  EXPECT_GT(in_closure, 0);  // the hull ran where it was on, and found closure
+  EXPECT_GT(held, 0);        // and some P_G compared is not trivially 0
+}
+
 TEST(GraspEvaluator, GraspInFreeAirHasNoContactsAndZeroPg) {
   const Scene s;
   Eigen::Isometry3d far = Eigen::Isometry3d::Identity();

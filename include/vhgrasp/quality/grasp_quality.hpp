@@ -20,11 +20,11 @@ struct GraspQuality {
   hand::ClosingResult closing;                  ///< the nominal execution's closing
   StopReason stop = StopReason::kStartBlocked;  ///< why the nominal guarded move stopped
   double approach_distance_m = 0.0;             ///< how far its TCP travelled from the free start
-  bool force_closure = false;                   ///< of the nominal grasp (hull test)
-  double epsilon = 0.0;                         ///< of the nominal grasp
-  double p_g = 0.0;                             ///< fraction of perturbed grasps in force closure
-  int samples = 0;                              ///< perturbed grasps tried
-  int closed = 0;                               ///< of which in force closure
+  bool force_closure = false;   ///< of the nominal grasp (hull test; false without nominal_hull)
+  double epsilon = 0.0;         ///< of the nominal grasp (0 without nominal_hull)
+  double p_g = 0.0;             ///< fraction of perturbed grasps in force closure
+  int samples = 0;              ///< perturbed grasps tried
+  int closed = 0;               ///< of which in force closure
   int failed_in_collision = 0;  ///< perturbed grasps with no free start within max_start_m (failures)
   int stopped_by_table = 0;     ///< perturbed guarded moves the table stopped before the object
   int overshot = 0;             ///< perturbed guarded moves that touched nothing
@@ -43,6 +43,10 @@ class GraspEvaluator {
     double rotation_range_deg = 0.0;  ///< ± per axis (rotation vector); 0: position only, as in the paper
     std::string preshape = "open";    ///< the preshape every execution closes from
     std::uint64_t seed = 1;
+    /// The nominal grasp's force closure and ε by its 6-D wrench hull (qhull). P_G does not use them — each
+    /// perturbed execution gets the linear-program test — and on a five-finger closing the hull is about
+    /// half of the evaluation's time: a labeller that needs P_G alone turns it off (vhgrasp-eval does).
+    bool nominal_hull = true;
     GraspExecutor::Options execution;
     void Validate() const;
   };
