@@ -98,8 +98,9 @@ inline std::string HandOptionHelp() {
       if (entry.path().extension() == ".json") names.push_back(entry.path().stem().string());
     }
   } catch (const IoError&) {
-    return "a hand file (no shipped hands found)";
+    // No data folder next to the tool or in its source tree: no shipped hands to name.
   }
+  if (names.empty()) return "a hand file (no shipped hands found)";
   std::sort(names.begin(), names.end());
   std::string list;
   for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
