@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # The evaluation runs of EVALUATION.md, on the project's validation objects (data/splits/objects.json): the
 # 8 validation YCB scans in ../shared/data/objects and 2 generated objects of validation seed 9001 (10
-# objects), with the five-finger hand and with the parallel jaw; the touches sweep on the first 6 of them in that
-# order.
+# objects), with each shipped hand (the five-finger hand, the 8 cm and the 14 cm parallel jaw; methods
+# baseline, oracle, true_mesh); the touches sweep on the first 6 of them in that order.
 #   tools/eval/run_validation.sh OUT_DIR [BUILD_DIR]
-# Resumable: rerun the same command after an interruption. On 2 cores about 17 min per hand (baseline + oracle,
-# 1 touch, 10 trials) and 23 min (the touches sweep, baseline, 5 trials).
+# Resumable: rerun the same command after an interruption. On 2 cores (session 24) about 4.5 min for the
+# five-finger hand, 14 min for each jaw (1 touch, 10 trials), and 23 min for the touches sweep (baseline, 5 trials).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 out=${1:?usage: run_validation.sh OUT_DIR [BUILD_DIR]}
@@ -18,11 +18,14 @@ mkdir -p "$out"
 "$bin/vhgrasp-objects" --count 2 --seed 9001 --out "$out/gen_val" >/dev/null
 common=(--objects "$objects" --objects "$out/gen_val/manifest.json" --split "$split"
         --seed 1 --threads 2)
-/usr/bin/time -f "wall %e s" "$bin/vhgrasp-eval" "${common[@]}" --trials 10 --touches 1 --methods baseline,oracle \
+methods=baseline,oracle,true_mesh
+/usr/bin/time -f "wall %e s" "$bin/vhgrasp-eval" "${common[@]}" --trials 10 --touches 1 --methods $methods \
   --out "$out/validation_t1" >"$out/validation_t1.log" 2>&1
-# The same with the parallel jaw.
-/usr/bin/time -f "wall %e s" "$bin/vhgrasp-eval" "${common[@]}" --trials 10 --touches 1 --methods baseline,oracle \
-  --hand parallel_jaw --out "$out/validation_t1_parallel_jaw" >"$out/validation_t1_parallel_jaw.log" 2>&1
+# The same with each parallel jaw.
+for hand in parallel_jaw parallel_jaw_wide; do
+  /usr/bin/time -f "wall %e s" "$bin/vhgrasp-eval" "${common[@]}" --trials 10 --touches 1 --methods $methods \
+    --hand $hand --out "$out/validation_t1_$hand" >"$out/validation_t1_$hand.log" 2>&1
+done
 # The first 6 validation scans, by the split's order, as a manifest (the scans are in metres).
 /usr/bin/python3 - "$root/data/splits/objects.json" "$objects" "$out/sweep_objects.json" <<'PY'
 import json, os, sys
