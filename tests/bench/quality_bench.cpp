@@ -91,27 +91,21 @@ void BM_ForceClosure(benchmark::State& state) {
 }
 BENCHMARK(BM_ForceClosure)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
-void BM_PG30(benchmark::State& state) {
-  const Fixture& f = Get();
-  const vhgrasp::ThreadPool pool(static_cast<int>(state.range(0)));
-  const vhgrasp::quality::GraspEvaluator evaluator(f.hand, f.object, f.centre, f.lambda, {});
-  double p_g = 0.0;
-  for (auto _ : state) p_g = evaluator.Evaluate(Eigen::Isometry3d::Identity(), std::nullopt, &pool).p_g;
-  state.counters["p_g"] = p_g;
-}
-BENCHMARK(BM_PG30)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-
-/// P_G alone, as vhgrasp-eval labels candidates: the nominal grasp's 6-D hull (its ε) skipped.
-void BM_PG30NoNominalHull(benchmark::State& state) {
+/// P_G with N = 30 of the fixture's grasp; without the nominal hull as vhgrasp-eval labels candidates (its
+/// ε skipped).
+void PG30(benchmark::State& state, bool nominal_hull) {
   const Fixture& f = Get();
   const vhgrasp::ThreadPool pool(static_cast<int>(state.range(0)));
   vhgrasp::quality::GraspEvaluator::Options o;
-  o.nominal_hull = false;
+  o.nominal_hull = nominal_hull;
   const vhgrasp::quality::GraspEvaluator evaluator(f.hand, f.object, f.centre, f.lambda, o);
   double p_g = 0.0;
   for (auto _ : state) p_g = evaluator.Evaluate(Eigen::Isometry3d::Identity(), std::nullopt, &pool).p_g;
   state.counters["p_g"] = p_g;
 }
+void BM_PG30(benchmark::State& state) { PG30(state, true); }
+void BM_PG30NoNominalHull(benchmark::State& state) { PG30(state, false); }
+BENCHMARK(BM_PG30)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PG30NoNominalHull)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -343,9 +343,9 @@ TEST(TableTop, SmallLowAndTallObjectsGetGraspsWhoseHandStaysAboveTheTable) {
       const std::string what = hand_name + " on the " + object.name;
       const PlannerResult r = SurfacePlanner(hand, o).Plan(object.mesh, &pool);
       const FilterResult kept = GeometricFilter(hand, {}).Run(r.grasps);
-      // parallel_jaw opens 8 cm: a box lying flat is wider than that both ways and too low for a side grasp;
-      // parallel_jaw_wide, the same pads on a 14 cm stroke, spans it.
-      const bool possible = !(hand_name == "parallel_jaw" && object.name.find("box") != std::string::npos);
+      // The box lying flat is 9 cm across at its narrowest and too low for a side grasp: a hand that opens
+      // less (parallel_jaw, 8 cm) cannot span it; parallel_jaw_wide, the same pads on 14 cm, can.
+      const bool possible = !(object.name.find("box") != std::string::npos && hand.aperture_m() < 0.09);
       if (possible) {
         EXPECT_GE(kept.kept.size(), 10U) << what << ": " << r.Report() << "; " << kept.Report();
       }

@@ -80,11 +80,12 @@ for tool in vhgrasp-segment vhgrasp-plan; do
   "$bin/$tool" --help | grep -q -- "--lccp_seed_resolution_m" || fail "$tool --help lacks the shared S1 options"
 done
 # --hand's help names every shipped hand file, and each name is taken as --hand.
-hands=$(cd "$data/hands" && LC_ALL=C ls *.json | sed 's/\.json$//' | paste -sd, | sed 's/,/, /g')
+hand_names=$(cd "$data/hands" && LC_ALL=C ls *.json | sed 's/\.json$//')
+hands=$(echo "$hand_names" | paste -sd, | sed 's/,/, /g')
 for tool in vhgrasp-plan vhgrasp-eval vhgrasp-quality; do
   "$bin/$tool" --help | grep -qF "a shipped hand ($hands) or a hand file" || fail "$tool --help: shipped hands ($hands)"
 done
-for hand in $(cd "$data/hands" && LC_ALL=C ls *.json | sed 's/\.json$//'); do
+for hand in $hand_names; do
   expect_code 0 "$bin/vhgrasp-plan" "$scene" --hand "$hand" --top 1 --json
   grep -q "\"hand\": \"$hand\"" "$tmp/out" || fail "--hand $hand: the grasps file names another hand"
 done
