@@ -53,6 +53,7 @@ find_package(Qhull REQUIRED)
 find_package(fcl 0.7 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of data-set files
 find_package(CGAL 5.5 REQUIRED)
 include(CGAL_Eigen3_support)  # CGAL::Eigen3_support: the skeleton's solver
 find_package(embree 3 REQUIRED)  # the depth camera's ray casting (target: embree)

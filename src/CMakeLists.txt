@@ -45,6 +45,7 @@ add_library(vhgrasp SHARED
   pipeline/pipeline.cpp
   pipeline/simulation.cpp
   eval/evaluation.cpp
+  datagen/dataset.cpp
   planning/geometric_filter.cpp
   planning/grasp_trial.cpp
   planning/skeleton_planner.cpp
@@ -52,6 +53,7 @@ add_library(vhgrasp SHARED
   exploration/touch_explorer.cpp
   exploration/touch_planner.cpp
   scoring/grasp_network.cpp
+  scoring/grasp_views.cpp
   scoring/scorer.cpp
   sim/camera.cpp
   sim/depth_camera.cpp
@@ -81,7 +83,7 @@ target_include_directories(vhgrasp
 target_link_libraries(vhgrasp
   PUBLIC Eigen3::Eigen
   PRIVATE ${PCL_LIBRARIES} assimp::assimp NLopt::nlopt Qhull::qhull_r fcl nlohmann_json::nlohmann_json Threads::Threads
-          CGAL::CGAL CGAL::Eigen3_support embree PkgConfig::BULLET)
+          CGAL::CGAL CGAL::Eigen3_support embree PkgConfig::BULLET OpenSSL::Crypto)
 target_include_directories(vhgrasp SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(vhgrasp PRIVATE ${PCL_DEFINITIONS})
 if(VHGRASP_SANITIZE)

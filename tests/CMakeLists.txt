@@ -28,6 +28,7 @@ add_executable(vhgrasp_tests
   pipeline/simulation_test.cpp
   scoring/scorer_test.cpp
   eval/evaluation_test.cpp
+  datagen/dataset_test.cpp
   planning/planning_test.cpp
   sim/primitive_scene_test.cpp
   sim/object_test.cpp

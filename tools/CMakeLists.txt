@@ -7,7 +7,7 @@ add_custom_target(vhgrasp_code_version
                           -P ${PROJECT_SOURCE_DIR}/cmake/code_version.cmake
                   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/code_version.hpp
                   COMMENT "code version for run.json")
-foreach(verb segment synth fuse quality plan score objects sim eval)
+foreach(verb segment synth fuse quality plan score objects sim eval datagen)
   add_executable(vhgrasp_${verb} vhgrasp_${verb}.cpp)
   set_target_properties(vhgrasp_${verb} PROPERTIES OUTPUT_NAME vhgrasp-${verb}
                                                    RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
@@ -17,6 +17,8 @@ foreach(verb segment synth fuse quality plan score objects sim eval)
   install(TARGETS vhgrasp_${verb} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
 target_compile_definitions(vhgrasp_eval PRIVATE VHGRASP_SOURCE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
-target_include_directories(vhgrasp_eval PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-add_dependencies(vhgrasp_eval vhgrasp_code_version)
+foreach(verb eval datagen)
+  target_include_directories(vhgrasp_${verb} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  add_dependencies(vhgrasp_${verb} vhgrasp_code_version)
+endforeach()
 install(FILES eval/plot_eval.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vhgrasp)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package vhgrasp needs to build, test, benchmark and train (design §3, §10).
+# Installs every Debian 12 package vhgrasp needs to build, test, benchmark and train .
 # Idempotent: when everything is already installed it checks with dpkg and exits within a second, quietly.
 # Usage: tools/install_deps.sh [--quiet]   (needs root, or sudo, when something is missing)
 set -euo pipefail
@@ -10,13 +10,17 @@ packages=(
   # core libraries
   libeigen3-dev libpcl-dev libfcl-dev libccd-dev libqhull-dev libcgal-dev libassimp-dev
   libnlopt-dev libnlopt-cxx-dev libbullet-dev libembree-dev nlohmann-json3-dev libcli11-dev
-  liburdfdom-dev libgtest-dev libgmock-dev libbenchmark-dev
-  # PCL's CMake config pulls VTK, whose targets name MPI::MPI_C (design §10)
+  liburdfdom-dev libssl-dev libgtest-dev libgmock-dev libbenchmark-dev
+  # PCL's CMake config pulls VTK, whose targets name MPI::MPI_C
   libopenmpi-dev
-  # training side (design §10): torch on OpenBLAS, not the reference BLAS
+  # training side: torch on OpenBLAS, not the reference BLAS
   python3 python3-torch python3-numpy libopenblas0-pthread
   # the evaluation's figures (tools/eval/plot_eval.py); nearest neighbours in tools/eval/estimate_breakdown.py
   python3-matplotlib python3-scipy
+  # the data generator on a cluster (tools/slurm/, tested on a one-node cluster in CI)
+  slurm-wlm munge
+  # the Python module and its tests
+  pybind11-dev python3-pybind11 python3-pytest
 )
 
 missing=()

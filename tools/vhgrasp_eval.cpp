@@ -1,7 +1,11 @@
 // vhgrasp-eval: the paper's evaluation (Fig. 5, Table I) in simulation, resumable, with its figures.
 
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <cerrno>
 #include <chrono>
-#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -51,6 +55,28 @@ std::optional<fs::path> PlotScript() {
     if (fs::exists(c, ec)) return c;
   }
   return std::nullopt;
+}
+
+extern "C" char** environ;
+
+/// Runs program with args (no shell: nothing in an argument is interpreted) and waits for it. Returns its
+/// exit status, or an explanation when it could not be started or was killed.
+std::optional<std::string> RunProgram(const std::string& program, const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  std::vector<std::string> all{program};
+  all.insert(all.end(), args.begin(), args.end());
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int err = posix_spawnp(&pid, program.c_str(), nullptr, nullptr, argv.data(), environ);
+  if (err != 0) return "cannot start " + program + ": " + std::strerror(err);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return std::string("waitpid: ") + std::strerror(errno);
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return std::nullopt;
+  if (WIFEXITED(status)) return program + " exited with " + std::to_string(WEXITSTATUS(status));
+  return program + " was killed by signal " + std::to_string(WTERMSIG(status));
 }
 
 }  // namespace
@@ -213,10 +239,10 @@ int main(int argc, char** argv) {
         // Debian's interpreter, where python3-matplotlib installs (a python3 earlier on PATH may lack it).
         std::error_code ec;
         const std::string python = fs::exists("/usr/bin/python3", ec) ? "/usr/bin/python3" : "python3";
-        const std::string cmd = python + " '" + script->string() + "' '" + out_dir + "'";
-        if (std::system(cmd.c_str()) != 0) {
-          std::cerr << "vhgrasp-eval: drawing the figures failed (needs python3-matplotlib); rerun: " << cmd
-                    << "\n";
+        if (const auto failed = RunProgram(python, {script->string(), out_dir})) {
+          std::cerr << "vhgrasp-eval: drawing the figures failed (needs python3-matplotlib): " << *failed
+                    << "; rerun: " << python << " " << std::quoted(script->string()) << " "
+                    << std::quoted(out_dir) << "\n";
         }
       }
     }

@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "core/parallel.hpp"
+#include "eval/config.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/random.hpp"
 #include "vhgrasp/hand/collision.hpp"
@@ -239,6 +240,22 @@ std::uint64_t Evaluator::SceneSeed(std::string_view object, int trial) const {
   return Rng(per_object, static_cast<std::uint64_t>(trial)).NextU64();
 }
 
+GroundTruth::GroundTruth(const sim::SimulatedScene& scene)
+    : scene_(scene),
+      mesh_(scene.truth_C),
+      centre_(meshing::VolumeCentroid(scene.truth_C)),
+      lambda_(quality::TorqueScale(scene.truth_C, centre_)) {}
+
+quality::GraspQuality GroundTruth::Label(const hand::HandModel& hand,
+                                         quality::GraspEvaluator::Options options, std::uint64_t seed,
+                                         std::uint64_t stream, const Grasp& grasp,
+                                         const Eigen::Isometry3d& T_CW, const ThreadPool* pool) const {
+  options.seed = Rng(seed, stream).NextU64();
+  options.preshape = grasp.preshape;
+  return quality::GraspEvaluator(hand, mesh_, centre_, lambda_, options)
+      .Evaluate(T_CW * grasp.pose_W, scene_.table_C, pool);
+}
+
 namespace {
 
 std::string OneLine(std::string text, std::size_t max = 300) {
@@ -263,38 +280,20 @@ std::string Outcomes(const planning::PlannerResult& r) {
   return o.str();
 }
 
-/// A scene's ground truth (design §6), in C: the true mesh's collision structure, volume centroid and torque
-/// scale, built once per trial for every label.
-struct Truth {
-  explicit Truth(const sim::SimulatedScene& s)
-      : scene(s),
-        mesh(s.truth_C),
-        centre(meshing::VolumeCentroid(s.truth_C)),
-        lambda(quality::TorqueScale(s.truth_C, centre)) {}
-  /// P_G of a grasp planned in the frame T_CW: the ground truth's options with the grasp's preshape and a
-  /// seed of its own (from the scene's seed and stream, as the candidate's index).
-  double PG(const hand::HandModel& hand, quality::GraspEvaluator::Options options, std::uint64_t seed,
-            std::uint64_t stream, const Grasp& g, const Eigen::Isometry3d& T_CW,
-            const ThreadPool* pool) const {
-    options.seed = Rng(seed, stream).NextU64();
-    options.preshape = g.preshape;
-    options.nominal_hull = false;  // only P_G is kept
-    return quality::GraspEvaluator(hand, mesh, centre, lambda, options)
-        .Evaluate(T_CW * g.pose_W, scene.table_C, pool)
-        .p_g;
-  }
-  const sim::SimulatedScene& scene;
-  const meshing::CollisionMesh mesh;
-  const Eigen::Vector3d centre;
-  const double lambda;
-};
+/// P_G alone (the nominal grasp's hull skipped).
+double PG(const hand::HandModel& hand, const GroundTruth& truth, quality::GraspEvaluator::Options options,
+          std::uint64_t seed, std::uint64_t stream, const Grasp& g, const Eigen::Isometry3d& T_CW,
+          const ThreadPool* pool) {
+  options.nominal_hull = false;
+  return truth.Label(hand, options, seed, stream, g, T_CW, pool).p_g;
+}
 
 /// The true_mesh method's row (its object, trial, touches and method left to the caller): S4 and S5 on the
 /// true mesh in the scene frame S1 makes from the true table, its candidates labelled best ε first until one
 /// holds. Adds its stages' times ("true_mesh_S4", "true_mesh_truth") to timings.
 TrialRow TrueMeshRow(const hand::HandModel& hand, const Evaluator::Options& o, const pipeline::Pipeline& pipe,
-                     const Truth& truth, std::uint64_t seed, const ThreadPool* pool, Timings& timings) {
-  const sim::SimulatedScene& scene = truth.scene;
+                     const GroundTruth& truth, std::uint64_t seed, const ThreadPool* pool, Timings& timings) {
+  const sim::SimulatedScene& scene = truth.scene();
   TrialRow row;
   const Eigen::Isometry3d T_CW = perception::SceneFrameFrom(
       scene.table_C, scene.truth_C.vertices.cast<double>().rowwise().mean(), Eigen::Vector3d::Zero());
@@ -341,8 +340,8 @@ TrialRow TrueMeshRow(const hand::HandModel& hand, const Evaluator::Options& o, c
     return candidates[static_cast<std::size_t>(a)].quality > candidates[static_cast<std::size_t>(b)].quality;
   });
   for (int i : order) {
-    const double p_g = truth.PG(hand, o.truth, seed, 2'000'000ULL + static_cast<std::uint64_t>(i),
-                                candidates[static_cast<std::size_t>(i)], T_CW, pool);
+    const double p_g = PG(hand, truth, o.truth, seed, 2'000'000ULL + static_cast<std::uint64_t>(i),
+                          candidates[static_cast<std::size_t>(i)], T_CW, pool);
     if (p_g > row.p_g) row.p_g = p_g;
     if (p_g >= o.success_p_g) break;
   }
@@ -355,6 +354,50 @@ TrialRow TrueMeshRow(const hand::HandModel& hand, const Evaluator::Options& o, c
 
 }  // namespace
 
+SceneCandidates Evaluator::PlanScene(const sim::SimObject& object, std::uint64_t seed, int touches,
+                                     const ThreadPool* pool,
+                                     const sim::SceneSimulator::Options* simulator) const {
+  const Options& o = options_;
+  SceneCandidates c;
+  pipeline::Pipeline::Options po = o.pipeline;
+  po.exploration.touches = touches;
+  po.method = scoring::Method::kBaseline;
+  const pipeline::Pipeline pipe(hand_, po);
+  const sim::SceneSimulator::Options& simo = simulator ? *simulator : o.simulator;
+  pipeline::SimulationOptions so = o.simulation;
+  so.error_samples = 0;
+  pipeline::RunArgs args;
+  args.pool = pool;
+  std::string stage = "sim";
+  args.progress = [&](std::string_view s) { stage = std::string(s.substr(0, 2)); };
+  try {
+    c.perceived = pipeline::PerceiveSimulatedScene(pipe, sim::SceneSimulator(simo), object, seed, so, args);
+    for (const auto& [name, ms] : c.perceived->scene.timings.entries()) c.timings.Add(name, ms);
+    c.plan = pipe.Candidates(c.perceived->scene.frame.cloud_C, std::move(c.perceived->estimate), args);
+    for (const auto& [name, ms] : c.plan.timings.entries()) c.timings.Add(name, ms);
+    if (c.plan.retry)
+      c.second_look = !c.plan.retry->failed.empty() ? "failed" : c.plan.retry->used() ? "used" : "first";
+  } catch (const Error& e) {
+    // S1 found nothing, the surface could not be estimated, ...: a failed scene, never a skip.
+    c.failure_stage = stage;
+    c.failure_reason = OneLine(e.what());
+    return c;
+  }
+  c.hypotheses = static_cast<int>(c.plan.surface.grasps.size() + c.plan.skeleton.grasps.size());
+  for (const Grasp& g : c.candidates()) ++c.by_planner[g.planner];
+  if (c.candidates().empty()) {
+    if (c.hypotheses == 0) {
+      c.failure_stage = "S4";
+      c.failure_reason = OneLine("S4 kept no hypothesis: surface " + Outcomes(c.plan.surface) +
+                                 "; skeleton " + Outcomes(c.plan.skeleton));
+    } else {
+      c.failure_stage = "S5";
+      c.failure_reason = OneLine(c.plan.filter.Report());
+    }
+  }
+  return c;
+}
+
 TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int touches,
                                 const ThreadPool* pool) const {
   const Options& o = options_;
@@ -363,8 +406,8 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
   r.timings.trial = trial;
   r.timings.touches = touches;
   const std::uint64_t seed = SceneSeed(object.name, trial);
-  std::map<std::string, int> by_planner;  // candidates after S5 per planner
-  std::string second_look;                // TrialRow::second_look of the rows that rank the estimate's
+  SceneCandidates c = PlanScene(object, seed, touches, pool);
+  r.timings.stages = c.timings;
   const auto rows_with = [&](const std::string& stage, const std::string& reason, int hypotheses,
                              int after_s5) {
     r.rows.clear();
@@ -376,34 +419,21 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
       row.method = std::string(ToString(m));
       row.hypotheses = hypotheses;
       row.after_s5 = after_s5;
-      row.after_s5_skeleton = by_planner["skeleton"];
-      row.after_s5_surface = by_planner["surface"];
-      row.after_s5_top = by_planner["top"];
+      row.after_s5_skeleton = c.by_planner["skeleton"];
+      row.after_s5_surface = c.by_planner["surface"];
+      row.after_s5_top = c.by_planner["top"];
       row.failure_stage = stage;
-      row.failure_reason = OneLine(reason);
-      if (m != Method::kTrueMesh) row.second_look = second_look;
+      row.failure_reason = reason;
+      if (m != Method::kTrueMesh) row.second_look = c.second_look;
       r.rows.push_back(row);
     }
   };
 
-  pipeline::Pipeline::Options po = o.pipeline;
-  po.exploration.touches = touches;
-  po.method = scoring::Method::kBaseline;
-  const pipeline::Pipeline pipe(hand_, po);
-  const sim::SceneSimulator::Options& simo = o.simulator;
-  pipeline::SimulationOptions so = o.simulation;
-  so.error_samples = 0;
-  pipeline::RunArgs args;
-  args.pool = pool;
-  std::string stage = "sim";
-  args.progress = [&](std::string_view s) { stage = std::string(s.substr(0, 2)); };
-
   // The true_mesh row does not depend on the estimate: made last, whatever became of the others.
   const auto true_row = std::find(o.methods.begin(), o.methods.end(), Method::kTrueMesh);
-  std::optional<pipeline::SimulatedPerception> perceived;
   std::optional<sim::SimulatedScene> again;  // the scene once more, for true_mesh, when S1 threw
-  std::optional<Truth> truth;                // built once, for the first label
-  const auto truth_of = [&](const sim::SimulatedScene& scene) -> const Truth& {
+  std::optional<GroundTruth> truth;          // built once, for the first label
+  const auto truth_of = [&](const sim::SimulatedScene& scene) -> const GroundTruth& {
     if (!truth) truth.emplace(scene);
     return *truth;
   };
@@ -418,9 +448,14 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
       if (it != true_mesh_cache_->rows.end()) cached = it->second;
     }
     if (!cached) {
+      pipeline::Pipeline::Options po = o.pipeline;
+      po.exploration.touches = touches;
+      po.method = scoring::Method::kBaseline;
+      const pipeline::Pipeline pipe(hand_, po);
       // S1 threw: the same scene again (deterministic for the seed).
       const sim::SimulatedScene& scene =
-          perceived ? perceived->scene : again.emplace(sim::SceneSimulator(simo).Run(object, seed, pool));
+          c.perceived ? c.perceived->scene
+                      : again.emplace(sim::SceneSimulator(o.simulator).Run(object, seed, pool));
       cached = TrueMeshRow(hand_, o, pipe, truth_of(scene), seed, pool, r.timings.stages);
       const std::lock_guard<std::mutex> lock(true_mesh_cache_->mutex);
       true_mesh_cache_->rows.emplace(key, *cached);
@@ -433,38 +468,17 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
     row = std::move(made);
     return r;
   };
-  pipeline::PlanResult plan;
-  try {
-    perceived = pipeline::PerceiveSimulatedScene(pipe, sim::SceneSimulator(simo), object, seed, so, args);
-    for (const auto& [name, ms] : perceived->scene.timings.entries()) r.timings.stages.Add(name, ms);
-    plan = pipe.Candidates(perceived->scene.frame.cloud_C, std::move(perceived->estimate), args);
-    for (const auto& [name, ms] : plan.timings.entries()) r.timings.stages.Add(name, ms);
-    if (plan.retry)
-      second_look = !plan.retry->failed.empty() ? "failed" : plan.retry->used() ? "used" : "first";
-  } catch (const Error& e) {
-    // S1 found nothing, the surface could not be estimated, ...: a failure of every method, never a skip.
-    rows_with(stage, e.what(), 0, 0);
-    return finish();
-  }
-  const int hypotheses = static_cast<int>(plan.surface.grasps.size() + plan.skeleton.grasps.size());
-  const std::vector<Grasp>& candidates = plan.filter.kept;
+  const std::vector<Grasp>& candidates = c.candidates();
   const int n = static_cast<int>(candidates.size());
-  if (n == 0) {
-    if (hypotheses == 0) {
-      rows_with("S4",
-                "S4 kept no hypothesis: surface " + Outcomes(plan.surface) + "; skeleton " +
-                    Outcomes(plan.skeleton),
-                0, 0);
-    } else {
-      rows_with("S5", plan.filter.Report(), hypotheses, 0);
-    }
+  if (!c.failure_stage.empty()) {
+    rows_with(c.failure_stage, c.failure_reason, c.failure_stage == "S5" ? c.hypotheses : 0, 0);
     return finish();
   }
-  for (const Grasp& g : candidates) ++by_planner[g.planner];
-  rows_with("", "", hypotheses, n);
+  rows_with("", "", c.hypotheses, n);
 
   // The ground truth, in C: the true mesh, its volume centroid, the true table.
-  const Truth& ground = truth_of(perceived->scene);
+  const GroundTruth& ground = truth_of(c.perceived->scene);
+  const pipeline::PlanResult& plan = c.plan;
   const Eigen::Isometry3d& T_CW = plan.scene.T_CW;
   std::vector<double> p_g(static_cast<std::size_t>(n), -1.0);
   // On pool: the oracle's labels as its items (each evaluation's perturbations then run inside one), the
@@ -472,8 +486,8 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
   const auto label = [&](int i) {
     if (p_g[static_cast<std::size_t>(i)] >= 0.0) return;  // computed once per trial, shared by the methods
     p_g[static_cast<std::size_t>(i)] =
-        ground.PG(hand_, o.truth, seed, 1'000'000ULL + static_cast<std::uint64_t>(i),
-                  candidates[static_cast<std::size_t>(i)], T_CW, pool);
+        PG(hand_, ground, o.truth, seed, CandidateLabelStream(static_cast<std::size_t>(i)),
+           candidates[static_cast<std::size_t>(i)], T_CW, pool);
   };
   const auto time_ms = [](auto&& fn) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -727,21 +741,7 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
   for (Method m : o.methods) method_names.emplace_back(ToString(m));
   config["methods"] = method_names;
   config["success_p_g"] = o.success_p_g;
-  config["perturbations"] = o.truth.perturbations;
-  config["position_range_m"] = o.truth.position_range_m;
-  config["rotation_range_deg"] = o.truth.rotation_range_deg;
-  config["hypotheses"] = o.pipeline.hypotheses;
-  config["max_closings"] = o.pipeline.surface.max_closings;
-  config["extra_closings"] = o.pipeline.surface.extra_closings;
-  config["enough_grasps"] = o.pipeline.surface.enough_grasps;
-  config["segmentation"] = std::string(perception::ToString(o.pipeline.segmenter.segmentation));
-  config["free_space_points"] = o.pipeline.segmenter.free_space_points;
-  config["free_space_foot_points"] = o.pipeline.segmenter.free_space_foot_points;
-  config["free_space_rows"] = o.pipeline.exploration.gpis.free_space_rows;
-  config["free_space_margin_m"] = o.pipeline.exploration.gpis.free_space_margin_m;
-  config["symmetry"] = o.pipeline.segmenter.symmetry;
-  config["retry_below_candidates"] = o.pipeline.retry_below_candidates;
-  config["retry_foot_points"] = o.pipeline.retry_foot_points;
+  config.update(internal::RowOptionsJson(o));
   const fs::path config_path = out_dir / "config.json";
   const std::string config_text = config.dump(2) + "\n";
   if (fs::exists(config_path, ec)) {
@@ -751,19 +751,8 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
     if (ss.str() != config_text) {
       // Name the options that differ (every one, the folder's value first); a config.json that is not
       // this format's object is shown as it is.
-      std::string differ;
-      const nlohmann::json folder = nlohmann::json::parse(ss.str(), nullptr, false);
-      if (folder.is_object()) {
-        std::set<std::string> keys;
-        for (const auto& [k, v] : folder.items()) keys.insert(k);
-        for (const auto& [k, v] : config.items()) keys.insert(k);
-        for (const std::string& k : keys) {
-          const std::string was = folder.contains(k) ? folder[k].dump() : "(none)";
-          const std::string now = config.contains(k) ? config[k].dump() : "(none)";
-          if (was != now)
-            differ += (differ.empty() ? "" : ", ") + ("\"" + k + "\" " + was + " there, " + now + " here");
-        }
-      }
+      std::string differ =
+          internal::DescribeDifferences(nlohmann::json::parse(ss.str(), nullptr, false), config);
       if (differ.empty()) differ = "config.json: " + OneLine(ss.str(), 400);
       throw IoError(out_dir, "holds an evaluation made with other options (" + differ +
                                  "); use another --out folder, or delete this one to start over");
@@ -1117,5 +1106,44 @@ std::string Summarize(const std::vector<TrialRow>& rows, const std::vector<std::
   }
   return o.str();
 }
+
+namespace internal {
+
+nlohmann::ordered_json RowOptionsJson(const Evaluator::Options& o) {
+  nlohmann::ordered_json config;
+  config["perturbations"] = o.truth.perturbations;
+  config["position_range_m"] = o.truth.position_range_m;
+  config["rotation_range_deg"] = o.truth.rotation_range_deg;
+  config["hypotheses"] = o.pipeline.hypotheses;
+  config["max_closings"] = o.pipeline.surface.max_closings;
+  config["extra_closings"] = o.pipeline.surface.extra_closings;
+  config["enough_grasps"] = o.pipeline.surface.enough_grasps;
+  config["segmentation"] = std::string(perception::ToString(o.pipeline.segmenter.segmentation));
+  config["free_space_points"] = o.pipeline.segmenter.free_space_points;
+  config["free_space_foot_points"] = o.pipeline.segmenter.free_space_foot_points;
+  config["free_space_rows"] = o.pipeline.exploration.gpis.free_space_rows;
+  config["free_space_margin_m"] = o.pipeline.exploration.gpis.free_space_margin_m;
+  config["symmetry"] = o.pipeline.segmenter.symmetry;
+  config["retry_below_candidates"] = o.pipeline.retry_below_candidates;
+  config["retry_foot_points"] = o.pipeline.retry_foot_points;
+  return config;
+}
+
+std::string DescribeDifferences(const nlohmann::json& there, const nlohmann::ordered_json& here) {
+  std::string differ;
+  if (!there.is_object()) return differ;
+  std::set<std::string> keys;
+  for (const auto& [k, v] : there.items()) keys.insert(k);
+  for (const auto& [k, v] : here.items()) keys.insert(k);
+  for (const std::string& k : keys) {
+    const std::string was = there.contains(k) ? there[k].dump() : "(none)";
+    const std::string now = here.contains(k) ? here[k].dump() : "(none)";
+    if (was != now)
+      differ += (differ.empty() ? "" : ", ") + ("\"" + k + "\" " + was + " there, " + now + " here");
+  }
+  return differ;
+}
+
+}  // namespace internal
 
 }  // namespace vhgrasp::eval

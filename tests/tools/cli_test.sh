@@ -576,6 +576,20 @@ expect_code 0 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touche
   --perturbations 5 --hand parallel_jaw --out "$tmp/eval" --no_plots
 grep -q "0 trials run, 1 resumed" "$tmp/err" || fail "vhgrasp-eval resume: $(cat "$tmp/err")"
 cmp -s "$tmp/eval/trials.csv" "$tmp/eval_first.csv" || fail "vhgrasp-eval: the resumed run changed trials.csv"
+# An output folder whose name holds quotes and a command: the plotter gets it as one argument, no shell runs it.
+odd="$tmp/q'; touch PWNED; '"
+cp -r "$tmp/eval" "$odd"
+(cd "$tmp" && "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touches 0 --hypotheses 4 \
+  --perturbations 5 --hand parallel_jaw --out "$odd" >"$tmp/out" 2>"$tmp/err") || fail "vhgrasp-eval --out with quotes: $(cat "$tmp/err")"
+[[ -e "$tmp/PWNED" ]] && fail "vhgrasp-eval ran a command from its --out path"
+if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
+  [[ -s "$odd/fig5.png" ]] || fail "vhgrasp-eval: no figures in a folder whose name has quotes: $(cat "$tmp/err")"
+fi
+# No C++ source of the project starts a shell.
+src_root="$(dirname "$0")/../.."
+if grep -rnE '\b(std::)?(system|popen)[[:space:]]*\(' "$src_root/src" "$src_root/tools" --include='*.cpp' --include='*.hpp' >"$tmp/shell_calls"; then
+  fail "system()/popen() in the sources: $(cat "$tmp/shell_calls")"
+fi
 # tools/eval/compare_runs.py: a run against itself changes nothing; 8 trials all gained give the exact sign
 # test's p = 2 / 2^8; runs of other scenes are refused.
 compare="$(dirname "$0")/../../tools/eval/compare_runs.py"

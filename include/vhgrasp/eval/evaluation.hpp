@@ -19,6 +19,7 @@
 
 #include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
+#include "vhgrasp/meshing/collision_mesh.hpp"
 #include "vhgrasp/pipeline/pipeline.hpp"
 #include "vhgrasp/pipeline/simulation.hpp"
 #include "vhgrasp/quality/grasp_quality.hpp"
@@ -116,6 +117,47 @@ struct TrialResult {
   TrialTimings timings;
 };
 
+/// A simulated scene's ground truth, in the camera frame C: the true mesh's collision structure, its volume
+/// centroid and torque scale, and the true table. Built once per scene for all its labels; Label is const and
+/// thread-safe. The scene must outlive it.
+class GroundTruth {
+ public:
+  explicit GroundTruth(const sim::SimulatedScene& scene);
+  /// The ground truth of a grasp planned in the frame T_CW (pose_W in W): options with the grasp's preshape
+  /// and a seed of its own, Rng(seed, stream). With options.nominal_hull off only P_G is computed.
+  quality::GraspQuality Label(const hand::HandModel& hand, quality::GraspEvaluator::Options options,
+                              std::uint64_t seed, std::uint64_t stream, const Grasp& grasp,
+                              const Eigen::Isometry3d& T_CW, const ThreadPool* pool) const;
+  const sim::SimulatedScene& scene() const { return scene_; }
+
+ private:
+  const sim::SimulatedScene& scene_;
+  const meshing::CollisionMesh mesh_;
+  const Eigen::Vector3d centre_;
+  const double lambda_;
+};
+
+/// The stream of candidate i's P_G seed in a scene (Rng(scene seed, stream)): the oracle's labels and the
+/// data generator's are the same numbers.
+constexpr std::uint64_t CandidateLabelStream(std::size_t i) { return 1'000'000ULL + i; }
+
+/// One scene through S1–S5, as every evaluation trial and every data-set scene runs it.
+struct SceneCandidates {
+  /// The rendered scene and its touches (empty when rendering or S1–S3 threw: failure_stage says which; its
+  /// estimate has been moved into plan).
+  std::optional<pipeline::SimulatedPerception> perceived;
+  pipeline::PlanResult plan;              ///< S4–S5: plan.filter.kept are the candidates, in planner order
+  int hypotheses = 0;                     ///< grasps the planners kept (S4)
+  std::map<std::string, int> by_planner;  ///< candidates after S5 per planner
+  /// Empty when some candidate survived; else the stage that left none ("sim", "S1", "S2", "S3", "S4",
+  /// "S5") and one line saying why.
+  std::string failure_stage, failure_reason;
+  /// "": no second look; "used", "first" or "failed" (TrialRow::second_look).
+  std::string second_look;
+  Timings timings;  ///< place, render, S1, S2, S3, S4_*, S5 [ms]
+  const std::vector<Grasp>& candidates() const { return plan.filter.kept; }
+};
+
 /// Runs trials. Const and thread-safe; the hand must outlive it.
 class Evaluator {
  public:
@@ -156,6 +198,13 @@ class Evaluator {
   /// (none: the calling thread); the result does not depend on it.
   TrialResult RunTrial(const sim::SimObject& object, int trial, int touches,
                        const ThreadPool* pool = nullptr) const;
+
+  /// The scene of `seed` with `touches` touches through S1–S5, as RunTrial runs it: never throws for what a
+  /// scene can do wrong (no object found, no surface, no candidate), it says so in failure_stage. simulator:
+  /// the scene's options instead of options().simulator (the data generator scales each scene its own way).
+  SceneCandidates PlanScene(const sim::SimObject& object, std::uint64_t seed, int touches,
+                            const ThreadPool* pool = nullptr,
+                            const sim::SceneSimulator::Options* simulator = nullptr) const;
 
  private:
   const hand::HandModel& hand_;
