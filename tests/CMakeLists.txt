@@ -77,6 +77,13 @@ if(VHGRASP_BUILD_TOOLS)
   set_tests_properties(tools.cli PROPERTIES LABELS "tools" TIMEOUT 900 COST 10000)
 endif()
 
+if(VHGRASP_BUILD_TOOLS)
+  # A small data set killed and resumed, read by numpy (Release pass: labelled slow, see .ci/run).
+  add_test(NAME tools.datagen COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/datagen_test.sh ${PROJECT_BINARY_DIR}/bin
+                                      ${PROJECT_SOURCE_DIR}/data)
+  set_tests_properties(tools.datagen PROPERTIES LABELS "tools;slow" TIMEOUT 600 COST 5000)
+endif()
+
 # Slow statistical tests, labelled "slow" (left out of the sanitizer run; see .ci/run).
 add_executable(vhgrasp_slow_tests slow/pg_spread_test.cpp slow/scene_and_fit_test.cpp)
 target_include_directories(vhgrasp_slow_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
