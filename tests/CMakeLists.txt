@@ -82,6 +82,10 @@ if(VHGRASP_BUILD_TOOLS)
   add_test(NAME tools.datagen COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/datagen_test.sh ${PROJECT_BINARY_DIR}/bin
                                       ${PROJECT_SOURCE_DIR}/data)
   set_tests_properties(tools.datagen PROPERTIES LABELS "tools;slow" TIMEOUT 600 COST 5000)
+  # The Slurm scripts on a one-node cluster started for the test (skipped when its daemons cannot start).
+  add_test(NAME tools.slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh ${PROJECT_BINARY_DIR}/bin
+                                    ${PROJECT_SOURCE_DIR}/data)
+  set_tests_properties(tools.slurm PROPERTIES LABELS "tools;slow" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
 endif()
 
 # Slow statistical tests, labelled "slow" (left out of the sanitizer run; see .ci/run).
