@@ -87,3 +87,4 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/vhgraspConfigVersio
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/vhgraspConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/vhgraspConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vhgrasp)
 install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vhgrasp)
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vhgrasp/models FILES_MATCHING PATTERN "*.vgnn" PATTERN "*.md" PATTERN "*.png")

@@ -16,6 +16,7 @@ add_library(vhgrasp SHARED
   io/atomic_write.cpp
   io/cloud_io.cpp
   io/contacts_io.cpp
+  io/file_hash.cpp
   io/grasps_io.cpp
   io/mesh_io.cpp
   features/voxel_view.cpp

@@ -18,6 +18,7 @@
 #include "vhgrasp/io/cloud_io.hpp"
 #include "vhgrasp/perception/segmenter.hpp"
 #include "vhgrasp/pipeline/pipeline.hpp"
+#include "vhgrasp/scoring/grasp_network.hpp"
 
 namespace vhgrasp::cli {
 
@@ -113,6 +114,43 @@ inline std::filesystem::path HandFile(const std::string& name_or_path) {
   std::error_code ec;
   if (fs::exists(name_or_path, ec)) return name_or_path;
   return FindDataFile(fs::path("hands") / (name_or_path + ".json"));
+}
+
+/// The shipped S6 model of a hand: models/HAND.vgnn next to an installed tool (PREFIX/share/vhgrasp/models),
+/// else in the source tree the tool was built from; nullopt when there is none.
+inline std::optional<std::filesystem::path> ShippedModel(const std::string& hand) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  const fs::path name = fs::path("models") / (hand + ".vgnn");
+  std::vector<fs::path> candidates;
+  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "share" / "vhgrasp" / name);
+  candidates.push_back(fs::path(VHGRASP_SOURCE_DATA_DIR).parent_path() / name);
+  for (const auto& c : candidates) {
+    if (fs::is_regular_file(c, ec)) return c;
+  }
+  return std::nullopt;
+}
+
+/// Loads S6's model for hand (read from hand_file): a grasp network (scoring::CheckGraspNetwork) made for
+/// this hand. A model of another hand is refused (InvalidArgument naming both); one whose hand file hash
+/// differs from hand_file's is warned of on stderr.
+inline std::shared_ptr<const nn::Network> LoadModel(const char* tool, const std::filesystem::path& path,
+                                                    const hand::HandModel& hand,
+                                                    const std::string& hand_sha256) {
+  auto net = std::make_shared<const nn::Network>(nn::Network::Load(path));
+  scoring::CheckGraspNetwork(*net, path.string());
+  if (!net->hand().empty() && net->hand() != hand.name()) {
+    throw InvalidArgument(path.string() + ": the model was trained for the hand '" + net->hand() +
+                          "', not for '" + hand.name() + "'; give --hand " + net->hand() +
+                          " or a model made for " + hand.name());
+  }
+  if (!net->hand_sha256().empty() && net->hand_sha256() != hand_sha256) {
+    std::cerr << tool << ": warning: " << path.string() << " was trained with another '" << hand.name()
+              << "' hand file (sha256 " << net->hand_sha256().substr(0, 12) << "..., this one "
+              << hand_sha256.substr(0, 12) << "...): its scores may not fit this hand\n";
+  }
+  return net;
 }
 
 /// --threads: the workers of the run's one ThreadPool (MakePool); `what` says what they run.

@@ -12,6 +12,7 @@
 #include "progress.hpp"
 #include "vhgrasp/datagen/dataset.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
+#include "vhgrasp/io/file_hash.hpp"
 
 namespace {
 
@@ -183,7 +184,7 @@ int main(int argc, char** argv) {
     }
     if (!split_path.empty())
       objects = datagen::SelectPart(objects, vhgrasp::eval::ReadSplit(split_path), o.part);
-    const datagen::Generator generator(hand, datagen::Sha256OfFile(hand_file), objects, o);
+    const datagen::Generator generator(hand, vhgrasp::io::Sha256OfFile(hand_file), objects, o);
     if (!quiet) {
       std::cerr << "vhgrasp-datagen: " << objects.size() << " objects, shards " << first << ":" << last
                 << " x " << o.scenes_per_shard << " scenes, touches " << o.touches_min << "-" << o.touches_max

@@ -18,6 +18,7 @@
 #include "vhgrasp/eval/evaluation.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
 #include "vhgrasp/io/atomic_write.hpp"
+#include "vhgrasp/io/file_hash.hpp"
 
 namespace {
 
@@ -124,6 +125,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--out", out_dir, "output folder (created; an unfinished run in it is resumed)")->required();
   app.add_option("--hand", hand_name, vhgrasp::cli::HandOptionHelp())->capture_default_str();
+  std::string model_path;
+  app.add_option("--model", model_path,
+                 "the dnn method's network (.vgnn); default: the hand's shipped model (models/HAND.vgnn)");
   vhgrasp::cli::AddThreadsOption(app, threads,
                                  "trials run at once, one per worker; a lone trial's stages on all")
       ->capture_default_str();
@@ -176,7 +180,18 @@ int main(int argc, char** argv) {
     if (o.truth.perturbations < 1 || o.truth.perturbations > 10000)
       throw vhgrasp::InvalidArgument("--perturbations = " + std::to_string(o.truth.perturbations) +
                                      "; must be in [1, 10000]");
-    const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile(hand_name));
+    const fs::path hand_file = vhgrasp::cli::HandFile(hand_name);
+    const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(hand_file);
+    if (std::find(o.methods.begin(), o.methods.end(), eval::Method::kNetwork) != o.methods.end()) {
+      const std::optional<fs::path> model =
+          model_path.empty() ? vhgrasp::cli::ShippedModel(hand.name()) : std::optional<fs::path>(model_path);
+      if (!model)
+        throw vhgrasp::InvalidArgument("--methods dnn: no trained network for the hand '" + hand.name() +
+                                       "' (models/" + hand.name() + ".vgnn); give --model");
+      o.pipeline.model =
+          vhgrasp::cli::LoadModel("vhgrasp-eval", *model, hand, vhgrasp::io::Sha256OfFile(hand_file));
+      o.model_sha256 = vhgrasp::io::Sha256OfFile(*model);
+    }
     const eval::Evaluator evaluator(hand, o);
     std::vector<eval::EvalObject> objects;
     for (const std::string& s : sources) {

@@ -8,6 +8,7 @@
 #include "vhgrasp/hand/hand_model.hpp"
 #include "vhgrasp/io/cloud_io.hpp"
 #include "vhgrasp/io/contacts_io.hpp"
+#include "vhgrasp/io/file_hash.hpp"
 #include "vhgrasp/io/grasps_io.hpp"
 #include "vhgrasp/pipeline/pipeline.hpp"
 
@@ -40,7 +41,8 @@ int main(int argc, char** argv) {
   std::string hand_name = "armar6";
   std::string out_path;
   std::string export_path;
-  std::string method = "baseline";
+  std::string method = "auto";
+  std::string model_path;
   std::string planners = "skeleton,surface";
   int top = 5;
   bool json = false;
@@ -68,8 +70,11 @@ int main(int argc, char** argv) {
   vhgrasp::cli::AddFreeSpaceTuningOptions(app, o.segmenter, o.exploration.gpis);
   vhgrasp::cli::AddSecondLookOptions(app, o);
   app.add_option("--method", method,
-                 "S6 scoring: baseline (the planner's epsilon) or dnn (needs a trained model)")
+                 "S6 scoring: dnn (the network, P_G), baseline (the planner's epsilon on the estimate), or "
+                 "auto: dnn when the hand has a model (models/HAND.vgnn, or --model), else baseline")
+      ->check(CLI::IsMember({"auto", "dnn", "baseline"}))
       ->capture_default_str();
+  app.add_option("--model", model_path, "S6's network (.vgnn) instead of the hand's shipped model");
   app.add_option("--planners", planners, "S4 planners, comma-separated: skeleton, surface")
       ->capture_default_str();
   app.add_option("--hypotheses", o.hypotheses, "grasps wanted from each planner")->capture_default_str();
@@ -137,7 +142,6 @@ int main(int argc, char** argv) {
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-plan", vhgrasp::cli::kNoObject, [&] {
-    o.method = vhgrasp::scoring::ParseMethod(method);
     s1.Apply();
     apply_free_space();
     o.surface.adaptive_top_fraction = adaptive_top == "on";
@@ -157,7 +161,27 @@ int main(int argc, char** argv) {
     args.pool = pool.get();
     if (!quiet)
       args.progress = [](std::string_view stage) { std::cerr << "vhgrasp-plan: " << stage << "\n"; };
-    const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile(hand_name));
+    const std::filesystem::path hand_file = vhgrasp::cli::HandFile(hand_name);
+    const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(hand_file);
+    std::optional<std::filesystem::path> model_file;
+    if (!model_path.empty())
+      model_file = model_path;
+    else if (method != "baseline")
+      model_file = vhgrasp::cli::ShippedModel(hand.name());
+    if (method == "dnn" && !model_file)
+      throw vhgrasp::InvalidArgument("--method dnn: the hand '" + hand.name() +
+                                     "' has no shipped model (models/" + hand.name() +
+                                     ".vgnn); give --model");
+    if (method != "baseline" && model_file) {
+      o.method = vhgrasp::scoring::Method::kNetwork;
+      o.model =
+          vhgrasp::cli::LoadModel("vhgrasp-plan", *model_file, hand, vhgrasp::io::Sha256OfFile(hand_file));
+    } else {
+      o.method = vhgrasp::scoring::Method::kBaseline;
+      if (method == "auto" && !quiet)
+        std::cerr << "vhgrasp-plan: note: no S6 model for the hand '" << hand.name() << "' (models/"
+                  << hand.name() << ".vgnn): scoring with the baseline\n";
+    }
     const vhgrasp::pipeline::Pipeline pipeline(hand, o);
     const auto input = vhgrasp::cli::ReadCloud("vhgrasp-plan", scene_path);
     if (!contacts_path.empty()) args.contacts_C = vhgrasp::io::ReadContacts(contacts_path);
@@ -165,6 +189,7 @@ int main(int argc, char** argv) {
 
     vhgrasp::io::GraspsDocument doc;
     doc.hand = hand.name();
+    doc.scorer = std::string(vhgrasp::scoring::ToString(o.method));
     doc.T_CW = r.scene.T_CW;
     doc.grasps_W = r.grasps;
     doc.timings = r.timings;
@@ -188,8 +213,11 @@ int main(int argc, char** argv) {
       return vhgrasp::cli::kSuccess;
     }
     std::ostringstream t;
-    t << "scene " << scene_path << " (" << input.cloud.size() << " points), hand " << hand.name() << ", "
-      << r.grasps.size() << " feasible grasps (" << r.skeleton.grasps.size() << " skeleton, "
+    t << "scene " << scene_path << " (" << input.cloud.size() << " points), hand " << hand.name()
+      << ", scorer " << doc.scorer
+      << (o.method == vhgrasp::scoring::Method::kNetwork ? " (score: the network's P_G)"
+                                                         : " (score: epsilon)")
+      << ", " << r.grasps.size() << " feasible grasps (" << r.skeleton.grasps.size() << " skeleton, "
       << r.surface.grasps.size() << " surface planned; " << r.filter.dropped() << " dropped by S5)\n";
     t << "rank  score    planner   preshape   position_C (m)              quaternion_wxyz_C          "
          "position_W (m)              quaternion_wxyz_W          approach_C\n";

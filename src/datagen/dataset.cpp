@@ -1,6 +1,5 @@
 #include "vhgrasp/datagen/dataset.hpp"
 
-#include <openssl/evp.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -22,6 +21,7 @@
 #include "vhgrasp/core/random.hpp"
 #include "vhgrasp/features/voxel_view.hpp"
 #include "vhgrasp/io/atomic_write.hpp"
+#include "vhgrasp/io/file_hash.hpp"
 #include "vhgrasp/scoring/grasp_views.hpp"
 
 namespace vhgrasp::datagen {
@@ -92,46 +92,6 @@ void Options::Validate() const {
 // Hashes and .npy files
 
 namespace {
-
-std::string Hex(const unsigned char* bytes, unsigned n) {
-  static const char* digits = "0123456789abcdef";
-  std::string out;
-  for (unsigned i = 0; i < n; ++i) {
-    out += digits[bytes[i] >> 4];
-    out += digits[bytes[i] & 15];
-  }
-  return out;
-}
-
-/// Incremental SHA-256 (OpenSSL's EVP interface).
-class Sha256 {
- public:
-  Sha256() : ctx_(EVP_MD_CTX_new()) {
-    if (ctx_ == nullptr || EVP_DigestInit_ex(ctx_, EVP_sha256(), nullptr) != 1)
-      throw Error("SHA-256: OpenSSL could not start a digest");
-  }
-  ~Sha256() { EVP_MD_CTX_free(ctx_); }
-  Sha256(const Sha256&) = delete;
-  Sha256& operator=(const Sha256&) = delete;
-  void Add(const void* data, std::size_t n) {
-    if (EVP_DigestUpdate(ctx_, data, n) != 1) throw Error("SHA-256: OpenSSL digest update failed");
-  }
-  std::string Hex() {
-    unsigned char md[EVP_MAX_MD_SIZE];
-    unsigned n = 0;
-    if (EVP_DigestFinal_ex(ctx_, md, &n) != 1) throw Error("SHA-256: OpenSSL digest final failed");
-    return datagen::Hex(md, n);
-  }
-
- private:
-  EVP_MD_CTX* ctx_;
-};
-
-std::string Sha256Of(const std::string& bytes) {
-  Sha256 h;
-  h.Add(bytes.data(), bytes.size());
-  return h.Hex();
-}
 
 /// A version 1.0 .npy header for a C-order array of dtype descr ("|u1", "<f4") and shape.
 std::string NpyHeader(const std::string& descr, const std::vector<long long>& shape) {
@@ -217,19 +177,6 @@ void DecodeViews(const std::uint8_t* bytes, std::size_t n, float* out) {
   }
 }
 
-std::string Sha256OfFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path, "cannot open");
-  Sha256 h;
-  std::vector<char> buf(1 << 20);
-  while (in) {
-    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
-    if (in.gcount() > 0) h.Add(buf.data(), static_cast<std::size_t>(in.gcount()));
-  }
-  if (in.bad()) throw IoError(path, "read failed");
-  return h.Hex();
-}
-
 // ---------------------------------------------------------------------------------------------------------
 // Generator
 
@@ -277,7 +224,7 @@ Generator::Generator(const hand::HandModel& hand, std::string hand_sha256, std::
       throw InvalidArgument("datagen::Generator: two objects are named '" + o.object.name + "'");
   }
   impl_ = std::make_unique<Impl>(hand, options_.evaluation);
-  for (const DatasetObject& o : objects_) impl_->sha256.push_back(Sha256OfFile(o.object.file));
+  for (const DatasetObject& o : objects_) impl_->sha256.push_back(io::Sha256OfFile(o.object.file));
   if (options_.part == Part::kValidation) {
     for (std::uint64_t s = 1; s <= 10; ++s) {
       eval::Evaluator::Options eo = options_.evaluation;
@@ -570,7 +517,7 @@ ShardReport Generator::WriteShard(long long shard, const fs::path& dir, const Th
   sj["part"] = std::string(ToString(options_.part));
   sj["hand"] = {{"name", hand_.name()}, {"sha256", hand_sha256_}};
   sj["code_version"] = options_.code_version;
-  sj["dataset_sha256"] = Sha256Of(impl_->identity);
+  sj["dataset_sha256"] = io::Sha256Of(impl_->identity);
   sj["seed"] = options_.seed;
   sj["scene_range"] = {shard * k, shard * k + k};
   sj["counts"] = {
@@ -594,7 +541,7 @@ ShardReport Generator::WriteShard(long long shard, const fs::path& dir, const Th
       {"meta", "one JSON object per sample, in array order"}};
   sj["scenes"] = scene_list;
   Json hashes = Json::object();
-  for (const auto& [name, bytes] : files) hashes[name] = Sha256Of(bytes);
+  for (const auto& [name, bytes] : files) hashes[name] = io::Sha256Of(bytes);
   sj["files"] = hashes;
 
   // Written in a temporary folder, renamed when complete: a shard is there whole or not at all.
@@ -687,7 +634,7 @@ std::string CheckShard(const fs::path& d, nlohmann::json& j) {
     const long long n = j.at("counts").at("samples").get<long long>();
     for (const char* name : kArrays) {
       const std::string bytes = ReadAll(d / name);
-      if (Sha256Of(bytes) != j.at("files").at(name).get<std::string>())
+      if (io::Sha256Of(bytes) != j.at("files").at(name).get<std::string>())
         return std::string(name) + ": hash differs";
       const std::string f = name;
       std::vector<long long> shape;
@@ -756,7 +703,7 @@ IndexReport WriteIndex(const fs::path& dir) {
   index["part"] = spec["part"];
   index["hand"] = spec["hand"];
   index["code_version"] = spec["code_version"];
-  index["dataset_sha256"] = Sha256Of(ReadAll(dir / kIdentityFile));
+  index["dataset_sha256"] = io::Sha256Of(ReadAll(dir / kIdentityFile));
   index["totals"] = {{"shards", report.shards},
                      {"scenes", report.scenes},
                      {"samples", report.samples},

@@ -26,6 +26,7 @@
 #include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/perception/segmenter.hpp"
 #include "vhgrasp/quality/wrench_space.hpp"
+#include "vhgrasp/scoring/grasp_network.hpp"
 #include "vhgrasp/scoring/scorer.hpp"
 
 namespace vhgrasp::eval {
@@ -231,7 +232,7 @@ Evaluator::Evaluator(const hand::HandModel& hand, Options options)
     : hand_(hand), options_(std::move(options)), true_mesh_cache_(std::make_shared<TrueMeshCache>()) {
   options_.Validate();
   for (Method m : options_.methods) {
-    if (m == Method::kNetwork) scoring::MakeScorer(scoring::Method::kNetwork);  // throws until a model ships
+    if (m == Method::kNetwork) scoring::MakeScorer(scoring::Method::kNetwork, options_.pipeline.model);
   }
 }
 
@@ -515,9 +516,10 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
       std::vector<double> scores;
       const double s6 = time_ms([&] {
         const std::unique_ptr<scoring::Scorer> scorer = scoring::MakeScorer(
-            m == Method::kBaseline ? scoring::Method::kBaseline : scoring::Method::kNetwork);
+            m == Method::kBaseline ? scoring::Method::kBaseline : scoring::Method::kNetwork,
+            o.pipeline.model);
         const scoring::ScoringContext context{*plan.exploration.model, plan.mesh_W, plan.scene.object_W,
-                                              plan.contacts_W};
+                                              plan.contacts_W, pool};
         scores = scorer->Score(candidates, context);
       });
       r.timings.stages.Add(name + "_S6", s6);
@@ -742,6 +744,8 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
   config["methods"] = method_names;
   config["success_p_g"] = o.success_p_g;
   config.update(internal::RowOptionsJson(o));
+  if (std::find(o.methods.begin(), o.methods.end(), Method::kNetwork) != o.methods.end())
+    config["model_sha256"] = o.model_sha256;
   const fs::path config_path = out_dir / "config.json";
   const std::string config_text = config.dump(2) + "\n";
   if (fs::exists(config_path, ec)) {

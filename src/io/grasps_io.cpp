@@ -152,12 +152,16 @@ ojson Rows(const Eigen::Isometry3d& T) {
 }
 
 /// One grasp with its pose, approach and contacts mapped by T (W → the output frame).
-ojson GraspJson(const Grasp& g, int rank, const Eigen::Isometry3d& T) {
+ojson GraspJson(const Grasp& g, int rank, const Eigen::Isometry3d& T, const std::string& scorer) {
   const Eigen::Isometry3d pose = T * g.pose_W;
   const Eigen::Quaterniond q(pose.linear());
   ojson j;
   j["rank"] = rank;
   j["score"] = g.score;
+  if (!scorer.empty()) {
+    j["baseline_score"] = g.quality;
+    j["network_p_g"] = scorer == "dnn" ? ojson(g.score) : ojson(nullptr);
+  }
   j["planner"] = g.planner;
   j["preshape"] = g.preshape;
   j["quality"] = g.quality;
@@ -185,13 +189,14 @@ std::string FormatGrasps(const GraspsDocument& d) {
   j["format"] = "vhgrasp.grasps/1";
   j["frame"] = "C";
   j["hand"] = d.hand;
+  if (!d.scorer.empty()) j["scorer"] = d.scorer;
   j["T_CW"] = Rows(d.T_CW);
   j["grasps"] = ojson::array();
   j["grasps_W"] = ojson::array();
   for (std::size_t i = 0; i < d.grasps_W.size(); ++i) {
     const int rank = static_cast<int>(i) + 1;
-    j["grasps"].push_back(GraspJson(d.grasps_W[i], rank, d.T_CW));
-    j["grasps_W"].push_back(GraspJson(d.grasps_W[i], rank, Eigen::Isometry3d::Identity()));
+    j["grasps"].push_back(GraspJson(d.grasps_W[i], rank, d.T_CW, d.scorer));
+    j["grasps_W"].push_back(GraspJson(d.grasps_W[i], rank, Eigen::Isometry3d::Identity(), d.scorer));
   }
   j["timings_ms"] = ojson::object();
   for (const auto& [name, ms] : d.timings.entries()) j["timings_ms"][name] = ms;

@@ -264,7 +264,24 @@ Network InterpretHeader(const json& h, std::string_view bytes, std::size_t weigh
   const json& out = r.Field(h, "(header)", "output");
   if (!out.is_string()) r.Fail("(header)", "a string 'output'", out.dump());
   const std::string provenance = h.contains("provenance") ? h["provenance"].dump() : "{}";
-  return Network::Build(std::move(inputs), std::move(layers), out.get<std::string>(), provenance, source);
+  std::string hand, hand_sha256;
+  if (h.contains("hand")) {
+    if (!h["hand"].is_string()) r.Fail("(header)", "a string 'hand'", h["hand"].dump().substr(0, 80));
+    hand = h["hand"].get<std::string>();
+  }
+  if (h.contains("hand_sha256")) {
+    const json& s = h["hand_sha256"];
+    const bool hex =
+        s.is_string() && (s.get<std::string>().empty() ||
+                          (s.get<std::string>().size() == 64 &&
+                           s.get<std::string>().find_first_not_of("0123456789abcdef") == std::string::npos));
+    if (!hex) r.Fail("(header)", "'hand_sha256' as 64 lower-case hex digits", s.dump().substr(0, 80));
+    hand_sha256 = s.get<std::string>();
+  }
+  Network net =
+      Network::Build(std::move(inputs), std::move(layers), out.get<std::string>(), provenance, source);
+  net.SetHand(std::move(hand), std::move(hand_sha256));
+  return net;
 }
 
 }  // namespace
@@ -318,6 +335,10 @@ std::string Network::ToBytes() const {
   }
   h["output"] = output_;
   h["provenance"] = json::parse(provenance_json_.empty() ? "{}" : provenance_json_);
+  if (!hand_.empty()) {
+    h["hand"] = hand_;
+    h["hand_sha256"] = hand_sha256_;
+  }
   const std::string header = h.dump();
   std::string out(kMagic, 4);
   const std::uint32_t version = kVersion;

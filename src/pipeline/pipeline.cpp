@@ -8,6 +8,7 @@
 #include "vhgrasp/io/mesh_io.hpp"
 #include "vhgrasp/meshing/decimate.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"
+#include "vhgrasp/scoring/grasp_network.hpp"
 
 namespace vhgrasp::pipeline {
 void Pipeline::Options::Validate() const {
@@ -39,9 +40,14 @@ void Pipeline::Options::Validate() const {
   filter.Validate();
 }
 
-Pipeline::Pipeline(const hand::HandModel& hand, Options options)
-    : hand_(hand), options_(std::move(options)), scorer_(scoring::MakeScorer(options_.method)) {
+Pipeline::Pipeline(const hand::HandModel& hand, Options options) : hand_(hand), options_(std::move(options)) {
   options_.Validate();
+  if (options_.method == scoring::Method::kNetwork && options_.model && !options_.model->hand().empty() &&
+      options_.model->hand() != hand_.name()) {
+    throw InvalidArgument("the network was trained for the hand '" + options_.model->hand() + "', not for '" +
+                          hand_.name() + "': use that hand, or a model made for this one");
+  }
+  scorer_ = scoring::MakeScorer(options_.method, options_.model);
   // What depends on the hand is checked now, not after S1-S4 have run: a surface-planner preshape the hand
   // lacks (that planner also runs when the skeleton planner fails).
   planning::SurfacePlanner(hand_, options_.surface);
@@ -268,12 +274,13 @@ MeshPlan Pipeline::PlanOnMesh(const TriangleMesh& mesh_W, const RunArgs& args) c
   return r;
 }
 
-void Pipeline::ScoreAndRank(PlanResult& r) const {
+void Pipeline::ScoreAndRank(PlanResult& r, const ThreadPool* pool) const {
   r.grasps = r.filter.kept;
   std::vector<double> scores;
   {
     ScopedTimer t(r.timings, "S6");
-    const scoring::ScoringContext context{*r.exploration.model, r.mesh_W, r.scene.object_W, r.contacts_W};
+    const scoring::ScoringContext context{*r.exploration.model, r.mesh_W, r.scene.object_W, r.contacts_W,
+                                          pool};
     scores = scorer_->Score(r.grasps, context);
   }
   ScopedTimer t(r.timings, "S7");
@@ -282,7 +289,7 @@ void Pipeline::ScoreAndRank(PlanResult& r) const {
 
 PlanResult Pipeline::Run(const PointCloud& scene_C, const RunArgs& args) const {
   PlanResult r = Candidates(scene_C, Perceive(scene_C, args), args);
-  ScoreAndRank(r);
+  ScoreAndRank(r, args.pool);
   return r;
 }
 

@@ -1,9 +1,12 @@
 #include "vhgrasp/scoring/grasp_network.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "vhgrasp/core/error.hpp"
+#include "vhgrasp/features/voxel_view.hpp"
+#include "vhgrasp/scoring/grasp_views.hpp"
 
 namespace vhgrasp::scoring {
 
@@ -27,6 +30,53 @@ void CheckGraspNetwork(const nn::Network& net, const std::string& source) {
     throw ModelError(source, net.output(), "one output value per grasp",
                      "shape " + nn::Tensor::ShapeString(net.output_shape()));
   }
+}
+
+NetworkScorer::NetworkScorer(std::shared_ptr<const nn::Network> net, const std::string& source)
+    : net_(std::move(net)) {
+  if (!net_) throw InvalidArgument("NetworkScorer: no network");
+  CheckGraspNetwork(*net_, source);
+}
+
+std::vector<double> NetworkScorer::Score(const std::vector<Grasp>& grasps,
+                                         const ScoringContext& context) const {
+  std::vector<double> scores;
+  if (grasps.empty()) return scores;
+  scores.reserve(grasps.size());
+  const GraspViews views(context, context.pool);
+  const std::size_t batch = std::min<std::size_t>(kBatch, grasps.size());
+  nn::Tensor voxels({static_cast<int>(batch), features::VoxelView::kChannels, features::VoxelView::kCells,
+                     features::VoxelView::kCells, features::VoxelView::kCells});
+  nn::Tensor pose({static_cast<int>(batch), features::VoxelView::kPoseFeatures});
+  nn::Workspace ws;
+  nn::Tensor out;
+  nn::Network::RunOptions ro;
+  ro.pool = context.pool;
+  for (std::size_t first = 0; first < grasps.size(); first += batch) {
+    const std::size_t n = std::min(batch, grasps.size() - first);
+    const std::vector<Grasp> part(grasps.begin() + static_cast<std::ptrdiff_t>(first),
+                                  grasps.begin() + static_cast<std::ptrdiff_t>(first + n));
+    if (n != batch) {
+      voxels = nn::Tensor({static_cast<int>(n), features::VoxelView::kChannels, features::VoxelView::kCells,
+                           features::VoxelView::kCells, features::VoxelView::kCells});
+      pose = nn::Tensor({static_cast<int>(n), features::VoxelView::kPoseFeatures});
+    }
+    views.Compute(part, voxels.data(), pose.data(), context.pool);
+    net_->Run({&voxels, &pose}, out, ws, ro);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double p = out.data()[i];
+      if (!std::isfinite(p))
+        throw ModelError("(output)", "a finite P_G for grasp " + std::to_string(first + i),
+                         FormatValue(p) + " (the model's weights overflow on this input)");
+      scores.push_back(p);
+    }
+  }
+  return scores;
+}
+
+std::unique_ptr<Scorer> MakeScorer(Method method, const std::shared_ptr<const nn::Network>& model) {
+  if (method == Method::kNetwork && model) return std::make_unique<NetworkScorer>(model);
+  return MakeScorer(method);
 }
 
 }  // namespace vhgrasp::scoring

@@ -24,8 +24,8 @@ std::vector<double> BaselineScorer::Score(const std::vector<Grasp>& grasps, cons
 std::unique_ptr<Scorer> MakeScorer(Method method) {
   if (method == Method::kBaseline) return std::make_unique<BaselineScorer>();
   throw InvalidArgument(
-      "scoring method dnn: no trained network ships yet (models/ holds none; the engine, nn::Network, and "
-      "the voxel views are ready, the training data and the model are not); use baseline");
+      "scoring method dnn: no trained network given (load a .vgnn model, e.g. models/HAND.vgnn, or use "
+      "baseline)");
 }
 
 void ApplyScoresAndRank(std::vector<Grasp>& grasps, const std::vector<double>& scores) {

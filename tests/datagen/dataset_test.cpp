@@ -2,6 +2,7 @@
 // byte for byte the same on 1 and 2 threads and in any order of shards, refuse other options, and be found
 // damaged by the index.
 #include "vhgrasp/datagen/dataset.hpp"
+#include "vhgrasp/io/file_hash.hpp"
 
 #include <gtest/gtest.h>
 
@@ -31,7 +32,7 @@ const hand::HandModel& Jaw() {
   return hand;
 }
 
-std::string HandSha() { return Sha256OfFile(std::string(VHGRASP_DATA_DIR) + "/hands/parallel_jaw.json"); }
+std::string HandSha() { return io::Sha256OfFile(std::string(VHGRASP_DATA_DIR) + "/hands/parallel_jaw.json"); }
 
 std::vector<DatasetObject> Objects() {
   const fs::path d = fs::path(VHGRASP_DATA_DIR) / "objects";
@@ -160,7 +161,7 @@ TEST(DatagenScenes, ValidationScenesNeverTakeAnEvaluationSeed) {
 TEST(DatagenShards, SameBytesOnOneAndTwoThreadsInAnyOrderAndTheIndexAddsUp) {
   const Generator g(Jaw(), HandSha(), Objects(), Quick());
   const fs::path a = TempDir("a"), b = TempDir("b");
-  Run(g, 0, 2, a, nullptr);
+  datagen::Run(g, 0, 2, a, nullptr);
   const IndexReport ia = WriteIndex(a);
   const ThreadPool pool(2);
   g.Prepare(b, 0, 2);
@@ -218,7 +219,7 @@ TEST(DatagenShards, SameBytesOnOneAndTwoThreadsInAnyOrderAndTheIndexAddsUp) {
   const IndexReport damaged = WriteIndex(b);
   EXPECT_EQ(damaged.removed, std::vector<long long>{1});
   EXPECT_EQ(damaged.shards, 1);
-  const RunReport again = Run(g, 0, 2, b, &pool);
+  const RunReport again = datagen::Run(g, 0, 2, b, &pool);
   EXPECT_EQ(again.shards_skipped, 1);
   WriteIndex(b);
   const auto fc = Files(b);
@@ -254,7 +255,7 @@ TEST(DatagenSplit, TrainingRefusesValidationObjects) {
   ExpectThrowWith<InvalidArgument>([&] { SelectPart(Objects(), split, Part::kTrain); }, {"bottle_000"});
   const auto val = SelectPart(Objects(), split, Part::kValidation);
   ASSERT_EQ(val.size(), 1u);
-  EXPECT_EQ(val[0].object.name, {"bottle_000"});
+  EXPECT_EQ(val[0].object.name, "bottle_000");
   std::vector<DatasetObject> mine = {Objects()[0]};
   mine[0].object.name = "my_own_mesh";
   EXPECT_EQ(SelectPart(mine, split, Part::kTrain).size(), 1u);

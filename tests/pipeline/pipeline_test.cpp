@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../nn/design_network.hpp"
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/io/cloud_io.hpp"
@@ -140,6 +141,28 @@ TEST(Pipeline, RefusesTheNetworkWithoutAModelAndBadOptions) {
   Pipeline::Options o;
   o.method = scoring::Method::kNetwork;
   ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, o); }, {"dnn: no trained network", "use baseline"});
+  // A model made for another hand is refused, naming both; one for this hand, or naming none, is taken.
+  nn::Network jaw_net = testing::DesignNetwork(1);
+  jaw_net.SetHand("parallel_jaw", "");
+  o.model = std::make_shared<const nn::Network>(jaw_net);
+  ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, o); }, {"'parallel_jaw'", "'armar6'"});
+  jaw_net.SetHand("armar6", "");
+  o.model = std::make_shared<const nn::Network>(jaw_net);
+  EXPECT_NO_THROW(Pipeline(hand, o));
+  // With it S6 ranks by the network's P_G.
+  Pipeline::Options dnn = Small();
+  dnn.method = scoring::Method::kNetwork;
+  dnn.model = o.model;
+  const ThreadPool pool(2);
+  RunArgs args;
+  args.pool = &pool;
+  const PlanResult planned = Pipeline(hand, dnn).Run(Scene(), args);
+  ASSERT_FALSE(planned.grasps.empty());
+  for (std::size_t i = 0; i < planned.grasps.size(); ++i) {
+    EXPECT_GE(planned.grasps[i].score, 0.0);
+    EXPECT_LE(planned.grasps[i].score, 1.0);
+    if (i > 0) EXPECT_GE(planned.grasps[i - 1].score, planned.grasps[i].score);
+  }
   Pipeline::Options zero = Small();
   zero.hypotheses = 0;
   ExpectThrowWith<InvalidArgument>([&] { Pipeline(hand, zero); }, {"hypotheses = 0"});

@@ -276,19 +276,22 @@ grep -q -- '--top' "$tmp/err" || fail "--top -1 message: $(cat "$tmp/err")"
 
 # vhgrasp-plan end to end on the sample scene: the grasps file of design §6, a glb, exit codes.
 expect_code 0 "$bin/vhgrasp-plan" "$scene" --hypotheses 4 --top 3 --json --out "$tmp/plan.json" \
-  --export "$tmp/plan.glb"
+  --export "$tmp/plan.glb" --method baseline
 python3 - "$tmp/out" "$tmp/plan.json" <<'PY' || fail "vhgrasp-plan --json / --out keys or values"
 import json, sys
 shown, written = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
 for j in (shown, written):
-    assert list(j) == ["format", "frame", "hand", "T_CW", "grasps", "grasps_W", "timings_ms", "report"], list(j)
+    assert list(j) == ["format", "frame", "hand", "scorer", "T_CW", "grasps", "grasps_W", "timings_ms",
+                       "report"], list(j)
     assert j["format"] == "vhgrasp.grasps/1" and j["frame"] == "C" and j["hand"] == "armar6"
+    assert j["scorer"] == "baseline", j["scorer"]
     assert len(j["grasps"]) == len(j["grasps_W"]) >= 1
-    keys = ["rank", "score", "planner", "preshape", "quality", "pose", "position", "quaternion_wxyz", "approach",
-            "joints", "contacts"]
+    keys = ["rank", "score", "baseline_score", "network_p_g", "planner", "preshape", "quality", "pose", "position",
+            "quaternion_wxyz", "approach", "joints", "contacts"]
     for g in j["grasps"] + j["grasps_W"]:
         assert list(g) == keys, list(g)
         assert g["planner"] in ("skeleton", "surface", "top") and len(g["contacts"]) >= 1
+        assert g["baseline_score"] == g["quality"] == g["score"] and g["network_p_g"] is None
     scores = [g["score"] for g in j["grasps"]]
     assert scores == sorted(scores, reverse=True) and [g["rank"] for g in j["grasps"]] == list(range(1, len(scores) + 1))
     assert set(j["timings_ms"]) >= {"S1", "S2", "S3", "S4_mesh", "S5", "S6", "S7"}
@@ -312,8 +315,8 @@ grep -qF "retry_below_candidates = -1; must be in [0, 100000]" "$tmp/err" ||
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --retry_foot_points 6000
 grep -qF "retry_foot_points = 6000; must be in [0, 5000]" "$tmp/err" ||
   fail "retry_foot_points message: $(cat "$tmp/err")"
-expect_code 1 "$bin/vhgrasp-plan" "$scene" --method dnn
-grep -q "no trained network" "$tmp/err" || fail "dnn refusal message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --method dnn --hand parallel_jaw
+grep -q "has no shipped model" "$tmp/err" || fail "dnn refusal message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --planners sideways
 expect_code 1 "$bin/vhgrasp-segment" "$scene" --object_leaf_m 1e-13
 grep -q "object_leaf_m = 1e-13; must be 0 (keeps every point) or at least 1e-6 m" "$tmp/err" ||
@@ -638,7 +641,7 @@ grep -qF "free_space_foot_points = -3" "$tmp/err" || fail "vhgrasp-eval foot poi
 expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --touches 1,x --out "$tmp/e2"
 expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --methods baseline,psychic --out "$tmp/e2"
 grep -q "expected baseline, dnn, oracle or true_mesh" "$tmp/err" || fail "vhgrasp-eval methods: $(cat "$tmp/err")"
-expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --methods dnn --out "$tmp/e2"
+expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --methods dnn --hand parallel_jaw --out "$tmp/e2"
 grep -q "no trained network" "$tmp/err" || fail "vhgrasp-eval dnn refusal: $(cat "$tmp/err")"
 expect_code 2 "$bin/vhgrasp-eval" --objects "$tmp/no_such_folder" --out "$tmp/e2"
 expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --split "$data/splits/objects.json" --out "$tmp/e2"

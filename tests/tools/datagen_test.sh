@@ -18,8 +18,8 @@ expect_code() {  # expected command...
 }
 mkdir -p "$tmp/objs"
 cp "$data/objects/box_003.ply" "$data/objects/bottle_000.ply" "$tmp/objs/"
-opts=(--objects "$tmp/objs" --part train --hand parallel_jaw --hypotheses 4 --perturbations 4
-      --scenes_per_shard 2 --touches_max 1 --threads 2 --quiet)
+base=(--objects "$tmp/objs" --hypotheses 4 --perturbations 4 --touches_max 1 --threads 2 --quiet)
+opts=("${base[@]}" --part train --hand parallel_jaw --scenes_per_shard 2)
 same() {  # two data set folders hold the same files, bit for bit, timings.json aside
   (cd "$1" && find . -type f ! -name timings.json | sort) >"$tmp/files1"
   (cd "$2" && find . -type f ! -name timings.json | sort) >"$tmp/files2"
@@ -76,7 +76,8 @@ PY
 # Another seed, hand or object into the same folder: refused, naming what differs.
 expect_code 2 "$bin/vhgrasp-datagen" "${opts[@]}" --shards 0:3 --out "$tmp/a" --seed 2
 grep -qF '"seed" 1 there, 2 here' "$tmp/err" || fail "other seed message: $(cat "$tmp/err")"
-expect_code 2 "$bin/vhgrasp-datagen" "${opts[@]}" --shards 0:3 --out "$tmp/a" --hand parallel_jaw_wide
+expect_code 2 "$bin/vhgrasp-datagen" "${base[@]}" --part train --scenes_per_shard 2 --shards 0:3 --out "$tmp/a" \
+  --hand parallel_jaw_wide
 grep -qF '"hand"' "$tmp/err" || fail "other hand message: $(cat "$tmp/err")"
 
 # A damaged shard: the index removes it, the rerun remakes it as it was.
@@ -92,13 +93,15 @@ expect_code 1 "$bin/vhgrasp-datagen" "${opts[@]}" --shards 3:1 --out "$tmp/c"
 grep -q "B < A" "$tmp/err" || fail "--shards 3:1 message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-datagen" --objects "$tmp/objs" --shards 0:1 --out "$tmp/c"
 grep -q "\-\-part" "$tmp/err" || fail "missing --part message: $(cat "$tmp/err")"
-expect_code 1 "$bin/vhgrasp-datagen" "${opts[@]}" --shards 0:1 --part test --out "$tmp/c"
-expect_code 1 "$bin/vhgrasp-datagen" "${opts[@]}" --shards 0:1 --scenes_per_shard 0 --out "$tmp/c"
+expect_code 1 "$bin/vhgrasp-datagen" "${base[@]}" --shards 0:1 --part test --out "$tmp/c"
+grep -q "expected train or validation" "$tmp/err" || fail "--part test message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-datagen" "${base[@]}" --part train --shards 0:1 --scenes_per_shard 0 --out "$tmp/c"
 grep -q "scenes_per_shard = 0" "$tmp/err" || fail "scenes_per_shard message: $(cat "$tmp/err")"
-expect_code 1 "$bin/vhgrasp-datagen" "${opts[@]}" --shards 0:1 --touches_min 4 --touches_max 2 --out "$tmp/c"
+expect_code 1 "$bin/vhgrasp-datagen" "${opts[@]}" --shards 0:1 --touches_min 4 --out "$tmp/c"
+grep -q "touches_min <= touches_max" "$tmp/err" || fail "touches range message: $(cat "$tmp/err")"
 expect_code 2 "$bin/vhgrasp-datagen" --objects "$tmp/no_such" --part train --shards 0:1 --out "$tmp/c"
-expect_code 1 "$bin/vhgrasp-datagen" "${opts[@]}" --shards 0:1 --split "$data/splits/objects.json" --part validation \
-  --out "$tmp/c"
+expect_code 1 "$bin/vhgrasp-datagen" "${base[@]}" --shards 0:1 --split "$data/splits/objects.json" \
+  --part validation --out "$tmp/c"
 grep -q "no validation object" "$tmp/err" || fail "validation part without validation objects: $(cat "$tmp/err")"
 expect_code 2 "$bin/vhgrasp-datagen" --index_only --out "$tmp/objs"
 grep -q "dataset.json" "$tmp/err" || fail "index_only on a non-data-set folder: $(cat "$tmp/err")"

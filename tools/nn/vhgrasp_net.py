@@ -54,9 +54,11 @@ def _simple(name, kind, sources, **extra):
     return dict({"name": name, "type": kind, "inputs": sources}, **extra)
 
 
-def export_vgnn(model, path, provenance=None, output="prob"):
+def export_vgnn(model, path, provenance=None, output="prob", hand=None, hand_sha256=None):
     """Writes model as a .vgnn file: magic, version 1, header length, JSON header, float32 weights. output names
-    the layer whose value the engine returns (\"prob\", or \"fc_out\" for the logit)."""
+    the layer whose value the engine returns (\"prob\", or \"fc_out\" for the logit); hand and hand_sha256
+    name the hand the network was trained for and the hash of its hand file (S6 refuses a model of another
+    hand)."""
     m = model.eval()
     layers = [
         _conv("conv1", "voxels", m.conv1), _simple("relu1", "relu", ["conv1"]),
@@ -74,6 +76,9 @@ def export_vgnn(model, path, provenance=None, output="prob"):
     header = {"format": "vhgrasp.vgnn/1",
               "inputs": [{"name": "voxels", "shape": list(VOXEL_SHAPE)}, {"name": "pose", "shape": [POSE_FEATURES]}],
               "layers": layers, "output": output, "provenance": provenance or {}}
+    if hand is not None:
+        header["hand"] = hand
+        header["hand_sha256"] = hand_sha256 or ""
     weights = bytearray()
     for module in (m.conv1, m.conv2, m.fc_voxels, m.fc_pose1, m.fc_pose2, m.fc_joint, m.fc_out):
         for tensor in (module.weight, module.bias):

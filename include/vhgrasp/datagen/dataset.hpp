@@ -173,7 +173,4 @@ void EncodeViews(const float* views, std::size_t n, std::uint8_t* out);
 /// The inverse of EncodeViews (up to its rounding).
 void DecodeViews(const std::uint8_t* bytes, std::size_t n, float* out);
 
-/// SHA-256 of a file's bytes, lower-case hex. Throws IoError.
-std::string Sha256OfFile(const std::filesystem::path& path);
-
 }  // namespace vhgrasp::datagen

@@ -31,7 +31,7 @@ namespace vhgrasp::eval {
 /// What picks a scene's grasp.
 enum class Method {
   kBaseline,  ///< scoring::BaselineScorer: the planner's ε on the estimated mesh (the paper's baseline)
-  kNetwork,   ///< the 3D CNN (scoring::Method::kNetwork; refused until a trained model ships)
+  kNetwork,   ///< the 3D CNN (scoring::NetworkScorer with Options::pipeline.model)
   kOracle,    ///< labels every candidate with the ground truth and picks the best: the ceiling of any scorer
   /// S4 and S5 on the true mesh instead of the estimate (in the true scene frame), its candidates labelled
   /// in order of ε until one reaches the success threshold: what a perfect estimate would give, the ceiling
@@ -181,6 +181,9 @@ class Evaluator {
     /// The ground truth: P_G with N = 30 perturbations; its seed is replaced per hypothesis (from the scene's
     /// seed and the candidate's index), its preshape by the grasp's.
     quality::GraspEvaluator::Options truth;
+    /// The SHA-256 of the dnn method's model file (pipeline.model), recorded in config.json so that a run
+    /// folder is never resumed with another model.
+    std::string model_sha256;
     void Validate() const;
   };
 

@@ -46,6 +46,9 @@ void WriteTruth(const std::filesystem::path& path, const Truth& truth);
 /// What vhgrasp-plan writes: ranked grasps in W and the scene frame, for the grasps file of design §6.
 struct GraspsDocument {
   std::string hand;
+  /// What ranked the grasps: "baseline" (score = the planner's ε on the estimate) or "dnn" (score = the
+  /// network's P_G); empty: not written.
+  std::string scorer;
   Eigen::Isometry3d T_CW = Eigen::Isometry3d::Identity();
   std::vector<Grasp> grasps_W;  ///< best first; rank = position + 1
   Timings timings;              ///< written as timings_ms
@@ -53,8 +56,10 @@ struct GraspsDocument {
 };
 
 /// The grasps file of design §6 as JSON text: "format" "vhgrasp.grasps/1", "frame" "C", "hand", "T_CW",
-/// "grasps" in C (rank, score, planner, preshape, quality, pose, position, quaternion_wxyz, approach, joints,
-/// contacts) and the same in W under "grasps_W", "timings_ms", "report".
+/// "scorer", "grasps" in C (rank, score, baseline_score, network_p_g, planner, preshape, quality, pose,
+/// position, quaternion_wxyz, approach, joints, contacts) and the same in W under "grasps_W", "timings_ms",
+/// "report". score is what the grasps were ranked by; baseline_score the planner's ε (= quality);
+/// network_p_g the network's P_G (null unless the scorer is dnn).
 std::string FormatGrasps(const GraspsDocument& document);
 
 /// Writes FormatGrasps(document) to path, atomically. Throws IoError.

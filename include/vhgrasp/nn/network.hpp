@@ -107,6 +107,14 @@ class Network {
   const std::string& output() const { return output_; }
   const std::vector<int>& output_shape() const;
   const std::string& provenance_json() const { return provenance_json_; }
+  /// The hand the network was trained for (the header's `hand`; empty when the file names none) and the
+  /// SHA-256 of that hand file (`hand_sha256`; empty when unknown).
+  const std::string& hand() const { return hand_; }
+  const std::string& hand_sha256() const { return hand_sha256_; }
+  void SetHand(std::string hand, std::string hand_sha256) {
+    hand_ = std::move(hand);
+    hand_sha256_ = std::move(hand_sha256);
+  }
   /// Multiply-adds per sample of the convolutions and dense layers.
   long long MultiplyAdds() const;
 
@@ -129,6 +137,7 @@ class Network {
   std::vector<Layer> layers_;
   std::string output_;
   std::string provenance_json_;
+  std::string hand_, hand_sha256_;
   struct Packed;  ///< weights re-laid for the fast kernels, made once at load
   std::shared_ptr<const Packed> packed_;
   /// Runs layers [begin, end) on graph_inputs (normalized), reading earlier layers' outputs from and leaving

@@ -23,6 +23,7 @@
 #include "vhgrasp/gpis/gpis.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
 #include "vhgrasp/meshing/marching_cubes.hpp"
+#include "vhgrasp/nn/network.hpp"
 #include "vhgrasp/perception/segmenter.hpp"
 #include "vhgrasp/planning/geometric_filter.hpp"
 #include "vhgrasp/planning/grasp_trial.hpp"
@@ -133,6 +134,9 @@ class Pipeline {
     planning::SkeletonPlanner::Options skeleton;
     planning::GeometricFilter::Options filter;
     scoring::Method method = scoring::Method::kBaseline;
+    /// S6's network for method kNetwork (a .vgnn made for this hand: nn::Network::hand() must be empty or
+    /// the hand's name).
+    std::shared_ptr<const nn::Network> model;
     /// A second look when S5 keeps fewer than this many candidates (0: never): S1 once more on the same
     /// cloud with free space at the object's foot (segmenter.free_space_foot_points = retry_foot_points),
     /// S3 refitted on the same touches (none is made again), S4–S5 on that estimate; the plan with more
@@ -177,8 +181,9 @@ class Pipeline {
   /// args.seed and args.pool. The evaluation runs it on the true mesh: what a perfect estimate would give.
   MeshPlan PlanOnMesh(const TriangleMesh& mesh_W, const RunArgs& args = {}) const;
 
-  /// S6 + S7: the pipeline's scorer on result's candidates, written into result.grasps, best first.
-  void ScoreAndRank(PlanResult& result) const;
+  /// S6 + S7: the pipeline's scorer on result's candidates, written into result.grasps, best first; the
+  /// scorer's loops on pool (none: the calling thread), the scores the same either way.
+  void ScoreAndRank(PlanResult& result, const ThreadPool* pool = nullptr) const;
 
  private:
   /// options().exploration with the table as the targets' solid_above (Options::cut_at_table).

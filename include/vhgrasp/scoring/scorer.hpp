@@ -12,6 +12,7 @@
 #include "vhgrasp/core/contact.hpp"
 #include "vhgrasp/core/grasp.hpp"
 #include "vhgrasp/core/point_cloud.hpp"
+#include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/core/triangle_mesh.hpp"
 #include "vhgrasp/gpis/gpis.hpp"
 
@@ -35,6 +36,8 @@ struct ScoringContext {
   const TriangleMesh& mesh_W;              ///< its marching-cubes surface
   const PointCloud& object_W;              ///< every segmented object point (with normals)
   const std::vector<Contact>& contacts_W;  ///< the touches
+  /// The caller's workers for the scorer's loops (none: the calling thread); scores do not depend on it.
+  const ThreadPool* pool = nullptr;
 };
 
 /// S6. Implementations are const and thread-safe.
@@ -55,7 +58,8 @@ class BaselineScorer final : public Scorer {
   std::vector<double> Score(const std::vector<Grasp>& grasps, const ScoringContext& context) const override;
 };
 
-/// The scorer for a method. kNetwork throws InvalidArgument until a trained model ships (models/ holds none).
+/// The baseline scorer. kNetwork needs a model: MakeScorer(method, model) (scoring/grasp_network.hpp);
+/// here it throws InvalidArgument saying so.
 std::unique_ptr<Scorer> MakeScorer(Method method);
 
 /// Writes scores into the grasps' `score` and sorts them best first; ties keep their order (stable), so the
