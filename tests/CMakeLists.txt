@@ -82,6 +82,9 @@ if(VHGRASP_BUILD_TOOLS)
   add_test(NAME tools.datagen COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/datagen_test.sh ${PROJECT_BINARY_DIR}/bin
                                       ${PROJECT_SOURCE_DIR}/data)
   set_tests_properties(tools.datagen PROPERTIES LABELS "tools;slow" TIMEOUT 600 COST 5000)
+  # The documentation against the tools' --help, the README's example and links.
+  add_test(NAME tools.docs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/docs_test.sh ${PROJECT_BINARY_DIR}/bin)
+  set_tests_properties(tools.docs PROPERTIES LABELS "tools" TIMEOUT 120)
   # The Slurm scripts on a one-node cluster started for the test (skipped when its daemons cannot start).
   add_test(NAME tools.slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh ${PROJECT_BINARY_DIR}/bin
                                     ${PROJECT_SOURCE_DIR}/data)

@@ -241,7 +241,7 @@ inline void AddFreeSpaceTuningOptions(CLI::App& app, perception::Segmenter::Opti
   app.add_option(
          "--free_space_foot_points", s.free_space_foot_points,
          "S1: most extra free-space candidates 3-9 mm above the seen table beside the object (0: none, "
-         "the default; EVALUATION.md, session 22, measured 200)")
+         "the default)")
       ->capture_default_str();
   app.add_option("--free_space_rows", g.free_space_rows,
                  "S3: most free-space rows a fit adds (those the first fit contradicts)")

@@ -760,7 +760,7 @@ void ApplyJoins(Work& w, ClusterUnion& joins, const std::vector<std::string>& wh
 /// seen empty (no return behind it) and at least half of it is hidden from the sensor by a point of a third
 /// cluster at least 1 cm nearer (half: a depth camera sees nothing in the shadow beside an occluder). Where
 /// the camera saw the table or the floor through the gap, they stay apart. No connectivity-based clustering
-/// joins such parts (mOSD's occluded scenes: BENCHMARKS.md "S1 on labelled real scenes").
+/// joins such parts (mOSD's occluded scenes: docs/benchmarks.md).
 void MergeOccludedParts(Work& w) {
   const auto& o = w.o;
   if (!o.merge_occluded || w.clusters.size() < 3) return;
@@ -923,7 +923,7 @@ void MergeHangingParts(Work& w) {
 /// such a part up but what it meets out of view: a drill standing on its barrel's back shows its grip in the
 /// air beside and behind the barrel, the junction hidden by it. A box or a standing can has no point above
 /// seen table; a bowl's rim and a lying tin's sides do, but beside another object their gap is seen (mOSD:
-/// one join, two halves of one bowl; BENCHMARKS.md "S1 on labelled real scenes", session 20).
+/// one join, two halves of one bowl; measured on the labelled mOSD scenes).
 void MergeOverhangingParts(Work& w) {
   const auto& o = w.o;
   if (!o.merge_overhang || w.clusters.size() < 2) return;

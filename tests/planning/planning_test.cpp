@@ -261,7 +261,7 @@ TEST(GeometricFilter, DropsEveryGraspReachingUnderTheTableAndKeepsMostFromAbove)
 TEST(Planning, BestEpsilonGraspOnACylinderSucceedsOnTheTrueMesh) {
   // The parallel jaw on a 5 cm bottle-like cylinder. (The five-finger hand's best baseline grasp on the 7 cm
   // can reaches P_G ≈ 0.6 only: its side power grasps need the palm, and a perturbed pose backed off from the
-  // fixed object leaves the palm out; see BENCHMARKS.md.)
+  // fixed object leaves the palm out; see docs/benchmarks.md.)
   const auto hand = Hand("parallel_jaw");
   const TriangleMesh estimated = meshing::Decimate(
       MeshOf(testing::UprightCylinder(0.025, 0.14),

@@ -2,8 +2,8 @@
 """Which stage of the pipeline gives other bits on this machine: a fingerprint per stage, for a few scenes.
 
 The evaluation is deterministic for a seed on one machine whatever the thread count, but two machines may
-differ (session 23: the same code and Debian packages on an AVX-512 EPYC and on session 22's EPYC without it
-changed 14 of 100 parallel-jaw trials and 5 of 100 five-finger trials that no change of the code touched).
+differ (measured: the same code and Debian packages on an AVX-512 EPYC and on an EPYC without it changed 14 of
+100 parallel-jaw trials and 5 of 100 five-finger trials that no change of the code touched).
 This runs, for every object given, the tools one after the other on one seeded scene (the validation scans'
 evaluation scene of trial 0 is not needed: any seed does) and hashes what each stage wrote:
 

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# The evaluation runs of EVALUATION.md, on the project's validation objects (data/splits/objects.json): the
+# The evaluation runs of docs/evaluation.md, on the project's validation objects (data/splits/objects.json): the
 # 8 validation YCB scans in ../shared/data/objects and 2 generated objects of validation seed 9001 (10
 # objects), with each shipped hand (the five-finger hand, the 8 cm and the 14 cm parallel jaw; methods
 # baseline, oracle, true_mesh); the touches sweep on the first 6 of them in that order.
 #   tools/eval/run_validation.sh OUT_DIR [BUILD_DIR]
-# Resumable: rerun the same command after an interruption. On 2 cores (session 24) about 4.5 min for the
+# Resumable: rerun the same command after an interruption. On 2 cores about 4.5 min for the
 # five-finger hand, 14 min for each jaw (1 touch, 10 trials), and 23 min for the touches sweep (baseline, 5 trials).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)

@@ -1,4 +1,4 @@
-"""PyTorch's CPU throughput on the design §5 network, for comparison with the engine (BENCHMARKS.md).
+"""PyTorch's CPU throughput on the design §5 network, for comparison with the engine (docs/benchmarks.md).
 
 Usage: /usr/bin/python3 tools/nn/bench_torch.py THREADS [BATCH ...]   (first line: torch's SGEMM, the peak)
 Run it as tools/nn/bench_vs_torch.sh does: OpenBLAS (libopenblas0-pthread) installed, OPENBLAS_CORETYPE and

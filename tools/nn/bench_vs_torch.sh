@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The engine and PyTorch side by side on the design §5 network, in one run on this machine (BENCHMARKS.md).
+# The engine and PyTorch side by side on the design §5 network, in one run on this machine (docs/benchmarks.md).
 # Usage: tools/nn/bench_vs_torch.sh [BUILD_DIR]   (build with -DVHGRASP_BUILD_BENCHMARKS=ON)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)

@@ -50,7 +50,7 @@ class Closer {
     /// only bounds how far one step goes in free space; the contact angle's resolution comes from
     /// contact_distance_m: a link stops between half of it and all of it from the object (1 mm at 9 cm from
     /// the axis is 0.011 rad). 0.2 rad took 101 distance queries to close the five-finger hand on a
-    /// cylinder where 0.02 took 386; 0.4 takes fewer still (BENCHMARKS.md).
+    /// cylinder where 0.02 took 386; 0.4 takes fewer still (docs/benchmarks.md).
     double max_step_rad = 0.4;
     double contact_distance_m = 0.001;  ///< a link this close to the object touches it
     /// A link last found farther than far_distance_m [m] is queried for a lower bound only,

@@ -144,7 +144,7 @@ class Segmenter {
     /// does not carry all of L's load.
     double support_fraction = 0.5;
     /// How the points above the table are split into objects. LCCP is the default: on the 17 labelled mOSD
-    /// scenes it recalls 41 of 46 objects against Euclidean clustering's 35 (BENCHMARKS.md, "S1 on labelled
+    /// scenes it recalls 41 of 46 objects against Euclidean clustering's 35 (docs/benchmarks.md, "S1 on labelled
     /// real scenes"), because touching objects come apart.
     Segmentation segmentation = Segmentation::kLccp;
     /// Euclidean clustering distance [m].
@@ -217,7 +217,7 @@ class Segmenter {
     /// 7.9 cm across, read 8.8 cm at its foot). Off by default: 200 (with gpis free_space_rows 400) brings
     /// the validation objects' unseen-side error at 0 touches 5.0 → 4.8 mm and gives the 8 cm jaw candidates
     /// in 4 more sponge scenes, but the five-finger hand's picks lost more scenes than they gained (baseline
-    /// 133 → 125 of 200, oracle 182 → 179; EVALUATION.md, session 22); the pipeline's second look, where
+    /// 133 → 125 of 200, oracle 182 → 179); the pipeline's second look, where
     /// the first gave no candidate, turns it on (pipeline::Pipeline::Options::retry_foot_points). In [0,
     /// 5000] with free_space_points + free_space_foot_points ≤ 5000.
     int free_space_foot_points = 0;

@@ -141,7 +141,7 @@ class Pipeline {
     /// cloud with free space at the object's foot (segmenter.free_space_foot_points = retry_foot_points),
     /// S3 refitted on the same touches (none is made again), S4–S5 on that estimate; the plan with more
     /// candidates is kept (the first on a tie), PlanResult::retry and a note say what was tried. The foot
-    /// costs the five-finger hand's picks where it is on for every scene (EVALUATION.md, session 22) and
+    /// costs the five-finger hand's picks where it is on for every scene (measured on the validation objects) and
     /// gives the 8 cm jaw candidates on the 7.9 cm sponge, whose one-view estimate is too wide at its foot:
     /// used only where the first estimate gave nothing, it changes no scene that had a candidate.
     int retry_below_candidates = 1;
@@ -150,7 +150,7 @@ class Pipeline {
     /// when that is not more than segmenter.free_space_foot_points or free space is off
     /// (segmenter.free_space_points = 0). 400: on the parallel jaw's second looks it gave 5 of the 6
     /// validation sponge scenes the jaw's true mesh grasps a candidate (200: 4, 1000: 5), and 3 of 22 scenes
-    /// of training boxes 7.2–7.9 cm across (200: 1, 1000: 2; EVALUATION.md, session 23).
+    /// of training boxes 7.2–7.9 cm across (200: 1, 1000: 2).
     int retry_foot_points = 400;
     void Validate() const;
   };

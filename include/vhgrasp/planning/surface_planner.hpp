@@ -51,9 +51,9 @@ class SurfacePlanner {
     /// Largest number of hypotheses closed (the closing budget: the cost of planning).
     /// 2400: a scene whose hypotheses mostly fail (a low object) spends it, others find their grasps long
     /// before (the 307 k synthetic scene: 72 closings). On the validation objects, five-finger hand: from 600
-    /// to 1200 the oracle 82 → 85 % (session 14), from 1200 to 2400 87 → 90 % and the scenes with ≥ 20
+    /// to 1200 the oracle 82 → 85 %, from 1200 to 2400 87 → 90 % and the scenes with ≥ 20
     /// candidates 76 → 83 (the lying banana 2 → 7 of 10), at more planning on such scenes (the sponge's:
-    /// 2.1 → 3.4 s on 2 cores shared with a CI run; EVALUATION.md, session 15).
+    /// 2.1 → 3.4 s on 2 cores shared with a CI run).
     int max_closings = 2400;
     /// When fewer than enough_grasps (at most hypotheses) are kept once max_closings hypotheses were closed,
     /// up to extra_closings more (0: none): on a thin or low object grasps of the five-finger hand are rare
