@@ -23,8 +23,8 @@ namespace {
 
 /// S1 against the labelled mOSD scenes (../shared/data/scenes: 16 of the learn set and test45) with default
 /// options: object recall (a cluster with IoU >= 0.5 per object of >= 1000 points) per category. The figures
-/// and the command that prints them (tools/eval/mosd_recall.py) are in docs/benchmarks.md; the floors here are
-/// the recall measured when the default was chosen, so a regression fails.
+/// and the command that prints them (tools/eval/mosd_recall.py) are in docs/benchmarks.md; the floors here
+/// are the recall measured when the default was chosen, so a regression fails.
 TEST(MosdLabelledScenes, DefaultSegmentationRecallsTheObjects) {
   const auto dir = testing::SharedData();
   if (dir.empty()) GTEST_SKIP() << "../shared/data not present: labelled-scene recall test skipped";

@@ -109,7 +109,8 @@ class Gpis {
     /// [0, 1000]) and the model is refitted once. A value row cannot say "f < 0"; it says "the surface is
     /// about the claim away", which holds where distance_m bounds the distance to the object from below
     /// (S1's: to the observed points or the object's shadow). 2 cm: on the validation objects at 0 touches 1
-    /// and 3 cm gave the same mean unseen-side error within 0.5 mm, 1 cm a larger volume (docs/benchmarks.md).
+    /// and 3 cm gave the same mean unseen-side error within 0.5 mm, 1 cm a larger volume
+    /// (docs/benchmarks.md).
     int free_space_rows = 400;
     double free_space_margin_m = 0.02;
     /// Standard deviation of those rows, as a distance [m] (s·σ on the value).

@@ -144,8 +144,8 @@ class Segmenter {
     /// does not carry all of L's load.
     double support_fraction = 0.5;
     /// How the points above the table are split into objects. LCCP is the default: on the 17 labelled mOSD
-    /// scenes it recalls 41 of 46 objects against Euclidean clustering's 35 (docs/benchmarks.md, "S1 on labelled
-    /// real scenes"), because touching objects come apart.
+    /// scenes it recalls 41 of 46 objects against Euclidean clustering's 35 (docs/benchmarks.md, "S1 on
+    /// labelled real scenes"), because touching objects come apart.
     Segmentation segmentation = Segmentation::kLccp;
     /// Euclidean clustering distance [m].
     double cluster_tolerance_m = 0.02;

@@ -141,9 +141,9 @@ class Pipeline {
     /// cloud with free space at the object's foot (segmenter.free_space_foot_points = retry_foot_points),
     /// S3 refitted on the same touches (none is made again), S4–S5 on that estimate; the plan with more
     /// candidates is kept (the first on a tie), PlanResult::retry and a note say what was tried. The foot
-    /// costs the five-finger hand's picks where it is on for every scene (measured on the validation objects) and
-    /// gives the 8 cm jaw candidates on the 7.9 cm sponge, whose one-view estimate is too wide at its foot:
-    /// used only where the first estimate gave nothing, it changes no scene that had a candidate.
+    /// costs the five-finger hand's picks where it is on for every scene (measured on the validation objects)
+    /// and gives the 8 cm jaw candidates on the 7.9 cm sponge, whose one-view estimate is too wide at its
+    /// foot: used only where the first estimate gave nothing, it changes no scene that had a candidate.
     int retry_below_candidates = 1;
     /// The foot's free-space candidates of the second look, in [0, 5000] (at most 5000 -
     /// segmenter.free_space_points are asked for: the GPIS takes 5000 candidates in all); no second look
