@@ -17,6 +17,7 @@ add_library(vhgrasp SHARED
   io/cloud_io.cpp
   io/contacts_io.cpp
   io/file_hash.cpp
+  io/json_read.cpp
   io/grasps_io.cpp
   io/mesh_io.cpp
   features/voxel_view.cpp

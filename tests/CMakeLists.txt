@@ -13,6 +13,7 @@ add_executable(vhgrasp_tests
   io/mesh_io_test.cpp
   io/contacts_io_test.cpp
   io/grasps_io_test.cpp
+  io/json_depth_test.cpp
   features/voxel_view_test.cpp
   gpis/gpis_test.cpp
   meshing/collision_mesh_test.cpp
@@ -85,6 +86,10 @@ if(VHGRASP_BUILD_TOOLS)
   # The documentation against the tools' --help, the README's example and links.
   add_test(NAME tools.docs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/docs_test.sh ${PROJECT_BINARY_DIR}/bin)
   set_tests_properties(tools.docs PROPERTIES LABELS "tools" TIMEOUT 120)
+  # tools/train/train.py on a tiny data set made here (Release pass: labelled slow; skipped without torch).
+  add_test(NAME train.tiny COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train/train_test.sh ${PROJECT_BINARY_DIR}/bin
+                                   ${PROJECT_SOURCE_DIR}/data $<TARGET_FILE:vhgrasp_nn_eval>)
+  set_tests_properties(train.tiny PROPERTIES LABELS "slow" TIMEOUT 600 SKIP_RETURN_CODE 77)
   # The Slurm scripts on a one-node cluster started for the test (skipped when its daemons cannot start).
   add_test(NAME tools.slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh ${PROJECT_BINARY_DIR}/bin
                                     ${PROJECT_SOURCE_DIR}/data)

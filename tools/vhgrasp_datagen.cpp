@@ -121,8 +121,7 @@ int main(int argc, char** argv) {
   app.add_option("--resized_middle_max_aperture", o.resized_middle_max_aperture,
                  "--objects_resized: the middle side's cap as a fraction of the hand's aperture_m, in (0, 2]")
       ->capture_default_str();
-  app.add_option("--hypotheses", o.evaluation.pipeline.hypotheses, "S4: grasps wanted from each planner")
-      ->capture_default_str();
+  const auto apply_planners = vhgrasp::cli::AddPlannerOptions(app, o.evaluation.pipeline);
   app.add_option("--perturbations", o.evaluation.truth.perturbations,
                  "ground truth: perturbed grasps per P_G (N), in [1, 10000]")
       ->capture_default_str();
@@ -170,6 +169,7 @@ int main(int argc, char** argv) {
         ParseMetres("--resized_largest_m", resized_text);
     apply_segmentation();
     apply_free_space();
+    apply_planners();
     o.code_version = VHGRASP_CODE_VERSION;
     const auto pool = vhgrasp::cli::MakePool(threads);
     o.Validate();

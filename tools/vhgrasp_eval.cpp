@@ -133,25 +133,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--perturbations", o.truth.perturbations, "ground truth: perturbed grasps per P_G (N)")
       ->capture_default_str();
-  app.add_option("--hypotheses", o.pipeline.hypotheses, "S4: grasps wanted from each planner")
-      ->capture_default_str();
-  app.add_option("--max_closings", o.pipeline.surface.max_closings,
-                 "S4: surface planner hypotheses closed at most per scene (the cost of planning), unless "
-                 "fewer than --enough_grasps are kept by then")
-      ->capture_default_str();
-  app.add_option(
-         "--extra_closings", o.pipeline.surface.extra_closings,
-         "S4: surface planner closings beyond --max_closings while fewer than --enough_grasps are "
-         "kept (a thin or low object) and the hand's aperture spans the estimate's footprint; 0: none")
-      ->capture_default_str();
-  app.add_option("--enough_grasps", o.pipeline.surface.enough_grasps,
-                 "S4: surface planner grasps that make --extra_closings unneeded")
-      ->capture_default_str();
-  app.add_option("--refine_fraction", o.pipeline.surface.refine_fraction,
-                 "surface planner: share of hypotheses that refine a kept grasp (moved up to 1 cm, turned "
-                 "up to 8 deg) where fresh ones are kept at under 10 % per closing; 0: none")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
+  const auto apply_planners = vhgrasp::cli::AddPlannerOptions(app, o.pipeline);
   app.add_option("--success_p_g", o.success_p_g, "success threshold on P_G")->capture_default_str();
   const auto apply_segmentation = vhgrasp::cli::AddSegmentationOption(app, o.pipeline.segmenter);
   app.add_flag("--quiet", quiet, "no progress on stderr");
@@ -166,6 +148,7 @@ int main(int argc, char** argv) {
     o.touches = ParseIntList("--touches", touches_text);
     apply_segmentation();
     apply_free_space();
+    apply_planners();
     o.methods.clear();
     std::vector<std::string> method_tokens;
     {
@@ -182,6 +165,7 @@ int main(int argc, char** argv) {
                                      "; must be in [1, 10000]");
     const fs::path hand_file = vhgrasp::cli::HandFile(hand_name);
     const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(hand_file);
+    o.hand_sha256 = vhgrasp::io::Sha256OfFile(hand_file);
     if (std::find(o.methods.begin(), o.methods.end(), eval::Method::kNetwork) != o.methods.end()) {
       const std::optional<fs::path> model =
           model_path.empty() ? vhgrasp::cli::ShippedModel(hand.name()) : std::optional<fs::path>(model_path);

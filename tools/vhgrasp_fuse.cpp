@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-fuse", vhgrasp::cli::kNoObject, [&] {
+    vhgrasp::cli::RefuseOutputsOverInputs({{"--mesh", mesh_path}}, {cloud_path, scene_path, contacts_path});
     if (cloud_path.empty() && scene_path.empty())
       throw vhgrasp::InvalidArgument("give OBJECT or --scene SCENE");
     g.kernel = vhgrasp::gpis::ParseKernelType(kernel);

@@ -43,7 +43,6 @@ int main(int argc, char** argv) {
   std::string export_path;
   std::string method = "auto";
   std::string model_path;
-  std::string planners = "skeleton,surface";
   int top = 5;
   bool json = false;
   vhgrasp::pipeline::Pipeline::Options o;
@@ -75,87 +74,15 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "dnn", "baseline"}))
       ->capture_default_str();
   app.add_option("--model", model_path, "S6's network (.vgnn) instead of the hand's shipped model");
-  app.add_option("--planners", planners, "S4 planners, comma-separated: skeleton, surface")
-      ->capture_default_str();
-  app.add_option("--hypotheses", o.hypotheses, "grasps wanted from each planner")->capture_default_str();
-  app.add_option("--max_attempts", o.surface.max_attempts,
-                 "surface planner: hypotheses drawn at most (those dropped before closing included)")
-      ->capture_default_str();
-  app.add_option("--max_closings", o.surface.max_closings,
-                 "surface planner: hypotheses closed at most (the cost of planning), unless fewer than "
-                 "--enough_grasps are kept by then")
-      ->capture_default_str();
-  app.add_option("--extra_closings", o.surface.extra_closings,
-                 "surface planner: closings beyond --max_closings while fewer than --enough_grasps are kept "
-                 "(a thin or low object) and the hand's aperture spans the estimate's footprint; 0: none")
-      ->capture_default_str();
-  app.add_option("--enough_grasps", o.surface.enough_grasps,
-                 "surface planner: grasps that make --extra_closings unneeded")
-      ->capture_default_str();
-  app.add_option("--refine_fraction", o.surface.refine_fraction,
-                 "surface planner: share of hypotheses that refine a kept grasp (moved up to 1 cm, turned "
-                 "up to 8 deg) where fresh ones are kept at under 10 % per closing; 0: none")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  app.add_option("--roll_samples", o.surface.roll_samples,
-                 "surface planner: rolls per surface point, each with the next preshape")
-      ->capture_default_str();
-  app.add_option("--top_fraction", o.surface.top_fraction,
-                 "surface planner: share of its hypotheses made top-down at the footprint's midline (planner "
-                 "'top'); 0: none")
-      ->capture_default_str();
-  std::string adaptive_top = o.surface.adaptive_top_fraction ? "on" : "off";
-  app.add_option(
-         "--adaptive_top_fraction", adaptive_top,
-         "surface planner: start at --top_fraction and shift the share between top and side hypotheses "
-         "toward the kind whose closings are kept more often (within 0.1-0.9): on or off")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
-  app.add_option(
-         "--top_tilt_max_deg", o.surface.top_tilt_max_deg,
-         "surface planner: top hypotheses tilt about the hand's curling axis by a random signed angle "
-         "up to this [deg]")
-      ->capture_default_str();
-  app.add_option("--preshapes", o.surface.preshapes,
-                 "surface planner: preshapes tried (names in the hand file); default: every preshape")
-      ->delimiter(',');
-  app.add_option("--min_quality", o.trial.min_quality, "smallest epsilon kept (both planners)")
-      ->capture_default_str();
-  app.add_option("--retreat_m", o.trial.execution.retreat_m,
-                 "back-off from the first touch before closing [m]")
-      ->capture_default_str();
-  app.add_option("--interval_m", o.skeleton.interval_m, "skeleton planner: spacing of grasp points [m]")
-      ->capture_default_str();
-  app.add_option("--planning_max_faces", o.planning_max_faces, "faces of the decimated mesh the planners use")
-      ->capture_default_str();
-  app.add_option("--resolution_m", o.meshing.resolution_m, "marching-cubes grid spacing [m]")
-      ->capture_default_str();
-  app.add_option("--reach_cone_deg", o.filter.reach_cone_deg,
-                 "S5: approach within this angle of the reach axis (W: forward and 45 deg down); 180: off")
-      ->capture_default_str();
-  app.add_option("--max_approach_elevation_deg", o.filter.max_approach_elevation_deg,
-                 "S5: steepest upward approach [deg]")
-      ->capture_default_str();
-  app.add_option("--table_clearance_m", o.filter.table_clearance_m,
-                 "S5: the hand stays this high above the table [m]")
-      ->capture_default_str();
+  const auto apply_planners = vhgrasp::cli::AddPlannerOptions(app, o);
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-plan", vhgrasp::cli::kNoObject, [&] {
+    vhgrasp::cli::RefuseOutputsOverInputs({{"--out", out_path}, {"--export", export_path}},
+                                          {scene_path, contacts_path, model_path});
     s1.Apply();
     apply_free_space();
-    o.surface.adaptive_top_fraction = adaptive_top == "on";
-    o.use_skeleton_planner = planners.find("skeleton") != std::string::npos;
-    o.use_surface_planner = planners.find("surface") != std::string::npos;
-    for (std::string_view rest = planners; !rest.empty();) {
-      const auto comma = rest.find(',');
-      const std::string_view name = rest.substr(0, comma);
-      if (name != "skeleton" && name != "surface") {
-        throw vhgrasp::InvalidArgument("--planners: unknown planner '" + std::string(name) +
-                                       "'; expected skeleton and/or surface");
-      }
-      rest = comma == std::string_view::npos ? std::string_view() : rest.substr(comma + 1);
-    }
+    apply_planners();
     if (top < 1) throw vhgrasp::InvalidArgument("--top must be >= 1");
     const auto pool = vhgrasp::cli::MakePool(threads);
     args.pool = pool.get();

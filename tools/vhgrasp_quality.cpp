@@ -77,6 +77,7 @@ int main(int argc, char** argv) {
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-quality", vhgrasp::cli::kBadInput, [&] {
+    vhgrasp::cli::RefuseOutputsOverInputs({{"--export", export_path}}, {mesh_path, grasps_path, truth_path});
     const vhgrasp::hand::HandModel hand = vhgrasp::hand::HandModel::Load(vhgrasp::cli::HandFile(hand_name));
     std::optional<vhgrasp::io::Truth> truth;
     if (!truth_path.empty()) {

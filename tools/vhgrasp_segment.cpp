@@ -161,6 +161,7 @@ int main(int argc, char** argv) {
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-segment", vhgrasp::cli::kNoObject, [&] {
+    vhgrasp::cli::RefuseOutputsOverInputs({{"--out", out_path}}, {scene_path});
     s1.Apply();
     apply_one_view();
     o.label_points = labels;

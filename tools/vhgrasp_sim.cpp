@@ -218,6 +218,8 @@ int main(int argc, char** argv) {
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
   return vhgrasp::cli::Guard("vhgrasp-sim", vhgrasp::cli::kNoObject, [&] {
+    vhgrasp::cli::RefuseOutputsOverInputs(
+        {{"--out", out_path}, {"--contacts", contacts_path}, {"--truth", truth_path}}, {mesh_path});
     namespace fs = std::filesystem;
     o.camera.noise = sim::ParseDepthNoiseModel(noise);
     apply_segmentation();

@@ -20,11 +20,14 @@
 #include <condition_variable>
 #include <exception>
 #include <mutex>
+#include <string>
+#include <system_error>
 #include <thread>
 #include <type_traits>
 #include <vector>
 
 #include "core/parallel.hpp"
+#include "vhgrasp/core/error.hpp"
 
 namespace vhgrasp::detail {
 
@@ -34,11 +37,26 @@ class WorkerPool {
   static constexpr std::chrono::microseconds kSpin{200};
 
   /// A pool of `workers` workers: the calling thread and workers − 1 threads.
+  /// Throws vhgrasp::Error when the system refuses a thread (a process or memory limit), after stopping
+  /// the threads already started.
   explicit WorkerPool(int workers)
       : spin_(workers <= AvailableCpus()), failures_(static_cast<std::size_t>(std::max(1, workers))) {
-    for (int t = 1; t < workers; ++t) threads_.emplace_back([this, t] { Loop(t); });
+    for (int t = 1; t < workers; ++t) {
+      try {
+        threads_.emplace_back([this, t] { Loop(t); });
+      } catch (const std::system_error& e) {
+        Stop();
+        throw Error("cannot start worker thread " + std::to_string(t + 1) + " of " + std::to_string(workers) +
+                    " (" + e.what() + "): the system refuses more threads; ask for fewer (--threads)");
+      }
+    }
   }
-  ~WorkerPool() {
+  ~WorkerPool() { Stop(); }
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+
+ private:
+  void Stop() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       stop_ = true;
@@ -46,10 +64,10 @@ class WorkerPool {
     }
     wake_.notify_all();
     for (auto& th : threads_) th.join();
+    threads_.clear();
   }
-  WorkerPool(const WorkerPool&) = delete;
-  WorkerPool& operator=(const WorkerPool&) = delete;
 
+ public:
   int workers() const { return static_cast<int>(threads_.size()) + 1; }
 
   /// Runs fn(worker, i) for every i in [0, count) on min(use, workers(), count) workers, each taking the next

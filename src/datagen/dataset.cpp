@@ -17,6 +17,7 @@
 
 #include "core/parallel.hpp"
 #include "eval/config.hpp"
+#include "io/json_read.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/random.hpp"
 #include "vhgrasp/features/voxel_view.hpp"
@@ -257,9 +258,9 @@ Generator::Generator(const hand::HandModel& hand, std::string hand_sha256, std::
   }
   id["objects"] = objs;
   id["success_p_g"] = options_.evaluation.success_p_g;
-  Json rows = eval::internal::RowOptionsJson(options_.evaluation);
-  rows["refine_fraction"] = options_.evaluation.pipeline.surface.refine_fraction;
-  id["pipeline"] = rows;
+  eval::Evaluator::Options rows = options_.evaluation;
+  rows.hand_sha256 = hand_sha256_;
+  id["pipeline"] = eval::internal::RowOptionsJson(rows);
   impl_->identity = id.dump(2) + "\n";
 }
 
@@ -289,7 +290,12 @@ void Generator::Prepare(const fs::path& dir, long long first, long long last) co
   if (fs::exists(id_path, ec)) {
     const std::string there = ReadAll(id_path);
     if (there != impl_->identity) {
-      const nlohmann::json a = nlohmann::json::parse(there, nullptr, false);
+      nlohmann::json a;
+      try {
+        a = io::detail::ParseBounded(there);
+      } catch (const std::exception&) {
+        a = nullptr;  // not this format: said below
+      }
       const Json b = Json::parse(impl_->identity);
       std::string differ = eval::internal::DescribeDifferences(a, b);
       if (differ.empty()) differ = "dataset.json is not this format";
@@ -658,7 +664,7 @@ IndexReport WriteIndex(const fs::path& dir) {
   std::error_code ec;
   if (!fs::exists(dir / kIdentityFile, ec))
     throw IoError(dir, "holds no dataset.json: not a data set folder");
-  const Json spec = Json::parse(ReadAll(dir / kIdentityFile));
+  const nlohmann::json spec = io::detail::ParseJson(ReadAll(dir / kIdentityFile), dir / kIdentityFile);
   IndexReport report;
   std::vector<fs::path> shards;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {

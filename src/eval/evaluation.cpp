@@ -1,10 +1,12 @@
 #include "vhgrasp/eval/evaluation.hpp"
+#include "io/json_read.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -62,13 +64,9 @@ nlohmann::json ReadJson(const fs::path& path) {
   if (fs::is_directory(path, ec)) throw IoError(path, "is a folder, not a JSON file");
   std::ifstream in(path);
   if (!in) throw IoError(path, "cannot open");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw FormatError(path, "byte " + std::to_string(e.byte), std::string("not JSON: ") + e.what());
-  } catch (const nlohmann::json::exception& e) {  // a number too large for a double: out_of_range
-    throw FormatError(path, "", std::string("not JSON: ") + e.what());
-  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return io::detail::ParseJson(ss.str(), path);
 }
 
 const nlohmann::json& Field(const fs::path& path, const nlohmann::json& j, const std::string& where,
@@ -80,7 +78,8 @@ const nlohmann::json& Field(const fs::path& path, const nlohmann::json& j, const
 std::string StringField(const fs::path& path, const nlohmann::json& j, const std::string& where,
                         const char* key) {
   const nlohmann::json& v = Field(path, j, where, key);
-  if (!v.is_string()) throw FormatError(path, where + key, "expected a string, found " + v.dump());
+  if (!v.is_string())
+    throw FormatError(path, where + key, "expected a string, found " + io::detail::Brief(v));
   return v.get<std::string>();
 }
 
@@ -96,12 +95,35 @@ std::uint64_t StableHash(std::string_view text) {
 
 }  // namespace
 
+namespace {
+
+/// An object's name goes into CSV rows, file names and seeds: letters, digits, '_', '.', '-', at most 100.
+void CheckObjectName(const fs::path& source, const std::string& where, const std::string& name) {
+  const bool ok =
+      !name.empty() && name.size() <= 100 && std::all_of(name.begin(), name.end(), [](unsigned char c) {
+        return std::isalnum(c) || c == '_' || c == '.' || c == '-';
+      });
+  if (!ok) {
+    std::string shown = name.substr(0, 60);
+    for (char& c : shown) {
+      if (c == '\n' || c == '\r') c = ' ';
+    }
+    throw FormatError(
+        source, where,
+        "object name '" + shown + "': expected 1-100 characters of letters, digits, '_', '.' and '-'");
+  }
+}
+
+}  // namespace
+
 std::vector<EvalObject> ListObjects(const fs::path& source) {
   std::error_code ec;
   std::vector<EvalObject> out;
   if (fs::is_directory(source, ec)) {
-    for (const fs::path& f : sim::MeshFilesIn(source))
+    for (const fs::path& f : sim::MeshFilesIn(source)) {
+      CheckObjectName(source, f.filename().string(), f.stem().string());
       out.push_back({f.stem().string(), f, 0.0, std::nullopt});
+    }
     return out;
   }
   if (!fs::exists(source, ec))
@@ -129,9 +151,10 @@ std::vector<EvalObject> ListObjects(const fs::path& source) {
     if (objects[i].contains("scale")) {
       const nlohmann::json& s = objects[i].at("scale");
       if (!s.is_number() || !(s.get<double>() > 0.0) || !std::isfinite(s.get<double>()))
-        throw FormatError(source, where + "scale", "expected a number > 0, found " + s.dump());
+        throw FormatError(source, where + "scale", "expected a number > 0, found " + io::detail::Brief(s));
       o.scale = s.get<double>();
     }
+    CheckObjectName(source, where + "name", o.name);
     if (!names.insert(o.name).second)
       throw FormatError(source, where + "name", "'" + o.name + "' given twice");
     out.push_back(o);
@@ -680,6 +703,25 @@ TrialRow ParseRow(const fs::path& path, std::size_t line_no, const std::string& 
   r.after_s5_surface = ParseInt(path, line_no, "after_s5_surface", v[13]);
   r.after_s5_top = ParseInt(path, line_no, "after_s5_top", v[14]);
   r.second_look = v[15];
+  // A resumed row is input like any other: values outside what a run writes are refused, not summarized.
+  const auto range = [&](const char* column, double value, double lo, double hi) {
+    if (!(value >= lo && value <= hi))
+      throw FormatError(path, "line " + std::to_string(line_no) + ", column " + column,
+                        "expected a value in [" + FormatValue(lo) + ", " + FormatValue(hi) + "], found " +
+                            FormatValue(value));
+  };
+  range("p_g", r.p_g, 0.0, 1.0);
+  if (!std::isnan(r.good_fraction)) range("good_fraction", r.good_fraction, 0.0, 1.0);
+  if (!std::isfinite(r.score))
+    throw FormatError(path, "line " + std::to_string(line_no) + ", column score", "expected a finite number");
+  range("trial", r.trial, 0, 100000);
+  range("touches", r.touches, 0, 20);
+  for (const auto& [column, count] : {std::pair<const char*, int>{"hypotheses", r.hypotheses},
+                                      {"after_s5", r.after_s5},
+                                      {"after_s5_skeleton", r.after_s5_skeleton},
+                                      {"after_s5_surface", r.after_s5_surface},
+                                      {"after_s5_top", r.after_s5_top}})
+    range(column, count, 0, 1e9);
   if (!r.second_look.empty() && r.second_look != "used" && r.second_look != "first" &&
       r.second_look != "failed") {
     throw FormatError(path, "line " + std::to_string(line_no) + ", column second_look",
@@ -837,17 +879,20 @@ RunReport RunEvaluation(const Evaluator& evaluator, const std::vector<EvalObject
   report.trials_resumed = report.trials_total - static_cast<long long>(pending.size());
 
   std::mutex mutex;  // guards the files, `done`, the object cache and progress
+  // Every object is loaded before the first trial: a broken mesh stops the run before anything ran, naming
+  // the file. Rows carry the object's given name (a manifest's `name`, else the file's stem).
   std::map<std::size_t, std::shared_ptr<const sim::SimObject>> cache;
-  const auto object_of = [&](std::size_t oi) {
-    std::lock_guard<std::mutex> lock(mutex);
-    auto it = cache.find(oi);
-    if (it != cache.end()) return it->second;
+  for (std::size_t oi = 0; oi < objects.size(); ++oi) {
+    bool needed = false;
+    for (const auto& w : pending) needed = needed || w.object == oi;
+    if (!needed) continue;
     sim::ObjectLibrary::Options lo = library;
     if (objects[oi].scale > 0.0) lo.scale = objects[oi].scale;
-    auto obj = std::make_shared<const sim::SimObject>(sim::ObjectLibrary(lo).Load(objects[oi].file));
-    cache[oi] = obj;
-    return obj;
-  };
+    auto obj = std::make_shared<sim::SimObject>(sim::ObjectLibrary(lo).Load(objects[oi].file));
+    obj->name = objects[oi].name;
+    cache[oi] = std::move(obj);
+  }
+  const auto object_of = [&](std::size_t oi) { return cache.at(oi); };
   // One puller per worker takes the next pending trial (trials differ in cost by 50×: a fixed schedule
   // would leave workers idle); the rows do not depend on which worker ran a trial. A trial run inside a
   // puller runs its stages on that worker alone (the pool's nested loops); a lone trial gets the pool.
@@ -1130,12 +1175,33 @@ nlohmann::ordered_json RowOptionsJson(const Evaluator::Options& o) {
   config["symmetry"] = o.pipeline.segmenter.symmetry;
   config["retry_below_candidates"] = o.pipeline.retry_below_candidates;
   config["retry_foot_points"] = o.pipeline.retry_foot_points;
+  config["refine_fraction"] = o.pipeline.surface.refine_fraction;
+  config["roll_samples"] = o.pipeline.surface.roll_samples;
+  config["top_fraction"] = o.pipeline.surface.top_fraction;
+  config["min_quality"] = o.pipeline.trial.min_quality;
+  config["max_attempts"] = o.pipeline.surface.max_attempts;
+  config["adaptive_top_fraction"] = o.pipeline.surface.adaptive_top_fraction;
+  config["top_tilt_max_deg"] = o.pipeline.surface.top_tilt_max_deg;
+  config["preshapes"] = o.pipeline.surface.preshapes;
+  config["retreat_m"] = o.pipeline.trial.execution.retreat_m;
+  config["interval_m"] = o.pipeline.skeleton.interval_m;
+  config["planning_max_faces"] = o.pipeline.planning_max_faces;
+  config["resolution_m"] = o.pipeline.meshing.resolution_m;
+  config["reach_cone_deg"] = o.pipeline.filter.reach_cone_deg;
+  config["max_approach_elevation_deg"] = o.pipeline.filter.max_approach_elevation_deg;
+  config["table_clearance_m"] = o.pipeline.filter.table_clearance_m;
+  config["planners"] = std::string(o.pipeline.use_skeleton_planner ? "skeleton" : "") +
+                       (o.pipeline.use_skeleton_planner && o.pipeline.use_surface_planner ? "," : "") +
+                       (o.pipeline.use_surface_planner ? "surface" : "");
+  config["hand_sha256"] = o.hand_sha256;
   return config;
 }
 
-std::string DescribeDifferences(const nlohmann::json& there, const nlohmann::ordered_json& here) {
+std::string DescribeDifferences(const nlohmann::json& there, const nlohmann::ordered_json& here_ordered) {
   std::string differ;
   if (!there.is_object()) return differ;
+  // Compared as the same type, so that objects inside print their keys in the same (sorted) order.
+  const nlohmann::json here = nlohmann::json::parse(here_ordered.dump());
   std::set<std::string> keys;
   for (const auto& [k, v] : there.items()) keys.insert(k);
   for (const auto& [k, v] : here.items()) keys.insert(k);

@@ -1,4 +1,5 @@
 #include "vhgrasp/hand/hand_model.hpp"
+#include "io/json_read.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -34,12 +35,12 @@ class Reader {
   }
 
   std::string String(const json& j, const std::string& where) const {
-    if (!j.is_string()) Fail(where, "expected a string, found " + j.dump());
+    if (!j.is_string()) Fail(where, "expected a string, found " + io::detail::Brief(j));
     return j.get<std::string>();
   }
 
   double Number(const json& j, const std::string& where) const {
-    if (!j.is_number()) Fail(where, "expected a number, found " + j.dump());
+    if (!j.is_number()) Fail(where, "expected a number, found " + io::detail::Brief(j));
     const double v = j.get<double>();
     if (!std::isfinite(v)) Fail(where, "expected a finite number");
     return v;
@@ -67,13 +68,13 @@ class Reader {
   }
 
   Eigen::Vector3d Vector3(const json& j, const std::string& where) const {
-    if (!j.is_array() || j.size() != 3) Fail(where, "expected 3 numbers, found " + j.dump());
+    if (!j.is_array() || j.size() != 3) Fail(where, "expected 3 numbers, found " + io::detail::Brief(j));
     return {Number(j[0], where + "[0]"), Number(j[1], where + "[1]"), Number(j[2], where + "[2]")};
   }
   /// Three numbers, each in [lo, hi].
   Eigen::Vector3d Vector3In(const json& j, const std::string& where, double lo, double hi,
                             const char* unit) const {
-    if (!j.is_array() || j.size() != 3) Fail(where, "expected 3 numbers, found " + j.dump());
+    if (!j.is_array() || j.size() != 3) Fail(where, "expected 3 numbers, found " + io::detail::Brief(j));
     return {InRange(j[0], where + "[0]", lo, hi, unit), InRange(j[1], where + "[1]", lo, hi, unit),
             InRange(j[2], where + "[2]", lo, hi, unit)};
   }
@@ -144,7 +145,9 @@ HandModel HandModel::Parse(const std::string& text, const std::string& source) {
   const Reader r(source);
   json doc;
   try {
-    doc = json::parse(text);
+    doc = io::detail::ParseBounded(text);
+  } catch (const io::detail::JsonTooDeep& e) {
+    r.Fail("", std::string("not valid JSON: ") + e.what());
   } catch (const json::parse_error& e) {
     r.Fail("byte " + std::to_string(e.byte), std::string("not valid JSON: ") + e.what());
   } catch (const json::exception& e) {  // found by the fuzzer: "5e851" is out_of_range, not a parse_error

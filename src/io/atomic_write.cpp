@@ -11,12 +11,30 @@
 
 namespace vhgrasp::io {
 
-void WriteFileAtomically(const std::filesystem::path& target,
+void WriteFileAtomically(const std::filesystem::path& given,
                          const std::function<void(const std::filesystem::path& temporary)>& write) {
   namespace fs = std::filesystem;
-  if (target.filename().empty()) throw IoError(target, "not a file name");
-  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  if (given.filename().empty()) throw IoError(given, "not a file name");
   std::error_code ec;
+  // Never rename a file over something that is not one (a device, a FIFO, a folder): /dev/null stays a
+  // device. A link to a regular file is followed, so the link stays and its file is replaced.
+  fs::path target = given;
+  const fs::file_status link = fs::symlink_status(given, ec);
+  if (!ec && fs::exists(link)) {
+    if (fs::is_symlink(link)) {
+      const fs::path resolved = fs::canonical(given, ec);
+      if (ec || !fs::is_regular_file(resolved, ec))
+        throw IoError(given,
+                      "is a link to something that is not a regular file (a device, FIFO or folder); "
+                      "give a file name");
+      target = resolved;
+    } else if (!fs::is_regular_file(link)) {
+      throw IoError(given, fs::is_directory(link)
+                               ? "is a folder; give a file name"
+                               : "is not a regular file (a device or FIFO); give a file name");
+    }
+  }
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
   if (!fs::is_directory(folder, ec))
     throw IoError(target, "cannot write: folder '" + folder.string() + "' does not exist");
 

@@ -1,4 +1,5 @@
 #include "vhgrasp/io/grasps_io.hpp"
+#include "io/json_read.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -24,7 +25,9 @@ json Load(const fs::path& path) {
   text << in.rdbuf();
   if (text.str().empty()) throw FormatError(path, "", "file is empty");
   try {
-    return json::parse(text.str());
+    return detail::ParseBounded(text.str());
+  } catch (const detail::JsonTooDeep& e) {
+    throw FormatError(path, "", std::string("not valid JSON: ") + e.what());
   } catch (const json::parse_error& e) {
     throw FormatError(path, "byte " + std::to_string(e.byte), std::string("not valid JSON: ") + e.what());
   } catch (const json::exception& e) {  // a number too large for a double is out_of_range, not parse_error
@@ -39,7 +42,8 @@ Eigen::Isometry3d Transform(const fs::path& path, const json& j, const std::stri
   for (int r = 0; r < 4; ++r) {
     if (!j[r].is_array() || j[r].size() != 4) throw FormatError(path, where, "expected a 4×4 array of rows");
     for (int c = 0; c < 4; ++c) {
-      if (!j[r][c].is_number()) throw FormatError(path, where, "expected numbers, found " + j[r][c].dump());
+      if (!j[r][c].is_number())
+        throw FormatError(path, where, "expected numbers, found " + detail::Brief(j[r][c]));
       m(r, c) = j[r][c].get<double>();
     }
   }
@@ -62,7 +66,7 @@ GraspsFile ReadGrasps(const fs::path& path) {
   // A later version may change what a pose means (frame, units): read only the one this code knows.
   if (!doc.contains("format")) throw FormatError(path, "format", "missing: expected \"vhgrasp.grasps/1\"");
   if (doc["format"] != "vhgrasp.grasps/1")
-    throw FormatError(path, "format", "expected \"vhgrasp.grasps/1\", found " + doc["format"].dump());
+    throw FormatError(path, "format", "expected \"vhgrasp.grasps/1\", found " + detail::Brief(doc["format"]));
   GraspsFile file;
   if (!doc.contains("frame") || !doc["frame"].is_string()) {
     throw FormatError(path, "frame", "missing: expected \"C\", \"W\" or \"object\"");
@@ -86,7 +90,7 @@ GraspsFile ReadGrasps(const fs::path& path) {
     if (grasps[i].contains("preshape")) {
       if (!grasps[i]["preshape"].is_string() || grasps[i]["preshape"].get<std::string>().empty())
         throw FormatError(path, where + ".preshape",
-                          "expected a preshape name, found " + grasps[i]["preshape"].dump());
+                          "expected a preshape name, found " + detail::Brief(grasps[i]["preshape"]));
       preshape = grasps[i]["preshape"].get<std::string>();
     }
     file.preshapes.push_back(preshape);
@@ -102,7 +106,7 @@ Truth ReadTruth(const fs::path& path) {
     throw FormatError(
         path, "format",
         "expected \"vhgrasp.truth/1\", found " +
-            (doc.is_object() && doc.contains("format") ? doc["format"].dump() : std::string("none")));
+            (doc.is_object() && doc.contains("format") ? detail::Brief(doc["format"]) : std::string("none")));
   }
   Truth truth;
   if (!doc.contains("mesh") || !doc["mesh"].is_string())
@@ -113,7 +117,7 @@ Truth ReadTruth(const fs::path& path) {
     if (!doc["scale"].is_number() || !(doc["scale"].get<double>() > 0.0) ||
         !(doc["scale"].get<double>() <= 1000.0)) {
       throw FormatError(path, "scale",
-                        "expected a factor to metres in (0, 1000], found " + doc["scale"].dump());
+                        "expected a factor to metres in (0, 1000], found " + detail::Brief(doc["scale"]));
     }
     truth.scale = doc["scale"].get<double>();
   }
@@ -123,8 +127,7 @@ Truth ReadTruth(const fs::path& path) {
     const json& t = doc["table_C"];
     const auto number = [](const json& v) { return v.is_number() && std::isfinite(v.get<double>()); };
     if (!t.is_array() || t.size() != 4 || !std::all_of(t.begin(), t.end(), number)) {
-      throw FormatError(path, "table_C",
-                        "expected 4 numbers (nx, ny, nz, d), found " + t.dump().substr(0, 80));
+      throw FormatError(path, "table_C", "expected 4 numbers (nx, ny, nz, d), found " + detail::Brief(t));
     }
     const Eigen::Vector4d plane(t[0].get<double>(), t[1].get<double>(), t[2].get<double>(),
                                 t[3].get<double>());

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "io/json_read.hpp"
 #include "nn/layers.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/io/atomic_write.hpp"
@@ -68,12 +69,12 @@ struct HeaderReader {
   }
   int Int(const json& j, const std::string& layer, const char* key) const {
     const json& v = Field(j, layer, key);
-    if (!v.is_number_integer()) Fail(layer, std::string("an integer '") + key + "'", v.dump());
+    if (!v.is_number_integer()) Fail(layer, std::string("an integer '") + key + "'", io::detail::Brief(v));
     return v.get<int>();
   }
   float Number(const json& j, const std::string& layer, const char* key) const {
     const json& v = Field(j, layer, key);
-    if (!v.is_number()) Fail(layer, std::string("a number '") + key + "'", v.dump());
+    if (!v.is_number()) Fail(layer, std::string("a number '") + key + "'", io::detail::Brief(v));
     return v.get<float>();
   }
   std::array<int, 3> Triple(const json& j, const std::string& layer, const char* key,
@@ -83,7 +84,7 @@ struct HeaderReader {
     if (v.is_number_integer()) return {v.get<int>(), v.get<int>(), v.get<int>()};
     if (!v.is_array() || v.size() != 3 ||
         !std::all_of(v.begin(), v.end(), [](const json& e) { return e.is_number_integer(); })) {
-      Fail(layer, std::string("'") + key + "' as an integer or [d, h, w]", v.dump());
+      Fail(layer, std::string("'") + key + "' as an integer or [d, h, w]", io::detail::Brief(v));
     }
     return {v[0].get<int>(), v[1].get<int>(), v[2].get<int>()};
   }
@@ -91,7 +92,7 @@ struct HeaderReader {
     const json& v = Field(j, layer, "shape");
     if (!v.is_array() ||
         !std::all_of(v.begin(), v.end(), [](const json& e) { return e.is_number_integer(); })) {
-      Fail(layer, "'shape' as a list of integers", v.dump());
+      Fail(layer, "'shape' as a list of integers", io::detail::Brief(v));
     }
     return v.get<std::vector<int>>();
   }
@@ -99,7 +100,7 @@ struct HeaderReader {
     if (!j.contains(key)) return {};
     const json& v = j[key];
     if (!v.is_array() || !std::all_of(v.begin(), v.end(), [](const json& e) { return e.is_number(); })) {
-      Fail(layer, std::string("'") + key + "' as a list of numbers", v.dump());
+      Fail(layer, std::string("'") + key + "' as a list of numbers", io::detail::Brief(v));
     }
     return v.get<std::vector<float>>();
   }
@@ -139,7 +140,9 @@ Network Network::FromBytes(std::string_view bytes, const std::string& source) {
   }
   json h;
   try {
-    h = json::parse(bytes.substr(16, header_length));
+    h = io::detail::ParseBounded(bytes.substr(16, header_length));
+  } catch (const io::detail::JsonTooDeep& e) {
+    r.Fail("(header)", "a JSON header", e.what());
   } catch (const json::exception& e) {  // parse errors, and numbers too large to represent
     r.Fail("(header)", "a JSON header", e.what());
   }
@@ -158,15 +161,15 @@ Network InterpretHeader(const json& h, std::string_view bytes, std::size_t weigh
   const std::string& source = r.source;
   if (!h.is_object()) r.Fail("(header)", "a JSON object", h.type_name());
   if (h.contains("format") && h["format"] != kFormat)
-    r.Fail("(header)", std::string("format \"") + kFormat + "\"", h["format"].dump());
+    r.Fail("(header)", std::string("format \"") + kFormat + "\"", io::detail::Brief(h["format"]));
   std::vector<InputSpec> inputs;
   const json& ji = r.Field(h, "(header)", "inputs");
-  if (!ji.is_array()) r.Fail("(header)", "'inputs' as a list", ji.dump());
+  if (!ji.is_array()) r.Fail("(header)", "'inputs' as a list", io::detail::Brief(ji));
   std::map<std::string, std::vector<int>> shapes;
   for (const json& e : ji) {
     InputSpec s;
     const json& name = r.Field(e, "(inputs)", "name");
-    if (!name.is_string()) r.Fail("(inputs)", "a string 'name'", name.dump());
+    if (!name.is_string()) r.Fail("(inputs)", "a string 'name'", io::detail::Brief(name));
     s.name = name.get<std::string>();
     s.shape = r.Shape(e, s.name);
     s.mean = r.Floats(e, s.name, "mean");
@@ -175,7 +178,7 @@ Network InterpretHeader(const json& h, std::string_view bytes, std::size_t weigh
     inputs.push_back(std::move(s));
   }
   const json& jl = r.Field(h, "(header)", "layers");
-  if (!jl.is_array()) r.Fail("(header)", "'layers' as a list", jl.dump());
+  if (!jl.is_array()) r.Fail("(header)", "'layers' as a list", io::detail::Brief(jl));
   std::size_t at = 16 + header_length;
   std::vector<Layer> layers;
   for (std::size_t i = 0; i < jl.size(); ++i) {
@@ -183,10 +186,10 @@ Network InterpretHeader(const json& h, std::string_view bytes, std::size_t weigh
     Layer l;
     const std::string where = "layers[" + std::to_string(i) + "]";
     const json& name = r.Field(e, where, "name");
-    if (!name.is_string()) r.Fail(where, "a string 'name'", name.dump());
+    if (!name.is_string()) r.Fail(where, "a string 'name'", io::detail::Brief(name));
     l.name = name.get<std::string>();
     const json& type = r.Field(e, l.name, "type");
-    if (!type.is_string()) r.Fail(l.name, "a string 'type'", type.dump());
+    if (!type.is_string()) r.Fail(l.name, "a string 'type'", io::detail::Brief(type));
     try {
       l.kind = ParseLayerKind(type.get<std::string>());
     } catch (const InvalidArgument&) {
@@ -194,7 +197,7 @@ Network InterpretHeader(const json& h, std::string_view bytes, std::size_t weigh
     }
     const json& in = r.Field(e, l.name, "inputs");
     if (!in.is_array() || !std::all_of(in.begin(), in.end(), [](const json& v) { return v.is_string(); })) {
-      r.Fail(l.name, "'inputs' as a list of names", in.dump());
+      r.Fail(l.name, "'inputs' as a list of names", io::detail::Brief(in));
     }
     l.inputs = in.get<std::vector<std::string>>();
     std::vector<std::vector<int>> in_shapes;
@@ -262,11 +265,11 @@ Network InterpretHeader(const json& h, std::string_view bytes, std::size_t weigh
                " trailing bytes)");
   }
   const json& out = r.Field(h, "(header)", "output");
-  if (!out.is_string()) r.Fail("(header)", "a string 'output'", out.dump());
+  if (!out.is_string()) r.Fail("(header)", "a string 'output'", io::detail::Brief(out));
   const std::string provenance = h.contains("provenance") ? h["provenance"].dump() : "{}";
   std::string hand, hand_sha256;
   if (h.contains("hand")) {
-    if (!h["hand"].is_string()) r.Fail("(header)", "a string 'hand'", h["hand"].dump().substr(0, 80));
+    if (!h["hand"].is_string()) r.Fail("(header)", "a string 'hand'", io::detail::Brief(h["hand"]));
     hand = h["hand"].get<std::string>();
   }
   if (h.contains("hand_sha256")) {
@@ -275,7 +278,7 @@ Network InterpretHeader(const json& h, std::string_view bytes, std::size_t weigh
         s.is_string() && (s.get<std::string>().empty() ||
                           (s.get<std::string>().size() == 64 &&
                            s.get<std::string>().find_first_not_of("0123456789abcdef") == std::string::npos));
-    if (!hex) r.Fail("(header)", "'hand_sha256' as 64 lower-case hex digits", s.dump().substr(0, 80));
+    if (!hex) r.Fail("(header)", "'hand_sha256' as 64 lower-case hex digits", io::detail::Brief(s));
     hand_sha256 = s.get<std::string>();
   }
   Network net =

@@ -201,9 +201,10 @@ DepthFrame DepthCamera::Render(const std::vector<TriangleMesh>& meshes_W, const 
 }
 
 void CameraPlacement::Validate() const {
-  if (!(distance_min_m > 0.0) || !(distance_max_m >= distance_min_m)) {
-    throw InvalidArgument("CameraPlacement: need 0 < distance_min_m <= distance_max_m; got " +
-                          FormatValue(distance_min_m) + ", " + FormatValue(distance_max_m));
+  if (!(distance_min_m > 0.0) || !(distance_max_m >= distance_min_m) || !(distance_max_m <= kMaxDistanceM)) {
+    throw InvalidArgument(
+        "CameraPlacement: need 0 < distance_min_m <= distance_max_m <= " + FormatValue(kMaxDistanceM) +
+        " m; got " + FormatValue(distance_min_m) + ", " + FormatValue(distance_max_m));
   }
   if (!(elevation_min_deg > 0.0) || !(elevation_max_deg >= elevation_min_deg) ||
       !(elevation_max_deg < 90.0)) {

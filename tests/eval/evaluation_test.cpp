@@ -210,6 +210,17 @@ TEST(Evaluation, AKilledRunResumesToTheSameCsvForAnyThreadCount) {
     ExpectThrowWith<FormatError>([&] { ReadTrials(dir / "bad.csv"); },
                                  {"bad.csv", "line 2, column second_look", "found 'maybe'"});
   }
+  {
+    // A resumed row is checked as strictly as new input: a P_G of 7 is refused, not summarized as 4.00.
+    std::string bad = expected;
+    const std::size_t start = bad.find('\n') + 1;  // the first row
+    std::size_t comma = start;
+    for (int k = 0; k < 5; ++k) comma = bad.find(',', comma) + 1;  // the start of p_g
+    bad.replace(comma, bad.find(',', comma) - comma, "7");
+    testing::WriteText(dir / "p_g.csv", bad);
+    ExpectThrowWith<FormatError>([&] { ReadTrials(dir / "p_g.csv"); },
+                                 {"p_g.csv", "line 2, column p_g", "[0, 1], found 7"});
+  }
   EXPECT_NE(testing::ReadText(dir / "a" / "summary.md").find("| **all** |"), std::string::npos);
   EXPECT_NE(testing::ReadText(dir / "a" / "timings.csv").find("oracle_truth"), std::string::npos);
 

@@ -497,6 +497,8 @@ expect_code 2 "$bin/vhgrasp-sim" "$tmp/missing.obj"
 expect_code 1 "$bin/vhgrasp-sim" "$obj" --segmentation watershed
 grep -q "segmentation 'watershed': expected 'euclidean' or 'lccp'" "$tmp/err" ||
   fail "vhgrasp-sim --segmentation message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-sim" "$obj" --distance_min_m 1e308 --distance_max_m 1e308
+grep -q "distance_max_m <= 100 m" "$tmp/err" || fail "camera distance bound: $(cat "$tmp/err")"
 # Malformed binary PLY meshes (truncated, vertex or face counts that disagree with the data, a face list length of
 # 255, a face index past the vertices) are an input error naming the file, never a crash in assimp.
 python3 - "$data/objects/box_003.ply" "$tmp" <<'PY' || fail "making malformed PLY files"
@@ -588,6 +590,30 @@ cp -r "$tmp/eval" "$odd"
 if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
   [[ -s "$odd/fig5.png" ]] || fail "vhgrasp-eval: no figures in a folder whose name has quotes: $(cat "$tmp/err")"
 fi
+# A thread the system refuses (a memory limit, 1024 threads) is an error with a message, not an abort. The
+# sanitizers' shadow memory does not start under ulimit -v: Release binaries only.
+if ! ldd "$bin/vhgrasp-plan" | grep -q libasan; then
+  (ulimit -v 3000000; "$bin/vhgrasp-plan" "$scene" --threads 1024 --hypotheses 2 >"$tmp/out" 2>"$tmp/err")
+  code=$?
+  [[ $code == 2 ]] || fail "1024 threads under ulimit -v: exit $code (want 2): $(head -c 300 "$tmp/err")"
+  grep -q "the system refuses more threads" "$tmp/err" || fail "refused thread message: $(head -c 300 "$tmp/err")"
+fi
+# An output that is an input, or a special file, is refused; nothing is replaced.
+cp "$scene" "$tmp/in.pcd"
+ln -sf "$tmp/in.pcd" "$tmp/link.pcd"
+sum_before=$(md5sum <"$tmp/in.pcd")
+expect_code 1 "$bin/vhgrasp-segment" "$tmp/in.pcd" --out "$tmp/in.pcd"
+grep -q "is the input" "$tmp/err" || fail "output = input message: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-segment" "$tmp/in.pcd" --out "$tmp/link.pcd"
+expect_code 1 "$bin/vhgrasp-sim" "$obj" --truth "$obj"
+[[ "$(md5sum <"$tmp/in.pcd")" == "$sum_before" ]] || fail "an input was overwritten"
+mkfifo "$tmp/fifo.pcd"
+expect_code 2 "$bin/vhgrasp-segment" "$tmp/in.pcd" --out "$tmp/fifo.pcd"
+grep -q "not a regular file" "$tmp/err" || fail "FIFO output message: $(cat "$tmp/err")"
+[[ -p "$tmp/fifo.pcd" ]] || fail "the FIFO was replaced"
+ln -sf /dev/null "$tmp/null.pcd"
+expect_code 2 "$bin/vhgrasp-segment" "$tmp/in.pcd" --out "$tmp/null.pcd"
+[[ -c /dev/null && -L "$tmp/null.pcd" ]] || fail "/dev/null or the link to it was replaced"
 # No C++ source of the project starts a shell.
 src_root="$(dirname "$0")/../.."
 if grep -rnE '\b(std::)?(system|popen)[[:space:]]*\(' "$src_root/src" "$src_root/tools" --include='*.cpp' --include='*.hpp' >"$tmp/shell_calls"; then
@@ -634,6 +660,16 @@ expect_code 2 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touche
 grep -qF '"free_space_rows" 400 there, 300 here' "$tmp/err" || fail "vhgrasp-eval: the free space rows: $(cat "$tmp/err")"
 expect_code 2 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touches 0 --retry_below_candidates 0 --out "$tmp/eval"
 grep -qF '"retry_below_candidates" 1 there, 0 here' "$tmp/err" || fail "vhgrasp-eval: the second look: $(cat "$tmp/err")"
+# Every option that changes a row, and the hand by its content: a same-named hand file with another mu.
+expect_code 2 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touches 0 --hypotheses 4 \
+  --perturbations 5 --hand parallel_jaw --out "$tmp/eval" --refine_fraction 0.2
+grep -qF '"refine_fraction" 0.5 there, 0.2 here' "$tmp/err" || fail "vhgrasp-eval: refine_fraction: $(cat "$tmp/err")"
+mkdir -p "$tmp/otherhand"
+sed 's/"mu": 0.5/"mu": 0.05/' "$data/hands/parallel_jaw.json" >"$tmp/otherhand/parallel_jaw.json"
+cmp -s "$data/hands/parallel_jaw.json" "$tmp/otherhand/parallel_jaw.json" && fail "the test's hand edit changed nothing"
+expect_code 2 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --trials 1 --touches 0 --hypotheses 4 \
+  --perturbations 5 --hand "$tmp/otherhand/parallel_jaw.json" --out "$tmp/eval"
+grep -qF '"hand_sha256"' "$tmp/err" || fail "vhgrasp-eval: a same-named hand of other content resumed: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --free_space_rows 2000 --out "$tmp/e2"
 grep -qF "free_space_rows = 2000; must be in [0, 1000]" "$tmp/err" || fail "vhgrasp-eval rows: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --free_space_foot_points -3 --out "$tmp/e2"

@@ -28,6 +28,7 @@ def main():
             bad.append(f"{page}: missing")
             continue
         help_text = subprocess.run([str(bin_dir / tool), "--help"], capture_output=True, text=True).stdout.rstrip()
+        help_text = re.sub(r"^Usage: \S*?(vhgrasp-[a-z]+)", r"Usage: \1", help_text, flags=re.M)  # not the path
         text = page.read_text()
         m = BLOCK.search(text)
         if not m:

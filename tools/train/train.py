@@ -153,6 +153,13 @@ def first_choices(data, pred):
             "best_success": float((best >= SUCCESS_P_G).mean())}
 
 
+def constant_bce(mean, labels):
+    """The BCE of predicting one value (the training labels' mean) for every sample: what a network must beat."""
+    m = min(max(float(mean), 1e-7), 1 - 1e-7)
+    y = labels.astype(np.float64)
+    return float(-(y * np.log(m) + (1 - y) * np.log(1 - m)).mean())
+
+
 def evaluate(model, data, batch):
     model.eval()
     preds = []
@@ -226,6 +233,8 @@ def main():
     ap.add_argument("--hand_file", default="", help="the hand file the data was made for (its sha256 goes "
                     "into the model); default: data/hands/HAND.json")
     ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--same_objects_ok", action="store_true",
+                    help="allow validation scenes of the training objects (tests only: validation is by object)")
     ap.add_argument("--quiet", action="store_true")
     a = ap.parse_args()
     if a.epochs < 1 or a.batch < 1 or not (a.lr > 0):
@@ -238,7 +247,7 @@ def main():
         raise SystemExit(f"train.py: --train is a {train.spec['part']!r} part and --validation a "
                          f"{val.spec['part']!r} part; expected train and validation")
     shared = sorted(set(o["name"] for o in train.spec["objects"]) & set(o["name"] for o in val.spec["objects"]))
-    if shared:
+    if shared and not a.same_objects_ok:
         raise SystemExit(f"train.py: objects in both parts: {', '.join(shared)}")
     if train.spec["hand"] != val.spec["hand"]:
         raise SystemExit(f"train.py: the parts are for other hands: {train.spec['hand']} and {val.spec['hand']}")
@@ -297,12 +306,13 @@ def main():
                 last = now
         train_s = time.time() - t0
         _, vm = evaluate(model, val, 256)
+        vm["constant_mean_loss"] = constant_bce(y.mean(), val.labels)
         e = {"epoch": epoch, "train_loss": total / seen, "train_samples_per_s": seen / train_s,
              "validation": vm}
         epochs.append(e)
         fc = vm["first_choice"]
         say(f"epoch {epoch}: train BCE {e['train_loss']:.4f} ({e['train_samples_per_s']:.0f} samples/s), "
-            f"validation BCE {vm['loss']:.4f}, AUC {vm['auc']:.3f}, accuracy {vm['accuracy']:.3f}; first choice "
+            f"validation BCE {vm['loss']:.4f} (constant mean {vm['constant_mean_loss']:.4f}), AUC {vm['auc']:.3f}, accuracy {vm['accuracy']:.3f}; first choice "
             f"P_G >= 0.8: network {fc['network_success']:.3f}, baseline {fc['baseline_success']:.3f}, "
             f"best {fc['best_success']:.3f} over {fc['scenes']} scenes")
         if fc["network_mean_p_g"] > best_score:

@@ -184,6 +184,9 @@ class Evaluator {
     /// The SHA-256 of the dnn method's model file (pipeline.model), recorded in config.json so that a run
     /// folder is never resumed with another model.
     std::string model_sha256;
+    /// The SHA-256 of the hand file (recorded in config.json: a same-named hand with other numbers is another
+    /// evaluation); empty when the hand was not read from a file.
+    std::string hand_sha256;
     void Validate() const;
   };
 

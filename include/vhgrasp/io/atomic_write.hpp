@@ -10,7 +10,8 @@ namespace vhgrasp::io {
 
 /// Calls write(temporary) with a fresh temporary path in the target's folder, then renames the temporary onto
 /// target. If write throws, or leaves no file, the temporary is removed and the target is untouched.
-/// Throws IoError (naming target) when the folder does not exist or the rename fails.
+/// Throws IoError (naming target) when the folder does not exist, the rename fails, or target exists and is
+/// not a regular file (a device, FIFO, folder, or a link to one); a link to a regular file is followed.
 void WriteFileAtomically(const std::filesystem::path& target,
                          const std::function<void(const std::filesystem::path& temporary)>& write);
 

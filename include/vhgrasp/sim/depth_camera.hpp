@@ -88,6 +88,9 @@ class DepthCamera {
 /// Where a humanoid's head camera looks from: in front of and above the object, at a distance and
 /// elevation drawn uniformly from ranges (fixed when min = max), looking at a target point.
 struct CameraPlacement {
+  /// The farthest camera a scene takes [m]: beyond any depth sensor's range (a farther one rendered nothing,
+  /// and 1e308 overflowed the ray tracer).
+  static constexpr double kMaxDistanceM = 100.0;
   double distance_min_m = 0.8;  ///< from the camera to the target
   double distance_max_m = 1.1;
   double elevation_min_deg = 30.0;  ///< of the line of sight above the table plane
