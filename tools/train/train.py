@@ -263,6 +263,11 @@ def main():
 
     torch.manual_seed(a.seed)
     model = GraspNet()
+    # The output starts at the training labels' mean (its bias at their logit), so that the first steps learn
+    # what tells grasps apart rather than the base rate.
+    with torch.no_grad():
+        m = min(max(balance["mean_p_g"], 1e-3), 1 - 1e-3)
+        model.fc_out.bias.fill_(float(np.log(m / (1 - m))))
     opt = torch.optim.Adam(model.parameters(), lr=a.lr)
     rng = np.random.default_rng(a.seed)
     epochs, start = [], 1
