@@ -23,7 +23,7 @@ gen=(--objects "$tmp/objs" --hand armar6 --hypotheses 12 --perturbations 8 --sce
   { echo "FAIL: datagen validation"; exit 1; }
 export OMP_NUM_THREADS=2
 train=(/usr/bin/python3 "$root/tools/train/train.py" --train "$tmp/train" --validation "$tmp/val" --batch 16
-       --lr 1e-3 --seed 3 --patience 10 --same_objects_ok --quiet)
+       --lr 3e-3 --seed 3 --patience 10 --same_objects_ok --quiet)
 "${train[@]}" --epochs 3 --out "$tmp/run" || fail "train.py"
 /usr/bin/python3 - "$tmp/run" <<'PY' || fail "3 epochs did not beat the constant mean on held-out scenes"
 import json, sys
