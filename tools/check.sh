@@ -7,6 +7,9 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 jobs=${VHGRASP_JOBS:-$(nproc)}
+# ccache keys relative to the checkout (and not the build folder's path in debug info), so that a fresh clone
+# elsewhere on the machine, as CI makes, reuses what an earlier build compiled.
+export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
 "$root/tools/install_deps.sh"
 
 if [[ "${1:-}" == "--sanitize" ]]; then

@@ -35,7 +35,8 @@ link() {  # name objects... [-l...]
   local name=$1; shift
   clang++ -fsanitize=fuzzer,address,undefined -pthread "$@" -o "$out/$name"
 }
-core=("$(compile "$root/src/core/error.cpp")" "$(compile "$root/src/io/atomic_write.cpp")")
+core=("$(compile "$root/src/core/error.cpp")" "$(compile "$root/src/io/atomic_write.cpp")"
+      "$(compile "$root/src/io/json_read.cpp")")
 
 for t in "${targets[@]}"; do
   mkdir -p "$out/corpus_$t"
@@ -89,6 +90,11 @@ two = {"inputs": [{"name": "a", "shape": [3]}, {"name": "b", "shape": [2]}],
                   {"name": "d", "type": "dense", "inputs": ["j"], "out_features": 2, "bias": False},
                   {"name": "o", "type": "dropout", "inputs": ["d"], "p": 0.5}], "output": "o"}
 model("dense.vgnn", two, [0.5] * 10)
+# The header fields of a model made for a hand (S6 reads them).
+model("hand.vgnn", dict(two, hand="armar6", hand_sha256="0" * 64), [0.5] * 10)
+# Hostile nesting: every JSON reader bounds it (a too-deep header is a ModelError, not a stack overflow).
+deep = "[" * 200 + "]" * 200
+put("vgnn_fuzz", "deep.vgnn", b"VGNN" + struct.pack("<IQ", 1, len(deep)) + deep.encode())
 # text_fuzz: first byte 0 contacts, 1 hand, 2 grasps, 3 truth.
 put("text_fuzz", "contacts.csv", b"\0" + b"x,y,z\n0.05,0.05,0.95\n# a comment\n0.1,0,0.9\n")
 put("text_fuzz", "contacts_n.csv", b"\0" + b"x,y,z,nx,ny,nz\n0.05,0.05,0.95,0,0,-1\n")
@@ -99,6 +105,8 @@ put("text_fuzz", "grasps.json", b"\2" + json.dumps({"format": "vhgrasp.grasps/1"
     "grasps": [{"pose": pose, "preshape": "power"}, {"pose": pose}]}).encode())
 put("text_fuzz", "truth.json", b"\3" + json.dumps({"format": "vhgrasp.truth/1", "mesh": "o.ply", "scale": 0.5,
     "T_C_object": pose}).encode())
+put("text_fuzz", "deep_hand.json", b"\1" + ('{"format": "vhgrasp.hand/1", "name": ' + "[" * 200 + "]" * 200 + "}").encode())
+put("text_fuzz", "deep_grasps.json", b"\2" + ('{"format": "vhgrasp.grasps/1", "grasps": ' + "[" * 200 + "]" * 200 + "}").encode())
 # cloud_fuzz: first byte 0 PCD, 1 PLY.
 head = "VERSION 0.7\nFIELDS x y z normal_x normal_y normal_z label\nSIZE 4 4 4 4 4 4 4\nTYPE F F F F F F U\n" \
        "COUNT 1 1 1 1 1 1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\n"
