@@ -15,6 +15,7 @@
 #include <set>
 #include <sstream>
 
+#include "sim_util.hpp"
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/random.hpp"
@@ -53,11 +54,7 @@ Options Quick() {
   e.pipeline.surface.max_closings = 100;
   e.pipeline.surface.extra_closings = 0;
   e.truth.perturbations = 4;
-  e.simulator.camera.camera.width = 320;
-  e.simulator.camera.camera.height = 240;
-  e.simulator.camera.camera.fx = e.simulator.camera.camera.fy = 262.5;
-  e.simulator.camera.camera.cx = 159.5;
-  e.simulator.camera.camera.cy = 119.5;
+  testing::UseQuarterVgaCamera(e.simulator);
   return o;
 }
 

@@ -6,6 +6,7 @@
 
 #include <fstream>
 
+#include "sim_util.hpp"
 #include "test_meshes.hpp"
 #include "test_util.hpp"
 #include "vhgrasp/core/error.hpp"
@@ -35,11 +36,7 @@ Evaluator::Options Quick() {
   o.pipeline.surface.extra_closings = 0;
   o.truth.perturbations = 6;
   o.truth.rotation_range_deg = 0.0;
-  o.simulator.camera.camera.width = 320;
-  o.simulator.camera.camera.height = 240;
-  o.simulator.camera.camera.fx = o.simulator.camera.camera.fy = 262.5;
-  o.simulator.camera.camera.cx = 159.5;
-  o.simulator.camera.camera.cy = 119.5;
+  testing::UseQuarterVgaCamera(o.simulator);
   return o;
 }
 

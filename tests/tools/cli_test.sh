@@ -4,16 +4,7 @@
 set -u
 bin=$1
 data=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-expect_code() {  # expected command...
-  local want=$1; shift
-  "$@" >"$tmp/out" 2>"$tmp/err"
-  local got=$?
-  [[ $got == "$want" ]] || fail "exit $got (want $want): $* -- $(head -c 300 "$tmp/err")"
-}
+source "$(dirname "$0")/test_lib.sh"
 
 scene="$data/scenes/tabletop_box_cylinder.pcd"
 expect_code 0 "$bin/vhgrasp-segment" "$scene" --json --out "$tmp/object.pcd"
@@ -683,6 +674,4 @@ expect_code 2 "$bin/vhgrasp-eval" --objects "$tmp/no_such_folder" --out "$tmp/e2
 expect_code 1 "$bin/vhgrasp-eval" --objects "$tmp/eval_objs" --split "$data/splits/objects.json" --out "$tmp/e2"
 grep -q "no validation object" "$tmp/err" || fail "vhgrasp-eval split message: $(cat "$tmp/err")"
 
-if [[ $failures == 0 ]]; then echo "cli_test: all checks passed"; exit 0; fi
-echo "cli_test: $failures check(s) failed"
-exit 1
+finish cli_test

@@ -6,16 +6,7 @@
 set -u
 bin=$1
 data=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-expect_code() {  # expected command...
-  local want=$1; shift
-  "$@" >"$tmp/out" 2>"$tmp/err"
-  local got=$?
-  [[ $got == "$want" ]] || fail "exit $got (want $want): $* -- $(head -c 400 "$tmp/err")"
-}
+source "$(dirname "$0")/test_lib.sh"
 mkdir -p "$tmp/objs"
 cp "$data/objects/box_003.ply" "$data/objects/bottle_000.ply" "$tmp/objs/"
 base=(--objects "$tmp/objs" --hypotheses 4 --perturbations 4 --touches_max 1 --threads 2 --quiet)
@@ -111,6 +102,4 @@ for flag in --objects --objects_resized --split --part --out --shards --scenes_p
   grep -q -- "$flag" "$tmp/out" || fail "--help lacks $flag"
 done
 
-if [[ $failures == 0 ]]; then echo "datagen_test: all checks passed"; exit 0; fi
-echo "datagen_test: $failures check(s) failed"
-exit 1
+finish datagen_test

@@ -6,8 +6,7 @@
 set -u
 bin=$1
 root=$(cd "$(dirname "$0")/../.." && pwd)
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+source "$(dirname "$0")/test_lib.sh"
 /usr/bin/python3 "$root/tools/docs/tool_pages.py" "$bin" --check || fail "tool pages differ from --help"
 lines=$(wc -l <"$root/README.md")
 ((lines <= 250)) || fail "README.md has $lines lines (at most 250)"
@@ -34,13 +33,10 @@ for page in os.listdir(os.path.join(root, "docs")):
                 assert os.path.exists(os.path.join(root, "docs", target)), f"docs/{page} links to {target}"
 PY
 if git -C "$root" rev-parse --git-dir >/dev/null 2>&1; then
-  if git -C "$root" grep -n -i -E "sessions? [0-9]+" -- . >"${TMPDIR:-/tmp}/vhgrasp_session_words.$$" 2>/dev/null; then
-    fail "work-log words in tracked files: $(head -5 "${TMPDIR:-/tmp}/vhgrasp_session_words.$$")"
+  if git -C "$root" grep -n -i -E "sessions? [0-9]+" -- . >"$tmp/worklog" 2>/dev/null; then
+    fail "work-log words in tracked files: $(head -5 "$tmp/worklog")"
   fi
-  rm -f "${TMPDIR:-/tmp}/vhgrasp_session_words.$$"
 else
   echo "docs_test: not a git checkout; the work-log check is skipped"
 fi
-if [[ $failures == 0 ]]; then echo "docs_test: all checks passed"; exit 0; fi
-echo "docs_test: $failures check(s) failed"
-exit 1
+finish docs_test

@@ -9,10 +9,7 @@ data=$2
 nn_eval=$3
 root=$(cd "$(dirname "$0")/../.." && pwd)
 /usr/bin/python3 -c "import torch, numpy" 2>/dev/null || { echo "train_test: skipped: no python3-torch"; exit 77; }
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+source "$root/tests/tools/test_lib.sh"
 mkdir -p "$tmp/objs"
 cp "$data/objects/box_003.ply" "$data/objects/bottle_000.ply" "$tmp/objs/"
 gen=(--objects "$tmp/objs" --hand armar6 --hypotheses 12 --perturbations 8 --scenes_per_shard 4 --touches_max 1
@@ -85,5 +82,4 @@ err = float(np.max(np.abs(got - want)))
 print(f"train_test: engine against PyTorch on the trained model: max |difference| {err:.2e}")
 assert err <= 1e-5, err
 PY
-if [[ $failures == 0 ]]; then echo "train_test: all checks passed"; exit 0; fi
-exit 1
+finish train_test
