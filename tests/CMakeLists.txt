@@ -78,6 +78,12 @@ if(VHGRASP_BUILD_TOOLS)
   set_tests_properties(tools.cli PROPERTIES LABELS "tools" TIMEOUT 900 COST 10000)
 endif()
 
+if(TARGET vhgrasp_python AND VHGRASP_BUILD_TOOLS)
+  # The Python module with pytest (Debian's /usr/bin/python3 and python3-pytest).
+  add_test(NAME python.module COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.module PROPERTIES LABELS "python" TIMEOUT 300
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;VHGRASP_BIN=${PROJECT_BINARY_DIR}/bin;VHGRASP_DATA=${PROJECT_SOURCE_DIR}/data")
+endif()
 if(VHGRASP_BUILD_TOOLS)
   # A small data set killed and resumed, read by numpy (Release pass: labelled slow, see .ci/run).
   add_test(NAME tools.datagen COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/datagen_test.sh ${PROJECT_BINARY_DIR}/bin

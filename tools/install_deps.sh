@@ -20,7 +20,7 @@ packages=(
   # the data generator on a cluster (tools/slurm/, tested on a one-node cluster in CI)
   slurm-wlm munge
   # the Python module and its tests
-  pybind11-dev python3-pybind11 python3-pytest
+  pybind11-dev python3-pybind11 python3-dev python3-pytest
 )
 
 missing=()
