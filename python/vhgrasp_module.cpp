@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_common.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/gpis/gpis.hpp"
@@ -23,8 +24,11 @@
 #include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/perception/segmenter.hpp"
 #include "vhgrasp/pipeline/pipeline.hpp"
+#include "vhgrasp/pipeline/simulation.hpp"
 #include "vhgrasp/quality/grasp_quality.hpp"
 #include "vhgrasp/quality/wrench_space.hpp"
+#include "vhgrasp/scoring/grasp_network.hpp"
+#include "vhgrasp/sim/scene_simulator.hpp"
 
 namespace py = pybind11;
 namespace fs = std::filesystem;
@@ -119,45 +123,92 @@ py::dict GraspDict(const Grasp& g, const Eigen::Isometry3d& T_CW) {
   return d;
 }
 
-/// The options the tools take, by their flag names (the defaults are the tools').
-pipeline::Pipeline::Options PipelineOptions(const py::kwargs& kw, int& threads) {
-  pipeline::Pipeline::Options o;
-  for (const auto& [key, value] : kw) {
-    const std::string k = py::str(key);
-    if (k == "hypotheses")
-      o.hypotheses = value.cast<int>();
-    else if (k == "touches")
-      o.exploration.touches = value.cast<int>();
-    else if (k == "free_space")
-      o.segmenter.free_space_points = value.cast<bool>() ? o.segmenter.free_space_points : 0;
-    else if (k == "symmetry")
-      o.segmenter.symmetry = value.cast<bool>();
-    else if (k == "max_closings")
-      o.surface.max_closings = value.cast<int>();
-    else if (k == "planning_max_faces")
-      o.planning_max_faces = value.cast<int>();
-    else if (k == "resolution_m")
-      o.meshing.resolution_m = value.cast<double>();
-    else if (k == "reach_cone_deg")
-      o.filter.reach_cone_deg = value.cast<double>();
-    else if (k == "threads")
-      threads = value.cast<int>();
-    else
-      throw InvalidArgument("Pipeline: unknown option '" + k +
-                            "' (hypotheses, touches, free_space, symmetry, max_closings, planning_max_faces, "
-                            "resolution_m, reach_cone_deg, threads)");
+/// A shipped S6 model of a hand (models/HAND.vgnn beside the installed module, else in the source tree).
+std::optional<fs::path> ShippedModel(const std::string& hand) {
+  std::error_code ec;
+  const py::object file = py::module_::import("vhgrasp").attr("__file__");
+  const fs::path here = fs::path(file.cast<std::string>()).parent_path();
+  for (const fs::path& c : {here / ".." / ".." / ".." / "share" / "vhgrasp" / "models" / (hand + ".vgnn"),
+                            fs::path(VHGRASP_SOURCE_DATA_DIR).parent_path() / "models" / (hand + ".vgnn")}) {
+    if (fs::is_regular_file(c, ec)) return c;
   }
-  o.Validate();
-  return o;
+  return std::nullopt;
+}
+
+/// A keyword argument as the text of a command-line value: True/False as on/off, lists comma-joined.
+std::string FlagValue(const py::handle& v) {
+  if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "on" : "off";
+  if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
+    std::string out;
+    for (const py::handle& e : v) out += (out.empty() ? "" : ",") + py::str(e).cast<std::string>();
+    return out;
+  }
+  return py::str(v);
+}
+
+/// The pipeline's options from keyword arguments named as vhgrasp-plan's flags (without the dashes), parsed
+/// by the tools' own option set: the same names, defaults, ranges and messages. Also --touches (touches the
+/// pipeline makes through the touch function), --threads, --method, --model.
+struct ParsedOptions {
+  pipeline::Pipeline::Options pipeline;
+  int threads = 0;
+  std::string method = "auto";
+  std::string model;
+};
+
+ParsedOptions ParseOptions(const py::kwargs& kw) {
+  ParsedOptions p;
+  pipeline::Pipeline::Options& o = p.pipeline;
+  CLI::App app{"vhgrasp.Pipeline"};
+  const cli::SegmenterOptions s1(app, o.segmenter);
+  const auto apply_free_space = cli::AddOneViewOptions(app, o.segmenter);
+  cli::AddFreeSpaceTuningOptions(app, o.segmenter, o.exploration.gpis);
+  cli::AddSecondLookOptions(app, o);
+  const auto apply_planners = cli::AddPlannerOptions(app, o);
+  app.add_option("--touches", o.exploration.touches, "touches the pipeline makes")->check(CLI::Range(0, 20));
+  app.add_option("--threads", p.threads, "threads")->check(CLI::Range(0, 1024));
+  app.add_option("--method", p.method, "S6")->check(CLI::IsMember({"auto", "dnn", "baseline"}));
+  app.add_option("--model", p.model, "S6's network");
+  std::vector<std::string> args;
+  for (const auto& [key, value] : kw)
+    args.push_back("--" + py::str(key).cast<std::string>() + "=" + FlagValue(value));
+  std::reverse(args.begin(), args.end());  // CLI11 takes the vector reversed
+  try {
+    app.parse(args);
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    const std::size_t dashes = what.find("--");
+    if (dashes != std::string::npos && what.find("extra arguments") != std::string::npos)
+      what =
+          "unknown option '" + what.substr(dashes + 2, what.find_first_of("=]", dashes) - dashes - 2) + "'";
+    throw InvalidArgument("Pipeline: " + what + " (options are vhgrasp-plan's flags, e.g. hypotheses=20)");
+  }
+  s1.Apply();
+  apply_free_space();
+  apply_planners();
+  return p;
 }
 
 class PyPipeline {
  public:
   PyPipeline(const std::string& hand, const py::kwargs& kw)
-      : hand_(hand::HandModel::Load(HandFile(hand))),
-        options_(PipelineOptions(kw, threads_)),
-        pool_(std::make_unique<ThreadPool>(threads_)),
-        pipeline_(hand_, options_) {}
+      : hand_file_(HandFile(hand)), hand_(hand::HandModel::Load(hand_file_)), parsed_(ParseOptions(kw)) {
+    std::optional<fs::path> model;
+    if (!parsed_.model.empty())
+      model = parsed_.model;
+    else if (parsed_.method != "baseline")
+      model = ShippedModel(hand_.name());
+    if (parsed_.method == "dnn" && !model)
+      throw InvalidArgument("method dnn: the hand '" + hand_.name() + "' has no shipped model; give model=");
+    if (parsed_.method != "baseline" && model) {
+      parsed_.pipeline.method = scoring::Method::kNetwork;
+      auto net = std::make_shared<const nn::Network>(nn::Network::Load(*model));
+      scoring::CheckGraspNetwork(*net, model->string());
+      parsed_.pipeline.model = std::move(net);
+    }
+    pool_ = std::make_unique<ThreadPool>(parsed_.threads);
+    pipeline_ = std::make_unique<pipeline::Pipeline>(hand_, parsed_.pipeline);
+  }
 
   py::dict Plan(const py::object& cloud, const std::optional<Rows>& contacts, std::uint64_t seed,
                 const std::optional<py::function>& touch) const {
@@ -180,14 +231,14 @@ class PyPipeline {
         const Eigen::Vector3d p = r.cast<Eigen::Vector3d>();
         return Contact{p, std::nullopt, "touch"};
       };
-    } else if (options_.exploration.touches > 0) {
-      throw InvalidArgument("plan: touches = " + std::to_string(options_.exploration.touches) +
+    } else if (parsed_.pipeline.exploration.touches > 0) {
+      throw InvalidArgument("plan: touches = " + std::to_string(parsed_.pipeline.exploration.touches) +
                             " but no touch function given (touch=lambda target, approach: point or None)");
     }
     pipeline::PlanResult r;
     {
       py::gil_scoped_release release;
-      r = pipeline_.Run(scene, args);
+      r = pipeline_->Run(scene, args);
     }
     py::dict out;
     py::list grasps;
@@ -198,18 +249,59 @@ class PyPipeline {
     py::dict timings;
     for (const auto& [name, ms] : r.timings.entries()) timings[py::str(name)] = ms;
     out["timings_ms"] = timings;
-    out["scorer"] = std::string(scoring::ToString(options_.method));
+    out["scorer"] = std::string(scoring::ToString(parsed_.pipeline.method));
     return out;
   }
   const hand::HandModel& hand() const { return hand_; }
+  const pipeline::Pipeline& pipeline() const { return *pipeline_; }
+  const ThreadPool* pool() const { return pool_.get(); }
 
  private:
-  int threads_ = 0;
+  fs::path hand_file_;
   hand::HandModel hand_;
-  pipeline::Pipeline::Options options_;
+  ParsedOptions parsed_;
   std::unique_ptr<ThreadPool> pool_;
-  pipeline::Pipeline pipeline_;
+  std::unique_ptr<pipeline::Pipeline> pipeline_;
 };
+
+/// A simulated scene of a mesh (vhgrasp-sim's): the cloud in C, the touches the pipeline made, the truth.
+py::dict SimulateScene(const std::string& mesh_path, std::uint64_t seed, int touches, double scale,
+                       const std::string& hand) {
+  py::kwargs kw;
+  kw["touches"] = touches;
+  kw["method"] = "baseline";
+  const PyPipeline pipe(hand, kw);
+  sim::ObjectLibrary::Options lo;
+  lo.scale = scale;
+  pipeline::SimulatedPerception p;
+  {
+    py::gil_scoped_release release;
+    const sim::SimObject object = sim::ObjectLibrary(lo).Load(mesh_path);
+    pipeline::SimulationOptions so;
+    so.error_samples = 0;
+    pipeline::RunArgs args;
+    args.pool = pipe.pool();
+    p = pipeline::PerceiveSimulatedScene(pipe.pipeline(), sim::SceneSimulator(), object, seed, so, args);
+  }
+  py::dict out;
+  out["cloud"] = Array3(p.scene.frame.cloud_C.points);
+  Eigen::Matrix3Xf contacts(3, static_cast<Eigen::Index>(p.contacts_C.size()));
+  for (std::size_t i = 0; i < p.contacts_C.size(); ++i)
+    contacts.col(static_cast<Eigen::Index>(i)) = p.contacts_C[i].point.cast<float>();
+  out["contacts"] = Array3(contacts);
+  py::dict truth;
+  truth["vertices_C"] = Array3(p.scene.truth_C.vertices);
+  py::array_t<int> faces({static_cast<py::ssize_t>(p.scene.truth_C.num_faces()), py::ssize_t{3}});
+  auto f = faces.mutable_unchecked<2>();
+  for (Eigen::Index i = 0; i < p.scene.truth_C.num_faces(); ++i) {
+    for (int c = 0; c < 3; ++c) f(i, c) = p.scene.truth_C.faces(c, i);
+  }
+  truth["faces"] = faces;
+  truth["table_C"] = Eigen::Vector4d(p.scene.table_C);
+  truth["T_C_object"] = Matrix4(p.scene.T_C_object());
+  out["truth"] = truth;
+  return out;
+}
 
 py::dict Segment(const Rows& cloud) {
   PointCloud scene;
@@ -378,6 +470,11 @@ PYBIND11_MODULE(vhgrasp, m) {
       },
       py::arg("path"),
       "A .pcd or .ply cloud's points as an (N, 3) float32 array (non-finite points dropped).");
+  m.def("simulate_scene", &SimulateScene, py::arg("mesh"), py::arg("seed") = 1, py::arg("touches") = 0,
+        py::arg("scale") = 0.0, py::arg("hand") = "armar6",
+        "vhgrasp-sim's scene of a mesh file: the object dropped on a table and rendered (cloud in C), the "
+        "touches the pipeline makes on its true surface (contacts in C), and the truth (vertices_C, faces, "
+        "table_C, T_C_object). scale: factor to metres (0: the mesh is in metres).");
   m.def(
       "segment", &Segment, py::arg("cloud"),
       "S1 on an (N, 3) array in C: the object's points (C and W) and outward normals, the table plane, T_CW, "

@@ -73,11 +73,23 @@ def test_the_stages_on_arrays():
     assert res[1]["p_g"] == 0 and not res[1]["force_closure"] and res[1]["contacts"] == 0, res[1]
 
 
+def test_options_are_vhgrasp_plans_flags_with_its_checks():
+    # Any of vhgrasp-plan's pipeline flags, with its own range checks and messages.
+    p = vhgrasp.Pipeline("armar6", hypotheses=3, free_space=False, symmetry=False, segmentation="euclidean",
+                         planners=["surface"], max_closings=200, method="baseline")
+    r = p.plan(SCENE, seed=1)
+    assert {g["planner"] for g in r["grasps"]} <= {"surface", "top"} and r["scorer"] == "baseline"
+    with pytest.raises(ValueError, match="segmentation"):
+        vhgrasp.Pipeline("armar6", segmentation="watershed")
+    with pytest.raises(ValueError, match="free_space_rows = 2000"):
+        vhgrasp.Pipeline("armar6", free_space_rows=2000)
+
+
 def test_errors_raise_the_right_exception_naming_what_is_wrong():
-    with pytest.raises(ValueError, match="unknown option 'hypothesis'"):
+    with pytest.raises(ValueError, match="hypothesis"):
         vhgrasp.Pipeline("armar6", hypothesis=3)
     with pytest.raises(ValueError, match="hypotheses = 0"):
-        vhgrasp.Pipeline("armar6", hypotheses=0)
+        vhgrasp.Pipeline("armar6", hypotheses=0).plan(SCENE)
     with pytest.raises(OSError, match="no_such_hand"):
         vhgrasp.HandModel.load("no_such_hand")
     with pytest.raises(ValueError, match=r"expected an \(N, 3\) array"):
@@ -96,9 +108,24 @@ def test_a_touch_callback_is_called_and_its_contact_reaches_the_estimate():
     p = vhgrasp.Pipeline("armar6", hypotheses=2, touches=1)
     r = p.plan(SCENE, seed=1, touch=touch)
     assert len(calls) == 1 and np.isclose(np.linalg.norm(calls[0][1]), 1.0)
-    assert "1 touch" in r["report"] or "touches" in r["report"]
+    untouched = vhgrasp.Pipeline("armar6", hypotheses=2).plan(SCENE, seed=1)
+    assert r["report"] != untouched["report"], "the touch did not reach the estimate"
     with pytest.raises(ValueError, match="no touch function"):
         p.plan(SCENE)
+
+
+def test_a_simulated_scene_is_vhgrasp_sims():
+    mesh = os.path.join(DATA, "objects", "box_003.ply")
+    s = vhgrasp.simulate_scene(mesh, seed=3, touches=1)
+    assert s["cloud"].shape[1] == 3 and len(s["cloud"]) > 1000
+    assert s["contacts"].shape == (1, 3)
+    t = s["truth"]
+    assert t["vertices_C"].shape[1] == 3 and t["faces"].shape[1] == 3 and t["T_C_object"].shape == (4, 4)
+    # The touch lies on the true surface: within a few millimetres of a true vertex.
+    d = np.min(np.linalg.norm(t["vertices_C"] - s["contacts"][0], axis=1))
+    assert d < 0.01, d
+    again = vhgrasp.simulate_scene(mesh, seed=3, touches=1)
+    np.testing.assert_array_equal(again["cloud"], s["cloud"])
 
 
 def test_the_gil_is_released_while_a_plan_runs():
