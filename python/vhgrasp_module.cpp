@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "cli_common.hpp"
+#include "vhgrasp/core/data_files.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/gpis/gpis.hpp"
@@ -84,24 +85,6 @@ std::vector<Contact> Contacts(const std::optional<Rows>& a) {
   return out;
 }
 
-/// A shipped hand's file by name (share/vhgrasp/hands beside the installed module, else the source tree's
-/// data/hands), or the path given.
-fs::path HandFile(const std::string& name_or_path) {
-  std::error_code ec;
-  if (fs::exists(name_or_path, ec)) return name_or_path;
-  std::vector<fs::path> candidates;
-  const py::object file = py::module_::import("vhgrasp").attr("__file__");
-  const fs::path here = fs::path(file.cast<std::string>()).parent_path();
-  candidates.push_back(here / ".." / ".." / ".." / "share" / "vhgrasp" / "hands" / (name_or_path + ".json"));
-  candidates.push_back(fs::path(VHGRASP_SOURCE_DATA_DIR) / "hands" / (name_or_path + ".json"));
-  for (const fs::path& c : candidates) {
-    if (fs::exists(c, ec)) return c;
-  }
-  throw IoError(name_or_path,
-                "no such hand file and no shipped hand of that name (armar6, parallel_jaw, "
-                "parallel_jaw_wide)");
-}
-
 py::dict GraspDict(const Grasp& g, const Eigen::Isometry3d& T_CW) {
   py::dict d;
   d["pose_C"] = Matrix4(T_CW * g.pose_W);
@@ -121,18 +104,6 @@ py::dict GraspDict(const Grasp& g, const Eigen::Isometry3d& T_CW) {
   }
   d["contacts"] = contacts;
   return d;
-}
-
-/// A shipped S6 model of a hand (models/HAND.vgnn beside the installed module, else in the source tree).
-std::optional<fs::path> ShippedModel(const std::string& hand) {
-  std::error_code ec;
-  const py::object file = py::module_::import("vhgrasp").attr("__file__");
-  const fs::path here = fs::path(file.cast<std::string>()).parent_path();
-  for (const fs::path& c : {here / ".." / ".." / ".." / "share" / "vhgrasp" / "models" / (hand + ".vgnn"),
-                            fs::path(VHGRASP_SOURCE_DATA_DIR).parent_path() / "models" / (hand + ".vgnn")}) {
-    if (fs::is_regular_file(c, ec)) return c;
-  }
-  return std::nullopt;
 }
 
 /// A keyword argument as the text of a command-line value: True/False as on/off, lists comma-joined.
@@ -197,7 +168,7 @@ class PyPipeline {
     if (!parsed_.model.empty())
       model = parsed_.model;
     else if (parsed_.method != "baseline")
-      model = ShippedModel(hand_.name());
+      model = ShippedModelFile(hand_.name());
     if (parsed_.method == "dnn" && !model)
       throw InvalidArgument("method dnn: the hand '" + hand_.name() + "' has no shipped model; give model=");
     if (parsed_.method != "baseline" && model) {

@@ -1,6 +1,7 @@
 add_library(vhgrasp SHARED
   core/closest_points.cpp
   core/contact.cpp
+  core/data_files.cpp
   core/convex_hull_2d.cpp
   core/error.cpp
   core/friction.cpp
@@ -85,9 +86,12 @@ target_include_directories(vhgrasp
 target_link_libraries(vhgrasp
   PUBLIC Eigen3::Eigen
   PRIVATE ${PCL_LIBRARIES} assimp::assimp NLopt::nlopt Qhull::qhull_r fcl nlohmann_json::nlohmann_json Threads::Threads
-          CGAL::CGAL CGAL::Eigen3_support embree PkgConfig::BULLET OpenSSL::Crypto)
+          CGAL::CGAL CGAL::Eigen3_support embree PkgConfig::BULLET OpenSSL::Crypto ${CMAKE_DL_LIBS})
 target_include_directories(vhgrasp SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(vhgrasp PRIVATE ${PCL_DEFINITIONS})
+# Where the source tree's shipped files are (core/data_files.cpp looks beside the installed library first).
+set_source_files_properties(core/data_files.cpp PROPERTIES
+                            COMPILE_DEFINITIONS VHGRASP_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 if(VHGRASP_SANITIZE)
   target_compile_definitions(vhgrasp PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1 EIGEN_HAS_CXX17_OVERALIGN=0)  # see the top-level CMakeLists.txt
 endif()

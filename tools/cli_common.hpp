@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "vhgrasp/core/data_files.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/thread_pool.hpp"
 #include "vhgrasp/core/timer.hpp"
@@ -91,18 +92,8 @@ inline std::filesystem::path FindDataFile(const std::filesystem::path& relative)
 /// --hand's help: the shipped hands' names (data/hands/*.json, as FindDataFile finds them) and that a hand
 /// file's path is taken too.
 inline std::string HandOptionHelp() {
-  namespace fs = std::filesystem;
-  std::vector<std::string> names;
-  try {
-    std::error_code ec;
-    for (const auto& entry : fs::directory_iterator(FindDataFile("hands"), ec)) {
-      if (entry.path().extension() == ".json") names.push_back(entry.path().stem().string());
-    }
-  } catch (const IoError&) {
-    // No data folder next to the tool or in its source tree: no shipped hands to name.
-  }
+  const std::vector<std::string> names = ShippedHandNames();
   if (names.empty()) return "a hand file (no shipped hands found)";
-  std::sort(names.begin(), names.end());
   std::string list;
   for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
   return "a shipped hand (" + list + ") or a hand file";
@@ -110,10 +101,7 @@ inline std::string HandOptionHelp() {
 
 /// A hand given as a shipped name (data/hands/NAME.json) or a path to a hand file.
 inline std::filesystem::path HandFile(const std::string& name_or_path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(name_or_path, ec)) return name_or_path;
-  return FindDataFile(fs::path("hands") / (name_or_path + ".json"));
+  return vhgrasp::HandFile(name_or_path);
 }
 
 /// S4 and S5's options, one set for every tool that plans (vhgrasp-plan, -eval, -datagen). Returns what to
@@ -203,17 +191,7 @@ inline std::function<void()> AddPlannerOptions(CLI::App& app, pipeline::Pipeline
 /// The shipped S6 model of a hand: models/HAND.vgnn next to an installed tool (PREFIX/share/vhgrasp/models),
 /// else in the source tree the tool was built from; nullopt when there is none.
 inline std::optional<std::filesystem::path> ShippedModel(const std::string& hand) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  const fs::path name = fs::path("models") / (hand + ".vgnn");
-  std::vector<fs::path> candidates;
-  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "share" / "vhgrasp" / name);
-  candidates.push_back(fs::path(VHGRASP_SOURCE_DATA_DIR).parent_path() / name);
-  for (const auto& c : candidates) {
-    if (fs::is_regular_file(c, ec)) return c;
-  }
-  return std::nullopt;
+  return ShippedModelFile(hand);
 }
 
 /// Loads S6's model for hand (read from hand_file): a grasp network (scoring::CheckGraspNetwork) made for

@@ -5,6 +5,7 @@
 #include "vhgrasp/core/closest_points.hpp"
 #include "vhgrasp/core/contact.hpp"
 #include "vhgrasp/core/convex_hull_2d.hpp"
+#include "vhgrasp/core/data_files.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/core/friction.hpp"
 #include "vhgrasp/core/grasp.hpp"
