@@ -4,6 +4,8 @@
 #include <CLI/CLI.hpp>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <charconv>
+#include <cstdint>
 #include <exception>
 #include <filesystem>
 #include <functional>
@@ -272,8 +274,11 @@ inline std::string TimingsLine(const Timings& timings) { return "timings (ms) " 
 /// a sign.
 inline const CLI::Validator kNoSign(
     [](std::string& text) {
-      return text.find('-') == std::string::npos ? std::string()
-                                                 : "must be a number >= 0, found '" + text + "'";
+      std::uint64_t v = 0;
+      const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+      return !text.empty() && ec == std::errc() && end == text.data() + text.size()
+                 ? std::string()
+                 : "must be an integer in [0, 18446744073709551615], found '" + text + "'";
     },
     "UINT");
 

@@ -91,6 +91,7 @@ int main(int argc, char** argv) {
   app.add_option("--touch_targets", touch_targets,
                  "also list the K best places to touch next (S2: highest GP variance on the side the sensor, "
                  "at the cloud's VIEWPOINT, did not see; approach = the negative estimated normal), in C")
+      ->check(CLI::Range(0, 1000))
       ->capture_default_str();
   if (auto code = vhgrasp::cli::Parse(app, argc, argv)) return *code;
 
@@ -104,6 +105,7 @@ int main(int argc, char** argv) {
     s1.Apply();
     apply_free_space();
     po.segmenter.Validate();  // the shared counts (--reduced_points, --normal_neighbors) are S1's options
+    m.Validate();             // --resolution_m and the grid's options: usage errors before any work
     const vhgrasp::gpis::Gpis gpis(
         g);  // validates the GPIS options first: a bad one is a usage error (exit 1)
     const std::string& source = scene_path.empty() ? cloud_path : scene_path;

@@ -105,16 +105,16 @@ void Gpis::Options::Validate() const {
           "thin_plate_radius_m = " + FormatValue(thin_plate_radius_m) + "; must be >= 0 (0: automatic)");
   Require(std::isfinite(served_margin_m) && served_margin_m > 0.0,
           "served_margin_m = " + FormatValue(served_margin_m) + "; must be > 0");
-  Require(finite_nonneg(gradient_slope),
-          "gradient_slope = " + FormatValue(gradient_slope) + "; must be >= 0");
-  Require(finite_nonneg(visual_noise_m),
-          "visual_noise_m = " + FormatValue(visual_noise_m) + "; must be >= 0");
+  Require(finite_nonneg(gradient_slope) && gradient_slope <= 1e4,
+          "gradient_slope = " + FormatValue(gradient_slope) + "; must be in [0, 10000] /m (0: automatic)");
+  Require(finite_nonneg(visual_noise_m) && visual_noise_m <= 1.0,
+          "visual_noise_m = " + FormatValue(visual_noise_m) + "; must be in [0, 1] m");
   Require(finite_nonneg(visual_normal_noise_rad),
           "visual_normal_noise_rad = " + FormatValue(visual_normal_noise_rad) + "; must be >= 0");
-  Require(finite_nonneg(tactile_noise_m),
-          "tactile_noise_m = " + FormatValue(tactile_noise_m) + "; must be >= 0");
-  Require(finite_nonneg(completion_noise_m),
-          "completion_noise_m = " + FormatValue(completion_noise_m) + "; must be >= 0");
+  Require(finite_nonneg(tactile_noise_m) && tactile_noise_m <= 1.0,
+          "tactile_noise_m = " + FormatValue(tactile_noise_m) + "; must be in [0, 1] m");
+  Require(finite_nonneg(completion_noise_m) && completion_noise_m <= 1.0,
+          "completion_noise_m = " + FormatValue(completion_noise_m) + "; must be in [0, 1] m");
   Require(finite_nonneg(completion_normal_noise_rad),
           "completion_normal_noise_rad = " + FormatValue(completion_normal_noise_rad) + "; must be >= 0");
   Require(

@@ -203,9 +203,9 @@ std::string MeshingResult::Report() const {
 }
 
 void MarchingCubes::Options::Validate() const {
-  if (!(resolution_m > 0.0) || !std::isfinite(resolution_m)) {
+  if (!(resolution_m >= 5e-4 && resolution_m <= 0.1)) {
     throw InvalidArgument("MarchingCubes::Options::resolution_m = " + FormatValue(resolution_m) +
-                          "; must be > 0");
+                          "; must be in [0.0005, 0.1] m");
   }
   if (!(margin_m >= 0.0) || !std::isfinite(margin_m)) {
     throw InvalidArgument("MarchingCubes::Options::margin_m = " + FormatValue(margin_m) + "; must be >= 0");

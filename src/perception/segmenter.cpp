@@ -211,6 +211,9 @@ void Segmenter::Options::Validate() const {
   positive("cluster_tolerance_m", cluster_tolerance_m);
   positive("min_cluster_points", min_cluster_points);
   positive("outlier_neighbors", outlier_neighbors);
+  if (outlier_neighbors > 1000)
+    throw InvalidArgument("Segmenter::Options::outlier_neighbors = " + std::to_string(outlier_neighbors) +
+                          "; must be in [1, 1000]");
   positive("outlier_stddev", outlier_stddev);
   positive("reduced_points", reduced_points);
   if (!(object_leaf_m == 0.0 || (object_leaf_m >= 1e-6 && std::isfinite(object_leaf_m)))) {

@@ -36,9 +36,9 @@ std::string_view ToString(TrialOutcome outcome) {
 
 void GraspTrial::Options::Validate() const {
   execution.Validate();
-  if (!(min_quality >= 0.0)) {
+  if (!(min_quality >= 0.0 && min_quality <= 1.0)) {
     throw InvalidArgument("GraspTrial::Options::min_quality = " + FormatValue(min_quality) +
-                          "; must be >= 0");
+                          "; must be in [0, 1] (epsilon of unit-scaled wrenches)");
   }
   if (obstacle_plane &&
       !(obstacle_plane->allFinite() && std::abs(obstacle_plane->head<3>().norm() - 1.0) < 1e-6)) {

@@ -79,6 +79,9 @@ void SkeletonPlanner::Options::Validate() const {
                             "; must be > 0");
   };
   positive(interval_m, "interval_m");
+  if (!(interval_m >= 1e-3 && interval_m <= 0.2))
+    throw InvalidArgument("SkeletonPlanner::Options::interval_m = " + FormatValue(interval_m) +
+                          "; must be in [0.001, 0.2] m (a finer spacing only multiplies the grasp points)");
   if (!(branch_clearance_m >= 0.0)) {
     throw InvalidArgument("SkeletonPlanner::Options::branch_clearance_m = " +
                           FormatValue(branch_clearance_m) + "; must be >= 0");

@@ -186,7 +186,8 @@ TEST(MarchingCubes, SurfaceReachingTheBorderAndHugeGridsAreErrors) {
   ExpectThrowWith<Error>(
       [&] { MarchingCubes(At(0.001, true)).Run(Sphere(Eigen::Vector3d::Zero(), 0.05), big, seed); },
       {"exceeds max_grid_vertices", "coarser resolution_m"});
-  ExpectThrowWith<InvalidArgument>([] { MarchingCubes(At(0.0, true)); }, {"resolution_m = 0", "must be > 0"});
+  ExpectThrowWith<InvalidArgument>([] { MarchingCubes(At(0.0, true)); },
+                                   {"resolution_m = 0", "must be in [0.0005, 0.1] m"});
 }
 
 TEST(MarchingCubes, GpisOfAHalfSeenSphereGivesOneClosedSurfaceWithVariance) {

@@ -105,7 +105,7 @@ TEST(Pipeline, SaysWhichStageDroppedEverythingAndWhatToLoosen) {
   Pipeline::Options o = Small();
   o.surface.max_closings = 40;
   o.surface.extra_closings = 0;
-  o.trial.min_quality = 10.0;  // no grasp has ε = 10
+  o.trial.min_quality = 1.0;  // no grasp has ε = 1
   const PlanResult r = Pipeline(hand, o).Run(Scene());
   EXPECT_TRUE(r.grasps.empty());
   const std::string why = r.NoGraspExplanation();

@@ -64,9 +64,9 @@ expect_code 1 "$bin/vhgrasp-segment" "$scene" --up_C nan 0 0
 grep -q "must be finite" "$tmp/err" || fail "--up_C nan message"
 # A negative seed was read as 2^64 - 1; now it is a usage error, in every tool that takes one.
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --seed -1
-grep -q "must be a number >= 0" "$tmp/err" || fail "--seed -1 message (plan)"
+grep -q "must be an integer in \[0, " "$tmp/err" || fail "--seed -1 message (plan)"
 expect_code 1 "$bin/vhgrasp-objects" --seed -5 --out "$tmp/neg"
-grep -q "must be a number >= 0" "$tmp/err" || fail "--seed -5 message (objects)"
+grep -q "must be an integer in \[0, " "$tmp/err" || fail "--seed -5 message (objects)"
 for tool in vhgrasp-segment vhgrasp-plan; do
   "$bin/$tool" --help | grep -q -- "--lccp_seed_resolution_m" || fail "$tool --help lacks the shared S1 options"
 done
@@ -175,10 +175,15 @@ grep -q "one.pcd: 1 point(s) and none" "$tmp/err" || fail "one-point message: $(
 printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 5\nHEIGHT 1\nPOINTS 5\nDATA ascii\n0 0 1\n0.01 0 1\n0.02 0 1\n0.03 0 1\n0.04 0 1\n' >"$tmp/line.pcd"
 expect_code 2 "$bin/vhgrasp-fuse" "$tmp/line.pcd"
 grep -q "line.pcd: 5 point(s) and none" "$tmp/err" || fail "collinear-points message: $(cat "$tmp/err")"
-# A grid too coarse for the object: no surface is exit 2 (it wrote an empty mesh and exited 0).
-expect_code 2 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --resolution_m 10 --mesh "$tmp/coarse.ply"
-grep -q "no surface on a grid of 10 m cells" "$tmp/err" || fail "coarse grid message: $(cat "$tmp/err")"
-[[ ! -e "$tmp/coarse.ply" ]] || fail "vhgrasp-fuse wrote an empty mesh"
+# A grid beyond the documented range is a usage error before any work; GPIS options too.
+expect_code 1 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --resolution_m 10 --mesh "$tmp/coarse.ply"
+grep -q "resolution_m = 10; must be in \[0.0005, 0.1\] m" "$tmp/err" || fail "coarse grid message: $(cat "$tmp/err")"
+[[ ! -e "$tmp/coarse.ply" ]] || fail "vhgrasp-fuse wrote a mesh"
+expect_code 1 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --resolution_m 1e-6
+expect_code 1 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --gradient_slope 1e308
+grep -q "gradient_slope = 1e+308" "$tmp/err" || fail "gradient_slope range: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --visual_noise_m 1e308
+expect_code 1 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --touch_targets -1
 # A byte-order mark before the contacts' header is skipped; a touch 1e30 m away names its line.
 printf '\xef\xbb\xbfx,y,z\r\n0.05,0.05,0.95\r\n' >"$tmp/bom.csv"
 expect_code 0 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --contacts "$tmp/bom.csv"
@@ -334,9 +339,18 @@ expect_code 1 "$bin/vhgrasp-segment" "$scene" --overhang_max_gap_m 0
 grep -q "overhang_max_gap_m = 0; must be in (0, 0.5\]" "$tmp/err" || fail "overhang_max_gap_m message: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --adaptive_top_fraction maybe
 grep -q "adaptive_top_fraction" "$tmp/err" || fail "adaptive_top_fraction message: $(cat "$tmp/err")"
+# Option values beyond their documented ranges are usage errors naming the option, before any work.
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --interval_m 1e-12
+grep -q "interval_m = 1e-12; must be in \[0.001, 0.2\]" "$tmp/err" || fail "interval_m range: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-segment" "$scene" --outlier_neighbors 2000000000
+grep -q "outlier_neighbors = 2000000000; must be in \[1, 1000\]" "$tmp/err" || fail "outlier_neighbors range: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --min_quality inf
+grep -q "min_quality = inf" "$tmp/err" || fail "min_quality inf: $(cat "$tmp/err")"
+expect_code 1 "$bin/vhgrasp-plan" "$scene" --seed 18446744073709551616
+grep -q "must be an integer in \[0, 18446744073709551615\]" "$tmp/err" || fail "seed 2^64: $(cat "$tmp/err")"
 expect_code 1 "$bin/vhgrasp-plan" "$scene" --preshapes fist
 grep -q "no preshape 'fist' (known: open, power, precision)" "$tmp/err" || fail "preshapes message: $(cat "$tmp/err")"
-expect_code 4 "$bin/vhgrasp-plan" "$scene" --hypotheses 2 --max_attempts 20 --min_quality 10
+expect_code 4 "$bin/vhgrasp-plan" "$scene" --hypotheses 2 --max_attempts 20 --min_quality 1
 grep -q "no feasible grasp: S4 kept 0" "$tmp/err" || fail "no-grasp message: $(cat "$tmp/err")"
 expect_code 3 "$bin/vhgrasp-plan" "$tmp/synth.pcd" --crop_box_C -0.1 -0.1 0 0.1 0.1 0.5
 expect_code 3 "$bin/vhgrasp-fuse" --scene "$tmp/synth.pcd" --crop_box_C -0.1 -0.1 0 0.1 0.1 0.5
