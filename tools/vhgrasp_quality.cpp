@@ -11,6 +11,7 @@
 #include "progress.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
 #include "vhgrasp/io/grasps_io.hpp"
+#include "vhgrasp/sim/object_library.hpp"
 #include "vhgrasp/io/mesh_io.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/quality/grasp_quality.hpp"
@@ -93,7 +94,11 @@ int main(int argc, char** argv) {
     } else if (mesh_path.empty()) {
       throw vhgrasp::InvalidArgument("OBJECT_MESH is required without --truth");
     }
-    vhgrasp::TriangleMesh mesh = vhgrasp::io::ReadMesh(mesh_path);
+    // The true object as vhgrasp-sim and vhgrasp-eval load it (sim::ObjectLibrary: seams welded, degenerate
+    // faces dropped, faces turned outward), scaled as the truth says; without a truth the mesh is in metres.
+    vhgrasp::sim::ObjectLibrary::Options library;
+    library.scale = truth ? truth->scale : 1.0;
+    vhgrasp::TriangleMesh mesh = vhgrasp::sim::ObjectLibrary(library).Load(mesh_path).mesh;
     vhgrasp::io::GraspsFile grasps = vhgrasp::io::ReadGrasps(grasps_path);
     if (top > 0 && grasps.poses.size() > top) {
       grasps.poses.resize(top);
@@ -103,7 +108,6 @@ int main(int argc, char** argv) {
     Eigen::Isometry3d T_object_frame = Eigen::Isometry3d::Identity();
     std::optional<Eigen::Vector4d> table_plane;  // in the mesh's frame
     if (truth) {
-      mesh.vertices *= static_cast<float>(truth->scale);
       if (grasps.frame == "object") {
         throw vhgrasp::FormatError(grasps_path, "frame", "poses in the object frame need no --truth");
       }
@@ -133,7 +137,7 @@ int main(int argc, char** argv) {
       throw vhgrasp::FormatError(mesh_path, "",
                                  "the mesh encloses no volume (signed volume " +
                                      vhgrasp::FormatValue(volume_m3) +
-                                     " m³, at most 1 mm³; faces inward, open, or not in metres): "
+                                     " m³, at most 1 mm³: open, flat, or not in metres): "
                                      "the grasp quality needs a closed object mesh");
     }
     const vhgrasp::meshing::CollisionMesh object(mesh);

@@ -250,6 +250,16 @@ assert g[0]["stop_reason"] == "object" and g[1]["stop_reason"] == "overshoot", (
 assert g[0]["preshape"] == "open"
 PY
 cp "$tmp/out" "$tmp/object_frame.json"
+# The same cube with every face turned inward: loaded as vhgrasp-sim and vhgrasp-eval load a true mesh (faces
+# turned outward), so it is scored the same.
+sed -E 's/^f ([0-9]+) ([0-9]+) ([0-9]+) ([0-9]+)$/f \4 \3 \2 \1/' "$tmp/cube.obj" >"$tmp/inward.obj"
+cmp -s "$tmp/cube.obj" "$tmp/inward.obj" && fail "the test's face flip changed nothing"
+expect_code 0 "$bin/vhgrasp-quality" "$tmp/inward.obj" --grasps "$tmp/grasps.json" --hand parallel_jaw --perturbations 10 --json
+python3 - "$tmp/out" "$tmp/object_frame.json" <<'PY' || fail "an inward-facing closed cube is not scored as the cube"
+import json, sys
+a, b = (json.load(open(p))["grasps"] for p in sys.argv[1:])
+assert [(g["force_closure"], g["p_g"], g["contact_count"]) for g in a] == [(g["force_closure"], g["p_g"], g["contact_count"]) for g in b], (a, b)
+PY
 expect_code 0 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps "$tmp/grasps_C.json" --truth "$tmp/truth.json" \
   --hand parallel_jaw --perturbations 10 --json
 python3 - "$tmp/out" "$tmp/object_frame.json" <<'PY' || fail "vhgrasp-quality --truth mapping"
