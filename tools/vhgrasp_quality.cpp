@@ -11,10 +11,10 @@
 #include "progress.hpp"
 #include "vhgrasp/hand/hand_model.hpp"
 #include "vhgrasp/io/grasps_io.hpp"
-#include "vhgrasp/sim/object_library.hpp"
 #include "vhgrasp/io/mesh_io.hpp"
 #include "vhgrasp/meshing/mesh_utils.hpp"
 #include "vhgrasp/quality/grasp_quality.hpp"
+#include "vhgrasp/sim/object_library.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{

@@ -80,28 +80,21 @@ int main(int argc, char** argv) {
     const auto pool = vhgrasp::cli::MakePool(threads);
     const auto mesh = vhgrasp::meshing::MarchingCubes().Run(model, pool.get()).mesh;
     const Eigen::Vector3d o = vhgrasp::meshing::VolumeCentroid(mesh);
-    Eigen::Matrix3Xd observed(3, cloud.size() + static_cast<Eigen::Index>(contacts.size()));
-    observed.leftCols(cloud.size()) = cloud.points.cast<double>();
-    for (std::size_t i = 0; i < contacts.size(); ++i)
-      observed.col(cloud.size() + static_cast<Eigen::Index>(i)) = contacts[i].point;
-    vhgrasp::features::VoxelView::Options vo;
-    vo.fast = !exact;
-    const vhgrasp::features::VoxelView view(model, observed, o, vo, pool.get());
-    std::vector<Eigen::Isometry3d> poses_F;
-    for (const auto& p : grasps.poses) poses_F.push_back(grasps.frame == "W" ? p : T_FC * p);
-    const int n = static_cast<int>(poses_F.size());
-    vhgrasp::nn::Tensor voxels({std::max(n, 1), 2, 32, 32, 32});
-    vhgrasp::nn::Tensor pose({std::max(n, 1), 12});
-    std::vector<float> p_g;
-    if (n > 0) {
-      view.Compute(poses_F, voxels.data(), pose.data(), pool.get());
-      vhgrasp::nn::Workspace ws;
-      vhgrasp::nn::Tensor out;
-      vhgrasp::nn::Network::RunOptions ro;
-      ro.pool = pool.get();
-      net.Run({&voxels, &pose}, out, ws, ro);
-      p_g.assign(out.data(), out.data() + out.size());
+    // S6 as the pipeline runs it (scoring::NetworkScorer: the views of scoring::GraspViews, bounded batches,
+    // non-finite outputs refused), on this tool's own estimate.
+    std::vector<vhgrasp::Grasp> to_score;
+    for (const auto& p : grasps.poses) {
+      vhgrasp::Grasp g;
+      g.pose_W = grasps.frame == "W" ? p : T_FC * p;  // the frame F of the fit
+      to_score.push_back(g);
     }
+    const int n = static_cast<int>(to_score.size());
+    const vhgrasp::scoring::ScoringContext context{model, mesh, cloud, contacts, pool.get()};
+    vhgrasp::features::VoxelView::Options vo = vhgrasp::scoring::GraspViews::ViewOptions();
+    vo.fast = !exact;
+    const vhgrasp::scoring::NetworkScorer scorer(std::make_shared<const vhgrasp::nn::Network>(net),
+                                                 model_path, vo);
+    const std::vector<double> p_g = scorer.Score(to_score, context);
     if (json) {
       nlohmann::ordered_json j;
       j["model"] = model_path;

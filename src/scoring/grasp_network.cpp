@@ -32,8 +32,9 @@ void CheckGraspNetwork(const nn::Network& net, const std::string& source) {
   }
 }
 
-NetworkScorer::NetworkScorer(std::shared_ptr<const nn::Network> net, const std::string& source)
-    : net_(std::move(net)) {
+NetworkScorer::NetworkScorer(std::shared_ptr<const nn::Network> net, const std::string& source,
+                             const features::VoxelView::Options& view)
+    : net_(std::move(net)), view_(view) {
   if (!net_) throw InvalidArgument("NetworkScorer: no network");
   CheckGraspNetwork(*net_, source);
 }
@@ -43,7 +44,7 @@ std::vector<double> NetworkScorer::Score(const std::vector<Grasp>& grasps,
   std::vector<double> scores;
   if (grasps.empty()) return scores;
   scores.reserve(grasps.size());
-  const GraspViews views(context, context.pool);
+  const GraspViews views(context, context.pool, view_);
   const std::size_t batch = std::min<std::size_t>(kBatch, grasps.size());
   nn::Tensor voxels({static_cast<int>(batch), features::VoxelView::kChannels, features::VoxelView::kCells,
                      features::VoxelView::kCells, features::VoxelView::kCells});

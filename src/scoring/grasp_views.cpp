@@ -26,10 +26,11 @@ Eigen::Vector3d Centre(const ScoringContext& c) {
 
 features::VoxelView::Options GraspViews::ViewOptions() { return features::VoxelView::Options{}; }
 
-GraspViews::GraspViews(const ScoringContext& context, const ThreadPool* pool)
+GraspViews::GraspViews(const ScoringContext& context, const ThreadPool* pool,
+                       const features::VoxelView::Options& view)
     : observed_W_(Observed(context)),
       centre_W_(Centre(context)),
-      view_(context.model, observed_W_, centre_W_, ViewOptions(), pool) {}
+      view_(context.model, observed_W_, centre_W_, view, pool) {}
 
 void GraspViews::Compute(const std::vector<Grasp>& grasps, float* voxels, float* pose,
                          const ThreadPool* pool) const {

@@ -393,6 +393,23 @@ assert j["frame_axes"] == "W" and len(j["grasps"]) == len(plan["grasps"])
 assert all(0.0 < g["p_g"] < 1.0 for g in j["grasps"])
 PY
 head -c 100 "$tmp/net.vgnn" > "$tmp/cut.vgnn"
+# Many grasps are scored in bounded batches (20 000 views at once were 5 GB): the same scores as one by one.
+/usr/bin/python3 - "$tmp/plan.json" "$tmp/many.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+j["grasps"] = (j["grasps"] * (300 // len(j["grasps"]) + 1))[:300]
+json.dump(j, open(sys.argv[2], "w"))
+PY
+expect_code 0 "$bin/vhgrasp-score" "$tmp/net.vgnn" --grasps "$tmp/many.json" --object "$tmp/object.pcd" --json
+cp "$tmp/out" "$tmp/many_scores.json"
+expect_code 0 "$bin/vhgrasp-score" "$tmp/net.vgnn" --grasps "$tmp/plan.json" --object "$tmp/object.pcd" --json
+/usr/bin/python3 - "$tmp/many_scores.json" "$tmp/out" <<'PY' || fail "vhgrasp-score: batched scores differ"
+import json, sys
+many, few = (json.load(open(p))["grasps"] for p in sys.argv[1:])
+assert len(many) == 300
+for i, g in enumerate(many):
+    assert g["p_g"] == few[i % len(few)]["p_g"], (i, g["p_g"], few[i % len(few)]["p_g"])
+PY
 expect_code 2 "$bin/vhgrasp-score" "$tmp/cut.vgnn" --grasps "$tmp/plan.json" --object "$tmp/object.pcd"
 grep -q "layer '(header)'" "$tmp/err" || fail "truncated model message: $(cat "$tmp/err")"
 expect_code 2 "$bin/vhgrasp-score" "$tmp/none.vgnn" --grasps "$tmp/plan.json" --object "$tmp/object.pcd"

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "vhgrasp/nn/network.hpp"
+#include "vhgrasp/scoring/grasp_views.hpp"
 #include "vhgrasp/scoring/scorer.hpp"
 
 namespace vhgrasp::scoring {
@@ -24,13 +25,15 @@ class NetworkScorer final : public Scorer {
  public:
   static constexpr int kBatch = 64;
   /// Throws ModelError when net is not a grasp network (CheckGraspNetwork), InvalidArgument when null.
-  explicit NetworkScorer(std::shared_ptr<const nn::Network> net, const std::string& source = "network");
+  explicit NetworkScorer(std::shared_ptr<const nn::Network> net, const std::string& source = "network",
+                         const features::VoxelView::Options& view = GraspViews::ViewOptions());
   Method method() const override { return Method::kNetwork; }
   std::vector<double> Score(const std::vector<Grasp>& grasps, const ScoringContext& context) const override;
   const nn::Network& network() const { return *net_; }
 
  private:
   std::shared_ptr<const nn::Network> net_;
+  features::VoxelView::Options view_;
 };
 
 /// MakeScorer with a model for kNetwork (ignored by kBaseline). Throws InvalidArgument for kNetwork without

@@ -21,8 +21,10 @@ class GraspViews {
   /// The settings every view is made with (VoxelView's defaults, the fast path).
   static features::VoxelView::Options ViewOptions();
 
-  /// Throws InvalidArgument when the context has no observed point or an empty mesh.
-  explicit GraspViews(const ScoringContext& context, const ThreadPool* pool = nullptr);
+  /// Throws InvalidArgument when the context has no observed point or an empty mesh. view: ViewOptions()
+  /// unless a caller measures another (the exact path).
+  explicit GraspViews(const ScoringContext& context, const ThreadPool* pool = nullptr,
+                      const features::VoxelView::Options& view = ViewOptions());
   /// grasps.size() × VoxelView::kFloatsPerView floats into voxels, × 12 into pose, in grasp order.
   void Compute(const std::vector<Grasp>& grasps, float* voxels, float* pose,
                const ThreadPool* pool = nullptr) const;
