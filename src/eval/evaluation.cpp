@@ -60,13 +60,7 @@ Method ParseMethod(std::string_view text) {
 namespace {
 
 nlohmann::json ReadJson(const fs::path& path) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw IoError(path, "is a folder, not a JSON file");
-  std::ifstream in(path);
-  if (!in) throw IoError(path, "cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return io::detail::ParseJson(ss.str(), path);
+  return io::detail::ParseJson(io::detail::ReadInputFile(path, 64u << 20, "JSON file"), path);
 }
 
 const nlohmann::json& Field(const fs::path& path, const nlohmann::json& j, const std::string& where,

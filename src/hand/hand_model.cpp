@@ -132,13 +132,7 @@ Shape ParseShape(const Reader& r, const json& j, const std::string& where) {
 }  // namespace
 
 HandModel HandModel::Load(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw IoError(path, "no such file");
-  std::ifstream in(path);
-  if (!in) throw IoError(path, "cannot open for reading");
-  std::stringstream text;
-  text << in.rdbuf();
-  return Parse(text.str(), path.string());
+  return Parse(io::detail::ReadInputFile(path, 16u << 20, "hand file (JSON)"), path.string());
 }
 
 HandModel HandModel::Parse(const std::string& text, const std::string& source) {

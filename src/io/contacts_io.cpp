@@ -1,10 +1,13 @@
 #include "vhgrasp/io/contacts_io.hpp"
+#include "io/json_read.hpp"
 
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <sstream>
 #include <string>
 
+#include "io/json_read.hpp"
 #include "text_parse.hpp"
 #include "vhgrasp/core/error.hpp"
 #include "vhgrasp/io/atomic_write.hpp"
@@ -39,10 +42,7 @@ std::vector<std::string_view> SplitCommas(std::string_view line) {
 }  // namespace
 
 std::vector<Contact> ReadContacts(const fs::path& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw IoError(path, "no such file");
-  std::ifstream in(path);
-  if (!in || fs::is_directory(path, ec)) throw IoError(path, "cannot open for reading");
+  std::istringstream in(detail::ReadInputFile(path, 64u << 20, "contacts CSV"));
   static const std::vector<std::string_view> kColumns = {"x", "y", "z", "nx", "ny", "nz"};
   std::string line;
   std::size_t line_number = 0;

@@ -17,15 +17,10 @@ using json = nlohmann::json;
 namespace {
 
 json Load(const fs::path& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw IoError(path, "no such file");
-  std::ifstream in(path);
-  if (!in) throw IoError(path, "cannot open for reading");
-  std::stringstream text;
-  text << in.rdbuf();
-  if (text.str().empty()) throw FormatError(path, "", "file is empty");
+  const std::string text = detail::ReadInputFile(path, 256u << 20, "JSON file");
+  if (text.empty()) throw FormatError(path, "", "file is empty");
   try {
-    return detail::ParseBounded(text.str());
+    return detail::ParseBounded(text);
   } catch (const detail::JsonTooDeep& e) {
     throw FormatError(path, "", std::string("not valid JSON: ") + e.what());
   } catch (const json::parse_error& e) {

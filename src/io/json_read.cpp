@@ -1,5 +1,8 @@
 #include "io/json_read.hpp"
 
+#include <fstream>
+#include <vector>
+
 #include "vhgrasp/core/error.hpp"
 
 namespace vhgrasp::io::detail {
@@ -23,6 +26,29 @@ nlohmann::json ParseJson(std::string_view text, const std::filesystem::path& pat
   } catch (const nlohmann::json::exception& e) {  // a number too large for a double: out_of_range
     throw FormatError(path, "", std::string("not JSON: ") + e.what());
   }
+}
+
+std::string ReadInputFile(const std::filesystem::path& path, std::size_t max_bytes, const char* what) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) throw IoError(path, "no such file");
+  if (fs::is_directory(st)) throw IoError(path, std::string("is a folder, not a ") + what);
+  if (fs::is_character_file(st) || fs::is_block_file(st))
+    throw IoError(path, std::string("is a device, not a ") + what);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path, "cannot open for reading");
+  std::string bytes;
+  std::vector<char> buf(1 << 16);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    bytes.append(buf.data(), static_cast<std::size_t>(in.gcount()));
+    if (bytes.size() > max_bytes)
+      throw IoError(path, std::string("more than ") + std::to_string(max_bytes >> 20) +
+                              " MiB: too large for a " + what);
+  }
+  if (in.bad()) throw IoError(path, "read failed");
+  return bytes;
 }
 
 std::string Brief(const nlohmann::json& value) {

@@ -25,6 +25,12 @@ nlohmann::json ParseBounded(std::string_view text);
 /// kMaxJsonDepth.
 nlohmann::json ParseJson(std::string_view text, const std::filesystem::path& path);
 
+/// A whole input file, for the readers of small formats (hand, grasps, truth, contacts, manifests, models):
+/// refuses a missing file, a folder and a device (a character or block special file: /dev/zero would be read
+/// until memory runs out) with IoError naming it; reads a regular file or a pipe (`--contacts <(...)`), cut
+/// at max_bytes with an IoError saying so.
+std::string ReadInputFile(const std::filesystem::path& path, std::size_t max_bytes, const char* what);
+
 /// A value for an error message: its JSON text, cut to about 60 characters.
 std::string Brief(const nlohmann::json& value);
 

@@ -290,14 +290,7 @@ Network InterpretHeader(const json& h, std::string_view bytes, std::size_t weigh
 }  // namespace
 
 Network Network::Load(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw IoError(path, "no such file");
-  if (std::filesystem::is_directory(path, ec)) throw IoError(path, "is a folder, not a .vgnn model file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path, "cannot open for reading");
-  std::stringstream s;
-  s << in.rdbuf();
-  return FromBytes(s.str(), path.string());
+  return FromBytes(io::detail::ReadInputFile(path, std::size_t{2} << 30, ".vgnn model file"), path.string());
 }
 
 std::string Network::ToBytes() const {

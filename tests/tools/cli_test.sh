@@ -646,6 +646,16 @@ grep -q "not a regular file" "$tmp/err" || fail "FIFO output message: $(cat "$tm
 ln -sf /dev/null "$tmp/null.pcd"
 expect_code 2 "$bin/vhgrasp-segment" "$tmp/in.pcd" --out "$tmp/null.pcd"
 [[ -c /dev/null && -L "$tmp/null.pcd" ]] || fail "/dev/null or the link to it was replaced"
+# Devices and folders as inputs are refused at once, naming what they are; a pipe is read (--contacts <(...)).
+expect_code 2 "$bin/vhgrasp-plan" "$scene" --hand /dev/zero
+grep -q "/dev/zero: is a device" "$tmp/err" || fail "--hand /dev/zero: $(cat "$tmp/err")"
+expect_code 2 "$bin/vhgrasp-plan" "$scene" --hand "$tmp"
+grep -q "is a folder" "$tmp/err" || fail "--hand FOLDER: $(cat "$tmp/err")"
+expect_code 2 "$bin/vhgrasp-quality" "$tmp/cube.obj" --grasps /dev/zero
+grep -q "is a device" "$tmp/err" || fail "--grasps /dev/zero: $(cat "$tmp/err")"
+expect_code 2 "$bin/vhgrasp-score" /dev/zero --grasps "$tmp/plan.json" --object "$tmp/object.pcd"
+grep -q "is a device" "$tmp/err" || fail "vgnn /dev/zero: $(cat "$tmp/err")"
+expect_code 0 "$bin/vhgrasp-fuse" "$tmp/object.pcd" --contacts <(printf 'x,y,z\n0.05,0.05,0.95\n')
 # No C++ source of the project starts a shell.
 src_root="$(dirname "$0")/../.."
 if grep -rnE '\b(std::)?(system|popen)[[:space:]]*\(' "$src_root/src" "$src_root/tools" --include='*.cpp' --include='*.hpp' >"$tmp/shell_calls"; then
