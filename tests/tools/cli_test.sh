@@ -393,11 +393,11 @@ assert j["frame_axes"] == "W" and len(j["grasps"]) == len(plan["grasps"])
 assert all(0.0 < g["p_g"] < 1.0 for g in j["grasps"])
 PY
 head -c 100 "$tmp/net.vgnn" > "$tmp/cut.vgnn"
-# Many grasps are scored in bounded batches (20 000 views at once were 5 GB): the same scores as one by one.
+# Many grasps are scored in bounded batches of 64 (20 000 views at once were 5 GB): the same scores as few.
 /usr/bin/python3 - "$tmp/plan.json" "$tmp/many.json" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
-j["grasps"] = (j["grasps"] * (300 // len(j["grasps"]) + 1))[:300]
+j["grasps"] = (j["grasps"] * (130 // len(j["grasps"]) + 1))[:130]
 json.dump(j, open(sys.argv[2], "w"))
 PY
 expect_code 0 "$bin/vhgrasp-score" "$tmp/net.vgnn" --grasps "$tmp/many.json" --object "$tmp/object.pcd" --json
@@ -406,7 +406,7 @@ expect_code 0 "$bin/vhgrasp-score" "$tmp/net.vgnn" --grasps "$tmp/plan.json" --o
 /usr/bin/python3 - "$tmp/many_scores.json" "$tmp/out" <<'PY' || fail "vhgrasp-score: batched scores differ"
 import json, sys
 many, few = (json.load(open(p))["grasps"] for p in sys.argv[1:])
-assert len(many) == 300
+assert len(many) == 130
 for i, g in enumerate(many):
     assert g["p_g"] == few[i % len(few)]["p_g"], (i, g["p_g"], few[i % len(few)]["p_g"])
 PY
