@@ -73,9 +73,10 @@ endif()
 if(VHGRASP_BUILD_TOOLS)
   add_test(NAME tools.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_test.sh ${PROJECT_BINARY_DIR}/bin
                                   ${PROJECT_SOURCE_DIR}/data)
-  # The sanitizer build runs it 3-5x slower (about 9 min). A high COST makes ctest -j start it first, beside the
-  # others, instead of last and alone (on a fresh clone ctest has no timings of its own to order by).
-  set_tests_properties(tools.cli PROPERTIES LABELS "tools" TIMEOUT 900 COST 10000)
+  # The sanitizer build runs it 3-5x slower (about 9 min idle, over 15 beside other work). A high COST makes
+  # ctest -j start it first, beside the others, instead of last and alone (on a fresh clone ctest has no timings
+  # of its own to order by).
+  set_tests_properties(tools.cli PROPERTIES LABELS "tools" TIMEOUT 1500 COST 10000)
 endif()
 
 if(TARGET vhgrasp_python AND VHGRASP_BUILD_TOOLS)
