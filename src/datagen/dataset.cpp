@@ -143,6 +143,13 @@ constexpr const char* kIdentityFile = "dataset.json";
 constexpr const char* kArrays[] = {"views.npy", "pose.npy", "p_g.npy", "meta.jsonl"};
 constexpr int kHistogramBins = 10;
 
+/// The label histogram's bin edges, 0, 0.1, ..., 1 (shard.json and index.json).
+Json HistogramEdges() {
+  Json edges = Json::array();
+  for (int b = 0; b <= kHistogramBins; ++b) edges.push_back(static_cast<double>(b) / kHistogramBins);
+  return edges;
+}
+
 /// Channel 0 (GPIS mean, in [−1, 1]) and channel 1 (distance / clamp, in [0, 1]) as bytes.
 std::uint8_t QuantizeMean(float f) {
   const double c = std::clamp(static_cast<double>(f), -1.0, 1.0);
@@ -531,9 +538,7 @@ ShardReport Generator::WriteShard(long long shard, const fs::path& dir, const Th
   Json fj = Json::object();
   for (const auto& [stage, count] : failures) fj[stage] = count;
   sj["failures_by_stage"] = fj;
-  Json edges = Json::array();
-  for (int b = 0; b <= kHistogramBins; ++b) edges.push_back(static_cast<double>(b) / kHistogramBins);
-  sj["label_histogram"] = {{"edges", edges}, {"counts", histogram}};
+  sj["label_histogram"] = {{"edges", HistogramEdges()}, {"counts", histogram}};
   Json pj = Json::object();
   for (const auto& [name, count] : per_object) pj[name] = count;
   sj["samples_per_object"] = pj;
@@ -718,7 +723,7 @@ IndexReport WriteIndex(const fs::path& dir) {
       {"success_p_g", spec["success_p_g"]},
       {"successes", successes},
       {"success_fraction", report.samples > 0 ? static_cast<double>(successes) / report.samples : 0.0},
-      {"histogram_edges", Json::array({0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0})},
+      {"histogram_edges", HistogramEdges()},
       {"histogram_counts", histogram}};
   Json fj = Json::object();
   for (const auto& [stage, count] : failures) fj[stage] = count;

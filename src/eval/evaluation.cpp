@@ -372,15 +372,25 @@ TrialRow TrueMeshRow(const hand::HandModel& hand, const Evaluator::Options& o, c
 
 }  // namespace
 
+namespace {
+
+/// The pipeline of a trial with `touches` touches: the evaluation's options, scored by the baseline (every
+/// method ranks the same candidates; S6 runs per method after S5).
+pipeline::Pipeline::Options TrialPipeline(const Evaluator::Options& o, int touches) {
+  pipeline::Pipeline::Options po = o.pipeline;
+  po.exploration.touches = touches;
+  po.method = scoring::Method::kBaseline;
+  return po;
+}
+
+}  // namespace
+
 SceneCandidates Evaluator::PlanScene(const sim::SimObject& object, std::uint64_t seed, int touches,
                                      const ThreadPool* pool,
                                      const sim::SceneSimulator::Options* simulator) const {
   const Options& o = options_;
   SceneCandidates c;
-  pipeline::Pipeline::Options po = o.pipeline;
-  po.exploration.touches = touches;
-  po.method = scoring::Method::kBaseline;
-  const pipeline::Pipeline pipe(hand_, po);
+  const pipeline::Pipeline pipe(hand_, TrialPipeline(o, touches));
   const sim::SceneSimulator::Options& simo = simulator ? *simulator : o.simulator;
   pipeline::SimulationOptions so = o.simulation;
   so.error_samples = 0;
@@ -466,10 +476,7 @@ TrialResult Evaluator::RunTrial(const sim::SimObject& object, int trial, int tou
       if (it != true_mesh_cache_->rows.end()) cached = it->second;
     }
     if (!cached) {
-      pipeline::Pipeline::Options po = o.pipeline;
-      po.exploration.touches = touches;
-      po.method = scoring::Method::kBaseline;
-      const pipeline::Pipeline pipe(hand_, po);
+      const pipeline::Pipeline pipe(hand_, TrialPipeline(o, touches));
       // S1 threw: the same scene again (deterministic for the seed).
       const sim::SimulatedScene& scene =
           c.perceived ? c.perceived->scene
